@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.22)
+project(fslam VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless asked otherwise: the numerics are slow without optimisation.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(FSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FSLAM_CORE_ONLY "Build only the core layers (geom, corr, ba, net) and their tests: LibTorch + Eigen" OFF)
+option(FSLAM_USE_PCH "Use precompiled headers" ON)
+set(FSLAM_CUDA_ARCHITECTURES "80;90" CACHE STRING "CUDA architectures of the kernels")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_CUDA_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(FslamDependencies)
+include(FslamTargets)
+
+add_subdirectory(csrc)
+if(FSLAM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

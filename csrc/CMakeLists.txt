@@ -1,0 +1,25 @@
+
+# Shared precompiled header (see cmake/FslamTargets.cmake).
+add_library(fslam_pch OBJECT pch.cpp)
+target_link_libraries(fslam_pch PUBLIC fslam_torch)
+if(FSLAM_USE_PCH)
+  target_precompile_headers(fslam_pch PRIVATE <ATen/ATen.h> <torch/csrc/autograd/custom_function.h> <vector> <string>)
+endif()
+fslam_setup_target(fslam_pch)
+
+# Layers, bottom-up (DESIGN.md §2). A layer links only layers below it.
+# Core: LibTorch (+ Eigen) only.
+set(FSLAM_CORE_LAYERS geom corr ba net)
+set(FSLAM_APP_LAYERS io data eval train slam cli)
+foreach(layer ${FSLAM_CORE_LAYERS})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
+if(NOT FSLAM_CORE_ONLY)
+  foreach(layer ${FSLAM_APP_LAYERS})
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+      add_subdirectory(${layer})
+    endif()
+  endforeach()
+endif()

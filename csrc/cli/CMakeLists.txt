@@ -1,0 +1,16 @@
+if(FSLAM_WITH_CUDA)
+  set(FSLAM_WITH_CUDA_BOOL true)
+else()
+  set(FSLAM_WITH_CUDA_BOOL false)
+endif()
+configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/fslam/version.h @ONLY)
+
+add_executable(fslam
+  main.cpp
+  config_options.cpp
+  config_command.cpp
+  version_command.cpp)
+target_include_directories(fslam PRIVATE ${PROJECT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fslam PRIVATE fslam_io fslam_geom CLI11::CLI11)
+fslam_use_spdlog(fslam)
+fslam_setup_target(fslam)

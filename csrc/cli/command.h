@@ -1,0 +1,32 @@
+// The contract between `fslam` main and its subcommands (one file each in csrc/cli/).
+//
+// Each subcommand file defines one `add_<name>_command(CLI::App&)` that creates the CLI11 subcommand, its options,
+// and a callback that parses → validates → calls the library → writes. Callbacks report bad input by throwing
+// fslam::Error (or std::exception); main prints "error: <what>" and exits with status 1.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "fslam/io/config.h"
+
+namespace fslam::cli {
+
+void add_version_command(CLI::App& app);
+void add_config_command(CLI::App& app);
+
+// Options shared by commands that take a config: `--config FILE` and trailing `key.sub=value` overrides.
+struct ConfigOptions {
+  std::string config_path;
+  std::vector<std::string> overrides;
+};
+void add_config_options(CLI::App& command, ConfigOptions& options);
+
+// Builds the resolved config of a command: its defaults, then --config, then the overrides; then applies the
+// `runtime` section (threads, logging already set by main).
+io::Config resolve_config(const std::string& defaults_yaml, const std::string& command_name,
+                          const ConfigOptions& options);
+
+}  // namespace fslam::cli

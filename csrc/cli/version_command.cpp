@@ -1,0 +1,27 @@
+// `fslam version`: what was built and what this machine offers.
+#include <torch/cuda.h>
+#include <ATen/Parallel.h>
+#include <torch/version.h>
+
+#include <iostream>
+
+#include "command.h"
+#include "fslam/version.h"
+
+namespace fslam::cli {
+
+void add_version_command(CLI::App& app) {
+  CLI::App* command = app.add_subcommand("version", "print versions, CUDA support and thread count");
+  command->callback([] {
+    std::cout << "fslam " << kVersion << "\n";
+    std::cout << "LibTorch " << TORCH_VERSION << "\n";
+    std::cout << "CUDA kernels compiled in: " << (kCudaKernelsCompiled ? "yes" : "no") << "\n";
+    const bool device = torch::cuda::is_available();
+    std::cout << "CUDA device present: " << (device ? "yes" : "no");
+    if (device) std::cout << " (" << torch::cuda::device_count() << " devices)";
+    std::cout << "\n";
+    std::cout << "intra-op threads: " << at::get_num_threads() << "\n";
+  });
+}
+
+}  // namespace fslam::cli

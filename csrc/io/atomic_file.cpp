@@ -1,0 +1,56 @@
+#include "fslam/io/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <system_error>
+
+#include "fslam/util/check.h"
+
+namespace fslam::io {
+namespace {
+
+std::filesystem::path temporary_path_for(const std::filesystem::path& path) {
+  return path.parent_path() /
+         (std::string(".") + path.filename().string() + ".tmp." + std::to_string(::getpid()));
+}
+
+void fsync_file(const std::filesystem::path& path) {
+  FILE* file = std::fopen(path.c_str(), "rb+");
+  if (file == nullptr) return;
+  ::fsync(::fileno(file));
+  std::fclose(file);
+}
+
+}  // namespace
+
+void write_atomic_with(const std::filesystem::path& path,
+                       const std::function<void(const std::filesystem::path&)>& write) {
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path());
+  const std::filesystem::path tmp = temporary_path_for(path);
+  try {
+    write(tmp);
+    FSLAM_CHECK(std::filesystem::exists(tmp), "writing '", path.string(), "' produced no file");
+    fsync_file(tmp);
+    std::error_code error;
+    std::filesystem::rename(tmp, path, error);
+    FSLAM_CHECK(!error, "cannot rename '", tmp.string(), "' to '", path.string(), "': ", error.message());
+  } catch (...) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw;
+  }
+}
+
+void write_file_atomic(const std::filesystem::path& path, const std::string& contents) {
+  write_atomic_with(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    FSLAM_CHECK(out.good(), "cannot open '", tmp.string(), "' for writing");
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    FSLAM_CHECK(out.good(), "write to '", tmp.string(), "' failed (disk full?)");
+  });
+}
+
+}  // namespace fslam::io

@@ -1,0 +1,36 @@
+#include "fslam/io/runtime.h"
+
+#include <ATen/Parallel.h>
+#include <spdlog/spdlog.h>
+
+#include <thread>
+
+#include "fslam/util/check.h"
+
+namespace fslam::io {
+
+void set_log_level(const std::string& level_name) {
+  const spdlog::level::level_enum level = spdlog::level::from_str(level_name);
+  // from_str maps unknown names to `off`; only "off" itself may mean off.
+  FSLAM_CHECK(level != spdlog::level::off || level_name == "off", "unknown log level '", level_name,
+              "' (use trace, debug, info, warn, error, critical or off)");
+  spdlog::set_level(level);
+}
+
+int configure_threads(int64_t requested) {
+  FSLAM_CHECK(requested >= 0, "runtime.threads must be >= 0 (0 = all cores), got ", requested);
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = requested == 0 ? hardware : static_cast<int>(requested);
+  at::set_num_threads(threads);
+  return at::get_num_threads();
+}
+
+const char* runtime_config_defaults() {
+  return R"(runtime:
+  threads: 0          # intra-op threads; 0 = all cores
+  device: auto        # auto (CUDA when present), cpu, cuda, cuda:N
+  seed: 0
+)";
+}
+
+}  // namespace fslam::io

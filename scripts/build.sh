@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Configure and build fslam: scripts/build.sh [BUILD_DIR] [extra cmake args...]
+# Finds LibTorch in the virtual environment made by scripts/setup.sh (FSLAM_VENV), or in Debian's libtorch-dev.
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+BUILD_DIR=${1:-$ROOT/build}
+shift || true
+FSLAM_VENV=${FSLAM_VENV:-$HOME/.cache/fslam/venv}
+JOBS=${FSLAM_JOBS:-$(nproc)}
+
+if [ -z "${Torch_DIR:-}" ] && [ -x "$FSLAM_VENV/bin/python" ]; then
+  TORCH_PREFIX=$("$FSLAM_VENV/bin/python" -c 'import torch; print(torch.utils.cmake_prefix_path)')
+else
+  TORCH_PREFIX=${Torch_DIR:-}
+fi
+
+export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/fslam/ccache}
+export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-5G}
+# ccache must not miss on the PCH: see docs/development.md.
+export CCACHE_SLOPPINESS=${CCACHE_SLOPPINESS:-pch_defines,time_macros,include_file_mtime,include_file_ctime}
+
+if [ ! -f "$BUILD_DIR/build.ninja" ]; then
+  cmake -S "$ROOT" -B "$BUILD_DIR" -G Ninja ${TORCH_PREFIX:+-DCMAKE_PREFIX_PATH="$TORCH_PREFIX"} \
+    -DFSLAM_PYTHON="$FSLAM_VENV/bin/python" "$@"
+elif [ $# -gt 0 ]; then
+  cmake "$BUILD_DIR" "$@"
+fi
+cmake --build "$BUILD_DIR" -j "$JOBS"

@@ -1,0 +1,4 @@
+add_library(fslam_test_support STATIC test_support.cpp)
+target_link_libraries(fslam_test_support PUBLIC fslam_torch GTest::gtest)
+fslam_setup_target(fslam_test_support)
+target_include_directories(fslam_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

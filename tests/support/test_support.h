@@ -1,0 +1,29 @@
+// Test support shared by every layer's tests: numerical Jacobians, gradient checks, data paths.
+#pragma once
+
+#include <ATen/ATen.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace fslam::testing {
+
+using TensorFunction = std::function<at::Tensor(const at::Tensor&)>;
+
+// Central-difference Jacobian of f at x: [f(x).numel(), x.numel()], in float64. `x` is not modified.
+at::Tensor numeric_jacobian(const TensorFunction& f, const at::Tensor& x, double step = 1e-6);
+
+// Jacobian of f at x by reverse-mode autograd, one backward pass per output element: same layout.
+at::Tensor autograd_jacobian(const TensorFunction& f, const at::Tensor& x);
+
+// max|a − b| / max(max|b|, floor): the relative error measure of every Jacobian test.
+double relative_error(const at::Tensor& a, const at::Tensor& b, double floor = 1e-12);
+
+// Root of the shared data (../shared/data next to the repository, or $FSLAM_SHARED_DIR/data).
+std::filesystem::path shared_data_dir();
+
+// A fresh empty directory under the system temp dir, unique per test; removed by the caller or left for debugging.
+std::filesystem::path make_temp_dir(const std::string& name);
+
+}  // namespace fslam::testing
