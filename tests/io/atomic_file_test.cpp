@@ -1,0 +1,48 @@
+#include "fslam/io/atomic_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "fslam/util/check.h"
+#include "test_support.h"
+
+namespace fslam::io {
+namespace {
+
+std::string read_all(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(AtomicFile, WritesAndReplaces) {
+  const auto dir = testing::make_temp_dir("atomic");
+  write_file_atomic(dir / "sub" / "a.txt", "first");
+  write_file_atomic(dir / "sub" / "a.txt", "second");
+  EXPECT_EQ(read_all(dir / "sub" / "a.txt"), "second");
+  // No temporary files are left behind.
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "sub"), {}), 1);
+}
+
+TEST(AtomicFile, FailedWriterLeavesTheOldFileIntact) {
+  const auto dir = testing::make_temp_dir("atomic");
+  write_file_atomic(dir / "a.txt", "old");
+  EXPECT_THROW(write_atomic_with(dir / "a.txt",
+                                 [](const std::filesystem::path& tmp) {
+                                   std::ofstream(tmp) << "partial";
+                                   throw fslam::Error("writer died");
+                                 }),
+               fslam::Error);
+  EXPECT_EQ(read_all(dir / "a.txt"), "old");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
+}
+
+TEST(AtomicFile, UnwritableDirectoryIsAnError) {
+  EXPECT_THROW(write_file_atomic("/proc/fslam_cannot_write_here/a.txt", "x"), std::exception);
+}
+
+}  // namespace
+}  // namespace fslam::io
