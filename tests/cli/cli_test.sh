@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Command-line behaviour of `fslam` that users rely on: exit codes and error messages that name the problem.
+# Usage: cli_test.sh FSLAM_BINARY CASE
+set -u
+FSLAM=$1
+CASE=$2
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+
+# expect_failure "needle" cmd...: the command must exit nonzero and print the needle.
+expect_failure() {
+  local needle=$1
+  shift
+  local out
+  out=$("$@" 2>&1)
+  local rc=$?
+  if [ $rc -eq 0 ]; then echo "expected a nonzero exit from: $*"; echo "$out"; exit 1; fi
+  if ! grep -qF -- "$needle" <<<"$out"; then echo "expected '$needle' in the output of: $*"; echo "$out"; exit 1; fi
+  echo "ok: $* -> exit $rc, names '$needle'"
+}
+
+case "$CASE" in
+  help)
+    "$FSLAM" --help | grep -q "Subcommands:" || exit 1
+    ;;
+  version)
+    out=$("$FSLAM" version) || exit 1
+    for field in "fslam " "LibTorch " "CUDA kernels compiled in:" "CUDA device present:" "intra-op threads:"; do
+      grep -qF "$field" <<<"$out" || { echo "missing '$field' in: $out"; exit 1; }
+    done
+    ;;
+  config_unknown_key)
+    printf 'runtime:\n  thread: 2\n' >"$TMP/bad.yaml"
+    expect_failure "runtime.thread" "$FSLAM" config --config "$TMP/bad.yaml"
+    expect_failure "bad.yaml" "$FSLAM" config --config "$TMP/bad.yaml"
+    expect_failure "runtime.colour" "$FSLAM" config runtime.colour=1
+    ;;
+  config_malformed)
+    printf 'runtime:\n  threads: [1, 2\n' >"$TMP/broken.yaml"
+    expect_failure "broken.yaml" "$FSLAM" config --config "$TMP/broken.yaml"
+    expect_failure "line" "$FSLAM" config --config "$TMP/broken.yaml"
+    ;;
+  config_missing_file)
+    expect_failure "$TMP/none.yaml" "$FSLAM" config --config "$TMP/none.yaml"
+    ;;
+  config_resolved)
+    "$FSLAM" config runtime.threads=1 runtime.seed=7 --output "$TMP/resolved.yaml" || exit 1
+    grep -q "seed: 7" "$TMP/resolved.yaml" || { cat "$TMP/resolved.yaml"; exit 1; }
+    # The resolved file is itself a valid config.
+    "$FSLAM" config --config "$TMP/resolved.yaml" | grep -q "seed: 7" || exit 1
+    ;;
+  bad_log_level)
+    expect_failure "loud" "$FSLAM" --log-level loud version
+    ;;
+  *)
+    echo "unknown case $CASE"; exit 2
+    ;;
+esac
