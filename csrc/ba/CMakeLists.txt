@@ -1,0 +1,3 @@
+fslam_add_library(NAME fslam_ba
+  SOURCES options.cpp residuals.cpp normal_equations.cpp fused_cpu.cpp bundle_adjustment.cpp reliability.cpp
+  DEPS fslam_geom fslam_torch Eigen3::Eigen)

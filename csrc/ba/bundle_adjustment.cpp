@@ -1,0 +1,131 @@
+#include "fslam/ba/bundle_adjustment.h"
+
+#include <ATen/ATen.h>
+#include <c10/core/GradMode.h>
+
+#include <algorithm>
+#include <sstream>
+
+#include "fslam/ba/normal_equations.h"
+#include "fslam/ba/residuals.h"
+#include "fslam/geom/se3.h"
+#include "fslam/util/check.h"
+
+namespace fslam::ba {
+namespace {
+
+void check_tensor(const at::Tensor& t, const char* name, const at::Tensor& like) {
+  FSLAM_CHECK(t.defined(), "BA input ", name, " is undefined");
+  FSLAM_CHECK(t.scalar_type() == like.scalar_type(), "BA input ", name, " must have the dtype of poses (",
+              like.scalar_type(), "), got ", t.scalar_type());
+  FSLAM_CHECK(t.device() == like.device(), "BA input ", name, " must be on the device of poses (", like.device(),
+              "), got ", t.device());
+}
+
+void check_problem(const BaProblem& problem) {
+  const at::Tensor& poses = problem.poses;
+  FSLAM_CHECK(poses.defined() && poses.dim() == 3 && poses.size(2) == 7, "BA input poses must be [B, N, 7], got ",
+              poses.defined() ? poses.sizes() : at::IntArrayRef{});
+  FSLAM_CHECK(poses.scalar_type() == at::kFloat || poses.scalar_type() == at::kDouble,
+              "BA input poses must be float32 or float64, got ", poses.scalar_type());
+  const int64_t b = poses.size(0), n = poses.size(1);
+  check_tensor(problem.disps, "disps", poses);
+  FSLAM_CHECK(problem.disps.dim() == 4 && problem.disps.size(0) == b && problem.disps.size(1) == n,
+              "BA input disps must be [B, N, h, w] with B = ", b, ", N = ", n, ", got ", problem.disps.sizes());
+  check_tensor(problem.intrinsics, "intrinsics", poses);
+  FSLAM_CHECK(problem.intrinsics.dim() == 3 && problem.intrinsics.size(0) == b && problem.intrinsics.size(1) == n &&
+                  problem.intrinsics.size(2) == 4,
+              "BA input intrinsics must be [B, N, 4], got ", problem.intrinsics.sizes());
+  FSLAM_CHECK(problem.ii.defined() && problem.jj.defined() && problem.ii.dim() == 1 && problem.jj.dim() == 1 &&
+                  problem.ii.size(0) == problem.jj.size(0),
+              "BA inputs ii and jj must be [E] of the same length");
+  FSLAM_CHECK(problem.ii.scalar_type() == at::kLong && problem.jj.scalar_type() == at::kLong,
+              "BA inputs ii and jj must be int64");
+  const int64_t e = problem.ii.size(0), h = problem.disps.size(2), w = problem.disps.size(3);
+  for (const auto& [t, name] : {std::pair{problem.target, "target"}, std::pair{problem.weight, "weight"}}) {
+    check_tensor(t, name, poses);
+    FSLAM_CHECK(t.dim() == 5 && t.size(0) == b && t.size(1) == e && t.size(2) == h && t.size(3) == w && t.size(4) == 2,
+                "BA input ", name, " must be [B, E, h, w, 2] = [", b, ", ", e, ", ", h, ", ", w, ", 2], got ",
+                t.sizes());
+  }
+  if (problem.eta.defined()) {
+    check_tensor(problem.eta, "eta", poses);
+    FSLAM_CHECK(problem.eta.sizes() == problem.disps.sizes(), "BA input eta must be [B, N, h, w] = ",
+                problem.disps.sizes(), ", got ", problem.eta.sizes());
+    FSLAM_CHECK(at::isfinite(problem.eta).all().item<bool>() && (problem.eta >= 0).all().item<bool>(),
+                "BA input eta must be finite and ≥ 0");
+  }
+  FSLAM_CHECK(at::isfinite(poses).all().item<bool>(), "BA input poses contain NaN or Inf");
+  FSLAM_CHECK(at::isfinite(problem.disps).all().item<bool>(), "BA input disps contain NaN or Inf");
+  FSLAM_CHECK(at::isfinite(problem.intrinsics).all().item<bool>() &&
+                  (problem.intrinsics.narrow(-1, 0, 2) > 0).all().item<bool>(),
+              "BA input intrinsics must be finite with fx, fy > 0");
+}
+
+bool any_requires_grad(const BaProblem& p) {
+  for (const at::Tensor* t : {&p.poses, &p.disps, &p.intrinsics, &p.target, &p.weight, &p.eta}) {
+    if (t->defined() && t->requires_grad()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string BaSummary::BriefReport() const {
+  std::ostringstream out;
+  out << "BA: " << steps << " steps, " << failed_steps << " failed factorisations";
+  if (!cost.empty()) out << ", cost " << cost.front() << " -> " << cost.back() << " (at the last linearisation)";
+  return out.str();
+}
+
+BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
+  options.Check();
+  check_problem(problem);
+  const bool fused = options.implementation == Implementation::kFused;
+  if (fused) {
+    FSLAM_CHECK(!(c10::GradMode::is_enabled() && any_requires_grad(problem)),
+                "the fused BA implementation is not differentiable: use implementation=torch for autograd, or "
+                "call it under no-grad");
+    FSLAM_CHECK(problem.poses.device().is_cpu(), "the fused BA implementation runs on CPU tensors (got ",
+                problem.poses.device(), "); use implementation=torch on other devices");
+  }
+  const int64_t b = problem.poses.size(0), n = problem.poses.size(1);
+  const int64_t fixed = std::min(options.fixed_poses, n);
+  const SystemLayout layout = make_layout(problem.ii, problem.jj, n, options.fixed_poses);
+
+  at::Tensor poses = problem.poses, disps = problem.disps;
+  const at::Tensor fixed_part = problem.poses.narrow(1, 0, fixed);
+  BaResult result;
+  for (int64_t step = 0; step < options.steps; ++step) {
+    const Linearization lin =
+        linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target, problem.weight, options);
+    {
+      at::NoGradGuard no_grad;
+      result.summary.cost.push_back((lin.weight * lin.residual * lin.residual).sum().item<double>());
+      result.summary.valid_flow_pixels.push_back(lin.flow_valid.sum().item<int64_t>());
+      result.summary.active_geometry_pixels.push_back(
+          lin.geometry_active.defined() ? lin.geometry_active.sum().item<int64_t>() : 0);
+    }
+    StepSolution solution;
+    if (fused) {
+      at::NoGradGuard no_grad;
+      solution = solve_sparse(assemble_fused(lin, problem.eta, layout, options), layout, options);
+    } else {
+      solution = solve_dense(assemble_torch(lin, problem.eta, layout, options), layout, options);
+    }
+    if (solution.failed.any().item<bool>()) ++result.summary.failed_steps;
+    if (layout.num_poses > 0) {
+      const at::Tensor moved =
+          geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
+      poses = at::cat({fixed_part, moved}, 1);
+    }
+    disps = (disps + solution.dz.to(disps.scalar_type()).view(disps.sizes())).clamp_min(options.min_disp);
+    ++result.summary.steps;
+  }
+  (void)b;
+  result.poses = poses;
+  result.disps = disps;
+  return result;
+}
+
+}  // namespace fslam::ba

@@ -1,0 +1,257 @@
+// The fused CPU assembly of the reduced camera system (normal_equations.h): one pass over each edge's pixels
+// accumulates every block of that edge, then the per-frame depth terms, the E blocks, the Schur fill and S are
+// summed in a fixed order. All sums are float64 and every output element is reduced by one thread in a fixed
+// order, so the result does not depend on the thread count.
+#include <ATen/ATen.h>
+#include <ATen/Dispatch.h>
+#include <ATen/Parallel.h>
+
+#include <array>
+#include <vector>
+
+#include "fslam/ba/normal_equations.h"
+#include "fslam/util/check.h"
+
+namespace fslam::ba {
+namespace {
+
+constexpr int kDim = 6;
+
+// Per-edge sums over its pixels.
+template <typename scalar_t>
+void accumulate_edges(const scalar_t* r, const scalar_t* w, const scalar_t* ji, const scalar_t* jj,
+                      const scalar_t* jd, int64_t num_edges, int64_t hw, int64_t rows, double* h_out,
+                      double* v_out, double* e_out, double* c_out, double* wz_out) {
+  // h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], e_out [BE, 2, 6, hw], c_out/wz_out [BE, hw].
+  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t e = begin; e < end; ++e) {
+      std::array<double, 3 * kDim * kDim> h{};
+      std::array<double, 2 * kDim> v{};
+      double* e_i = e_out + e * 2 * kDim * hw;
+      double* e_j = e_i + kDim * hw;
+      for (int64_t p = 0; p < hw; ++p) {
+        double c = 0.0, wz = 0.0;
+        std::array<double, kDim> ei{}, ej{};
+        const int64_t base = (e * hw + p) * rows;
+        for (int64_t row = 0; row < rows; ++row) {
+          const double weight = static_cast<double>(w[base + row]);
+          if (weight == 0.0) continue;
+          const double res = static_cast<double>(r[base + row]);
+          const double d = static_cast<double>(jd[base + row]);
+          const scalar_t* a = ji + (base + row) * kDim;
+          const scalar_t* b = jj + (base + row) * kDim;
+          std::array<double, kDim> wa, wb;
+          for (int k = 0; k < kDim; ++k) {
+            wa[k] = weight * static_cast<double>(a[k]);
+            wb[k] = weight * static_cast<double>(b[k]);
+          }
+          for (int k = 0; k < kDim; ++k) {
+            for (int l = 0; l < kDim; ++l) {
+              h[k * kDim + l] += wa[k] * static_cast<double>(a[l]);
+              h[kDim * kDim + k * kDim + l] += wa[k] * static_cast<double>(b[l]);
+              h[2 * kDim * kDim + k * kDim + l] += wb[k] * static_cast<double>(b[l]);
+            }
+            v[k] += wa[k] * res;
+            v[kDim + k] += wb[k] * res;
+            ei[k] += wa[k] * d;
+            ej[k] += wb[k] * d;
+          }
+          c += weight * d * d;
+          wz += weight * d * res;
+        }
+        for (int k = 0; k < kDim; ++k) {
+          e_i[k * hw + p] = ei[k];
+          e_j[k * hw + p] = ej[k];
+        }
+        c_out[e * hw + p] = c;
+        wz_out[e * hw + p] = wz;
+      }
+      std::copy(h.begin(), h.end(), h_out + e * 3 * kDim * kDim);
+      std::copy(v.begin(), v.end(), v_out + e * 2 * kDim);
+    }
+  });
+}
+
+}  // namespace
+
+ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
+                             const BaOptions& options) {
+  FSLAM_CHECK(lin.residual.device().is_cpu(), "the fused BA assembly runs on CPU tensors only (got ",
+              lin.residual.device(), "); use implementation=torch on other devices");
+  const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
+  const int64_t rows = lin.residual.size(3);
+  const int64_t n = layout.num_frames, p = layout.num_poses;
+  const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
+  const int64_t num_k = static_cast<int64_t>(layout.e_blocks.size());
+  const int64_t num_pairs = static_cast<int64_t>(layout.pair_a.size());
+  const at::TensorOptions dopts = lin.residual.options().dtype(at::kDouble);
+
+  const at::Tensor r = lin.residual.contiguous(), w = lin.weight.contiguous();
+  const at::Tensor ji = lin.jac_pose_i.contiguous(), jj = lin.jac_pose_j.contiguous();
+  const at::Tensor jd = lin.jac_disp.contiguous();
+  at::Tensor h_e = at::empty({b, num_edges, 3, kDim, kDim}, dopts);
+  at::Tensor v_e = at::empty({b, num_edges, 2, kDim}, dopts);
+  at::Tensor e_e = at::empty({b, num_edges, 2, kDim, hw}, dopts);
+  at::Tensor c_e = at::empty({b, num_edges, hw}, dopts);
+  at::Tensor wz_e = at::empty({b, num_edges, hw}, dopts);
+  AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "ba_accumulate_edges", [&] {
+    accumulate_edges<scalar_t>(r.data_ptr<scalar_t>(), w.data_ptr<scalar_t>(), ji.data_ptr<scalar_t>(),
+                               jj.data_ptr<scalar_t>(), jd.data_ptr<scalar_t>(), b * num_edges, hw, rows,
+                               h_e.data_ptr<double>(), v_e.data_ptr<double>(), e_e.data_ptr<double>(),
+                               c_e.data_ptr<double>(), wz_e.data_ptr<double>());
+  });
+
+  // Depth terms per frame: edges summed in edge order, parallel over (batch, frame).
+  std::vector<std::vector<int64_t>> edges_of_frame(n);
+  for (int64_t e = 0; e < num_edges; ++e) edges_of_frame[layout.edge_frame_i[e]].push_back(e);
+  at::Tensor c = at::empty({b, n, hw}, dopts), wz = at::empty({b, n, hw}, dopts);
+  at::Tensor eta_d;
+  if (eta.defined()) eta_d = eta.reshape({b, n, hw}).to(at::kDouble).contiguous();
+  {
+    const double* ce = c_e.data_ptr<double>();
+    const double* we = wz_e.data_ptr<double>();
+    const double* et = eta_d.defined() ? eta_d.data_ptr<double>() : nullptr;
+    double* cp = c.data_ptr<double>();
+    double* wp = wz.data_ptr<double>();
+    at::parallel_for(0, b * n, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t bm = begin; bm < end; ++bm) {
+        const int64_t batch = bm / n, frame = bm % n;
+        for (int64_t q = 0; q < hw; ++q) {
+          double sc = 0.0, sw = 0.0;
+          for (int64_t e : edges_of_frame[frame]) {
+            sc += ce[(batch * num_edges + e) * hw + q];
+            sw += we[(batch * num_edges + e) * hw + q];
+          }
+          sc += 1e-7;
+          if (et != nullptr) sc += options.eta_factor * et[bm * hw + q];
+          cp[bm * hw + q] = 1.0 / sc;
+          wp[bm * hw + q] = sw;
+        }
+      }
+    });
+  }
+
+  // E blocks: contributions in edge order (E_i then E_j of each edge).
+  std::vector<std::vector<std::pair<int64_t, int>>> contributions(num_k);
+  for (int64_t e = 0; e < num_edges; ++e) {
+    if (layout.edge_e_i[e] >= 0) contributions[layout.edge_e_i[e]].push_back({e, 0});
+    if (layout.edge_e_j[e] >= 0) contributions[layout.edge_e_j[e]].push_back({e, 1});
+  }
+  at::Tensor e_blocks = at::zeros({b, num_k, kDim, hw}, dopts);
+  {
+    const double* ee = e_e.data_ptr<double>();
+    double* eb = e_blocks.data_ptr<double>();
+    at::parallel_for(0, b * num_k, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t bk = begin; bk < end; ++bk) {
+        const int64_t batch = bk / num_k, block = bk % num_k;
+        double* out = eb + bk * kDim * hw;
+        for (const auto& [e, side] : contributions[block]) {
+          const double* src = ee + ((batch * num_edges + e) * 2 + side) * kDim * hw;
+          for (int64_t q = 0; q < kDim * hw; ++q) out[q] += src[q];
+        }
+      }
+    });
+  }
+
+  // Schur fill per pair and E·C⁻¹·w per block (parallel, each output by one thread).
+  at::Tensor fill = at::empty({b, num_pairs, kDim, kDim}, dopts);
+  at::Tensor ecw = at::empty({b, num_k, kDim}, dopts);
+  {
+    const double* eb = e_blocks.data_ptr<double>();
+    const double* qc = c.data_ptr<double>();
+    const double* wp = wz.data_ptr<double>();
+    double* fp = fill.data_ptr<double>();
+    double* ep = ecw.data_ptr<double>();
+    at::parallel_for(0, b * num_pairs, 1, [&](int64_t begin, int64_t end) {
+      std::vector<double> scaled(static_cast<size_t>(kDim * hw));
+      for (int64_t bp = begin; bp < end; ++bp) {
+        const int64_t batch = bp / num_pairs, pair = bp % num_pairs;
+        const int64_t a = layout.pair_a[pair], bb = layout.pair_b[pair];
+        const int64_t frame = layout.e_blocks[a].second;
+        const double* ea = eb + (batch * num_k + a) * kDim * hw;
+        const double* ebb = eb + (batch * num_k + bb) * kDim * hw;
+        const double* q = qc + (batch * n + frame) * hw;
+        for (int k = 0; k < kDim; ++k) {
+          for (int64_t x = 0; x < hw; ++x) scaled[k * hw + x] = ea[k * hw + x] * q[x];
+        }
+        for (int k = 0; k < kDim; ++k) {
+          for (int l = 0; l < kDim; ++l) {
+            double sum = 0.0;
+            for (int64_t x = 0; x < hw; ++x) sum += scaled[k * hw + x] * ebb[l * hw + x];
+            fp[bp * kDim * kDim + k * kDim + l] = sum;
+          }
+        }
+      }
+    });
+    at::parallel_for(0, b * num_k, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t bk = begin; bk < end; ++bk) {
+        const int64_t batch = bk / num_k, block = bk % num_k;
+        const int64_t frame = layout.e_blocks[block].second;
+        const double* ea = eb + bk * kDim * hw;
+        const double* q = qc + (batch * n + frame) * hw;
+        const double* wv = wp + (batch * n + frame) * hw;
+        for (int k = 0; k < kDim; ++k) {
+          double sum = 0.0;
+          for (int64_t x = 0; x < hw; ++x) sum += ea[k * hw + x] * q[x] * wv[x];
+          ep[bk * kDim + k] = sum;
+        }
+      }
+    });
+  }
+
+  // S blocks and g: serial per batch element in a fixed order (edges, then pairs / blocks).
+  at::Tensor s_blocks = at::zeros({b, num_s, kDim, kDim}, dopts);
+  at::Tensor rhs = at::zeros({b, p, kDim}, dopts);
+  {
+    const double* he = h_e.data_ptr<double>();
+    const double* ve = v_e.data_ptr<double>();
+    const double* fp = fill.data_ptr<double>();
+    const double* ep = ecw.data_ptr<double>();
+    double* sp = s_blocks.data_ptr<double>();
+    double* gp = rhs.data_ptr<double>();
+    at::parallel_for(0, b, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t batch = begin; batch < end; ++batch) {
+        double* sb = sp + batch * num_s * kDim * kDim;
+        double* gb = gp + batch * p * kDim;
+        for (int64_t e = 0; e < num_edges; ++e) {
+          const double* h = he + (batch * num_edges + e) * 3 * kDim * kDim;
+          const double* hii = h;
+          const double* hij = h + kDim * kDim;
+          const double* hjj = h + 2 * kDim * kDim;
+          for (int k = 0; k < kDim; ++k) {
+            for (int l = 0; l < kDim; ++l) {
+              if (layout.edge_s_ii[e] >= 0) sb[layout.edge_s_ii[e] * 36 + k * kDim + l] += hii[k * kDim + l];
+              if (layout.edge_s_ij[e] >= 0) sb[layout.edge_s_ij[e] * 36 + k * kDim + l] += hij[k * kDim + l];
+              if (layout.edge_s_ji[e] >= 0) sb[layout.edge_s_ji[e] * 36 + k * kDim + l] += hij[l * kDim + k];
+              if (layout.edge_s_jj[e] >= 0) sb[layout.edge_s_jj[e] * 36 + k * kDim + l] += hjj[k * kDim + l];
+            }
+          }
+          const double* v = ve + (batch * num_edges + e) * 2 * kDim;
+          for (int k = 0; k < kDim; ++k) {
+            if (layout.edge_pose_i[e] >= 0) gb[layout.edge_pose_i[e] * kDim + k] += v[k];
+            if (layout.edge_pose_j[e] >= 0) gb[layout.edge_pose_j[e] * kDim + k] += v[kDim + k];
+          }
+        }
+        for (int64_t pair = 0; pair < num_pairs; ++pair) {
+          const double* f = fp + (batch * num_pairs + pair) * kDim * kDim;
+          double* target = sb + layout.pair_s[pair] * kDim * kDim;
+          for (int q = 0; q < kDim * kDim; ++q) target[q] -= f[q];
+        }
+        for (int64_t block = 0; block < num_k; ++block) {
+          const int64_t pose = layout.e_blocks[block].first;
+          for (int k = 0; k < kDim; ++k) gb[pose * kDim + k] -= ep[(batch * num_k + block) * kDim + k];
+        }
+      }
+    });
+  }
+
+  ReducedSystem out;
+  out.s_blocks = s_blocks;
+  out.rhs = rhs;
+  out.e_blocks = e_blocks;
+  out.inv_c = c;
+  out.w_disp = wz;
+  return out;
+}
+
+}  // namespace fslam::ba

@@ -1,0 +1,40 @@
+#include "fslam/ba/reliability.h"
+
+#include <ATen/ATen.h>
+
+#include <cmath>
+
+#include "fslam/ba/residuals.h"
+#include "fslam/util/check.h"
+
+namespace fslam::ba {
+
+void ReliabilityOptions::Check() const {
+  FSLAM_CHECK(std::isfinite(tau_edge) && tau_edge > 0, "reliability option tau_edge = ", tau_edge, " must be > 0");
+  FSLAM_CHECK(std::isfinite(tau_node) && tau_node > 0, "reliability option tau_node = ", tau_node, " must be > 0");
+}
+
+ReliabilityMasks reliability_masks(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                                   const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
+                                   const ReliabilityOptions& options) {
+  options.Check();
+  at::NoGradGuard no_grad;
+  const at::Tensor p = poses.detach(), d = disps.detach(), k = intrinsics.detach(), t = target.detach();
+  const ResidualTerms flow = flow_residual(p, d, k, ii, jj, t);
+  const ResidualTerms geo = geometry_residual(p, d, k, ii, jj);
+  const at::Tensor zero = at::zeros({}, d.options());
+  ReliabilityMasks out;
+  out.flow_residual_norm = at::where(flow.valid, flow.residual.norm(2, -1), zero);
+  out.edge = (flow.valid & (out.flow_residual_norm < options.tau_edge)).to(d.scalar_type());
+
+  const at::Tensor geo_norm = at::where(geo.valid, geo.residual.norm(2, -1), zero);
+  const at::Tensor ii_d = ii.to(d.device());
+  const at::Tensor sum = at::zeros_like(d).index_add(1, ii_d, geo_norm);
+  const at::Tensor count = at::zeros_like(d).index_add(1, ii_d, geo.valid.to(d.scalar_type()));
+  out.mean_geometry_residual = at::where(count > 0, sum / count.clamp_min(1.0), zero);
+  out.node = ((count > 0) & (out.mean_geometry_residual < options.tau_node)).to(d.scalar_type());
+  out.mask = out.edge * out.node.index_select(1, ii_d);
+  return out;
+}
+
+}  // namespace fslam::ba

@@ -1,0 +1,71 @@
+// Residuals of the Bi-Consistent BA and their Jacobians (DESIGN.md §4 ba/, §7; docs/bi_ba.md).
+//
+// Every residual is written r = target − prediction, and the Jacobians are those of the *prediction* (J = ∂pred),
+// so that the Gauss–Newton normal equations read (JᵀWJ)·Δ = JᵀW·r and the update is +Δ (poses by the left
+// retraction T ← Exp(ξ)·T). Shapes: B batch, N frames, E edges (ii[e] → jj[e]), h×w the SLAM grid.
+//
+// Flow consistency (per edge and pixel u_i of frame i):
+//   u_j = π(T_ji·π⁻¹(u_i, d_i)),   r_flow = target_ij − u_j                                  (2 components)
+// Geometry consistency:
+//   s = D_j(u_j) (bilinear sample of frame j's inverse depth), Y = T_ij·π⁻¹(u_j, s), u_back = π_i(Y),
+//   r_geo = u_i − u_back                                                                     (2 components)
+// The geometry residual is linearised with the sampled value s held fixed (no spatial slope of D_j): its
+// Jacobians are with respect to ξ_i, ξ_j and d_i only, through Y's direct dependence on T_ij and through u_j:
+//   ∂u_back/∂ξ_i = A·[s·I, −hat(Y)] + A·G·∂u_j/∂ξ_i
+//   ∂u_back/∂ξ_j = −A·[s·I, −hat(Y)]·Adj(T_ij) + A·G·∂u_j/∂ξ_j
+//   ∂u_back/∂d_i = A·G·∂u_j/∂d_i
+// with A = ∂π_i/∂Y (2×3) and G = ∂Y/∂u_j = R_ij·[[1/fx_j, 0], [0, 1/fy_j], [0, 0]] (3×2).
+#pragma once
+
+#include <ATen/core/Tensor.h>
+
+#include "fslam/ba/options.h"
+
+namespace fslam::ba {
+
+// One residual family on every (edge, pixel).
+struct ResidualTerms {
+  at::Tensor residual;    // [B, E, h, w, 2] target − prediction, grid pixels
+  at::Tensor prediction;  // [B, E, h, w, 2] the predicted pixel (u_j for flow, u_back for geometry)
+  at::Tensor valid;       // [B, E, h, w] bool: projections valid (DESIGN.md §3) and values finite
+  at::Tensor jac_pose_i;  // [B, E, h, w, 2, 6] ∂prediction/∂ξ_i
+  at::Tensor jac_pose_j;  // [B, E, h, w, 2, 6] ∂prediction/∂ξ_j
+  at::Tensor jac_disp;    // [B, E, h, w, 2]    ∂prediction/∂d_i
+  at::Tensor sampled_disp;  // geometry only: [B, E, h, w] s = D_j(u_j)
+};
+
+// Flow residual against target [B, E, h, w, 2] (pixel coordinates in frame j, u_i + F_ij). poses [B, N, 7]
+// world→camera, disps [B, N, h, w], intrinsics [B, N, 4] on the grid, ii/jj int64 [E] with ii != jj.
+ResidualTerms flow_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                            const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target);
+
+// Geometry residual (un-gated). `sampled_disp` [B, E, h, w], when defined, replaces the bilinear sample D_j(u_j)
+// (tests use it to hold s fixed, as the linearisation does). Valid where the forward projection is valid, the
+// back-projected point Y is in front of camera i (Y_z > kMinDepth) and everything is finite.
+ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                                const at::Tensor& ii, const at::Tensor& jj,
+                                const at::Tensor& sampled_disp = at::Tensor());
+
+// Bilinear sample of images [B, E, h, w] at coords [B, E, h, w, 2] (pixel centres at integers, zero outside);
+// differentiable in both arguments.
+at::Tensor bilinear_sample(const at::Tensor& images, const at::Tensor& coords);
+
+// Everything one Gauss–Newton step needs, both residual families stacked along R (2 flow rows, then 2 geometry
+// rows when options.use_geometry). Weights already include weight_scale, validity and the geometry gate; invalid
+// or non-finite rows have weight 0 and residual 0.
+struct Linearization {
+  at::Tensor residual;    // [B, E, h·w, R]
+  at::Tensor weight;      // [B, E, h·w, R]
+  at::Tensor jac_pose_i;  // [B, E, h·w, R, 6]
+  at::Tensor jac_pose_j;  // [B, E, h·w, R, 6]
+  at::Tensor jac_disp;    // [B, E, h·w, R]
+  at::Tensor flow_valid;  // [B, E, h, w] bool
+  at::Tensor geometry_active;  // [B, E, h, w] bool: valid and ‖r_geo‖ < τ (undefined without geometry)
+};
+
+// weight: ω [B, E, h, w, 2] in [0, 1] (non-finite entries count as 0).
+Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                        const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
+                        const at::Tensor& weight, const BaOptions& options);
+
+}  // namespace fslam::ba

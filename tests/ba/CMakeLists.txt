@@ -1,0 +1,3 @@
+fslam_add_test(NAME fslam_ba_tests
+  SOURCES residuals_test.cpp
+  DEPS fslam_ba)
