@@ -1,0 +1,16 @@
+# fslam_eval: trajectory and map metrics. Eigen + OpenCV only, no LibTorch: it is set up without the shared
+# precompiled header (fslam_setup_target would reuse the LibTorch PCH and its flags).
+add_library(fslam_eval STATIC
+  trajectory.cpp
+  trajectory_io.cpp
+  association.cpp
+  umeyama.cpp
+  statistics.cpp
+  trajectory_metrics.cpp)
+target_link_libraries(fslam_eval PUBLIC Eigen3::Eigen PRIVATE fslam::opencv)
+target_include_directories(fslam_eval PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
+if(FSLAM_SANITIZE)
+  target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_SANITIZER_FLAGS}>)
+  target_link_options(fslam_eval PUBLIC ${FSLAM_SANITIZER_FLAGS})
+endif()

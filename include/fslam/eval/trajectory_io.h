@@ -1,0 +1,49 @@
+// Trajectory files: TUM, EuRoC csv and KITTI readers, format detection, a TUM writer.
+//
+// Formats (all poses camera→world):
+// - TUM: `t tx ty tz qx qy qz qw` per line, `#` comment lines. Strict mode follows evo's reader (single spaces,
+//   exactly 8 fields, no trailing delimiter, no blank lines); tolerant mode follows the TUM benchmark tools
+//   (spaces, tabs and commas separate fields, runs of separators and trailing whitespace allowed, blank lines
+//   skipped). Both require 8 numeric fields per data line.
+// - EuRoC csv (`state_groundtruth_estimate0/data.csv`): `t_ns, px, py, pz, qw, qx, qy, qz[, more...]`, ≥ 8 comma
+//   separated fields, `#` header; stamps are nanoseconds (divided by 1e9 as evo does).
+// - KITTI: 12 numbers per line, the row-major 3×4 [R|t] of camera→world; no stamps (paired by index).
+// Nanosecond stamps in TUM files are detected (any stamp > 1e12, i.e. after the year 33000 when read as seconds)
+// and converted to seconds unless StampUnit says otherwise. Quaternions are normalised on reading; KITTI rotations
+// are projected onto SO(3). Every parse error names the file and the 1-based line.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "fslam/eval/trajectory.h"
+
+namespace fslam::eval {
+
+enum class TrajectoryFormat { kAuto, kTum, kEuroc, kKitti };
+enum class StampUnit { kAuto, kSeconds, kNanoseconds };
+
+struct TrajectoryReadOptions {
+  TrajectoryFormat format = TrajectoryFormat::kAuto;  // kAuto: detect_trajectory_format()
+  bool strict_tum = false;                             // evo's strict TUM parsing instead of the TUM tools'
+  StampUnit stamp_unit = StampUnit::kAuto;             // TUM stamps; EuRoC csv is always nanoseconds
+};
+
+// "tum", "euroc", "kitti", "auto" ⇄ enum; parse throws fslam::Error naming the value.
+TrajectoryFormat parse_trajectory_format(const std::string& name);
+std::string to_string(TrajectoryFormat format);
+
+// From the extension (.csv → EuRoC) and the first data line: 12 whitespace-separated numbers → KITTI, ≥ 8
+// comma-separated fields with an integer first field → EuRoC, 8 fields → TUM. Throws naming file and line otherwise.
+TrajectoryFormat detect_trajectory_format(const std::filesystem::path& path);
+
+Trajectory read_trajectory(const std::filesystem::path& path, const TrajectoryReadOptions& options = {});
+Trajectory read_tum_trajectory(const std::filesystem::path& path, bool strict = false,
+                               StampUnit stamp_unit = StampUnit::kAuto);
+Trajectory read_euroc_trajectory(const std::filesystem::path& path);
+Trajectory read_kitti_trajectory(const std::filesystem::path& path);
+
+// TUM format, single spaces, stamps with 9 decimals and values with 17 significant digits. Needs stamps.
+void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+
+}  // namespace fslam::eval
