@@ -6,7 +6,8 @@ add_library(fslam_eval STATIC
   association.cpp
   umeyama.cpp
   statistics.cpp
-  trajectory_metrics.cpp)
+  trajectory_metrics.cpp
+  trajectory_plot.cpp)
 target_link_libraries(fslam_eval PUBLIC Eigen3::Eigen PRIVATE fslam::opencv)
 target_include_directories(fslam_eval PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
