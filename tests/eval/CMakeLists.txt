@@ -5,6 +5,7 @@ add_executable(fslam_eval_tests
   umeyama_test.cpp
   trajectory_metrics_test.cpp
   trajectory_plot_test.cpp
+  map_metrics_test.cpp
   evo_crosscheck_test.cpp)
 target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest GTest::gtest_main)
 target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
