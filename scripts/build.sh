@@ -15,6 +15,7 @@ else
 fi
 
 export CCACHE_DIR=${CCACHE_DIR:-$HOME/.cache/fslam/ccache}
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$ROOT}
 export CCACHE_MAXSIZE=${CCACHE_MAXSIZE:-5G}
 # ccache must not miss on the PCH: see docs/development.md.
 export CCACHE_SLOPPINESS=${CCACHE_SLOPPINESS:-pch_defines,time_macros,include_file_mtime,include_file_ctime}
