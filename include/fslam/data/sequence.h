@@ -1,0 +1,87 @@
+// Image sequences for inference and evaluation: a list of frame records read lazily (streaming, nothing preloaded),
+// undistorted to a pinhole camera where the dataset is distorted, and resized/cropped to a working resolution.
+//
+// Working-resolution transform (ReaderOptions::height/width). With cv::resize's half-pixel convention, a pixel
+// x of the source lands at x' = (x + 0.5)·s − 0.5 after scaling by s, and at x' − x0 after cropping x0 columns.
+// Hence fx' = s·fx and cx' = (cx + 0.5)·s − 0.5 − x0 (likewise y). kCover scales by one factor so the image covers
+// the target and centre-crops the excess; kStretch scales x and y independently to exactly the target. Without a
+// target size the native image is centre-cropped down to multiples of 8.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fslam/data/frame.h"
+
+namespace fslam::data {
+
+enum class ResizeMode { kCover, kStretch };
+
+struct ReaderOptions {
+  int64_t height = 0;        // working height (multiple of 8); 0 with width 0: native size cropped to /8
+  int64_t width = 0;         // working width (multiple of 8)
+  ResizeMode resize = ResizeMode::kCover;
+  int64_t stride = 1;        // every stride-th image of the dataset's list (≥ 1)
+  int64_t start = 0;         // first image of the list (≥ 0)
+  int64_t max_frames = -1;   // at most this many frames (−1: all)
+  bool load_depth = false;   // read ground-truth depth where the dataset has it
+  double max_time_diff = 0.02;  // seconds: association tolerance of depth/pose stamps to image stamps (TUM, ETH3D)
+  double fps = 30.0;         // timestamps = index / fps for datasets without stamps (image folder, 7-Scenes)
+  void check() const;        // throws fslam::Error naming the bad field
+};
+
+// Pinhole intrinsics (fx, fy, cx, cy) plus optional radial-tangential distortion (k1, k2, p1, p2, k3).
+struct Camera {
+  int64_t width = 0, height = 0;  // native image size
+  std::array<double, 4> intrinsics{};
+  std::array<double, 5> distortion{};  // all zero: no undistortion
+  bool distorted() const;
+};
+
+// One image of a dataset's list. Poses are world→camera [tx ty tz qx qy qz qw].
+struct FrameRecord {
+  std::filesystem::path image;
+  double timestamp = 0;
+  std::optional<std::array<double, 7>> cam_from_world;
+  std::filesystem::path depth;   // "" when none
+  double depth_scale = 1.0;      // stored value / depth_scale = metres (PNG: 5000 TUM, 1000 7-Scenes; .npy: 1)
+  // Depth values to treat as invalid (besides 0, NaN, Inf): e.g. 65535 in 7-Scenes.
+  std::optional<double> depth_invalid_value;
+};
+
+// A sequence of frames read on demand.
+class Sequence {
+ public:
+  virtual ~Sequence() = default;
+  virtual int64_t size() const = 0;
+  // Frame `index` ∈ [0, size()). Throws fslam::Error (naming the file) on a missing or unreadable image, or one whose
+  // size differs from the sequence's camera.
+  virtual Frame read(int64_t index) = 0;
+  virtual std::string name() const = 0;
+  // Intrinsics [fx, fy, cx, cy] at the working resolution, and the working size.
+  virtual std::array<double, 4> intrinsics() const = 0;
+  virtual int64_t height() const = 0;
+  virtual int64_t width() const = 0;
+};
+
+// The sequence of image files most readers produce: records are selected by start/stride/max_frames; an empty
+// selection is an error naming the dataset.
+std::unique_ptr<Sequence> make_file_sequence(std::string name, Camera camera, std::vector<FrameRecord> records,
+                                             const ReaderOptions& options);
+
+// The working-resolution transform of a camera (see the header comment): scale sx, sy, then crop (x0, y0).
+struct ResizeCrop {
+  double sx = 1, sy = 1;
+  int64_t resized_width = 0, resized_height = 0;
+  int64_t x0 = 0, y0 = 0;
+  int64_t width = 0, height = 0;  // final size
+  std::array<double, 4> apply(const std::array<double, 4>& intrinsics) const;
+};
+ResizeCrop make_resize_crop(int64_t native_width, int64_t native_height, const ReaderOptions& options);
+
+}  // namespace fslam::data

@@ -1,0 +1,4 @@
+fslam_add_test(NAME fslam_data_tests
+  SOURCES readers_test.cpp
+  DEPS fslam_data)
+target_include_directories(fslam_data_tests PRIVATE ${PROJECT_SOURCE_DIR}/csrc/data)
