@@ -1,0 +1,89 @@
+#include "fslam/net/prior/prior_branch.h"
+
+#include "fslam/util/check.h"
+#include "layers.h"
+
+namespace fslam::net::prior {
+
+using namespace detail;
+
+// FoundationStereo's ChannelAttentionEnhancement (`cam`: σ(fc(avgpool) + fc(maxpool)), fc = 1×1 128→8, ReLU,
+// 1×1 8→128, no biases) and SpatialAttentionExtractor (`sam`: σ(conv7×7([mean_c, max_c]))).
+struct PriorBranch::Attention {
+  std::shared_ptr<Conv2d> fc0, fc2, samconv;
+  at::Tensor channel(const at::Tensor& x) const {
+    auto fc = [&](const at::Tensor& t) { return fc2->forward(at::relu(fc0->forward(t))); };
+    at::Tensor avg = at::mean(x, {2, 3}, /*keepdim=*/true);
+    at::Tensor max = at::amax(x, {2, 3}, /*keepdim=*/true);
+    return at::sigmoid(fc(avg) + fc(max));
+  }
+  at::Tensor spatial(const at::Tensor& x) const {
+    at::Tensor avg = at::mean(x, {1}, /*keepdim=*/true);
+    at::Tensor max = at::amax(x, {1}, /*keepdim=*/true);
+    return at::sigmoid(samconv->forward(at::cat({avg, max}, 1)));
+  }
+};
+
+PriorBranch::PriorBranch(PriorBranchOptions options) : options_(options) {
+  feature_ = register_module("feature", std::make_shared<FeatureNet>());
+  cnet_ = register_module("cnet", std::make_shared<ContextNet>());
+  if (options_.attention) {
+    attention_ = std::make_shared<Attention>();
+    auto sam = register_module("sam", std::make_shared<Container>());
+    attention_->samconv = sam->add("samconv", std::make_shared<Conv2d>(2, 1, 7, 1, 3, false));
+    auto cam = register_module("cam", std::make_shared<Container>());
+    auto fc = cam->add("fc", std::make_shared<Container>());
+    attention_->fc0 = fc->add("0", std::make_shared<Conv2d>(128, 8, 1, 1, 0, false));
+    attention_->fc2 = fc->add("2", std::make_shared<Conv2d>(8, 128, 1, 1, 0, false));
+  }
+  freeze(*this);
+}
+
+void PriorBranch::train(bool /*on*/) { torch::nn::Module::train(false); }
+
+at::Tensor PriorBranch::normalize_image(const at::Tensor& image) {
+  const auto opts = image.options();
+  at::Tensor mean = at::tensor({0.485, 0.456, 0.406}, opts.dtype(at::kDouble)).to(opts).view({1, 3, 1, 1});
+  at::Tensor std = at::tensor({0.229, 0.224, 0.225}, opts.dtype(at::kDouble)).to(opts).view({1, 3, 1, 1});
+  return ((image / 255.0) - mean) / std;
+}
+
+PriorFeatures PriorBranch::features(const at::Tensor& image_half, TensorTaps* taps) const {
+  at::NoGradGuard no_grad;
+  FSLAM_CHECK(image_half.dim() == 4 && image_half.size(1) == 3,
+              "PriorBranch: image must be [B, 3, h, w], got ", image_half.sizes());
+  FSLAM_CHECK(at::isFloatingType(image_half.scalar_type()), "PriorBranch::features: image must be floating point");
+  at::Tensor norm = normalize_image(image_half.to(feature_net().parameters()[0].scalar_type()));
+  tap(taps, "image_norm", norm);
+  PriorFeatures out;
+  out.feature = feature_->forward(norm, taps);
+  out.cnet = cnet_->forward(norm, out.feature.vit_feat, 3, taps);
+  return out;
+}
+
+PriorOutput PriorBranch::forward(const at::Tensor& image) const {
+  at::NoGradGuard no_grad;
+  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "PriorBranch: image must be [B, 3, H, W], got ",
+              image.sizes());
+  FSLAM_CHECK(image.size(2) % 64 == 0 && image.size(3) % 64 == 0 && image.size(2) > 0 && image.size(3) > 0,
+              "PriorBranch: image height and width must be positive multiples of 64, got ", image.size(2), "x",
+              image.size(3));
+  FSLAM_CHECK(image.scalar_type() == at::kByte || at::isFloatingType(image.scalar_type()),
+              "PriorBranch: image must be uint8 or floating point (0..255), got ", image.scalar_type());
+  const auto dtype = feature_net().parameters()[0].scalar_type();
+  at::Tensor half = at::avg_pool2d(image.to(dtype), {2, 2}, {2, 2});
+  at::Tensor norm = normalize_image(half);
+  FeatureNetOutput f = feature_->forward(norm);
+  ContextNetOutput c = cnet_->forward(norm, f.vit_feat, /*levels=*/1);
+  PriorOutput out;
+  out.features = f.x4;
+  out.hidden = at::tanh(c.hidden[0]);
+  out.context = at::relu(c.context[0]);
+  if (attention_) {
+    out.context = attention_->channel(out.context) * out.context;
+    out.spatial_attention = attention_->spatial(out.context);
+  }
+  return out;
+}
+
+}  // namespace fslam::net::prior

@@ -1,0 +1,69 @@
+// The frozen prior branch of the Hybrid Flow Network (DESIGN.md §4 net/): FoundationStereo's FeatureNet and
+// ContextNet run at half the working resolution, so that their 1/4-scale outputs land on the 1/8 SLAM grid.
+//
+// Frozen: every parameter and buffer has requires_grad = false, the module stays in eval mode (train() is a no-op),
+// and forward runs under no-grad, so its outputs carry no autograd graph. Child modules are named `feature`,
+// `cnet` (and `cam`, `sam` when enabled), so named_parameters() gives the official checkpoint's names.
+#pragma once
+
+#include "fslam/net/prior/context_net.h"
+#include "fslam/net/prior/feature_net.h"
+
+#include <ATen/ATen.h>
+#include <torch/nn/module.h>
+
+#include <memory>
+
+namespace fslam::net::prior {
+
+struct PriorBranchOptions {
+  // Apply FoundationStereo's channel attention `cam` to the context (context ← cam(context)·context) and register
+  // `cam.*` / `sam.*` (sam's spatial attention map is returned in PriorOutput::spatial_attention). Off by default:
+  // the paper names only the ContextNet.
+  bool attention = false;
+};
+
+struct PriorOutput {
+  at::Tensor features;           // [B, 128, H/8, W/8] FeatureNet's 1/4 output of the half-resolution image
+  at::Tensor hidden;             // [B, 128, H/8, W/8] tanh(ContextNet 1/4 hidden head)
+  at::Tensor context;            // [B, 128, H/8, W/8] relu(ContextNet 1/4 context head) (× cam when enabled)
+  at::Tensor spatial_attention;  // [B, 1, H/8, W/8] sigmoid map of `sam` when enabled, else undefined
+};
+
+// Everything the branch computes on one half-resolution image (for inspection, e.g. `fslam prior-features`).
+struct PriorFeatures {
+  FeatureNetOutput feature;
+  ContextNetOutput cnet;
+};
+
+class PriorBranch : public torch::nn::Module {
+ public:
+  explicit PriorBranch(PriorBranchOptions options = {});
+
+  // image: [B, 3, H, W] RGB at the working resolution, uint8 or floating point in 0..255; H, W multiples of 64.
+  // 2×2 average pooling to half resolution, /255 and ImageNet normalisation, then FeatureNet and ContextNet (1/4
+  // heads only). Outputs have the dtype of the weights (see to()).
+  PriorOutput forward(const at::Tensor& image) const;
+
+  // image_half: [B, 3, h, w] floating point in 0..255 (already at the prior's resolution; h, w multiples of 32):
+  // all scales of FeatureNet and ContextNet (levels 1/4, 1/8, 1/16 of h×w), raw head outputs.
+  PriorFeatures features(const at::Tensor& image_half, TensorTaps* taps = nullptr) const;
+
+  // /255 then (x − mean) / std with ImageNet's mean (0.485, 0.456, 0.406) and std (0.229, 0.224, 0.225).
+  static at::Tensor normalize_image(const at::Tensor& image_0_255);
+
+  void train(bool on = true) override;  // stays in eval mode
+
+  const PriorBranchOptions& options() const { return options_; }
+  const FeatureNet& feature_net() const { return *feature_; }
+  const ContextNet& context_net() const { return *cnet_; }
+
+ private:
+  struct Attention;
+  PriorBranchOptions options_;
+  std::shared_ptr<FeatureNet> feature_;
+  std::shared_ptr<ContextNet> cnet_;
+  std::shared_ptr<Attention> attention_;
+};
+
+}  // namespace fslam::net::prior
