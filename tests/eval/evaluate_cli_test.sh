@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# End-to-end checks of `fslam evaluate-traj` and `fslam evaluate`: evaluate_cli_test.sh FSLAM DATA_DIR CASE
+set -uo pipefail
+FSLAM=$1
+DATA=$2/trajectories
+if [ -n "${FSLAM_SHARED_DIR:-}" ]; then DATA=$FSLAM_SHARED_DIR/data/trajectories; fi
+CASE=$3
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+fail() { echo "FAIL: $*"; echo "--- output:"; cat "$TMP/out" 2>/dev/null; exit 1; }
+expect() { grep -qF -- "$1" "$TMP/out" || fail "missing '$1'"; }
+
+case $CASE in
+  traj_sim3)
+    "$FSLAM" evaluate-traj "$DATA/freiburg1_xyz-groundtruth.txt" "$DATA/freiburg1_xyz-ORB_kf_mono.txt" >"$TMP/out" 2>&1 \
+      || fail "exit status $?"
+    expect "pairs 32"; expect "scale 1.10562236"; expect "rmse 0.00975458"; expect "std 0.0052540"
+    expect "median 0.0079090"; expect "sse "
+    ;;
+  traj_se3_tum_rule)
+    "$FSLAM" evaluate-traj "$DATA/fr2_desk_groundtruth.txt" "$DATA/fr2_desk_ORB.txt" --align se3 --assoc tum \
+      >"$TMP/out" 2>&1 || fail "exit status $?"
+    expect "pairs 2223"; expect "alignment se3"
+    grep -q "^scale" "$TMP/out" && fail "no scale line expected for se3"
+    ;;
+  traj_euroc_kitti)
+    "$FSLAM" evaluate-traj "$DATA/V102_groundtruth.csv" "$DATA/V102.txt" >"$TMP/out" 2>&1 || fail "euroc $?"
+    expect "pairs 798"; expect "rmse 0.083841388"
+    "$FSLAM" evaluate-traj "$DATA/KITTI_00_gt.txt" "$DATA/KITTI_00_ORB.txt" --align se3 >"$TMP/out" 2>&1 || fail "kitti $?"
+    expect "pairs 4541"; expect "rmse 1.30344971"; expect "association index"
+    ;;
+  traj_json_plot_rpe)
+    "$FSLAM" evaluate-traj "$DATA/freiburg1_xyz-groundtruth.txt" "$DATA/freiburg1_xyz-rgbdslam.txt" --json \
+      --plot "$TMP/ate.png" >"$TMP/out" 2>&1 || fail "exit status $?"
+    expect '"pairs": 785'; expect '"rmse": 0.0133893849'
+    [ "$(head -c 4 "$TMP/ate.png" | od -An -tx1 | tr -d ' ')" = "89504e47" ] || fail "no PNG written"
+    "$FSLAM" evaluate-traj "$DATA/freiburg1_xyz-groundtruth.txt" "$DATA/freiburg1_xyz-rgbdslam.txt" \
+      --rpe-delta 1 >"$TMP/out" 2>&1 || fail "rpe exit status $?"
+    expect "rpe_trans_rmse "; expect "rpe_rot_deg_max "
+    ;;
+  traj_errors)
+    "$FSLAM" evaluate-traj "$DATA/nope.txt" "$DATA/V102.txt" >"$TMP/out" 2>&1 && fail "missing file accepted"
+    expect "nope.txt"
+    "$FSLAM" evaluate-traj "$DATA/V102.txt" "$DATA/V102.txt" --align affine >"$TMP/out" 2>&1 && fail "bad align accepted"
+    expect "affine"
+    printf '1 0 0 0 0 0 0 1\n2 0 0 0 0 0 1\n' >"$TMP/bad.txt"
+    "$FSLAM" evaluate-traj "$TMP/bad.txt" "$DATA/V102.txt" --format tum >"$TMP/out" 2>&1 && fail "bad file accepted"
+    expect "bad.txt:2:"
+    "$FSLAM" evaluate-traj "$DATA/freiburg1_xyz-groundtruth.txt" "$DATA/V102.txt" >"$TMP/out" 2>&1 \
+      && fail "disjoint stamps accepted"
+    expect "no matching time stamps"
+    ;;
+  dataset_tum)
+    mkdir -p "$TMP/root/rgbd_dataset_freiburg1_xyz" "$TMP/results"
+    cp "$DATA/freiburg1_xyz-groundtruth.txt" "$TMP/root/rgbd_dataset_freiburg1_xyz/groundtruth.txt"
+    cp "$DATA/freiburg1_xyz-ORB_kf_mono.txt" "$TMP/results/xyz.txt"
+    "$FSLAM" evaluate --dataset tum --root "$TMP/root" --results "$TMP/results" >"$TMP/out" 2>&1 \
+      || fail "exit status $?"
+    expect "| xyz | 32 | 0.010 | 1.106 |"; expect "| desk | - | - | - |"; expect "| avg (1/9) |"
+    grep -q "^xyz,32,0.00975458" "$TMP/results/ate_tum.csv" || fail "csv row"
+    [ -s "$TMP/results/ate_tum.md" ] || fail "no markdown table written"
+    ;;
+  *) echo "unknown case $CASE"; exit 2 ;;
+esac
+echo "ok $CASE"
