@@ -5,6 +5,7 @@ fslam_add_library(NAME fslam_net
     convex_upsample.cpp
     descriptor_fusion.cpp
     gradient_gate.cpp
+    hybrid_flow_net.cpp
     residual_encoder.cpp
     update_operator.cpp
     prior/context_net.cpp
@@ -14,4 +15,4 @@ fslam_add_library(NAME fslam_net
     prior/layers.cpp
     prior/prior_branch.cpp
     prior/prior_weights.cpp
-  DEPS fslam_torch)
+  DEPS fslam_torch fslam_geom fslam_corr fslam_ba)

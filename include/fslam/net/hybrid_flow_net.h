@@ -1,0 +1,96 @@
+// The Hybrid Flow Network and its iteration (paper Algorithm 1, DESIGN.md §4 net/ and §7).
+//
+// encode(): every frame once — the matching descriptor (with `prior: none`, the adaptation branch alone) and the
+// context split into the GRU's initial hidden state (tanh) and its input (relu).
+// step(): one iteration of the graph, shared unchanged by training (with gradients) and SLAM (without):
+//   1. coords1 = π(T_ji·π⁻¹(u_i, d_i)) from the current poses and depths (DROID-SLAM's reading of F^t); poses, depths
+//      and the previous target are detached first (DROID-SLAM's unroll: only the hidden state carries gradient);
+//   2. corr = lookup(coords1) masked by the reliability mask M of the previous iteration (1 at the start);
+//   3. the update operator gives ΔF, ω, η and up-sampling weights; target = coords1 + ΔF;
+//   4. `ba.steps` steps of the Bi-Consistent BA on (target, ω, η);
+//   5. new masks M = M_edge·M_node[ii] from the BA's residuals at the new state (no gradient).
+#pragma once
+
+#include <ATen/core/Tensor.h>
+#include <torch/nn/module.h>
+#include <torch/nn/pimpl.h>
+
+#include <string>
+
+#include "fslam/ba/bundle_adjustment.h"
+#include "fslam/ba/options.h"
+#include "fslam/ba/reliability.h"
+#include "fslam/corr/corr_block.h"
+#include "fslam/corr/corr_options.h"
+#include "fslam/net/descriptor_fusion.h"
+#include "fslam/net/residual_encoder.h"
+#include "fslam/net/update_operator.h"
+
+namespace fslam::net {
+
+enum class PriorKind { kFoundationStereo, kNone };
+PriorKind parse_prior_kind(const std::string& name);  // "foundationstereo" | "none"; unknown names throw
+std::string prior_kind_name(PriorKind kind);
+
+struct HybridFlowNetOptions {
+  // Which geometric prior feeds the descriptor and the context (stored in every checkpoint's model config).
+  PriorKind prior = PriorKind::kNone;
+  corr::CorrOptions corr;
+  ba::BaOptions ba;
+  ba::ReliabilityOptions reliability;
+  // The motion features' inputs are clamped to ±motion_clamp grid pixels (DROID-SLAM: 64). > 0.
+  double motion_clamp = 64.0;
+  void Check() const;
+};
+
+struct FrameFeatures {
+  at::Tensor descriptor;  // [B, N, 128, h, w] matching descriptor
+  at::Tensor hidden;      // [B, N, 128, h, w] initial GRU state (tanh of the context)
+  at::Tensor input;       // [B, N, 128, h, w] GRU input (relu of the context)
+};
+
+// The state of a frame graph carried across iterations.
+struct GraphState {
+  at::Tensor poses;       // [B, N, 7] world→camera
+  at::Tensor disps;       // [B, N, h, w] inverse depth on the grid
+  at::Tensor intrinsics;  // [B, N, 4] on the grid (working-resolution intrinsics / 8)
+  at::Tensor ii, jj;      // [E] int64
+  at::Tensor hidden;      // [B, E, 128, h, w] GRU state per edge (undefined: taken from FrameFeatures)
+  at::Tensor mask;        // [B, E, 1, h, w] reliability mask (undefined: all ones)
+  at::Tensor target;      // [B, E, h, w, 2] last target (undefined: none yet)
+};
+
+struct StepOutput {
+  at::Tensor coords;   // [B, E, h, w, 2] induced coordinates the update started from
+  at::Tensor target;   // [B, E, h, w, 2]
+  at::Tensor weight;   // [B, E, h, w, 2]
+  at::Tensor eta;      // [B, N, h, w] (0 for frames without outgoing edges)
+  at::Tensor upmask;   // [B, N, 576, h, w] (0 for frames without outgoing edges)
+  ba::ReliabilityMasks masks;
+  ba::BaSummary ba_summary;
+};
+
+class HybridFlowNetImpl : public torch::nn::Module {
+ public:
+  explicit HybridFlowNetImpl(HybridFlowNetOptions options = {});
+
+  // images [B, N, 3, H, W] uint8 RGB (or float 0..255), H and W multiples of 8.
+  FrameFeatures encode(const at::Tensor& images);
+
+  // One iteration; updates `state` (poses, disps, hidden, mask, target) in place and returns what the losses need.
+  StepOutput step(GraphState& state, const corr::CorrBlock& correlation, const FrameFeatures& features);
+
+  const HybridFlowNetOptions& options() const { return options_; }
+
+ private:
+  HybridFlowNetOptions options_;
+  ResidualEncoder adaptation_{nullptr};
+  ResidualEncoder context_encoder_{nullptr};
+  UpdateOperator update_{nullptr};
+};
+TORCH_MODULE(HybridFlowNet);
+
+// Images [B, N, 3, H, W] (uint8 or float 0..255) → float, /255 and ImageNet mean/std normalised.
+at::Tensor normalize_images(const at::Tensor& images);
+
+}  // namespace fslam::net
