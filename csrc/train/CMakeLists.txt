@@ -1,0 +1,6 @@
+# Training layer. One source per line.
+fslam_add_library(NAME fslam_train
+  SOURCES
+    losses.cpp
+    one_cycle.cpp
+  DEPS fslam_torch fslam_geom fslam_net)

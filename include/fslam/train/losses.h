@@ -1,0 +1,34 @@
+// Training losses (DROID-SLAM's, DESIGN.md §4 train/). Poses are world→camera [B, N, 7]; edges ii → jj.
+//
+// pose:     for every edge, the relative-pose error d = Log(T̂_ji · T_ji⁻¹) (T_ji = T_j·T_i⁻¹, estimate T̂),
+//           loss = mean_e ‖τ(d)‖ + mean_e ‖φ(d)‖ (translation units + radians; no scale fit, as DROID-SLAM trains);
+// residual: mean |target − π(T̂_ji·π⁻¹(u_i, d̂_i))| over every pixel and both coordinates, invalid pixels 0;
+// flow:     for the edges |i − j| = 1 at full resolution, mean over pixels of v·‖û_j − u_j‖ with u_j induced by the
+//           ground truth, û_j by the estimate, v = valid in both and ground-truth inverse depth > 0.
+#pragma once
+
+#include <ATen/core/Tensor.h>
+
+namespace fslam::train {
+
+struct PoseLoss {
+  at::Tensor loss;             // scalar
+  double rotation_error_deg;   // mean over edges
+  double translation_error;    // mean over edges
+};
+PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_poses, const at::Tensor& ii,
+                            const at::Tensor& jj);
+
+// target, coords [B, E, h, w, 2]; valid [B, E, h, w] (bool or float).
+at::Tensor residual_loss(const at::Tensor& target, const at::Tensor& coords, const at::Tensor& valid);
+
+struct FlowLoss {
+  at::Tensor loss;      // scalar
+  double epe;           // mean end-point error over the valid pixels (px)
+  double within_1px;    // fraction of valid pixels with error < 1 px
+};
+// gt_disps / est_disps [B, N, H, W] at full resolution; intrinsics [B, N, 4] at full resolution.
+FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const at::Tensor& est_poses,
+                   const at::Tensor& est_disps, const at::Tensor& intrinsics);
+
+}  // namespace fslam::train

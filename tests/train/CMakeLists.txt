@@ -1,0 +1,6 @@
+# Training layer tests. One source per line.
+fslam_add_test(NAME fslam_train_tests
+  SOURCES
+    losses_test.cpp
+    one_cycle_test.cpp
+  DEPS fslam_train)
