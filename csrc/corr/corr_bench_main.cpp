@@ -1,6 +1,7 @@
 // fslam_corr_bench: the correlation benchmark without the CLI (core-only builds, e.g. on a GPU machine).
 //   fslam_corr_bench [--device cpu|cuda] [--dtype float32|float16|bfloat16] [--edges 18,48] [--repeats N]
-//                    [--no-composite] [--threads N]
+//                    [--no-composite] [--scope all|lookup|full]
+//                    [--threads N] [--info]
 // Prints the Markdown table of corr_benchmark.h on stdout; progress on stderr.
 #include <ATen/Parallel.h>
 
@@ -32,8 +33,12 @@ int main(int argc, char** argv) {
         for (std::string item; std::getline(list, item, ',');) options.edges.push_back(std::stoll(item));
       } else if (arg == "--repeats") {
         options.repeats = std::stoll(value());
+      } else if (arg == "--scope") {
+        options.scope = value();
       } else if (arg == "--no-composite") {
         options.composite = false;
+      } else if (arg == "--info") {
+        std::cerr << at::get_parallel_info();
       } else if (arg == "--threads") {
         at::set_num_threads(std::stoi(value()));
       } else {

@@ -170,6 +170,8 @@ void CorrBenchOptions::check() const {
   FSLAM_CHECK(height >= 16 && width >= 16, "corr benchmark: height and width must be >= 16 (4 levels of >= 2 px), got ",
               height, "x", width);
   FSLAM_CHECK(channels >= 1, "corr benchmark: channels must be >= 1, got ", channels);
+  FSLAM_CHECK(scope == "all" || scope == "lookup" || scope == "full",
+              "corr benchmark: scope must be all, lookup or full, got '", scope, "'");
   FSLAM_CHECK(repeats >= 1, "corr benchmark: repeats must be >= 1, got ", repeats);
   FSLAM_CHECK(device == "cpu" || device == "cuda", "corr benchmark: device must be cpu or cuda, got '", device, "'");
   const at::ScalarType type = parse_dtype(dtype);
@@ -230,17 +232,19 @@ CorrBenchResult run_corr_benchmark(const CorrBenchOptions& options) {
     const at::Tensor coords_ref_leaf = coords_ref.detach().set_requires_grad(true);
     const at::Tensor flat = coords_leaf.reshape({E, h, w, 2}), flat_ref = coords_ref_leaf.reshape({E, h, w, 2});
 
+    // Composite: grid_sample per level, concatenated; kernel: corr_lookup_pyramid (all levels into one output).
     auto lookup = [&](bool composite) {
+      if (!composite) return corr_lookup_pyramid(leaves, flat, corr_options.radius);
       std::vector<at::Tensor> out;
       for (int64_t l = 0; l < corr_options.levels; ++l) {
         const double s = 1.0 / static_cast<double>(int64_t{1} << l);
-        out.push_back(composite ? reference_lookup(leaves[l], flat_ref * s, corr_options.radius)
-                                : corr_lookup(leaves[l], flat * s, corr_options.radius));
+        out.push_back(reference_lookup(leaves[l], flat_ref * s, corr_options.radius));
       }
       return at::cat(out, 1);
     };
     std::vector<at::Tensor> lookup_inputs = leaves;
     for (const bool bwd : {false, true}) {
+      if (options.scope == "full") break;
       const std::string pass = bwd ? "fwd+bwd" : "fwd";
       for (const bool composite : {true, false}) {
         if (composite && !options.composite) continue;
@@ -263,6 +267,7 @@ CorrBenchResult run_corr_benchmark(const CorrBenchOptions& options) {
     // The whole layer from the feature maps.
     const at::Tensor fmaps_leaf = fmaps.detach().set_requires_grad(true);
     for (const bool bwd : {false, true}) {
+      if (options.scope == "lookup") break;
       const std::string pass = bwd ? "fwd+bwd" : "fwd";
       auto run = [&](const std::function<at::Tensor()>& forward, const at::Tensor& coords_input) {
         return [&, forward, coords_input] {

@@ -72,12 +72,8 @@ at::Tensor CorrBlock::operator()(const at::Tensor& coords) const {
               op, ": coords must be [", batch_, ", ", edges_, ", ", height_, ", ", width_, ", 2], got ",
               coords.sizes());
   const at::Tensor flat = coords.reshape({batch_ * edges_, height_, width_, 2});
-  std::vector<at::Tensor> levels;
-  for (int64_t l = 0; l < options_.levels; ++l) {
-    const at::Tensor scaled = l == 0 ? flat : flat / static_cast<double>(int64_t{1} << l);
-    levels.push_back(corr_lookup(pyramid_[l], scaled, options_.radius));
-  }
-  return at::cat(levels, 1).view({batch_, edges_, options_.channels(), height_, width_});
+  return corr_lookup_pyramid(pyramid_, flat, options_.radius)
+      .view({batch_, edges_, options_.channels(), height_, width_});
 }
 
 }  // namespace fslam::corr

@@ -79,29 +79,32 @@ constexpr int64_t kPixelGrain = 32;
 
 template <typename T>
 void lookup_forward_cpu(const T* volume, const T* coords, T* out, int64_t M, int64_t h, int64_t w, int64_t h2,
-                        int64_t w2, int64_t radius) {
+                        int64_t w2, int64_t radius, T coord_scale, int64_t out_stride) {
   const int64_t hw = h * w, D = 2 * radius + 1, K = D + 1, slab = h2 * w2;
   at::parallel_for(0, M * hw, kPixelGrain, [&](int64_t begin, int64_t end) {
     std::vector<T> v(K * K);
     for (int64_t pix = begin; pix < end; ++pix) {
       const int64_t n = pix / hw, p = pix % hw;
-      const Window<T> win = make_window<T>(coords[2 * pix], coords[2 * pix + 1], radius, h2, w2);
+      const Window<T> win =
+          make_window<T>(coords[2 * pix] * coord_scale, coords[2 * pix + 1] * coord_scale, radius, h2, w2);
       gather(volume + pix * slab, win, K, h2, w2, v.data());
-      combine(v.data(), win, D, out + n * D * D * hw + p, hw);
+      combine(v.data(), win, D, out + n * out_stride + p, hw);
     }
   });
 }
 
 template <typename T>
 void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T* grad_volume, T* grad_coords,
-                         int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius) {
+                         int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, T coord_scale,
+                         int64_t grad_out_stride, bool accumulate) {
   const int64_t hw = h * w, D = 2 * radius + 1, K = D + 1, slab = h2 * w2;
   at::parallel_for(0, M * hw, kPixelGrain, [&](int64_t begin, int64_t end) {
     std::vector<T> v(K * K);
     for (int64_t pix = begin; pix < end; ++pix) {
       const int64_t n = pix / hw, p = pix % hw;
-      const Window<T> win = make_window<T>(coords[2 * pix], coords[2 * pix + 1], radius, h2, w2);
-      const T* go = grad_out + n * D * D * hw + p;
+      const Window<T> win =
+          make_window<T>(coords[2 * pix] * coord_scale, coords[2 * pix + 1] * coord_scale, radius, h2, w2);
+      const T* go = grad_out + n * grad_out_stride + p;
       if (grad_volume != nullptr) {
         T* g = grad_volume + pix * slab;
         std::fill(g, g + slab, T(0));
@@ -114,7 +117,10 @@ void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T*
       }
       if (grad_coords != nullptr) {
         gather(volume + pix * slab, win, K, h2, w2, v.data());
-        coord_grad(v.data(), win, D, go, hw, grad_coords + 2 * pix, grad_coords + 2 * pix + 1);
+        T gx, gy;
+        coord_grad(v.data(), win, D, go, hw, &gx, &gy);
+        grad_coords[2 * pix] = (accumulate ? grad_coords[2 * pix] : T(0)) + coord_scale * gx;
+        grad_coords[2 * pix + 1] = (accumulate ? grad_coords[2 * pix + 1] : T(0)) + coord_scale * gy;
       }
     }
   });
@@ -300,9 +306,9 @@ void alt_backward_cpu(const T* fmap1, const T* pooled, const T* coords, const in
 
 #define FSLAM_CORR_INSTANTIATE(T)                                                                                \
   template void lookup_forward_cpu<T>(const T*, const T*, T*, int64_t, int64_t, int64_t, int64_t, int64_t,        \
-                                      int64_t);                                                                  \
+                                      int64_t, T, int64_t);                                                      \
   template void lookup_backward_cpu<T>(const T*, const T*, const T*, T*, T*, int64_t, int64_t, int64_t, int64_t,  \
-                                       int64_t, int64_t);                                                        \
+                                       int64_t, int64_t, T, int64_t, bool);                                      \
   template void alt_forward_cpu<T>(const T*, const T*, const T*, const int64_t*, const int64_t*, T*,              \
                                    const AltSizes&);                                                             \
   template void alt_backward_cpu<T>(const T*, const T*, const T*, const int64_t*, const int64_t*, const T*, T*,   \

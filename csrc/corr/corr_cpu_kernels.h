@@ -9,16 +9,18 @@
 
 namespace fslam::corr::kernels {
 
-// volume [M, h, w, h2, w2], coords [M, h, w, 2] → out [M, D², h, w], D = 2r+1.
+// One pyramid level: volume [M, h, w, h2, w2], coords [M, h, w, 2] (sampled at coords · coord_scale) → out
+// [M, D², h, w] with D = 2r+1, written at out + n·out_stride (so several levels can share one output tensor).
 template <typename T>
 void lookup_forward_cpu(const T* volume, const T* coords, T* out, int64_t M, int64_t h, int64_t w, int64_t h2,
-                        int64_t w2, int64_t radius);
+                        int64_t w2, int64_t radius, T coord_scale, int64_t out_stride);
 
-// grad_out [M, D², h, w] → grad_volume [M, h, w, h2, w2] (fully written; null: skipped), grad_coords [M, h, w, 2]
-// (null: skipped).
+// grad_out (layout of the forward's out, same stride) → grad_volume [M, h, w, h2, w2] (fully written; null:
+// skipped), grad_coords [M, h, w, 2] (coord_scale · gradient, written or, with accumulate, added; null: skipped).
 template <typename T>
 void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T* grad_volume, T* grad_coords,
-                         int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius);
+                         int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, T coord_scale,
+                         int64_t grad_out_stride, bool accumulate);
 
 // fmap1 [B, N, h, w, C] (channels-last), pooled [B, N, S, C], coords [B, E, h, w, 2] (level-0 pixels), ii/jj [E]
 // → out [B, E, levels·D², h, w].

@@ -44,38 +44,56 @@ void check_radius(int64_t radius, const char* op) {
 
 bool cuda_kernels_compiled() { return true; }
 
-at::Tensor lookup_forward_cuda(const at::Tensor& volume, const at::Tensor& coords, int64_t radius) {
+at::Tensor lookup_forward_cuda(const std::vector<at::Tensor>& levels, const at::Tensor& coords, int64_t radius) {
   const char* op = "corr_lookup";
   check_radius(radius, op);
-  const c10::cuda::CUDAGuard guard(volume.device());
-  const int64_t M = volume.size(0), h = volume.size(1), w = volume.size(2), h2 = volume.size(3), w2 = volume.size(4);
-  const int64_t D = 2 * radius + 1;
+  const at::Tensor& first = levels.front();
+  const c10::cuda::CUDAGuard guard(first.device());
+  const int64_t M = first.size(0), h = first.size(1), w = first.size(2), L = static_cast<int64_t>(levels.size());
+  const int64_t DD = (2 * radius + 1) * (2 * radius + 1);
   const at::Tensor coords32 = coords.to(at::kFloat).contiguous();
-  at::Tensor out = at::empty({M, D * D, h, w}, volume.options());
-  check_launch(kernels::lookup_forward_cuda(cuda_scalar(volume.scalar_type(), op), volume.data_ptr(),
-                                            coords32.data_ptr<float>(), out.data_ptr(), M, h, w, h2, w2, radius,
-                                            c10::cuda::getCurrentCUDAStream(volume.device().index()).stream()),
-               op);
+  at::Tensor out = at::empty({M, L * DD, h, w}, first.options());
+  const auto stream = c10::cuda::getCurrentCUDAStream(first.device().index()).stream();
+  for (int64_t l = 0; l < L; ++l) {
+    const at::Tensor& v = levels[l];
+    check_launch(kernels::lookup_forward_cuda(cuda_scalar(v.scalar_type(), op), v.data_ptr(),
+                                              coords32.data_ptr<float>(),
+                                              static_cast<char*>(out.data_ptr()) + l * DD * h * w * out.element_size(),
+                                              M, h, w, v.size(3), v.size(4), radius,
+                                              1.0f / static_cast<float>(int64_t{1} << l), L * DD * h * w, stream),
+                 op);
+  }
   return out;
 }
 
-std::tuple<at::Tensor, at::Tensor> lookup_backward_cuda(const at::Tensor& volume, const at::Tensor& coords,
-                                                        const at::Tensor& grad_out, int64_t radius,
-                                                        bool need_volume, bool need_coords) {
+std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward_cuda(const std::vector<at::Tensor>& levels,
+                                                                     const at::Tensor& coords,
+                                                                     const at::Tensor& grad_out, int64_t radius,
+                                                                     const std::vector<bool>& need_levels,
+                                                                     bool need_coords) {
   const char* op = "corr_lookup backward";
   check_radius(radius, op);
-  const c10::cuda::CUDAGuard guard(volume.device());
-  const int64_t M = volume.size(0), h = volume.size(1), w = volume.size(2), h2 = volume.size(3), w2 = volume.size(4);
+  const at::Tensor& first = levels.front();
+  const c10::cuda::CUDAGuard guard(first.device());
+  const int64_t M = first.size(0), h = first.size(1), w = first.size(2), L = static_cast<int64_t>(levels.size());
+  const int64_t DD = (2 * radius + 1) * (2 * radius + 1);
   const at::Tensor coords32 = coords.to(at::kFloat).contiguous();
-  at::Tensor grad_volume = need_volume ? at::zeros_like(volume) : at::Tensor();
+  std::vector<at::Tensor> grads(L);
   at::Tensor grad_coords32 = need_coords ? at::empty_like(coords32) : at::Tensor();
-  check_launch(kernels::lookup_backward_cuda(
-                   cuda_scalar(volume.scalar_type(), op), volume.data_ptr(), coords32.data_ptr<float>(),
-                   grad_out.data_ptr(), need_volume ? grad_volume.data_ptr() : nullptr,
-                   need_coords ? grad_coords32.data_ptr<float>() : nullptr, M, h, w, h2, w2, radius,
-                   c10::cuda::getCurrentCUDAStream(volume.device().index()).stream()),
-               op);
-  return {grad_volume, need_coords ? grad_coords32.to(coords.scalar_type()) : at::Tensor()};
+  const auto stream = c10::cuda::getCurrentCUDAStream(first.device().index()).stream();
+  for (int64_t l = 0; l < L; ++l) {
+    if (!need_levels[l] && !need_coords) continue;
+    const at::Tensor& v = levels[l];
+    if (need_levels[l]) grads[l] = at::zeros_like(v);
+    check_launch(kernels::lookup_backward_cuda(
+                     cuda_scalar(v.scalar_type(), op), v.data_ptr(), coords32.data_ptr<float>(),
+                     static_cast<const char*>(grad_out.data_ptr()) + l * DD * h * w * grad_out.element_size(),
+                     need_levels[l] ? grads[l].data_ptr() : nullptr,
+                     need_coords ? grad_coords32.data_ptr<float>() : nullptr, M, h, w, v.size(3), v.size(4), radius,
+                     1.0f / static_cast<float>(int64_t{1} << l), L * DD * h * w, /*accumulate=*/l > 0, stream),
+                 op);
+  }
+  return {grads, need_coords ? grad_coords32.to(coords.scalar_type()) : at::Tensor()};
 }
 
 at::Tensor alt_forward_cuda(const at::Tensor& fmap1, const at::Tensor& pooled, const at::Tensor& coords,
@@ -130,9 +148,12 @@ namespace {
 }
 }  // namespace
 
-at::Tensor lookup_forward_cuda(const at::Tensor&, const at::Tensor&, int64_t) { no_cuda("corr_lookup"); }
-std::tuple<at::Tensor, at::Tensor> lookup_backward_cuda(const at::Tensor&, const at::Tensor&, const at::Tensor&,
-                                                        int64_t, bool, bool) {
+at::Tensor lookup_forward_cuda(const std::vector<at::Tensor>&, const at::Tensor&, int64_t) {
+  no_cuda("corr_lookup");
+}
+std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward_cuda(const std::vector<at::Tensor>&,
+                                                                     const at::Tensor&, const at::Tensor&, int64_t,
+                                                                     const std::vector<bool>&, bool) {
   no_cuda("corr_lookup backward");
 }
 at::Tensor alt_forward_cuda(const at::Tensor&, const at::Tensor&, const at::Tensor&, const at::Tensor&,

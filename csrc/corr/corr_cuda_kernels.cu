@@ -29,14 +29,15 @@ __device__ __forceinline__ float corner_value(const T* slab, const Window<float>
 template <typename T>
 __global__ void lookup_forward_kernel(const T* __restrict__ volume, const float* __restrict__ coords,
                                       T* __restrict__ out, int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2,
-                                      int64_t radius) {
+                                      int64_t radius, float coord_scale, int64_t out_stride) {
   const int64_t hw = h * w;
   const int64_t pix = blockIdx.x * static_cast<int64_t>(blockDim.x) + threadIdx.x;
   if (pix >= M * hw) return;
   const int64_t n = pix / hw, p = pix % hw, D = 2 * radius + 1;
-  const Window<float> win = make_window<float>(coords[2 * pix], coords[2 * pix + 1], radius, h2, w2);
+  const Window<float> win =
+      make_window<float>(coords[2 * pix] * coord_scale, coords[2 * pix + 1] * coord_scale, radius, h2, w2);
   const T* slab = volume + pix * h2 * w2;
-  T* o = out + n * D * D * hw + p;
+  T* o = out + n * out_stride + p;
   const float w00 = (1.0f - win.dx) * (1.0f - win.dy), w10 = win.dx * (1.0f - win.dy);
   const float w01 = (1.0f - win.dx) * win.dy, w11 = win.dx * win.dy;
   for (int64_t a = 0; a < D; ++a) {
@@ -53,13 +54,15 @@ template <typename T>
 __global__ void lookup_backward_kernel(const T* __restrict__ volume, const float* __restrict__ coords,
                                        const T* __restrict__ grad_out, T* __restrict__ grad_volume,
                                        float* __restrict__ grad_coords, int64_t M, int64_t h, int64_t w, int64_t h2,
-                                       int64_t w2, int64_t radius) {
+                                       int64_t w2, int64_t radius, float coord_scale, int64_t grad_out_stride,
+                                       bool accumulate) {
   const int64_t hw = h * w;
   const int64_t pix = blockIdx.x * static_cast<int64_t>(blockDim.x) + threadIdx.x;
   if (pix >= M * hw) return;
   const int64_t n = pix / hw, p = pix % hw, D = 2 * radius + 1, K = D + 1;
-  const Window<float> win = make_window<float>(coords[2 * pix], coords[2 * pix + 1], radius, h2, w2);
-  const T* go = grad_out + n * D * D * hw + p;
+  const Window<float> win =
+      make_window<float>(coords[2 * pix] * coord_scale, coords[2 * pix + 1] * coord_scale, radius, h2, w2);
+  const T* go = grad_out + n * grad_out_stride + p;
   if (grad_volume != nullptr) {
     T* g = grad_volume + pix * h2 * w2;
     for (int64_t i = 0; i < K; ++i) {
@@ -82,8 +85,8 @@ __global__ void lookup_backward_kernel(const T* __restrict__ volume, const float
         sy += t * ((1.0f - win.dx) * (v01 - v00) + win.dx * (v11 - v10));
       }
     }
-    grad_coords[2 * pix] = sx;
-    grad_coords[2 * pix + 1] = sy;
+    grad_coords[2 * pix] = (accumulate ? grad_coords[2 * pix] : 0.0f) + coord_scale * sx;
+    grad_coords[2 * pix + 1] = (accumulate ? grad_coords[2 * pix + 1] : 0.0f) + coord_scale * sy;
   }
 }
 
@@ -252,23 +255,25 @@ int64_t blocks_for(int64_t n, int64_t per_block) { return (n + per_block - 1) / 
 
 template <typename T>
 cudaError_t lookup_forward_typed(const void* volume, const float* coords, void* out, int64_t M, int64_t h,
-                                 int64_t w, int64_t h2, int64_t w2, int64_t radius, cudaStream_t stream) {
+                                 int64_t w, int64_t h2, int64_t w2, int64_t radius, float coord_scale,
+                                 int64_t out_stride, cudaStream_t stream) {
   const int64_t n = M * h * w;
   if (n == 0) return cudaSuccess;
   lookup_forward_kernel<T><<<blocks_for(n, kThreads), kThreads, 0, stream>>>(
-      static_cast<const T*>(volume), coords, static_cast<T*>(out), M, h, w, h2, w2, radius);
+      static_cast<const T*>(volume), coords, static_cast<T*>(out), M, h, w, h2, w2, radius, coord_scale, out_stride);
   return cudaGetLastError();
 }
 
 template <typename T>
 cudaError_t lookup_backward_typed(const void* volume, const float* coords, const void* grad_out, void* grad_volume,
                                   float* grad_coords, int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2,
-                                  int64_t radius, cudaStream_t stream) {
+                                  int64_t radius, float coord_scale, int64_t grad_out_stride, bool accumulate,
+                                  cudaStream_t stream) {
   const int64_t n = M * h * w;
   if (n == 0) return cudaSuccess;
   lookup_backward_kernel<T><<<blocks_for(n, kThreads), kThreads, 0, stream>>>(
       static_cast<const T*>(volume), coords, static_cast<const T*>(grad_out), static_cast<T*>(grad_volume),
-      grad_coords, M, h, w, h2, w2, radius);
+      grad_coords, M, h, w, h2, w2, radius, coord_scale, grad_out_stride, accumulate);
   return cudaGetLastError();
 }
 
@@ -330,17 +335,21 @@ cudaError_t alt_backward_typed(const void* fmap1, const void* pooled, const floa
   return cudaErrorInvalidValue
 
 cudaError_t lookup_forward_cuda(CudaScalar type, const void* volume, const float* coords, void* out, int64_t M,
-                                int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, cudaStream_t stream) {
+                                int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, float coord_scale,
+                                int64_t out_stride, cudaStream_t stream) {
   if (radius < 0 || radius > kCudaMaxRadius) return cudaErrorInvalidValue;
-  FSLAM_CORR_DISPATCH(type, lookup_forward_typed<T>(volume, coords, out, M, h, w, h2, w2, radius, stream));
+  FSLAM_CORR_DISPATCH(type, lookup_forward_typed<T>(volume, coords, out, M, h, w, h2, w2, radius, coord_scale,
+                                                    out_stride, stream));
 }
 
 cudaError_t lookup_backward_cuda(CudaScalar type, const void* volume, const float* coords, const void* grad_out,
                                  void* grad_volume, float* grad_coords, int64_t M, int64_t h, int64_t w, int64_t h2,
-                                 int64_t w2, int64_t radius, cudaStream_t stream) {
+                                 int64_t w2, int64_t radius, float coord_scale, int64_t grad_out_stride,
+                                 bool accumulate, cudaStream_t stream) {
   if (radius < 0 || radius > kCudaMaxRadius) return cudaErrorInvalidValue;
   FSLAM_CORR_DISPATCH(type, lookup_backward_typed<T>(volume, coords, grad_out, grad_volume, grad_coords, M, h, w,
-                                                     h2, w2, radius, stream));
+                                                     h2, w2, radius, coord_scale, grad_out_stride, accumulate,
+                                                     stream));
 }
 
 cudaError_t alt_forward_cuda(CudaScalar type, const void* fmap1, const void* pooled, const float* coords,

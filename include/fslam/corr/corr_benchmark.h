@@ -21,6 +21,7 @@ struct CorrBenchOptions {
   std::string device = "cpu";   // "cpu" or "cuda"
   std::string dtype = "float32";  // float32, float16, bfloat16 (the last two: CUDA only)
   bool composite = true;        // include the composite reference (slow and memory-hungry at 48 edges)
+  std::string scope = "all";    // "lookup" (pyramid given), "full" (from the feature maps) or "all"
   uint64_t seed = 0;
 
   void check() const;  // throws fslam::Error naming the field

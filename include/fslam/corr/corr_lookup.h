@@ -17,8 +17,15 @@
 
 #include <ATen/core/Tensor.h>
 
+#include <vector>
+
 namespace fslam::corr {
 
 at::Tensor corr_lookup(const at::Tensor& volume, const at::Tensor& coords, int64_t radius);
+
+// All levels of a pyramid in one op, written straight into one output: levels[l] [M, h, w, h_l, w_l] (same dtype
+// and device), coords [M, h, w, 2] in level-0 pixels → [M, L·(2r+1)², h, w], level l sampled at coords / 2^l
+// (DROID-SLAM's convention; corr_block.h) into channels [l·(2r+1)², (l+1)·(2r+1)²).
+at::Tensor corr_lookup_pyramid(const std::vector<at::Tensor>& levels, const at::Tensor& coords, int64_t radius);
 
 }  // namespace fslam::corr

@@ -1,0 +1,15 @@
+// `fslam bench <kernel>`: benchmarks of the kernels, time and peak memory as Markdown tables. One file per
+// benchmark (bench_<name>_command.cpp) defines add_bench_<name>_command; register it below.
+#include "command.h"
+
+namespace fslam::cli {
+
+void add_bench_corr_command(CLI::App& bench);  // bench_corr_command.cpp
+
+void add_bench_command(CLI::App& app) {
+  CLI::App* bench = app.add_subcommand("bench", "benchmarks of the kernels (time and peak memory, Markdown)");
+  bench->require_subcommand(1);
+  add_bench_corr_command(*bench);
+}
+
+}  // namespace fslam::cli
