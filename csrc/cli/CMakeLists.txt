@@ -11,7 +11,8 @@ add_executable(fslam
   config_command.cpp
   version_command.cpp
   evaluate_traj_command.cpp
-  evaluate_command.cpp)
+  evaluate_command.cpp
+  evaluate_map_command.cpp)
 target_include_directories(fslam PRIVATE ${PROJECT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fslam PRIVATE fslam_io fslam_geom CLI11::CLI11)
 target_link_libraries(fslam PRIVATE fslam_eval)

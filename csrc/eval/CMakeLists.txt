@@ -11,7 +11,8 @@ add_library(fslam_eval STATIC
   kd_tree.cpp
   map_metrics.cpp
   auc.cpp
-  dataset_evaluation.cpp)
+  dataset_evaluation.cpp
+  point_cloud_io.cpp)
 target_link_libraries(fslam_eval PUBLIC Eigen3::Eigen PRIVATE fslam::opencv)
 target_include_directories(fslam_eval PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)

@@ -7,6 +7,7 @@ add_executable(fslam_eval_tests
   trajectory_plot_test.cpp
   map_metrics_test.cpp
   dataset_evaluation_test.cpp
+  point_cloud_io_test.cpp
   evo_crosscheck_test.cpp)
 target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest GTest::gtest_main)
 target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -25,7 +26,7 @@ gtest_discover_tests(fslam_eval_tests
 
 # End-to-end checks of the two subcommands, when the fslam program is part of this build.
 if(TARGET fslam)
-  foreach(case traj_sim3 traj_se3_tum_rule traj_euroc_kitti traj_json_plot_rpe traj_errors dataset_tum)
+  foreach(case traj_sim3 traj_se3_tum_rule traj_euroc_kitti traj_json_plot_rpe traj_errors dataset_tum map)
     add_test(NAME eval_cli.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli_test.sh $<TARGET_FILE:fslam>
                      ${PROJECT_SOURCE_DIR}/../shared/data ${case})

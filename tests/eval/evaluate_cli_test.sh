@@ -60,6 +60,20 @@ case $CASE in
     grep -q "^xyz,32,0.00975458" "$TMP/results/ate_tum.csv" || fail "csv row"
     [ -s "$TMP/results/ate_tum.md" ] || fail "no markdown table written"
     ;;
+  map)
+    ply() {  # ply FILE Z: a 3x3 grid of points, spacing 0.2 m, at height Z
+      { printf 'ply\nformat ascii 1.0\nelement vertex 9\nproperty float x\nproperty float y\nproperty float z\nend_header\n'
+        for i in 0 1 2; do for j in 0 1 2; do echo "0.$((2 * i)) 0.$((2 * j)) $2"; done; done; } >"$1"
+    }
+    ply "$TMP/est.ply" 0.1; ply "$TMP/gt.ply" 0; ply "$TMP/far.ply" 0.9
+    "$FSLAM" evaluate-map "$TMP/est.ply" "$TMP/gt.ply" >"$TMP/out" 2>&1 || fail "exit status $?"
+    expect "accuracy 0.1"; expect "completion 0.1"; expect "chamfer 0.1"
+    "$FSLAM" evaluate-map "$TMP/far.ply" "$TMP/gt.ply" --json >"$TMP/out" 2>&1 || fail "json exit status $?"
+    expect '"accuracy": 0.5,'
+    "$FSLAM" evaluate-map "$TMP/est.ply" "$TMP/gt.ply" --traj-ref "$DATA/V102.txt" >"$TMP/out" 2>&1 \
+      && fail "one trajectory accepted"
+    expect "--traj-est"
+    ;;
   *) echo "unknown case $CASE"; exit 2 ;;
 esac
 echo "ok $CASE"
