@@ -16,8 +16,6 @@ namespace fslam::cli {
 
 void add_version_command(CLI::App& app);
 void add_config_command(CLI::App& app);
-void add_evaluate_traj_command(CLI::App& app);
-void add_evaluate_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_evaluate_traj_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);
