@@ -101,8 +101,9 @@ UndistortMaps make_undistort_maps(const Camera& camera) {
 cv::Mat apply_resize_crop(const cv::Mat& image, const ResizeCrop& rc, int interpolation) {
   cv::Mat resized = image;
   if (rc.resized_width != image.cols || rc.resized_height != image.rows) {
-    int method = interpolation;
-    if (method != cv::INTER_NEAREST) {
+    // INTER_NEAREST maps x_dst to floor(x_dst / s), half a pixel off the centre convention; _EXACT does not.
+    int method = interpolation == cv::INTER_NEAREST ? cv::INTER_NEAREST_EXACT : interpolation;
+    if (method != cv::INTER_NEAREST_EXACT) {
       method = (rc.resized_width < image.cols && rc.resized_height < image.rows) ? cv::INTER_AREA : cv::INTER_LINEAR;
     }
     cv::resize(image, resized, cv::Size(static_cast<int>(rc.resized_width), static_cast<int>(rc.resized_height)), 0,

@@ -1,0 +1,266 @@
+// TartanAir training data on a small generated set: frame graph (and its cache), clip sampler, augmentation
+// consistency, validation split, and the loader's determinism.
+#include "fslam/data/tartanair_dataset.h"
+
+#include <ATen/ATen.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <fstream>
+#include <set>
+
+#include "fslam/data/clip_loader.h"
+#include "fslam/data/synth.h"
+#include "fslam/geom/projective.h"
+#include "fslam/io/npy.h"
+#include "fslam/util/check.h"
+#include "test_support.h"
+
+namespace fslam::data {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TartanAirDatasetTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::temp_directory_path() / ("fslam_test_tartanair_" + std::to_string(::getpid())));
+    fs::remove_all(*root_);
+    SynthOptions options;
+    options.width = 320;
+    options.height = 240;
+    options.intrinsics = {160, 160, 160, 120};
+    options.frames = 40;
+    options.seed = 3;
+    options.step = 0.08;
+    write_synth_dataset(*root_, options, 2);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+  static fs::path* root_;
+};
+fs::path* TartanAirDatasetTest::root_ = nullptr;
+
+// Mean induced flow of pair (i, j) by the geometry layer (geom::induced_flow) on the depth subsampled at pixels
+// (s/2 + s·a, s/2 + s·b), whose grid intrinsics are (fx/s, fy/s, (cx − s/2)/s, (cy − s/2)/s); flow × s = pixels.
+double reference_mean_flow(const TartanAirSequence& seq, int64_t i, int64_t j, int64_t s, double depth_scale,
+                           double* valid_fraction) {
+  auto grid_disp = [&](int64_t f) {
+    const at::Tensor depth = (io::read_npy(seq.depths[f]).to(at::kFloat) / depth_scale)
+                                 .slice(0, s / 2, at::nullopt, s)
+                                 .slice(1, s / 2, at::nullopt, s);
+    return at::where(depth > 0, depth.reciprocal(), at::zeros_like(depth));
+  };
+  const at::Tensor disps = at::stack({grid_disp(i), grid_disp(j)}).unsqueeze(0);
+  std::vector<float> p;
+  for (int64_t f : {i, j}) p.insert(p.end(), seq.cam_from_world[f].begin(), seq.cam_from_world[f].end());
+  const at::Tensor poses = at::tensor(p, at::kFloat).view({1, 2, 7});
+  const auto& k = seq.intrinsics;
+  const at::Tensor grid_k =
+      at::tensor({static_cast<float>(k[0] / s), static_cast<float>(k[1] / s), static_cast<float>((k[2] - s / 2) / s),
+                  static_cast<float>((k[3] - s / 2) / s)})
+          .view({1, 1, 4})
+          .expand({1, 2, 4});
+  const geom::InducedFlow flow =
+      geom::induced_flow(poses, disps, grid_k, at::tensor({int64_t{0}}), at::tensor({int64_t{1}}));
+  const at::Tensor valid = flow.valid[0][0] & (disps[0][0] > 0);
+  *valid_fraction = valid.to(at::kDouble).mean().item<double>();
+  return (flow.flow[0][0].norm(2, -1) * s).masked_select(valid).to(at::kDouble).mean().item<double>();
+}
+
+TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionKey) {
+  TartanAirOptions options;
+  const TartanAirDataset dataset(*root_, Split::kAll, options);
+  ASSERT_EQ(dataset.sequences().size(), 2u);
+  const TartanAirSequence& seq = dataset.sequences()[0];
+  EXPECT_EQ(seq.name, "synth_000/Easy/P000");
+  EXPECT_EQ(seq.images.size(), 40u);
+  EXPECT_FALSE(seq.graph_from_cache);
+  EXPECT_TRUE(fs::is_regular_file(seq.dir / "frame_graph.npy"));
+  // Every pair within max_offset is either in the graph with the reference flow, or below the validity threshold.
+  int checked = 0;
+  for (int64_t i : {0, 7, 20, 39}) {
+    std::map<int64_t, float> row(seq.graph[i].begin(), seq.graph[i].end());
+    for (int64_t j : {i - 9, i - 1, i + 1, i + 3, i + 12}) {
+      if (j < 0 || j >= 40) continue;
+      double fraction = 0;
+      const double flow = reference_mean_flow(seq, i, j, options.graph_subsample, options.depth_scale, &fraction);
+      if (fraction < options.min_valid_fraction) {
+        EXPECT_EQ(row.count(j), 0u) << i << "," << j;
+        continue;
+      }
+      ASSERT_EQ(row.count(j), 1u) << i << "," << j << " valid " << fraction;
+      EXPECT_NEAR(row[j], flow, 1e-3 * flow + 1e-2) << i << "," << j;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 8);
+  // Flow grows with the frame offset on a smooth path.
+  std::map<int64_t, float> row(seq.graph[10].begin(), seq.graph[10].end());
+  EXPECT_LT(row[11], row[14]);
+
+  // Second open: from the cache, identical.
+  const TartanAirDataset again(*root_, Split::kAll, options);
+  EXPECT_TRUE(again.sequences()[0].graph_from_cache);
+  EXPECT_EQ(again.sequences()[0].graph, seq.graph);
+  // Other parameters → another key → rebuilt.
+  TartanAirOptions other = options;
+  other.graph_subsample = 16;
+  EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, other).sequences()[0].graph_from_cache);
+  EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);
+  // Edited poses → stale → rebuilt.
+  const fs::path pose_file = seq.dir / "pose_left.txt";
+  std::string text;
+  {
+    std::ifstream in(pose_file);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  std::ofstream(pose_file) << text << "";
+  EXPECT_TRUE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);  // same content
+  std::string edited = text;
+  edited[3] = edited[3] == '1' ? '2' : '1';
+  std::ofstream(pose_file) << edited;
+  EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);
+  std::ofstream(pose_file) << text;
+  TartanAirDataset(*root_, Split::kAll, options);  // restore the cache for the other tests
+}
+
+TEST_F(TartanAirDatasetTest, ValidationSplitHoldsOutListedSequences) {
+  TartanAirOptions options;
+  options.validation = {"synth_001"};
+  const TartanAirDataset train(*root_, Split::kTrain, options);
+  const TartanAirDataset val(*root_, Split::kValidation, options);
+  ASSERT_EQ(train.sequences().size(), 1u);
+  ASSERT_EQ(val.sequences().size(), 1u);
+  EXPECT_EQ(train.sequences()[0].name, "synth_000/Easy/P000");
+  EXPECT_EQ(val.sequences()[0].name, "synth_001/Easy/P000");
+  options.validation = {"nothing"};
+  EXPECT_THROW(TartanAirDataset(*root_, Split::kValidation, options), Error);
+}
+
+TEST_F(TartanAirDatasetTest, ClipsHave18EdgesChainedFlowsAndConsistentIntrinsics) {
+  const TartanAirDataset dataset(*root_, Split::kAll);
+  ClipOptions options;
+  // A narrower flow band than the default [8, 96]: consecutive frames then see the surfaces from similar angles,
+  // so the photometric warp below is sharp enough to detect 2 px of principal-point error.
+  options.max_flow = 24;
+  SamplerStats stats;
+  std::mt19937_64 rng(11);
+  for (int trial = 0; trial < 2; ++trial) {
+    const Clip clip = sample_clip(dataset, options, rng, stats);
+    EXPECT_EQ(clip.images.sizes(), at::IntArrayRef({6, 3, 384, 512}));
+    EXPECT_EQ(clip.images.scalar_type(), at::kByte);
+    EXPECT_EQ(clip.disps.sizes(), at::IntArrayRef({6, 384, 512}));
+    EXPECT_EQ(clip.poses.sizes(), at::IntArrayRef({6, 7}));
+    EXPECT_EQ(clip.intrinsics.sizes(), at::IntArrayRef({6, 4}));
+    ASSERT_EQ(clip.ii.numel(), 18);
+    EXPECT_TRUE(((clip.ii - clip.jj).abs() <= 2).all().item<bool>());
+    EXPECT_FALSE((clip.ii == clip.jj).any().item<bool>());
+    // Mean inverse depth is 1.
+    EXPECT_NEAR(clip.disps.masked_select(clip.disps > 0).mean().item<double>(), 1.0, 1e-4);
+    // Consecutive frames: distinct, and their graph flow is in [8, 96].
+    const TartanAirSequence* seq = nullptr;
+    for (const auto& s : dataset.sequences()) seq = s.name == clip.sequence ? &s : seq;
+    ASSERT_NE(seq, nullptr);
+    EXPECT_EQ(std::set<int64_t>(clip.frame_ids.begin(), clip.frame_ids.end()).size(), 6u);
+    for (size_t f = 1; f < clip.frame_ids.size(); ++f) {
+      std::map<int64_t, float> row(seq->graph[clip.frame_ids[f - 1]].begin(), seq->graph[clip.frame_ids[f - 1]].end());
+      ASSERT_EQ(row.count(clip.frame_ids[f]), 1u);
+      EXPECT_GE(row[clip.frame_ids[f]], 8.0);
+      EXPECT_LE(row[clip.frame_ids[f]], 24.0);
+    }
+    // Intrinsics, scaled poses and normalised depths after the random scale + crop are consistent with the pixels:
+    // warping frame 1 onto frame 0 with the induced flow matches frame 0 on visible pixels, better than with
+    // intrinsics that are slightly off (a principal point 2 px away, a focal length 3 % off).
+    const int64_t h = 384, w = 512;
+    const at::Tensor ii = at::tensor({int64_t{0}}), jj = at::tensor({int64_t{1}});
+    const at::Tensor image0 = clip.images[0].to(at::kFloat);
+    at::Tensor mask;
+    auto warp_error = [&](const at::Tensor& intrinsics, bool identity) {
+      const geom::EdgeProjection proj = geom::project_edges(clip.poses.unsqueeze(0), clip.disps.unsqueeze(0),
+                                                            intrinsics.unsqueeze(0), ii, jj, false);
+      const at::Tensor coords = identity ? geom::pixel_grid(h, w, clip.disps.options()) : proj.coords[0][0];
+      const at::Tensor grid =
+          at::stack({coords.select(-1, 0) / (w - 1) * 2 - 1, coords.select(-1, 1) / (h - 1) * 2 - 1}, -1).unsqueeze(0);
+      const at::Tensor warped = at::grid_sampler(clip.images[1].unsqueeze(0).to(at::kFloat), grid, 0, 0, true)[0];
+      if (!mask.defined()) {  // visible pixels under the true intrinsics
+        const at::Tensor disp_j = at::grid_sampler(clip.disps[1].view({1, 1, h, w}), grid, 1, 0, true)[0][0];
+        const at::Tensor disp_pred = clip.disps[0] / proj.points[0][0].select(-1, 2);
+        mask = proj.valid[0][0] & (clip.disps[0] > 0) & ((disp_j - disp_pred).abs() < 0.01 * disp_pred);
+      }
+      return (warped - image0).abs().masked_select(mask.unsqueeze(0).expand({3, h, w})).mean().item<double>();
+    };
+    const double error = warp_error(clip.intrinsics, false);
+    ASSERT_GT(mask.to(at::kFloat).mean().item<double>(), 0.2);
+    const double identity = warp_error(clip.intrinsics, true);
+    EXPECT_LT(error, 0.25 * identity) << "identity " << identity;
+    for (const auto& [index, delta] : std::vector<std::pair<int, double>>{{2, 2.0}, {2, -2.0}, {3, 2.0}, {3, -2.0}}) {
+      at::Tensor off = clip.intrinsics.clone();
+      off.select(1, index).add_(delta);
+      EXPECT_LT(error, warp_error(off, false)) << "c" << (index == 2 ? "x" : "y") << " " << delta;
+    }
+    for (const double factor : {0.97, 1.03}) {
+      at::Tensor off = clip.intrinsics.clone();
+      off.narrow(1, 0, 2).mul_(factor);
+      EXPECT_LT(error, warp_error(off, false)) << "f x " << factor;
+    }
+  }
+  EXPECT_EQ(stats.clips.load(), 2);
+}
+
+TEST_F(TartanAirDatasetTest, ImpossibleFlowRangeIsAnErrorNamingTheThreshold) {
+  const TartanAirDataset dataset(*root_, Split::kAll);
+  ClipOptions options;
+  options.min_flow = 900;
+  options.max_flow = 1000;
+  options.max_attempts = 5;
+  SamplerStats stats;
+  std::mt19937_64 rng(1);
+  try {
+    sample_clip(dataset, options, rng, stats);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find("[900, 1000]"), std::string::npos) << error.what();
+  }
+  EXPECT_EQ(stats.skipped_no_neighbour.load(), 5);
+}
+
+TEST_F(TartanAirDatasetTest, LoaderIsDeterministicPerSeedAndRank) {
+  auto dataset = std::make_shared<const TartanAirDataset>(*root_, Split::kAll);
+  ClipOptions clip;
+  clip.height = 128;  // small crops keep the test fast
+  clip.width = 160;
+  auto draw = [&](int64_t workers, uint64_t seed, int64_t rank, int64_t start, int n) {
+    LoaderOptions options;
+    options.workers = workers;
+    options.queue_size = 3;
+    options.seed = seed;
+    options.rank = rank;
+    options.start_index = start;
+    ClipLoader loader(dataset, clip, options);
+    std::vector<Clip> clips;
+    for (int k = 0; k < n; ++k) clips.push_back(loader.next());
+    EXPECT_EQ(loader.position(), start + n);
+    return clips;
+  };
+  const auto a = draw(2, 5, 0, 0, 4);
+  const auto b = draw(1, 5, 0, 0, 4);
+  const auto c = draw(2, 5, 1, 0, 4);
+  const auto resumed = draw(2, 5, 0, 2, 2);
+  int same_as_rank1 = 0;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(a[k].frame_ids, b[k].frame_ids) << k;
+    EXPECT_EQ(a[k].sequence, b[k].sequence);
+    EXPECT_TRUE(at::equal(a[k].images, b[k].images)) << k;
+    EXPECT_TRUE(at::equal(a[k].poses, b[k].poses)) << k;
+    same_as_rank1 += a[k].frame_ids == c[k].frame_ids;
+  }
+  EXPECT_LT(same_as_rank1, 2);
+  EXPECT_TRUE(at::equal(resumed[0].images, a[2].images));
+  EXPECT_TRUE(at::equal(resumed[1].disps, a[3].disps));
+}
+
+}  // namespace
+}  // namespace fslam::data
