@@ -16,6 +16,7 @@ namespace fslam::cli {
 
 void add_version_command(CLI::App& app);
 void add_config_command(CLI::App& app);
+void add_synth_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_evaluate_traj_command(CLI::App& app);
 void add_evaluate_command(CLI::App& app);

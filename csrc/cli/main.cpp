@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
 
   fslam::cli::add_version_command(app);
   fslam::cli::add_config_command(app);
+  fslam::cli::add_synth_command(app);
   fslam::cli::add_bench_command(app);
   fslam::cli::add_evaluate_traj_command(app);
   fslam::cli::add_evaluate_command(app);
