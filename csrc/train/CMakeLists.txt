@@ -3,4 +3,5 @@ fslam_add_library(NAME fslam_train
   SOURCES
     losses.cpp
     one_cycle.cpp
-  DEPS fslam_torch fslam_geom fslam_net)
+    trainer.cpp
+  DEPS fslam_torch fslam_geom fslam_net fslam_io)

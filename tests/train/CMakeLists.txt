@@ -3,4 +3,5 @@ fslam_add_test(NAME fslam_train_tests
   SOURCES
     losses_test.cpp
     one_cycle_test.cpp
-  DEPS fslam_train)
+    trainer_test.cpp
+  DEPS fslam_train fslam_geom)

@@ -1,0 +1,234 @@
+#include "fslam/train/trainer.h"
+
+#include <ATen/ATen.h>
+#include <torch/nn/utils/clip_grad.h>
+#include <torch/optim/adamw.h>
+#include <torch/serialize/archive.h>
+
+#include <cmath>
+#include <random>
+
+#include "fslam/corr/corr_block.h"
+#include "fslam/geom/projective.h"
+#include "fslam/io/atomic_file.h"
+#include "fslam/net/convex_upsample.h"
+#include "fslam/train/losses.h"
+#include "fslam/util/check.h"
+
+namespace fslam::train {
+namespace {
+
+constexpr int64_t kCheckpointFormatVersion = 1;
+
+// splitmix64 of (seed, step): independent, reproducible streams per optimiser step.
+uint64_t step_seed(uint64_t seed, int64_t step) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<uint64_t>(step) + 1);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+void check_batch(const TrainBatch& batch) {
+  FSLAM_CHECK(batch.images.dim() == 5 && batch.images.size(2) == 3, "train batch: images must be [B, N, 3, H, W], got ",
+              batch.images.sizes());
+  const int64_t b = batch.images.size(0), n = batch.images.size(1);
+  const int64_t h = batch.images.size(3), w = batch.images.size(4);
+  FSLAM_CHECK(h % 8 == 0 && w % 8 == 0, "train batch: H and W must be multiples of 8, got ", h, "x", w);
+  FSLAM_CHECK(n >= 2, "train batch: clips need at least 2 frames");
+  FSLAM_CHECK(batch.poses.sizes() == at::IntArrayRef({b, n, 7}), "train batch: poses must be [", b, ", ", n,
+              ", 7], got ", batch.poses.sizes());
+  FSLAM_CHECK(batch.disps.sizes() == at::IntArrayRef({b, n, h, w}), "train batch: disps must be [", b, ", ", n, ", ", h,
+              ", ", w, "], got ", batch.disps.sizes());
+  FSLAM_CHECK(batch.intrinsics.sizes() == at::IntArrayRef({b, n, 4}), "train batch: intrinsics must be [", b, ", ", n,
+              ", 4], got ", batch.intrinsics.sizes());
+}
+
+bool all_finite(const std::vector<at::Tensor>& tensors) {
+  for (const at::Tensor& t : tensors) {
+    if (t.grad().defined() && !at::isfinite(t.grad()).all().item<bool>()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+void TrainerOptions::Check() const {
+  FSLAM_CHECK(iterations >= 1, "train.iterations must be >= 1, got ", iterations);
+  FSLAM_CHECK(gamma > 0 && gamma <= 1, "train.gamma must lie in (0, 1], got ", gamma);
+  FSLAM_CHECK(pose_weight >= 0 && residual_weight >= 0 && flow_weight >= 0, "train loss weights must be >= 0");
+  FSLAM_CHECK(restart_probability >= 0 && restart_probability < 1, "train.restart_probability must lie in [0, 1), got ",
+              restart_probability);
+  FSLAM_CHECK(clip_norm > 0, "train.clip_norm must be > 0, got ", clip_norm);
+  FSLAM_CHECK(weight_decay >= 0, "train.weight_decay must be >= 0, got ", weight_decay);
+  schedule.Check();
+}
+
+struct Trainer::Optimizer {
+  torch::optim::AdamW adamw;
+};
+
+Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options)
+    : model_(std::move(model)), options_(std::move(options)), schedule_(options_.schedule) {
+  options_.Check();
+  optimizer_ = std::make_unique<Optimizer>(Optimizer{torch::optim::AdamW(
+      model_->parameters(), torch::optim::AdamWOptions(schedule_.lr(0)).weight_decay(options_.weight_decay))});
+}
+
+Trainer::~Trainer() = default;
+
+StepReport Trainer::train_step(const TrainBatch& batch) {
+  check_batch(batch);
+  FSLAM_CHECK(step_ < options_.schedule.total_steps, "training already reached its total_steps (",
+              options_.schedule.total_steps, ")");
+  model_->train();
+  const double lr = schedule_.lr(step_);
+  for (auto& group : optimizer_->adamw.param_groups()) {
+    static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+  }
+  optimizer_->adamw.zero_grad();
+
+  const int64_t n = batch.images.size(1);
+  const at::Tensor grid_intrinsics = batch.intrinsics / 8.0;
+  // DROID-SLAM's initial state: pose 0 and pose 1 from the ground truth, every later pose at pose 1.
+  at::Tensor poses = batch.poses.narrow(1, 1, 1).expand_as(batch.poses).clone();
+  poses.narrow(1, 0, 1).copy_(batch.poses.narrow(1, 0, 1));
+  at::Tensor disps = at::ones({batch.images.size(0), n, batch.images.size(3) / 8, batch.images.size(4) / 8},
+                              batch.disps.options());
+
+  std::mt19937_64 rng(step_seed(options_.seed, step_));
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  StepReport report;
+  report.lr = lr;
+  report.runs = 0;
+  double draw = 0.0;
+  while (draw < options_.restart_probability) {
+    draw = uniform(rng);
+    ++report.runs;
+    const net::FrameFeatures features = model_->encode(batch.images);
+    const corr::CorrBlock correlation(features.descriptor, batch.ii, batch.jj, model_->options().corr);
+    net::GraphState state;
+    state.poses = poses;
+    state.disps = disps;
+    state.intrinsics = grid_intrinsics;
+    state.ii = batch.ii;
+    state.jj = batch.jj;
+    at::Tensor pose_total = at::zeros({}, batch.disps.options());
+    at::Tensor residual_total = at::zeros({}, batch.disps.options());
+    at::Tensor flow_total = at::zeros({}, batch.disps.options());
+    for (int64_t k = 0; k < options_.iterations; ++k) {
+      const net::StepOutput out = model_->step(state, correlation, features);
+      const double weight = std::pow(options_.gamma, static_cast<double>(options_.iterations - k - 1));
+      const PoseLoss pose = geodesic_pose_loss(batch.poses, state.poses, batch.ii, batch.jj);
+      const geom::EdgeProjection projection =
+          geom::project_edges(state.poses, state.disps, grid_intrinsics, batch.ii, batch.jj, false);
+      const at::Tensor residual = residual_loss(out.target, projection.coords, projection.valid);
+      const FlowLoss flow = flow_loss(batch.poses, batch.disps, state.poses,
+                                      net::upsample_disparity(state.disps, out.upmask), batch.intrinsics);
+      pose_total = pose_total + weight * pose.loss;
+      residual_total = residual_total + weight * residual;
+      flow_total = flow_total + weight * flow.loss;
+      if (k + 1 == options_.iterations) {
+        report.rotation_error_deg = pose.rotation_error_deg;
+        report.translation_error = pose.translation_error;
+        report.flow_epe = flow.epe;
+      }
+    }
+    const at::Tensor loss = options_.pose_weight * pose_total + options_.residual_weight * residual_total +
+                            options_.flow_weight * flow_total;
+    report.loss += loss.item<double>();
+    report.pose_loss += pose_total.item<double>();
+    report.residual_loss += residual_total.item<double>();
+    report.flow_loss += flow_total.item<double>();
+    if (std::isfinite(report.loss)) loss.backward();
+    poses = state.poses.detach();
+    disps = state.disps.detach();
+  }
+
+  const std::vector<at::Tensor> parameters = model_->parameters();
+  report.skipped = !std::isfinite(report.loss) || !all_finite(parameters);
+  if (report.skipped) {
+    optimizer_->adamw.zero_grad();
+    ++skipped_steps_;
+  } else {
+    torch::nn::utils::clip_grad_norm_(parameters, options_.clip_norm);
+    optimizer_->adamw.step();
+  }
+  ++step_;
+  report.step = step_;
+  return report;
+}
+
+void Trainer::save_checkpoint(const std::filesystem::path& path, const std::string& config_yaml,
+                              int64_t loader_position) const {
+  torch::serialize::OutputArchive archive;
+  archive.write("format_version", c10::IValue(kCheckpointFormatVersion));
+  archive.write("step", c10::IValue(step_));
+  archive.write("skipped_steps", c10::IValue(skipped_steps_));
+  archive.write("loader_position", c10::IValue(loader_position));
+  archive.write("config", c10::IValue(config_yaml));
+  archive.write("prior", c10::IValue(net::prior_kind_name(model_->options().prior)));
+  torch::serialize::OutputArchive model_archive, optimizer_archive;
+  model_->save(model_archive);
+  optimizer_->adamw.save(optimizer_archive);
+  archive.write("model", model_archive);
+  archive.write("optimizer", optimizer_archive);
+  io::write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
+}
+
+namespace {
+
+torch::serialize::InputArchive open_checkpoint(const std::filesystem::path& path) {
+  FSLAM_CHECK(std::filesystem::exists(path), "checkpoint '", path.string(), "' does not exist");
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(path.string());
+  } catch (const c10::Error& error) {
+    throw Error("cannot read checkpoint '" + path.string() + "' (truncated or not an fslam checkpoint): " +
+                error.what_without_backtrace());
+  }
+  c10::IValue version;
+  FSLAM_CHECK(archive.try_read("format_version", version) && version.isInt(), "checkpoint '", path.string(),
+              "' has no format version: not an fslam training checkpoint");
+  FSLAM_CHECK(version.toInt() == kCheckpointFormatVersion, "checkpoint '", path.string(), "' has format version ",
+              version.toInt(), ", this fslam reads version ", kCheckpointFormatVersion);
+  return archive;
+}
+
+int64_t read_int(torch::serialize::InputArchive& archive, const char* key, const std::filesystem::path& path) {
+  c10::IValue value;
+  FSLAM_CHECK(archive.try_read(key, value) && value.isInt(), "checkpoint '", path.string(), "' has no '", key, "'");
+  return value.toInt();
+}
+
+}  // namespace
+
+int64_t Trainer::load_checkpoint(const std::filesystem::path& path) {
+  torch::serialize::InputArchive archive = open_checkpoint(path);
+  c10::IValue prior;
+  FSLAM_CHECK(archive.try_read("prior", prior) && prior.isString(), "checkpoint '", path.string(), "' has no 'prior'");
+  FSLAM_CHECK(prior.toStringRef() == net::prior_kind_name(model_->options().prior), "checkpoint '", path.string(),
+              "' was trained with prior '", prior.toStringRef(), "', the model has prior '",
+              net::prior_kind_name(model_->options().prior), "'");
+  torch::serialize::InputArchive model_archive, optimizer_archive;
+  FSLAM_CHECK(archive.try_read("model", model_archive) && archive.try_read("optimizer", optimizer_archive),
+              "checkpoint '", path.string(), "' lacks the model or optimiser state");
+  try {
+    model_->load(model_archive);
+    optimizer_->adamw.load(optimizer_archive);
+  } catch (const c10::Error& error) {
+    throw Error("checkpoint '" + path.string() + "' does not fit this model: " + error.what_without_backtrace());
+  }
+  step_ = read_int(archive, "step", path);
+  skipped_steps_ = read_int(archive, "skipped_steps", path);
+  return read_int(archive, "loader_position", path);
+}
+
+std::string read_checkpoint_config(const std::filesystem::path& path) {
+  torch::serialize::InputArchive archive = open_checkpoint(path);
+  c10::IValue config;
+  FSLAM_CHECK(archive.try_read("config", config) && config.isString(), "checkpoint '", path.string(),
+              "' has no config");
+  return config.toStringRef();
+}
+
+}  // namespace fslam::train

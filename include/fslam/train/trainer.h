@@ -1,0 +1,86 @@
+// One training step of the Hybrid Flow Network + BA on a batch of clips (DROID-SLAM's recipe, DESIGN.md §7), and
+// the checkpoint that makes a run resumable to the same step.
+//
+// Per optimiser step: the initial state (pose 0 = ground truth, poses 1…N−1 = ground-truth pose 1, the first
+// `fixed_poses` fixed, inverse depth 1), `iterations` calls of HybridFlowNet::step, losses summed over iterations
+// with weight γ^(n−k−1) (pose 10, residual 0.01, flow 0.05), backward; with probability `restart_probability` the
+// clip is run again from the detached final state (repeatedly, as DROID-SLAM), the gradients accumulating. Then
+// gradient-norm clipping, AdamW, and the one-cycle learning rate of the next step. The restart draws come from an
+// RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose loss or gradient is not
+// finite is skipped (no parameter update) and counted.
+#pragma once
+
+#include <ATen/core/Tensor.h>
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "fslam/net/hybrid_flow_net.h"
+#include "fslam/train/one_cycle.h"
+
+namespace fslam::train {
+
+struct TrainerOptions {
+  int64_t iterations = 15;            // update iterations per run of a clip (≥ 1)
+  double gamma = 0.9;                 // weight γ^(n−k−1) of iteration k of n, in (0, 1]
+  double pose_weight = 10.0, residual_weight = 0.01, flow_weight = 0.05;  // ≥ 0
+  double restart_probability = 0.2;   // in [0, 1)
+  double clip_norm = 2.5;             // gradient-norm clip (> 0)
+  double weight_decay = 1e-5;         // AdamW (≥ 0); the learning rate comes from `schedule`
+  OneCycleOptions schedule;
+  uint64_t seed = 0;
+  void Check() const;
+};
+
+// A batch of clips: B clips of N frames at H×W; intrinsics at full resolution.
+struct TrainBatch {
+  at::Tensor images;      // [B, N, 3, H, W] uint8
+  at::Tensor poses;       // [B, N, 7] ground truth, world→camera
+  at::Tensor disps;       // [B, N, H, W] ground-truth inverse depth (0 = missing)
+  at::Tensor intrinsics;  // [B, N, 4]
+  at::Tensor ii, jj;      // [E]
+};
+
+struct StepReport {
+  int64_t step = 0;          // optimiser steps done after this one
+  double loss = 0, pose_loss = 0, residual_loss = 0, flow_loss = 0;
+  double rotation_error_deg = 0, translation_error = 0, flow_epe = 0;
+  double lr = 0;             // learning rate used by this step
+  int64_t runs = 1;          // 1 + restarts
+  bool skipped = false;      // non-finite loss or gradient: no update
+};
+
+class Trainer {
+ public:
+  Trainer(net::HybridFlowNet model, TrainerOptions options);
+  ~Trainer();
+
+  StepReport train_step(const TrainBatch& batch);
+
+  int64_t step() const { return step_; }
+  int64_t skipped_steps() const { return skipped_steps_; }
+  net::HybridFlowNet& model() { return model_; }
+
+  // Atomic (temporary file + rename). Holds the model, the optimiser state, the step, the skipped-step count,
+  // `config_yaml` (the resolved config) and `loader_position`.
+  void save_checkpoint(const std::filesystem::path& path, const std::string& config_yaml,
+                       int64_t loader_position) const;
+  // Restores what save_checkpoint wrote; returns the loader position. Throws fslam::Error naming the file when it
+  // is missing, truncated, of another format version, or its tensors do not fit the model.
+  int64_t load_checkpoint(const std::filesystem::path& path);
+
+ private:
+  struct Optimizer;
+  net::HybridFlowNet model_;
+  TrainerOptions options_;
+  OneCycleSchedule schedule_;
+  std::unique_ptr<Optimizer> optimizer_;
+  int64_t step_ = 0;
+  int64_t skipped_steps_ = 0;
+};
+
+// The config stored in a checkpoint (for `fslam export` and inspection), without loading the model.
+std::string read_checkpoint_config(const std::filesystem::path& path);
+
+}  // namespace fslam::train

@@ -1,0 +1,136 @@
+// The training step and exact resumption from a checkpoint, on a tiny synthetic batch.
+#include "fslam/train/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "fslam/geom/se3.h"
+#include "fslam/util/check.h"
+#include "test_support.h"
+
+namespace fslam::train {
+namespace {
+
+constexpr int64_t kFrames = 3, kHeight = 64, kWidth = 64;
+
+TrainBatch make_batch() {
+  at::manual_seed(7);
+  TrainBatch batch;
+  batch.images = at::randint(0, 256, {1, kFrames, 3, kHeight, kWidth}, at::kByte);
+  at::Tensor xi = at::zeros({1, kFrames, 6});
+  xi.select(2, 0).copy_(0.03 * at::arange(kFrames, at::kFloat));
+  xi.select(2, 4).copy_(0.01 * at::arange(kFrames, at::kFloat));
+  batch.poses = geom::se3::exp(xi);
+  batch.disps = 0.5 + 0.5 * at::rand({1, kFrames, kHeight, kWidth});
+  batch.intrinsics = at::tensor({50.0f, 50.0f, 31.5f, 31.5f}).repeat({1, kFrames, 1});
+  std::vector<int64_t> ii, jj;
+  for (int64_t i = 0; i < kFrames; ++i) {
+    for (int64_t j = 0; j < kFrames; ++j) {
+      if (i != j && std::abs(i - j) <= 2) {
+        ii.push_back(i);
+        jj.push_back(j);
+      }
+    }
+  }
+  batch.ii = at::tensor(ii, at::kLong);
+  batch.jj = at::tensor(jj, at::kLong);
+  return batch;
+}
+
+TrainerOptions small_options() {
+  TrainerOptions options;
+  options.iterations = 2;
+  options.restart_probability = 0.3;
+  options.seed = 2;  // with p = 0.3 this seed restarts step 0 once and not step 1 (the draws depend on seed and step only)
+  options.schedule.total_steps = 100;
+  options.schedule.pct_start = 0.1;
+  return options;
+}
+
+net::HybridFlowNet seeded_model(uint64_t seed) {
+  at::manual_seed(seed);
+  return net::HybridFlowNet();
+}
+
+std::vector<at::Tensor> parameters_of(net::HybridFlowNet& model) {
+  std::vector<at::Tensor> out;
+  for (const at::Tensor& p : model->parameters()) out.push_back(p.detach().clone());
+  return out;
+}
+
+TEST(Trainer, StepUpdatesTheModelWithFiniteLossesAtTheScheduledRate) {
+  Trainer trainer(seeded_model(1), small_options());
+  const TrainBatch batch = make_batch();
+  const std::vector<at::Tensor> before = parameters_of(trainer.model());
+  const StepReport report = trainer.train_step(batch);
+  EXPECT_FALSE(report.skipped);
+  EXPECT_TRUE(std::isfinite(report.loss));
+  EXPECT_GT(report.loss, 0.0);
+  EXPECT_GE(report.runs, 1);
+  EXPECT_DOUBLE_EQ(report.lr, OneCycleSchedule(small_options().schedule).lr(0));
+  EXPECT_EQ(trainer.step(), 1);
+  const std::vector<at::Tensor> after = parameters_of(trainer.model());
+  int64_t changed = 0;
+  for (size_t k = 0; k < before.size(); ++k) changed += at::equal(before[k], after[k]) ? 0 : 1;
+  EXPECT_GT(changed, 0);
+}
+
+TEST(Trainer, ResumesExactlyFromACheckpoint) {
+  const TrainBatch batch = make_batch();
+  const auto dir = testing::make_temp_dir("trainer");
+  // Uninterrupted: two steps.
+  Trainer straight(seeded_model(2), small_options());
+  const StepReport first_report = straight.train_step(batch);
+  const StepReport second = straight.train_step(batch);
+  EXPECT_GT(first_report.runs + second.runs, 2) << "no restart drawn: the test would not cover restarts";
+  // Interrupted after one step, resumed into a differently initialised model.
+  Trainer first(seeded_model(2), small_options());
+  first.train_step(batch);
+  first.save_checkpoint(dir / "ckpt.pt", "train:\n  note: test\n", 17);
+  Trainer resumed(seeded_model(99), small_options());
+  EXPECT_EQ(resumed.load_checkpoint(dir / "ckpt.pt"), 17);
+  EXPECT_EQ(resumed.step(), 1);
+  const StepReport resumed_second = resumed.train_step(batch);
+  EXPECT_EQ(resumed_second.loss, second.loss);
+  EXPECT_EQ(resumed_second.runs, second.runs);
+  const std::vector<at::Tensor> a = parameters_of(straight.model()), b = parameters_of(resumed.model());
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t k = 0; k < a.size(); ++k) EXPECT_TRUE(at::equal(a[k], b[k])) << "parameter " << k;
+  EXPECT_EQ(read_checkpoint_config(dir / "ckpt.pt"), "train:\n  note: test\n");
+}
+
+TEST(Trainer, BadCheckpointsAreNamed) {
+  const auto dir = testing::make_temp_dir("trainer");
+  Trainer trainer(seeded_model(3), small_options());
+  auto message_of = [&](const std::filesystem::path& path) {
+    try {
+      trainer.load_checkpoint(path);
+    } catch (const fslam::Error& error) {
+      return std::string(error.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message_of(dir / "missing.pt").find("missing.pt"), std::string::npos);
+  std::ofstream(dir / "garbage.pt") << "not a checkpoint";
+  EXPECT_NE(message_of(dir / "garbage.pt").find("garbage.pt"), std::string::npos);
+  // A truncated real checkpoint.
+  trainer.save_checkpoint(dir / "full.pt", "", 0);
+  const auto size = std::filesystem::file_size(dir / "full.pt");
+  std::filesystem::copy_file(dir / "full.pt", dir / "cut.pt");
+  std::filesystem::resize_file(dir / "cut.pt", size / 2);
+  EXPECT_NE(message_of(dir / "cut.pt").find("cut.pt"), std::string::npos);
+}
+
+TEST(Trainer, RejectsBadOptionsAndBatches) {
+  TrainerOptions options = small_options();
+  options.restart_probability = 1.0;
+  EXPECT_THROW(Trainer(seeded_model(4), options), fslam::Error);
+  Trainer trainer(seeded_model(4), small_options());
+  TrainBatch batch = make_batch();
+  batch.disps = batch.disps.narrow(2, 0, 16);
+  EXPECT_THROW(trainer.train_step(batch), fslam::Error);
+}
+
+}  // namespace
+}  // namespace fslam::train
