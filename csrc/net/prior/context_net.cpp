@@ -69,7 +69,7 @@ ContextNetOutput ContextNet::forward(const at::Tensor& image, const at::Tensor& 
   at::Tensor x = at::relu(l.norm1->forward(l.conv1->forward(image)));
   for (int i = 0; i < 6; ++i) x = l.layers[i]->forward(x);
   tap(taps, "cnet.layer3", x);
-  x = leaky_relu(l.conv2_bn->forward(l.conv2_conv->forward(at::cat({x, vit_feat}, 1))));
+  x = leaky_relu_01(l.conv2_bn->forward(l.conv2_conv->forward(at::cat({x, vit_feat}, 1))));
   tap(taps, "cnet.conv2", x);
   ContextNetOutput out;
   for (int k = 0; k < 2; ++k) {

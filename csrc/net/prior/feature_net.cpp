@@ -20,8 +20,8 @@ struct InstanceBasicBlock : torch::nn::Module {
     conv2 = register_module("conv2", std::make_shared<Conv2d>(channels, channels, 3, 1, 1, false));
   }
   at::Tensor forward(const at::Tensor& x) const {
-    at::Tensor y = at::relu(instance_norm(conv1->forward(x)));
-    y = instance_norm(conv2->forward(y));
+    at::Tensor y = at::relu(instance_norm2d(conv1->forward(x)));
+    y = instance_norm2d(conv2->forward(y));
     return at::relu(y + x);
   }
   std::shared_ptr<Conv2d> conv1, conv2;
@@ -36,7 +36,7 @@ struct Deconv2x : torch::nn::Module {
     block = register_module("conv2", std::make_shared<InstanceBasicBlock>(2 * out));
   }
   at::Tensor forward(const at::Tensor& x, const at::Tensor& rem) const {
-    at::Tensor y = leaky_relu(instance_norm(deconv->forward(x)));
+    at::Tensor y = leaky_relu_01(instance_norm2d(deconv->forward(x)));
     if (y.sizes() != rem.sizes()) y = resize_bilinear(y, rem.size(2), rem.size(3), /*align_corners=*/false);
     return block->forward(at::cat({y, rem}, 1));
   }
@@ -128,7 +128,7 @@ FeatureNetOutput FeatureNet::forward(const at::Tensor& image, TensorTaps* taps) 
   at::Tensor d4 = l.deconv8_4->forward(out.x8, x4);
   tap(taps, "feature.deconv8_4", d4);
   at::Tensor y = at::cat({d4, vit_feat}, 1);
-  y = leaky_relu(instance_norm(l.conv4_conv->forward(y)));
+  y = leaky_relu_01(instance_norm2d(l.conv4_conv->forward(y)));
   out.x4 = l.conv4_res2->forward(l.conv4_res1->forward(y));
   out.vit_feat = vit_feat;
   tap(taps, "feature.x4", out.x4);

@@ -57,12 +57,12 @@ at::Tensor BatchNorm2d::forward(const at::Tensor& x) const {
                         /*eps=*/1e-5, /*cudnn_enabled=*/true);
 }
 
-at::Tensor instance_norm(const at::Tensor& x) {
+at::Tensor instance_norm2d(const at::Tensor& x) {
   return at::instance_norm(x, {}, {}, {}, {}, /*use_input_stats=*/true, /*momentum=*/0.1, /*eps=*/1e-5,
                            /*cudnn_enabled=*/true);
 }
 
-at::Tensor leaky_relu(const at::Tensor& x) { return at::leaky_relu(x, 0.01); }
+at::Tensor leaky_relu_01(const at::Tensor& x) { return at::leaky_relu(x, 0.01); }
 
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t h, int64_t w, bool align_corners) {
   return at::upsample_bilinear2d(x, {h, w}, align_corners);
@@ -85,7 +85,7 @@ ResidualBlock::ResidualBlock(int64_t in_planes, int64_t planes, Norm norm_, int6
 }
 
 at::Tensor ResidualBlock::apply_norm(const std::shared_ptr<BatchNorm2d>& bn, const at::Tensor& x) const {
-  return norm == Norm::kBatch ? bn->forward(x) : instance_norm(x);
+  return norm == Norm::kBatch ? bn->forward(x) : instance_norm2d(x);
 }
 
 at::Tensor ResidualBlock::forward(const at::Tensor& x) const {

@@ -75,9 +75,9 @@ struct BatchNorm2d : torch::nn::Module {
 };
 
 // nn.InstanceNorm2d(affine=False, track_running_stats=False): per-sample, per-channel statistics, eps 1e-5.
-at::Tensor instance_norm(const at::Tensor& x);
+at::Tensor instance_norm2d(const at::Tensor& x);
 // nn.LeakyReLU() (slope 0.01).
-at::Tensor leaky_relu(const at::Tensor& x);
+at::Tensor leaky_relu_01(const at::Tensor& x);
 // F.interpolate(mode='bilinear') to `size`.
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t h, int64_t w, bool align_corners);
 
