@@ -146,6 +146,32 @@ TEST(CorrLookup, BackwardIsDeterministicAcrossThreadCounts) {
   EXPECT_TRUE(at::equal(a.coords, b.coords));
 }
 
+TEST(CorrLookup, PyramidMatchesPerLevelComposite) {
+  // corr_lookup_pyramid: level l at coords / 2^l into channels [l·D², (l+1)·D²); coordinate gradients summed.
+  const int64_t M = 2, h = 6, w = 8, r = 2, D = 2 * r + 1;
+  std::vector<at::Tensor> levels;
+  for (int64_t l = 0; l < 3; ++l) levels.push_back(random_normal({M, h, w, 12 >> l, 16 >> l}, at::kDouble, 60 + l));
+  const at::Tensor coords = random_coords({M}, h, w, 4.0, at::kDouble, 64);
+  const at::Tensor grad_out = random_normal({M, 3 * D * D, h, w}, at::kDouble, 65);
+  std::vector<at::Tensor> leaves, ref_leaves;
+  for (const at::Tensor& level : levels) {
+    leaves.push_back(level.detach().requires_grad_(true));
+    ref_leaves.push_back(level.detach().requires_grad_(true));
+  }
+  const at::Tensor c = coords.detach().requires_grad_(true), c_ref = coords.detach().requires_grad_(true);
+  const at::Tensor out = corr_lookup_pyramid(leaves, c, r);
+  std::vector<at::Tensor> parts;
+  for (int64_t l = 0; l < 3; ++l) parts.push_back(reference_lookup(ref_leaves[l], c_ref / double(1 << l), r));
+  const at::Tensor ref = at::cat(parts, 1);
+  EXPECT_LT(relative_error(out, ref), 1e-12);
+  std::vector<at::Tensor> inputs = leaves, ref_inputs = ref_leaves;
+  inputs.push_back(c);
+  ref_inputs.push_back(c_ref);
+  const auto grads = torch::autograd::grad({out}, inputs, {grad_out});
+  const auto ref_grads = torch::autograd::grad({ref}, ref_inputs, {grad_out});
+  for (size_t k = 0; k < grads.size(); ++k) EXPECT_LT(relative_error(grads[k], ref_grads[k]), 1e-10) << k;
+}
+
 TEST(CorrLookup, RejectsBadInput) {
   const at::Tensor volume = at::zeros({2, 3, 4, 5, 6});
   const at::Tensor coords = at::zeros({2, 3, 4, 2});
@@ -160,6 +186,9 @@ TEST(CorrLookup, RejectsBadInput) {
   EXPECT_THROW(corr_lookup(volume.to(at::kInt), coords, 3), Error);
   EXPECT_THROW(corr_lookup(at::Tensor(), coords, 3), Error);
   EXPECT_THROW(corr_lookup(at::zeros({2, 3, 4, 0, 6}), coords, 3), Error);
+  EXPECT_THROW(corr_lookup_pyramid({}, coords, 3), Error);
+  EXPECT_THROW(corr_lookup_pyramid({volume, at::zeros({2, 3, 4, 2, 3}, at::kDouble)}, coords, 3), Error);
+  EXPECT_THROW(corr_lookup_pyramid({volume, at::zeros({1, 3, 4, 2, 3})}, coords, 3), Error);
 }
 
 }  // namespace
