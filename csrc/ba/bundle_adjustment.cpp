@@ -98,7 +98,10 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
   BaResult result;
   for (int64_t step = 0; step < options.steps; ++step) {
     const Linearization lin =
-        linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target, problem.weight, options);
+        fused ? linearize_fused(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target,
+                                problem.weight, options)
+              : linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target, problem.weight,
+                          options);
     {
       at::NoGradGuard no_grad;
       result.summary.cost.push_back((lin.weight * lin.residual * lin.residual).sum().item<double>());

@@ -39,7 +39,7 @@ at::Tensor finite_rows(const at::Tensor& t) { return at::isfinite(t).all(-1); }
 
 }  // namespace
 
-at::Tensor bilinear_sample(const at::Tensor& images, const at::Tensor& coords) {
+BilinearSample bilinear_sample_with_slope(const at::Tensor& images, const at::Tensor& coords) {
   FSLAM_CHECK(images.dim() == 4, "images must be [B, E, h, w], got ", images.sizes());
   FSLAM_CHECK(coords.dim() == 5 && coords.size(0) == images.size(0) && coords.size(1) == images.size(1) &&
                   coords.size(4) == 2,
@@ -57,8 +57,16 @@ at::Tensor bilinear_sample(const at::Tensor& images, const at::Tensor& coords) {
     const at::Tensor value = at::gather(flat, 2, index.flatten(2)).view(index.sizes());
     return at::where(inside, value, at::zeros_like(value));
   };
-  return corner(x0, y0) * (1 - wx) * (1 - wy) + corner(x0 + 1, y0) * wx * (1 - wy) +
-         corner(x0, y0 + 1) * (1 - wx) * wy + corner(x0 + 1, y0 + 1) * wx * wy;
+  const at::Tensor v00 = corner(x0, y0), v10 = corner(x0 + 1, y0), v01 = corner(x0, y0 + 1);
+  const at::Tensor v11 = corner(x0 + 1, y0 + 1);
+  BilinearSample out;
+  out.value = v00 * (1 - wx) * (1 - wy) + v10 * wx * (1 - wy) + v01 * (1 - wx) * wy + v11 * wx * wy;
+  out.slope = at::stack({(1 - wy) * (v10 - v00) + wy * (v11 - v01), (1 - wx) * (v01 - v00) + wx * (v11 - v10)}, -1);
+  return out;
+}
+
+at::Tensor bilinear_sample(const at::Tensor& images, const at::Tensor& coords) {
+  return bilinear_sample_with_slope(images, coords).value;
 }
 
 ResidualTerms flow_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
@@ -76,18 +84,15 @@ ResidualTerms flow_residual(const at::Tensor& poses, const at::Tensor& disps, co
 }
 
 ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
-                                const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& sampled_disp) {
+                                const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& sampled_disps) {
   geom::EdgeProjection projection = geom::project_edges(poses, disps, intrinsics, ii, jj, true);
   const at::Tensor ii_d = ii.to(poses.device()), jj_d = jj.to(poses.device());
   const at::Tensor coords_j = projection.coords;
-  at::Tensor s;
-  if (sampled_disp.defined()) {
-    FSLAM_CHECK(sampled_disp.sizes() == projection.valid.sizes(), "sampled_disp must be [B, E, h, w] = ",
-                projection.valid.sizes(), ", got ", sampled_disp.sizes());
-    s = sampled_disp;
-  } else {
-    s = bilinear_sample(disps.index_select(1, jj_d), coords_j);
-  }
+  const at::Tensor source = sampled_disps.defined() ? sampled_disps : disps;
+  FSLAM_CHECK(source.sizes() == disps.sizes(), "sampled_disps must be [B, N, h, w] = ", disps.sizes(), ", got ",
+              source.sizes());
+  const BilinearSample sample = bilinear_sample_with_slope(source.index_select(1, jj_d), coords_j);
+  const at::Tensor& s = sample.value;
   const at::Tensor k_i = intrinsics.index_select(1, ii_d).unsqueeze(2).unsqueeze(2);  // [B, E, 1, 1, 4]
   const at::Tensor k_j = intrinsics.index_select(1, jj_d).unsqueeze(2).unsqueeze(2);
   // Q = π⁻¹(u_j, s) and Y = T_ij·Q in camera i.
@@ -103,6 +108,7 @@ ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps
 
   ResidualTerms out;
   out.sampled_disp = s;
+  out.sampled_slope = sample.slope;
   out.prediction = u_back;
   out.residual = grid - u_back;
   out.valid = projection.valid & (y.select(-1, 2) > geom::kMinDepth) & finite_rows(u_back) & at::isfinite(s);
@@ -115,7 +121,10 @@ ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps
   const at::Tensor r_ij = geom::so3::matrix(pose_px.narrow(-1, 3, 4));  // [B, E, 1, 1, 3, 3]
   const at::Tensor inv_f = at::stack({1.0 / k_j.select(-1, 0), 1.0 / k_j.select(-1, 1)}, -1);  // [B, E, 1, 1, 2]
   const at::Tensor g = r_ij.narrow(-1, 0, 2) * inv_f.unsqueeze(-2);                           // [.., 3, 2]
-  const at::Tensor ag = at::matmul(a, g);                                                     // [.., 2, 2]
+  // The sample follows u_j along D_j's bilinear slope: ∂Y/∂u_j += t_ij·∇D_j(u_j)ᵀ.
+  const at::Tensor t_ij = pose_px.narrow(-1, 0, 3);                              // [B, E, 1, 1, 3]
+  const at::Tensor g_full = g + t_ij.unsqueeze(-1) * sample.slope.unsqueeze(-2);  // [.., 3, 2]
+  const at::Tensor ag = at::matmul(a, g_full);                                   // [.., 2, 2]
   out.jac_pose_i = ab + at::matmul(ag, projection.jac_pose_i);
   out.jac_pose_j = -at::matmul(ab, geom::se3::adj_matrix(pose_px)) + at::matmul(ag, projection.jac_pose_j);
   out.jac_disp = at::matmul(ag, projection.jac_disp.unsqueeze(-1)).squeeze(-1);
@@ -151,7 +160,18 @@ Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const 
     const ResidualTerms geo = geometry_residual(poses, disps, intrinsics, ii, jj);
     // The gate is a set membership, not differentiated.
     const at::Tensor gate = geo.residual.detach().pow(2).sum(-1) < options.geometry_tau * options.geometry_tau;
-    out.geometry_active = geo.valid & gate;
+    // D_j(u_j) counts only where frame j's depths around u_j are themselves constrained at this linearisation
+    // point (every bilinear corner has a valid flow row with ω > 0 on some edge leaving j): otherwise the term
+    // would pull d_i towards depths that nothing constrains (e.g. pixels that left the field of view).
+    at::Tensor supported;
+    {
+      at::NoGradGuard no_grad;
+      const at::Tensor rows = (flow.valid & (omega.sum(-1) > 0)).to(disps.scalar_type());
+      const at::Tensor ii_d = ii.to(disps.device()), jj_d = jj.to(disps.device());
+      const at::Tensor support = (at::zeros_like(disps).index_add(1, ii_d, rows) > 0).to(disps.scalar_type());
+      supported = bilinear_sample(support.index_select(1, jj_d), flow.prediction.detach()) > 1.0 - 1e-6;
+    }
+    out.geometry_active = geo.valid & gate & supported;
     const at::Tensor w_geo = (options.weight_scale * (1.0 - omega.mean(-1))).clamp_min(0.0);
     add(geo, out.geometry_active.unsqueeze(-1).expand_as(omega), w_geo.unsqueeze(-1).expand_as(omega));
   }

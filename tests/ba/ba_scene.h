@@ -34,7 +34,7 @@ struct SceneOptions {
 
 struct Scene {
   at::Tensor poses, disps, intrinsics, ii, jj;  // the truth
-  at::Tensor target, weight;                    // induced from the truth; ω ∈ [0.5, 1] where the truth is valid
+  at::Tensor target, weight;                    // induced from the truth (also outside the image); ω ∈ [0.5, 1]
   at::Tensor valid;                             // [B, E, h, w] truth projection valid
 };
 
@@ -129,13 +129,29 @@ inline Scene make_scene(const SceneOptions& o) {
   s.valid = proj.valid;
   at::manual_seed(o.seed);
   const int64_t e = s.ii.size(0);
-  s.weight = (0.5 + 0.5 * at::rand({1, e, h, w, 2}, dopt)) * proj.valid.unsqueeze(-1).to(at::kDouble);
+  // ω > 0 everywhere: the targets are exact even where the true projection leaves the image (a pixel that the
+  // current state projects inside is then still pulled to the truth). With ω = 0 a pixel has only the geometry
+  // term (weight 1 − ω̄ = 1), whose fixed-D_j linearisation leaves such pixels loosely determined.
+  s.weight = 0.5 + 0.5 * at::rand({1, e, h, w, 2}, dopt);
   for (at::Tensor* t : {&s.poses, &s.disps, &s.intrinsics, &s.target, &s.weight}) *t = t->to(o.dtype);
   return s;
 }
 
-// Poses of frames ≥ fixed perturbed by ~trans_sigma (units) and ~rot_sigma (radians); inverse depths scaled by
-// 1 ± U(lo, hi) with a random sign per pixel.
+// Pixels whose true projection along at least one edge leaving their frame lands `margin` grid pixels inside the
+// target image with ω > 0: the depths BA can recover from any nearby start.
+inline at::Tensor observed_pixels(const Scene& s, double margin = 2.0) {
+  const fslam::geom::EdgeProjection proj =
+      fslam::geom::project_edges(s.poses, s.disps, s.intrinsics, s.ii, s.jj, false);
+  const int64_t h = s.disps.size(2), w = s.disps.size(3);
+  const at::Tensor x = proj.coords.select(-1, 0), y = proj.coords.select(-1, 1);
+  const at::Tensor inner = proj.valid & (x >= margin) & (x <= w - 1 - margin) & (y >= margin) &
+                           (y <= h - 1 - margin) & (s.weight.select(-1, 0) > 0);
+  return at::zeros(s.disps.sizes(), s.disps.options()).index_add(1, s.ii, inner.to(s.disps.scalar_type())) > 0;
+}
+
+// Poses of frames ≥ fixed perturbed by ~trans_sigma (units) and ~rot_sigma (radians); the inverse depths of the
+// observed pixels (observed_pixels) scaled by 1 ± U(lo, hi) with a random sign per pixel. Unobserved depths stay
+// true: no residual can correct them, and the geometry term would spread their error to the observed ones.
 inline std::pair<at::Tensor, at::Tensor> perturb(const Scene& s, int64_t fixed, uint64_t seed, double trans_sigma,
                                                  double rot_sigma, double lo, double hi) {
   at::manual_seed(seed);
@@ -147,7 +163,9 @@ inline std::pair<at::Tensor, at::Tensor> perturb(const Scene& s, int64_t fixed, 
   const at::Tensor poses = fslam::geom::se3::retr(s.poses, xi);
   const at::Tensor mag = lo + (hi - lo) * at::rand(s.disps.sizes(), s.disps.options());
   const at::Tensor sign = at::where(at::rand(s.disps.sizes(), s.disps.options()) < 0.5, -1.0, 1.0);
-  return {poses, s.disps * (1.0 + sign.to(s.disps.scalar_type()) * mag)};
+  const at::Tensor factor = at::where(observed_pixels(s), 1.0 + sign.to(s.disps.scalar_type()) * mag,
+                                      at::ones_like(mag));
+  return {poses, s.disps * factor};
 }
 
 // Max over frames of ‖translation‖ and ‖rotation‖ of log(T_est·T_true⁻¹).
@@ -156,12 +174,6 @@ inline std::pair<double, double> pose_error(const at::Tensor& est, const at::Ten
       fslam::geom::se3::log(fslam::geom::se3::mul(est.to(at::kDouble), fslam::geom::se3::inv(truth.to(at::kDouble))));
   return {delta.narrow(-1, 0, 3).norm(2, -1).max().item<double>(),
           delta.narrow(-1, 3, 3).norm(2, -1).max().item<double>()};
-}
-
-// Pixels observed by at least one valid edge leaving their frame (the only depths BA can recover).
-inline at::Tensor observed_pixels(const Scene& s) {
-  return at::zeros(s.disps.sizes(), s.disps.options())
-             .index_add(1, s.ii, (s.valid & (s.weight.select(-1, 0) > 0)).to(s.disps.scalar_type())) > 0;
 }
 
 inline double disp_rel_error(const at::Tensor& est, const Scene& s, const at::Tensor& mask) {

@@ -71,8 +71,8 @@ void check_jacobians(Family family, uint64_t seed) {
   const Small s = make_small(seed);
   const ResidualTerms base = evaluate(family, s, s.poses, s.disps, at::Tensor());
   ASSERT_GT(base.valid.sum().item<int64_t>(), 20) << "too few valid pixels for a meaningful check";
-  // The linearisation holds D_j(u_j) fixed: so does the reference.
-  const at::Tensor sampled = base.sampled_disp;
+  // The linearisation holds the map D_j fixed (not its sample): so does the reference.
+  const at::Tensor sampled = s.disps;
   for (int64_t frame = 0; frame < 3; ++frame) {
     auto of_pose = [&](const at::Tensor& xi) {
       at::Tensor delta = at::zeros({1, 3, 6}, at::kDouble);
@@ -174,6 +174,38 @@ TEST(BaResiduals, LinearizationZeroesInvalidAndNonFiniteRows) {
   // Gate: active rows have ‖r_geo‖ < τ.
   const at::Tensor geo_norm = lin.residual.narrow(-1, 2, 2).norm(2, -1);
   EXPECT_LT(at::where(active, geo_norm, at::zeros({}, at::kDouble)).max().item<double>(), options.geometry_tau);
+}
+
+// The fused CPU linearisation reproduces the ATen composite (flow and geometry rows, weights, Jacobians, masks).
+TEST(BaResiduals, FusedLinearizationMatchesComposite) {
+  testing::SceneOptions o;
+  o.frames = 5;
+  o.h = 12;
+  o.w = 16;
+  o.graph = testing::GraphKind::kRandom;
+  const testing::Scene s = testing::make_scene(o);
+  const auto [poses, disps] = testing::perturb(s, 1, 5, 0.02, 0.02, 0.05, 0.1);
+  at::Tensor target = s.target.clone();
+  target[0][1][3][4][0] = std::numeric_limits<double>::quiet_NaN();
+  at::Tensor weight = s.weight.clone();
+  weight[0][2][5][5][1] = std::numeric_limits<double>::quiet_NaN();
+  for (const bool geometry : {false, true}) {
+    BaOptions options;
+    options.use_geometry = geometry;
+    const Linearization a = linearize(poses, disps, s.intrinsics, s.ii, s.jj, target, weight, options);
+    const Linearization b = linearize_fused(poses, disps, s.intrinsics, s.ii, s.jj, target, weight, options);
+    EXPECT_TRUE(at::equal(a.flow_valid, b.flow_valid));
+    if (geometry) {
+      EXPECT_TRUE(at::equal(a.geometry_active, b.geometry_active));
+      EXPECT_GT(a.geometry_active.sum().item<int64_t>(), 100);
+    }
+    // Both in float64; the composite takes other operation orders: ~1e-13 relative.
+    EXPECT_LT(relative_error(b.residual, a.residual), 1e-10) << geometry;
+    EXPECT_LT(relative_error(b.weight, a.weight), 1e-12);
+    EXPECT_LT(relative_error(b.jac_pose_i, a.jac_pose_i), 1e-10);
+    EXPECT_LT(relative_error(b.jac_pose_j, a.jac_pose_j), 1e-10);
+    EXPECT_LT(relative_error(b.jac_disp, a.jac_disp), 1e-10);
+  }
 }
 
 TEST(BaResiduals, SelfEdgeIsAnError) {

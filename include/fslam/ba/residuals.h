@@ -9,12 +9,14 @@
 // Geometry consistency:
 //   s = D_j(u_j) (bilinear sample of frame j's inverse depth), Y = T_ij·π⁻¹(u_j, s), u_back = π_i(Y),
 //   r_geo = u_i − u_back                                                                     (2 components)
-// The geometry residual is linearised with the sampled value s held fixed (no spatial slope of D_j): its
-// Jacobians are with respect to ξ_i, ξ_j and d_i only, through Y's direct dependence on T_ij and through u_j:
+// The geometry residual is linearised with frame j's inverse-depth map D_j held fixed (its grid values are not
+// unknowns of this residual; the reverse edge (j, i) pulls frame j's depths): the Jacobians are with respect to
+// ξ_i, ξ_j and d_i only, through Y's direct dependence on T_ij and through u_j, including the spatial slope
+// ∇D_j(u_j) of the bilinear sample s = D_j(u_j):
 //   ∂u_back/∂ξ_i = A·[s·I, −hat(Y)] + A·G·∂u_j/∂ξ_i
 //   ∂u_back/∂ξ_j = −A·[s·I, −hat(Y)]·Adj(T_ij) + A·G·∂u_j/∂ξ_j
 //   ∂u_back/∂d_i = A·G·∂u_j/∂d_i
-// with A = ∂π_i/∂Y (2×3) and G = ∂Y/∂u_j = R_ij·[[1/fx_j, 0], [0, 1/fy_j], [0, 0]] (3×2).
+// with A = ∂π_i/∂Y (2×3) and G = ∂Y/∂u_j = R_ij·[[1/fx_j, 0], [0, 1/fy_j], [0, 0]] + t_ij·∇D_j(u_j)ᵀ (3×2).
 #pragma once
 
 #include <ATen/core/Tensor.h>
@@ -32,6 +34,7 @@ struct ResidualTerms {
   at::Tensor jac_pose_j;  // [B, E, h, w, 2, 6] ∂prediction/∂ξ_j
   at::Tensor jac_disp;    // [B, E, h, w, 2]    ∂prediction/∂d_i
   at::Tensor sampled_disp;  // geometry only: [B, E, h, w] s = D_j(u_j)
+  at::Tensor sampled_slope;  // geometry only: [B, E, h, w, 2] ∇D_j(u_j)
 };
 
 // Flow residual against target [B, E, h, w, 2] (pixel coordinates in frame j, u_i + F_ij). poses [B, N, 7]
@@ -39,16 +42,23 @@ struct ResidualTerms {
 ResidualTerms flow_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                             const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target);
 
-// Geometry residual (un-gated). `sampled_disp` [B, E, h, w], when defined, replaces the bilinear sample D_j(u_j)
-// (tests use it to hold s fixed, as the linearisation does). Valid where the forward projection is valid, the
-// back-projected point Y is in front of camera i (Y_z > kMinDepth) and everything is finite.
+// Geometry residual (un-gated). `sampled_disps` [B, N, h, w], when defined, is the map D sampled for D_j
+// (default: disps; tests pass the unperturbed maps to hold D_j fixed, as the linearisation does). Valid where the
+// forward projection is valid, the back-projected point Y is in front of camera i (Y_z > kMinDepth) and
+// everything is finite.
 ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                                 const at::Tensor& ii, const at::Tensor& jj,
-                                const at::Tensor& sampled_disp = at::Tensor());
+                                const at::Tensor& sampled_disps = at::Tensor());
 
 // Bilinear sample of images [B, E, h, w] at coords [B, E, h, w, 2] (pixel centres at integers, zero outside);
 // differentiable in both arguments.
 at::Tensor bilinear_sample(const at::Tensor& images, const at::Tensor& coords);
+// The same sample and its spatial slope (∂/∂x, ∂/∂y) [B, E, h', w', 2] within the bilinear cell.
+struct BilinearSample {
+  at::Tensor value;
+  at::Tensor slope;
+};
+BilinearSample bilinear_sample_with_slope(const at::Tensor& images, const at::Tensor& coords);
 
 // Everything one Gauss–Newton step needs, both residual families stacked along R (2 flow rows, then 2 geometry
 // rows when options.use_geometry). Weights already include weight_scale, validity and the geometry gate; invalid
@@ -60,12 +70,20 @@ struct Linearization {
   at::Tensor jac_pose_j;  // [B, E, h·w, R, 6]
   at::Tensor jac_disp;    // [B, E, h·w, R]
   at::Tensor flow_valid;  // [B, E, h, w] bool
-  at::Tensor geometry_active;  // [B, E, h, w] bool: valid and ‖r_geo‖ < τ (undefined without geometry)
+  // [B, E, h, w] bool: valid, ‖r_geo‖ < τ, and D_j supported at u_j (all four bilinear corners of u_j in frame j
+  // have a valid flow row with ω > 0 on some edge leaving j); undefined without geometry.
+  at::Tensor geometry_active;
 };
 
 // weight: ω [B, E, h, w, 2] in [0, 1] (non-finite entries count as 0).
 Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                         const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
                         const at::Tensor& weight, const BaOptions& options);
+
+// The same linearisation computed by our CPU kernel (plain loops, float64 arithmetic, parallel over edges): the
+// inference path of Implementation::kFused. CPU tensors, no autograd.
+Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                              const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
+                              const at::Tensor& weight, const BaOptions& options);
 
 }  // namespace fslam::ba

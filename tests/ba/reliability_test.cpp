@@ -1,0 +1,85 @@
+#include "fslam/ba/reliability.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "ba_scene.h"
+#include "fslam/ba/residuals.h"
+#include "fslam/util/check.h"
+
+namespace fslam::ba {
+namespace {
+
+// A constructed case: the truth, with edge 0's flow corrupted by 8 px in a box (M_edge = 0 there) and frame 2's
+// inverse depth multiplied by 8 in another box (the geometry residual of the edges leaving frame 2 explodes there:
+// M_node = 0).
+TEST(Reliability, MasksOnAConstructedCase) {
+  testing::SceneOptions o;
+  o.frames = 5;
+  o.band = 1;
+  const testing::Scene s = testing::make_scene(o);
+  at::Tensor target = s.target.clone();
+  target[0][0].narrow(0, 8, 6).narrow(1, 10, 8).add_(8.0);
+  at::Tensor disps = s.disps.clone();
+  disps[0][2].narrow(0, 4, 6).narrow(1, 12, 6).mul_(8.0);
+  const ReliabilityMasks m = reliability_masks(s.poses, disps, s.intrinsics, s.ii, s.jj, target);
+
+  // Edge mask: 0 in the corrupted box of edge 0, 1 at valid clean pixels of edges not touching the depth box.
+  EXPECT_EQ(m.edge[0][0].narrow(0, 8, 6).narrow(1, 10, 8).max().item<double>(), 0.0);
+  const at::Tensor valid0 = s.valid[0][0];
+  const at::Tensor clean0 = m.edge[0][0].narrow(0, 16, 8);
+  EXPECT_TRUE(at::equal(clean0, valid0.narrow(0, 16, 8).to(clean0.scalar_type())));
+  // Node mask of frame 2: 0 in the depth box, 1 on clean pixels that have a valid edge.
+  EXPECT_EQ(m.node[0][2].narrow(0, 4, 6).narrow(1, 12, 6).max().item<double>(), 0.0);
+  EXPECT_EQ(m.node[0][2].narrow(0, 14, 10).narrow(1, 10, 12).min().item<double>(), 1.0);
+  EXPECT_GT(m.mean_geometry_residual[0][2].narrow(0, 4, 6).narrow(1, 12, 6).min().item<double>(), 5.0);
+  // Frame 0's clean interior is consistent.
+  EXPECT_EQ(m.node[0][0].narrow(0, 4, 16).narrow(1, 8, 16).min().item<double>(), 1.0);
+
+  // Against a per-pixel recomputation from the definitions.
+  const ResidualTerms flow = flow_residual(s.poses, disps, s.intrinsics, s.ii, s.jj, target);
+  const ResidualTerms geo = geometry_residual(s.poses, disps, s.intrinsics, s.ii, s.jj);
+  const int64_t h = o.h, w = o.w, e_count = s.ii.size(0);
+  const at::Tensor geo_r = geo.residual.contiguous(), flow_r = flow.residual.contiguous();
+  const at::Tensor geo_v = geo.valid.contiguous(), flow_v = flow.valid.contiguous();
+  const at::Tensor node_m = m.node.to(at::kDouble).contiguous(), edge_m = m.edge.to(at::kDouble).contiguous();
+  const at::Tensor mask_m = m.mask.to(at::kDouble).contiguous();
+  const auto gr = geo_r.accessor<double, 5>(), fr = flow_r.accessor<double, 5>();
+  const auto gv = geo_v.accessor<bool, 4>(), fv = flow_v.accessor<bool, 4>();
+  const auto nm = node_m.accessor<double, 4>(), em = edge_m.accessor<double, 4>(), mm = mask_m.accessor<double, 4>();
+  std::vector<int64_t> src(e_count);
+  for (int64_t e = 0; e < e_count; ++e) src[e] = s.ii[e].item<int64_t>();
+  for (int64_t frame = 0; frame < o.frames; ++frame) {
+    for (int64_t y = 0; y < h; ++y) {
+      for (int64_t x = 0; x < w; ++x) {
+        double sum = 0.0;
+        int count = 0;
+        for (int64_t e = 0; e < e_count; ++e) {
+          if (src[e] != frame || !gv[0][e][y][x]) continue;
+          sum += std::hypot(gr[0][e][y][x][0], gr[0][e][y][x][1]);
+          ++count;
+        }
+        const double node = (count > 0 && sum / count < 5.0) ? 1.0 : 0.0;
+        ASSERT_EQ(nm[0][frame][y][x], node) << frame << " " << x << " " << y;
+        for (int64_t e = 0; e < e_count; ++e) {
+          if (src[e] != frame) continue;
+          const double edge = (fv[0][e][y][x] && std::hypot(fr[0][e][y][x][0], fr[0][e][y][x][1]) < 5.0) ? 1.0 : 0.0;
+          ASSERT_EQ(em[0][e][y][x], edge);
+          ASSERT_EQ(mm[0][e][y][x], edge * node);
+        }
+      }
+    }
+  }
+  EXPECT_FALSE(m.mask.requires_grad());
+}
+
+TEST(Reliability, OptionsAreChecked) {
+  ReliabilityOptions bad;
+  bad.tau_edge = 0.0;
+  EXPECT_THROW(bad.Check(), fslam::Error);
+}
+
+}  // namespace
+}  // namespace fslam::ba
