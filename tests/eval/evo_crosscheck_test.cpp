@@ -37,7 +37,8 @@ std::string python_with_evo() {
 }
 
 // Reads cases "format ref est align max_diff rpe" and writes per case: pairs, sums of the paired stamps, scale,
-// the 7 APE statistics, and (rpe = 1) RPE translation rmse/max and rotation-angle rmse/max for delta 1 frame.
+// the 7 APE statistics, and (rpe = 1) RPE translation rmse/max and rotation-angle rmse/max for delta 1 frame, and
+// the pair count and translation rmse for delta 0.5 m of path.
 constexpr const char* kEvoScript = R"PY(
 import copy, sys, logging
 logging.disable(logging.CRITICAL)
@@ -66,6 +67,9 @@ for line in open(sys.argv[1]):
             r = metrics.RPE(rel, delta=1, delta_unit=metrics.Unit.frames)
             r.process_data((ref, est))
             vals += [r.get_statistic(metrics.StatisticsType.rmse), r.get_statistic(metrics.StatisticsType.max)]
+        r = metrics.RPE(metrics.PoseRelation.translation_part, delta=0.5, delta_unit=metrics.Unit.meters)
+        r.process_data((ref, est))
+        vals += [len(r.error), r.get_statistic(metrics.StatisticsType.rmse)]
     out.write(" ".join(repr(float(v)) for v in vals) + "\n")
 )PY";
 
@@ -197,7 +201,7 @@ TEST(EvoCrossCheck, AteAndRpeAgreeWithEvoOnGeneratedAndRealTrajectories) {
     const Case& c = cases[index];
     SCOPED_TRACE(c.est + " " + to_string(c.alignment));
     const std::vector<double> evo = parse_line(line);
-    ASSERT_EQ(evo.size(), c.rpe ? 15u : 11u) << line;
+    ASSERT_EQ(evo.size(), c.rpe ? 17u : 11u) << line;
     TrajectoryReadOptions read;
     read.strict_tum = true;
     const Trajectory ref = read_trajectory(c.ref, read);
@@ -223,6 +227,12 @@ TEST(EvoCrossCheck, AteAndRpeAgreeWithEvoOnGeneratedAndRealTrajectories) {
       expect_close(rpe.translation.max, evo[12], 1e-9, "rpe translation max");
       expect_close(rpe.rotation_deg.rmse, evo[13], 1e-7, "rpe rotation rmse (deg)");
       expect_close(rpe.rotation_deg.max, evo[14], 1e-7, "rpe rotation max (deg)");
+      RpeOptions metres;
+      metres.delta = 0.5;
+      metres.unit = DeltaUnit::kMeters;
+      const RpeResult rpe_m = compute_rpe(ours.ref, ours.est, metres);
+      EXPECT_EQ(static_cast<double>(rpe_m.pairs.size()), evo[15]);
+      expect_close(rpe_m.translation.rmse, evo[16], 1e-9, "rpe translation rmse, delta 0.5 m");
     }
   }
   EXPECT_EQ(index, cases.size()) << "evo gave fewer result lines than cases";
