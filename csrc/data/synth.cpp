@@ -235,12 +235,16 @@ Material random_material(std::mt19937_64& rng, int textures) {
   std::uniform_real_distribution<double> u(0, 1);
   Material m;
   m.kind = static_cast<int>(rng() % 4);
-  if (textures > 0 && u(rng) < 0.6) {
+  // The same draws with or without textures, so that --textures changes the surfaces but not the geometry.
+  const bool use_texture = u(rng) < 0.6;
+  const uint64_t texture_draw = rng();
+  const double pixels_per_metre = 150 + 250 * u(rng), offset_u = 10 * u(rng), offset_v = 10 * u(rng);
+  if (textures > 0 && use_texture) {
     m.kind = 4;
-    m.texture = static_cast<int>(rng() % static_cast<uint64_t>(textures));
-    m.pixels_per_metre = 150 + 250 * u(rng);
-    m.offset_u = 10 * u(rng);
-    m.offset_v = 10 * u(rng);
+    m.texture = static_cast<int>(texture_draw % static_cast<uint64_t>(textures));
+    m.pixels_per_metre = pixels_per_metre;
+    m.offset_u = offset_u;
+    m.offset_v = offset_v;
   }
   m.colour_a = random_colour(rng);
   m.colour_b = random_colour(rng);

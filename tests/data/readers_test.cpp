@@ -155,6 +155,54 @@ TEST(EurocReader, UndistortionAndResizePutAPointWhereThePinholeIntrinsicsProject
   fs::remove_all(root);
 }
 
+TEST(EurocReader, GroundTruthIsConvertedFromBodyToCam0WithTBS) {
+  const fs::path real = sequences_dir() / "euroc_V1_01_micro";
+  if (!fs::exists(real)) GTEST_SKIP() << "no shared data";
+  // The real cam0 calibration (its T_BS) and two real images, with a body ground truth written here.
+  const fs::path root = testing::make_temp_dir("euroc_gt");
+  fs::create_directories(root / "mav0/cam0/data");
+  fs::create_directories(root / "mav0/state_groundtruth_estimate0");
+  fs::copy_file(real / "mav0/cam0/sensor.yaml", root / "mav0/cam0/sensor.yaml");
+  std::ofstream csv(root / "mav0/cam0/data.csv");
+  csv << "#timestamp [ns],filename\n";
+  const std::vector<std::string> stamps{"1403715273262142976", "1403715273312143104"};
+  for (const std::string& ns : stamps) {
+    csv << ns << "," << ns << ".png\n";
+    fs::copy_file(real / "mav0/cam0/data" / (ns + ".png"), root / "mav0/cam0/data" / (ns + ".png"));
+  }
+  csv.close();
+  // Body pose: rotation 30° about (1, 2, 3)/|·|, position (1, 2, 3); rows at both stamps + 1 ms; w x y z order.
+  const Eigen::Quaterniond q_wb(Eigen::AngleAxisd(0.5236, Eigen::Vector3d(1, 2, 3).normalized()));
+  std::ofstream gt(root / "mav0/state_groundtruth_estimate0/data.csv");
+  gt << "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z [], v...\n";
+  gt.precision(17);
+  for (const std::string& ns : stamps) {
+    gt << std::stoll(ns) + 1000000 << ",1,2,3," << q_wb.w() << "," << q_wb.x() << "," << q_wb.y() << "," << q_wb.z()
+       << ",0,0,0,0,0,0,0,0,0\n";
+  }
+  gt.close();
+  auto seq = open_euroc(root);
+  ASSERT_EQ(seq->size(), 2);
+  const Frame f = seq->read(1);
+  ASSERT_TRUE(f.cam_from_world.has_value());
+  // T_WC = T_WB · T_BS with T_BS from sensor.yaml (row-major 4×4), written out here.
+  Eigen::Matrix4d t_bs;
+  t_bs << 0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975, 0.999557249008, 0.0149672133247,
+      0.025715529948, -0.064676986768, -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949, 0, 0,
+      0, 1;
+  Eigen::Matrix4d t_wb = Eigen::Matrix4d::Identity();
+  t_wb.topLeftCorner<3, 3>() = q_wb.toRotationMatrix();
+  t_wb.topRightCorner<3, 1>() = Eigen::Vector3d(1, 2, 3);
+  const Eigen::Matrix4d expected_cam_from_world = (t_wb * t_bs).inverse();
+  const Eigen::Matrix4d got = to_isometry(*f.cam_from_world).matrix();
+  EXPECT_LT((got - expected_cam_from_world).cwiseAbs().maxCoeff(), 1e-6) << got << "\n" << expected_cam_from_world;
+  // A ground-truth stamp 1 ms away is within max_time_diff; with 0.5 ms it is not.
+  ReaderOptions strict;
+  strict.max_time_diff = 0.0005;
+  EXPECT_FALSE(open_euroc(root, strict)->read(0).cam_from_world.has_value());
+  fs::remove_all(root);
+}
+
 TEST(TumReader, CabinetKeyframesHave58PosesFromTheTabSeparatedFile) {
   const fs::path root = sequences_dir() / "tum_fr3_cabinet_58kf";
   if (!fs::exists(root)) GTEST_SKIP() << "no shared data at " << root;

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "fslam/data/readers.h"
 #include "fslam/geom/projective.h"
@@ -123,6 +125,25 @@ TEST(Synth, InducedFlowWarpsFrameIOntoFrameJ) {
   const WarpResult step = warp(scene, 5, 6);
   EXPECT_GT(step.mean_flow, 0.5);
   EXPECT_LT(step.mean_flow, 20.0);
+}
+
+TEST(Synth, ImageTexturesAreUsedWhenGiven) {
+  const fs::path dir = testing::make_temp_dir("synth_textures");
+  for (int t = 0; t < 2; ++t) {
+    cv::Mat texture(64, 96, CV_8UC3);
+    cv::randu(texture, cv::Scalar(0, 0, 0), cv::Scalar(255, 255, 255));
+    cv::imwrite((dir / ("t" + std::to_string(t) + ".png")).string(), texture);
+  }
+  SynthOptions options = small_options(2);
+  options.width = 160;
+  options.height = 120;
+  options.intrinsics = {80, 80, 80, 60};
+  const SynthView procedural = SynthScene(options, 0).render(0);
+  options.texture_dir = dir;
+  const SynthView textured = SynthScene(options, 0).render(0);
+  EXPECT_TRUE(at::equal(procedural.depth, textured.depth));   // same geometry
+  EXPECT_FALSE(at::equal(procedural.image, textured.image));  // other surfaces
+  fs::remove_all(dir);
 }
 
 TEST(Synth, BadOptionsAreErrors) {

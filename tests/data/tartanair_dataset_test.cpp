@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "fslam/data/clip_loader.h"
@@ -171,9 +173,8 @@ TEST_F(TartanAirDatasetTest, ClipsHave18EdgesChainedFlowsAndConsistentIntrinsics
       EXPECT_GE(row[clip.frame_ids[f]], 8.0);
       EXPECT_LE(row[clip.frame_ids[f]], 24.0);
     }
-    // Intrinsics, scaled poses and normalised depths after the random scale + crop are consistent with the pixels:
-    // warping frame 1 onto frame 0 with the induced flow matches frame 0 on visible pixels, better than with
-    // intrinsics that are slightly off (a principal point 2 px away, a focal length 3 % off).
+    // Scaled poses and normalised depths are consistent with the pixels: warping frame 1 onto frame 0 with the
+    // induced flow matches frame 0 on visible pixels.
     const int64_t h = 384, w = 512;
     const at::Tensor ii = at::tensor({int64_t{0}}), jj = at::tensor({int64_t{1}});
     const at::Tensor image0 = clip.images[0].to(at::kFloat);
@@ -196,18 +197,63 @@ TEST_F(TartanAirDatasetTest, ClipsHave18EdgesChainedFlowsAndConsistentIntrinsics
     ASSERT_GT(mask.to(at::kFloat).mean().item<double>(), 0.2);
     const double identity = warp_error(clip.intrinsics, true);
     EXPECT_LT(error, 0.25 * identity) << "identity " << identity;
-    for (const auto& [index, delta] : std::vector<std::pair<int, double>>{{2, 2.0}, {2, -2.0}, {3, 2.0}, {3, -2.0}}) {
-      at::Tensor off = clip.intrinsics.clone();
-      off.select(1, index).add_(delta);
-      EXPECT_LT(error, warp_error(off, false)) << "c" << (index == 2 ? "x" : "y") << " " << delta;
-    }
-    for (const double factor : {0.97, 1.03}) {
-      at::Tensor off = clip.intrinsics.clone();
-      off.narrow(1, 0, 2).mul_(factor);
-      EXPECT_LT(error, warp_error(off, false)) << "f x " << factor;
-    }
   }
   EXPECT_EQ(stats.clips.load(), 2);
+}
+
+// Bilinear sample of a [C, H, W] float image at pixel coordinates [h, w, 2] (align_corners: pixel centres).
+at::Tensor sample(const at::Tensor& image, const at::Tensor& coords) {
+  const int64_t h = image.size(1), w = image.size(2);
+  const at::Tensor grid =
+      at::stack({coords.select(-1, 0) / (w - 1) * 2 - 1, coords.select(-1, 1) / (h - 1) * 2 - 1}, -1).unsqueeze(0);
+  return at::grid_sampler(image.unsqueeze(0), grid, 0, 0, true)[0];
+}
+
+TEST_F(TartanAirDatasetTest, AugmentedIntrinsicsMapRaysToTheSameImageFeatures) {
+  // A ray with normalised coordinates (x, y) lands at (fx'·x + cx', fy'·y + cy') in the clip and at
+  // (fx·x + cx, fy·y + cy) in the native image: sampling the native image there must give the clip's pixels,
+  // and a 2-native-pixel offset must not.
+  const TartanAirDataset dataset(*root_, Split::kAll);
+  ClipOptions options;
+  options.brightness = options.contrast = options.saturation = options.hue = options.grayscale_probability = 0;
+  SamplerStats stats;
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Clip clip = sample_clip(dataset, options, rng, stats);
+    const TartanAirSequence* seq = nullptr;
+    for (const auto& s : dataset.sequences()) seq = s.name == clip.sequence ? &s : seq;
+    ASSERT_NE(seq, nullptr);
+    const auto& k = seq->intrinsics;
+    const at::Tensor kc = clip.intrinsics[0].to(at::kDouble);
+    const double fx = kc[0].item<double>(), fy = kc[1].item<double>(), cx = kc[2].item<double>(),
+                 cy = kc[3].item<double>();
+    EXPECT_GE(fx / k[0], 0.8 - 1e-3);
+    EXPECT_LE(fx / k[0], 1.2 * 384.0 / 240.0 + 1e-3);  // the 240-row images need ≥ 1.6 to cover 384 rows
+    const at::Tensor pixels = geom::pixel_grid(384, 512, at::TensorOptions().dtype(at::kDouble));
+    const at::Tensor native_x = (pixels.select(-1, 0) - cx) / fx * k[0] + k[2];
+    const at::Tensor native_y = (pixels.select(-1, 1) - cy) / fy * k[1] + k[3];
+    cv::Mat bgr = cv::imread(seq->images[clip.frame_ids[0]].string(), cv::IMREAD_COLOR), rgb;
+    cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    const at::Tensor native =
+        at::from_blob(rgb.data, {rgb.rows, rgb.cols, 3}, at::kByte).permute({2, 0, 1}).to(at::kFloat);
+    const at::Tensor clip_image = clip.images[0].to(at::kFloat);
+    auto error = [&](double dx, double dy) {
+      const at::Tensor coords = at::stack({native_x + dx, native_y + dy}, -1).to(at::kFloat);
+      return (sample(native, coords) - clip_image).abs().mean().item<double>();
+    };
+    const double aligned = error(0, 0);
+    EXPECT_LT(aligned, 3.0);
+    for (const auto& [dx, dy] : std::vector<std::pair<double, double>>{{2, 0}, {-2, 0}, {0, 2}, {0, -2}}) {
+      EXPECT_GT(error(dx, dy), 1.5 * aligned) << dx << "," << dy;
+    }
+    // Depth: the clip's disparity · scale is 5 / native depth at the nearest native pixel.
+    const at::Tensor depth = io::read_npy(seq->depths[clip.frame_ids[0]]).to(at::kFloat);
+    const at::Tensor nx = native_x.round().clamp(0, seq->width - 1).to(at::kLong);
+    const at::Tensor ny = native_y.round().clamp(0, seq->height - 1).to(at::kLong);
+    const at::Tensor native_disp = 5.0 / depth.index({ny, nx});
+    const at::Tensor ratio = (clip.disps[0] * clip.scale / native_disp).flatten();
+    EXPECT_NEAR(std::get<0>(ratio.median(0)).item<double>(), 1.0, 0.01);
+  }
 }
 
 TEST_F(TartanAirDatasetTest, ImpossibleFlowRangeIsAnErrorNamingTheThreshold) {
