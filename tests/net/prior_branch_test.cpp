@@ -89,6 +89,20 @@ TEST_F(PriorBranchTest, RejectsBadInput) {
   EXPECT_THROW(branch_->forward(at::zeros({1, 3, 128, 128}, at::kInt)), Error);
 }
 
+// Utils.get_resize_keep_aspect_ratio(H, W, divider=112, max 1344), values worked out by hand from its formula.
+TEST(PriorFeatureNet, VitInputSize) {
+  using net::prior::FeatureNet;
+  using Size = std::pair<int64_t, int64_t>;
+  EXPECT_EQ(FeatureNet::vit_input_size(192, 256), Size(224, 336));
+  EXPECT_EQ(FeatureNet::vit_input_size(384, 512), Size(448, 560));
+  EXPECT_EQ(FeatureNet::vit_input_size(224, 224), Size(224, 224));
+  EXPECT_EQ(FeatureNet::vit_input_size(96, 1280), Size(112, 1344));
+  // Above 1344: 1456 × 672 → the long side 1344, the other ceil(672·1344/1456 / 112)·112 = 672.
+  EXPECT_EQ(FeatureNet::vit_input_size(1440, 640), Size(1344, 672));
+  // 1568 × 1456 → H = 1344, W = ceil(1456·1344/1568 / 112)·112 = ceil(11.14)·112 = 1344.
+  EXPECT_EQ(FeatureNet::vit_input_size(1536, 1440), Size(1344, 1344));
+}
+
 TEST(PriorBranchAttention, CamScalesTheContextAndSamGivesAMap) {
   net::prior::PriorBranchOptions options;
   options.attention = true;

@@ -31,10 +31,11 @@ fs::path source_dir() {
 // Writes (1) an official-layout checkpoint {'model': OrderedDict, 'global_step', 'epoch'} with random values
 // (aliases sharing storage, plus entries of other modules) and the state dict itself as the reference; (2) small
 // broken checkpoints: one lacking an entry, one with a wrong shape (the converter stops at the first bad key, in
-// the list's order, so the entries before it suffice). argv: keys, aliases, output directory.
+// the list's order, so the entries before it suffice). argv: keys, aliases, output directory, full | small
+// (small: only the broken checkpoints).
 constexpr const char* kMakeCheckpoints = R"(
 import collections, os, sys, torch
-keys_path, aliases_path, out = sys.argv[1:4]
+keys_path, aliases_path, out, mode = sys.argv[1:5]
 keys = []
 for line in open(keys_path):
     line = line.rstrip('\n')
@@ -45,7 +46,7 @@ aliases = dict(l.rstrip('\n').split('\t') for l in open(aliases_path) if l.strip
 g = torch.Generator().manual_seed(7)
 sd = collections.OrderedDict()
 sd['update_block.encoder.convc1.weight'] = torch.randn(4, 3, generator=g)
-for n, d, s in keys:
+for n, d, s in keys if mode == 'full' else keys[:40]:
     if n in aliases:
         sd[n] = sd[aliases[n]]
     elif d == 'int64':
@@ -53,8 +54,9 @@ for n, d, s in keys:
     else:
         sd[n] = torch.randn(s, generator=g)
 sd['cost_agg.conv1.0.conv.weight'] = torch.randn(2, 2, generator=g)
-torch.save(dict(sd), os.path.join(out, 'ok_ref.pt'))
-torch.save({'model': sd, 'global_step': 1000, 'epoch': 3}, os.path.join(out, 'ok.pth'))
+if mode == 'full':
+    torch.save(dict(sd), os.path.join(out, 'ok_ref.pt'))
+    torch.save({'model': sd, 'global_step': 1000, 'epoch': 3}, os.path.join(out, 'ok.pth'))
 names = [n for n, _, _ in keys]
 cut = names.index('cnet.layer1.1.conv2.bias')
 missing = collections.OrderedDict((n, sd[n]) for n in names[:cut])
@@ -75,8 +77,8 @@ int run_command(const std::string& command, const fs::path& log_path, std::strin
 
 class PriorWeightsTest : public ::testing::Test {
  protected:
-  // One Python run writes every checkpoint and one converter run converts the good one, for all tests.
-  static void SetUpTestSuite() {
+  // One Python run writes the checkpoints (and, with `full`, one converter run converts the good one).
+  static void prepare(bool full) {
     python_ = testing::project_python();
     if (python_.empty()) return;
     converter_ = source_dir() / "tools" / "convert_foundationstereo.py";
@@ -85,9 +87,11 @@ class PriorWeightsTest : public ::testing::Test {
     const fs::path ref = testing::prior_reference_dir();
     made_ = run_command("'" + python_ + "' '" + (dir_ / "make_checkpoints.py").string() + "' '" +
                             (ref / "foundationstereo_vits_keys.txt").string() + "' '" +
-                            (ref / "foundationstereo_vits_key_aliases.txt").string() + "' '" + dir_.string() + "'",
+                            (ref / "foundationstereo_vits_key_aliases.txt").string() + "' '" + dir_.string() +
+                            "' " + (full ? "full" : "small"),
                         dir_ / "make.log", &make_log_);
-    if (made_ == 0) converted_ = convert("ok", &convert_log_);
+    converted_ = 0;
+    if (made_ == 0 && full) converted_ = convert("ok", &convert_log_);
   }
   static void TearDownTestSuite() {
     if (!dir_.empty()) fs::remove_all(dir_);  // some 500 MB of checkpoints
@@ -112,7 +116,19 @@ std::string PriorWeightsTest::python_, PriorWeightsTest::make_log_, PriorWeights
 fs::path PriorWeightsTest::converter_, PriorWeightsTest::dir_;
 int PriorWeightsTest::made_ = -1, PriorWeightsTest::converted_ = -1;
 
-TEST_F(PriorWeightsTest, RoundTripIsBitIdentical) {
+// A full-size random checkpoint (some 160 MB): converted once, loaded, compared, then broken in memory and on disk.
+class PriorWeightsRoundTrip : public PriorWeightsTest {
+ protected:
+  static void SetUpTestSuite() { prepare(true); }
+};
+
+// Small broken checkpoints for the converter's errors.
+class PriorConverterErrors : public PriorWeightsTest {
+ protected:
+  static void SetUpTestSuite() { prepare(false); }
+};
+
+TEST_F(PriorWeightsRoundTrip, BitIdenticalAndLoaderErrors) {
   const auto file = net::prior::read_prior_weights(dir_ / "ok_prior.pt");
   EXPECT_EQ(file.size(), 751u - 20u);  // aliases written once
   EXPECT_FALSE(file.count("update_block.encoder.convc1.weight"));
@@ -139,28 +155,10 @@ TEST_F(PriorWeightsTest, RoundTripIsBitIdentical) {
   EXPECT_NO_THROW(net::prior::load_prior_weights(plain, file));
   EXPECT_TRUE(plain.named_parameters()["cnet.layer2.0.downsample.1.weight"].equal(
       reference.at("cnet.layer2.0.norm3.weight")));
-}
 
-TEST_F(PriorWeightsTest, ConverterErrorsNameTheKeyOrFile) {
-  std::string log;
-  EXPECT_NE(convert("missing", &log), 0);
-  EXPECT_NE(log.find("lacks the entry 'cnet.layer1.1.conv2.bias'"), std::string::npos) << log;
-  EXPECT_NE(convert("shape", &log), 0);
-  EXPECT_NE(log.find("'cnet.conv1.weight' has shape (64, 3, 5, 5), expected (64, 3, 7, 7)"), std::string::npos)
-      << log;
-  // A truncated checkpoint.
-  fs::copy_file(dir_ / "ok.pth", dir_ / "trunc.pth", fs::copy_options::overwrite_existing);
-  fs::resize_file(dir_ / "trunc.pth", fs::file_size(dir_ / "trunc.pth") / 2);
-  EXPECT_NE(convert("trunc", &log), 0);
-  EXPECT_NE(log.find("trunc.pth"), std::string::npos) << log;
-  EXPECT_NE(log.find("truncated"), std::string::npos) << log;
-  EXPECT_NE(convert("does_not_exist", &log), 0);
-  EXPECT_NE(log.find("does_not_exist.pth' does not exist"), std::string::npos) << log;
-}
 
-TEST_F(PriorWeightsTest, LoaderErrors) {
-  auto weights = net::prior::read_prior_weights(dir_ / "ok_prior.pt");
-  PriorBranch branch;
+  // Loader errors name the key or the file.
+  auto weights = file;
   auto expect_error = [&](const std::map<std::string, at::Tensor>& w, const std::string& needle) {
     try {
       net::prior::load_prior_weights(branch, w);
@@ -196,6 +194,23 @@ TEST_F(PriorWeightsTest, LoaderErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("format"), std::string::npos) << e.what();
   }
+}
+
+TEST_F(PriorConverterErrors, NameTheKeyOrFile) {
+  std::string log;
+  EXPECT_NE(convert("missing", &log), 0);
+  EXPECT_NE(log.find("lacks the entry 'cnet.layer1.1.conv2.bias'"), std::string::npos) << log;
+  EXPECT_NE(convert("shape", &log), 0);
+  EXPECT_NE(log.find("'cnet.conv1.weight' has shape (64, 3, 5, 5), expected (64, 3, 7, 7)"), std::string::npos)
+      << log;
+  // A truncated checkpoint.
+  fs::copy_file(dir_ / "missing.pth", dir_ / "trunc.pth", fs::copy_options::overwrite_existing);
+  fs::resize_file(dir_ / "trunc.pth", fs::file_size(dir_ / "trunc.pth") / 2);
+  EXPECT_NE(convert("trunc", &log), 0);
+  EXPECT_NE(log.find("trunc.pth"), std::string::npos) << log;
+  EXPECT_NE(log.find("truncated"), std::string::npos) << log;
+  EXPECT_NE(convert("does_not_exist", &log), 0);
+  EXPECT_NE(log.find("does_not_exist.pth' does not exist"), std::string::npos) << log;
 }
 
 }  // namespace
