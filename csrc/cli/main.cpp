@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   fslam::cli::add_evaluate_traj_command(app);
   fslam::cli::add_evaluate_command(app);
   fslam::cli::add_evaluate_map_command(app);
+  fslam::cli::add_train_command(app);
 
   try {
     app.parse(argc, argv);

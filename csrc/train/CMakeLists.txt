@@ -4,4 +4,5 @@ fslam_add_library(NAME fslam_train
     losses.cpp
     one_cycle.cpp
     trainer.cpp
-  DEPS fslam_torch fslam_geom fslam_net fslam_io)
+    training_run.cpp
+  DEPS fslam_torch fslam_geom fslam_net fslam_io fslam_data)

@@ -49,6 +49,11 @@ case "$CASE" in
     # The resolved file is itself a valid config.
     "$FSLAM" config --config "$TMP/resolved.yaml" | grep -q "seed: 7" || exit 1
     ;;
+  train_bad_config)
+    expect_failure "train.stepz" "$FSLAM" train train.stepz=3
+    expect_failure "data_root" "$FSLAM" train
+    expect_failure "unknown prior" "$FSLAM" train train.data_root=/nonexistent model.prior=midas
+    ;;
   bad_log_level)
     expect_failure "loud" "$FSLAM" --log-level loud version
     ;;

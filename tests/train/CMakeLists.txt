@@ -3,5 +3,6 @@ fslam_add_test(NAME fslam_train_tests
   SOURCES
     losses_test.cpp
     one_cycle_test.cpp
+    training_run_test.cpp
     trainer_test.cpp
   DEPS fslam_train fslam_geom)

@@ -1,0 +1,145 @@
+// `fslam train --config configs/train/tartanair.yaml [key=value ...] [--resume]`: trains the Hybrid Flow Network
+// + BA end to end (fslam/train/training_run.h). SIGINT/SIGTERM checkpoint and stop; --resume continues from the
+// newest checkpoint of train.output.
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
+#include <memory>
+
+#include "command.h"
+#include "fslam/train/training_run.h"
+#include "fslam/util/check.h"
+
+namespace fslam::cli {
+namespace {
+
+std::atomic<bool> g_stop_requested{false};
+extern "C" void request_stop(int) { g_stop_requested = true; }
+
+const char* kTrainDefaults = R"(train:
+  data_root: ""             # TartanAir layout (real TartanAir or `fslam synth` output)
+  output: runs/train        # config.yaml, log.csv, checkpoints/
+  steps: 300000             # optimiser steps (the one-cycle schedule's length)
+  batch: 1                  # clips per step
+  iterations: 15            # update iterations per clip
+  lr: 3.5e-4
+  weight_decay: 1.0e-5
+  pct_start: 0.01
+  anneal: linear            # linear | cos
+  clip_norm: 2.5
+  gamma: 0.9
+  pose_weight: 10.0
+  residual_weight: 0.01
+  flow_weight: 0.05
+  restart_probability: 0.2
+  checkpoint_every: 1000
+  log_every: 10
+model:
+  prior: none               # foundationstereo | none
+  ba_steps: 2
+  ba_ep: 0.1
+  ba_lm: 1.0e-4
+  ba_eta_factor: 1.0
+  geometry: true            # Bi-Consistent BA (false: flow-only, as DROID-SLAM)
+  fixed_poses: 2
+data:
+  frames: 6
+  height: 384
+  width: 512
+  min_flow: 8.0
+  max_flow: 96.0
+  augment: true
+  normalize_by_quantile: false
+  depth_scale: 5.0
+  workers: 2
+  queue: 8
+)";
+
+train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
+  train::TrainingRunOptions o;
+  o.data_root = c.get_string("train.data_root");
+  o.output_dir = c.get_string("train.output");
+  o.batch = c.get_int("train.batch");
+  o.checkpoint_every = c.get_int("train.checkpoint_every");
+  o.log_every = c.get_int("train.log_every");
+  o.resume = resume;
+  o.config_yaml = c.dump();
+  o.trainer.iterations = c.get_int("train.iterations");
+  o.trainer.gamma = c.get_double("train.gamma");
+  o.trainer.pose_weight = c.get_double("train.pose_weight");
+  o.trainer.residual_weight = c.get_double("train.residual_weight");
+  o.trainer.flow_weight = c.get_double("train.flow_weight");
+  o.trainer.restart_probability = c.get_double("train.restart_probability");
+  o.trainer.clip_norm = c.get_double("train.clip_norm");
+  o.trainer.weight_decay = c.get_double("train.weight_decay");
+  o.trainer.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
+  o.trainer.schedule.max_lr = c.get_double("train.lr");
+  o.trainer.schedule.total_steps = c.get_int("train.steps");
+  o.trainer.schedule.pct_start = c.get_double("train.pct_start");
+  o.trainer.schedule.anneal = train::parse_anneal(c.get_string("train.anneal"));
+  o.model.prior = net::parse_prior_kind(c.get_string("model.prior"));
+  o.model.ba.steps = c.get_int("model.ba_steps");
+  o.model.ba.ep = c.get_double("model.ba_ep");
+  o.model.ba.lm = c.get_double("model.ba_lm");
+  o.model.ba.eta_factor = c.get_double("model.ba_eta_factor");
+  o.model.ba.use_geometry = c.get_bool("model.geometry");
+  o.model.ba.fixed_poses = c.get_int("model.fixed_poses");
+  o.clip.frames = c.get_int("data.frames");
+  o.clip.height = c.get_int("data.height");
+  o.clip.width = c.get_int("data.width");
+  o.clip.min_flow = c.get_double("data.min_flow");
+  o.clip.max_flow = c.get_double("data.max_flow");
+  o.clip.augment = c.get_bool("data.augment");
+  o.clip.normalize_by_quantile = c.get_bool("data.normalize_by_quantile");
+  o.dataset.depth_scale = c.get_double("data.depth_scale");
+  o.loader.workers = c.get_int("data.workers");
+  o.loader.queue_size = c.get_int("data.queue");
+  o.loader.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
+  return o;
+}
+
+std::string format_duration(double seconds) {
+  const int64_t s = static_cast<int64_t>(seconds);
+  char text[32];
+  std::snprintf(text, sizeof(text), "%lld:%02lld:%02lld", static_cast<long long>(s / 3600),
+                static_cast<long long>(s / 60 % 60), static_cast<long long>(s % 60));
+  return text;
+}
+
+}  // namespace
+
+void add_train_command(CLI::App& app) {
+  CLI::App* command = app.add_subcommand("train", "train the Hybrid Flow Network + Bi-Consistent BA on TartanAir clips");
+  auto options = std::make_shared<ConfigOptions>();
+  auto resume = std::make_shared<bool>(false);
+  add_config_options(*command, *options);
+  command->add_flag("--resume", *resume, "continue from the newest checkpoint in train.output");
+  command->callback([options, resume] {
+    const io::Config config = resolve_config(kTrainDefaults, "train", *options);
+    const train::TrainingRunOptions run = to_run_options(config, *resume);
+    g_stop_requested = false;
+    std::signal(SIGINT, request_stop);
+    std::signal(SIGTERM, request_stop);
+    spdlog::info("train: data {}, output {}, {} steps{}", run.data_root.string(), run.output_dir.string(),
+                 run.trainer.schedule.total_steps, *resume ? " (resuming)" : "");
+    const train::TrainingRunSummary summary = train::run_training(
+        run,
+        [](const train::TrainingProgress& p) {
+          const train::StepReport& r = p.report;
+          spdlog::info("step {}/{} loss {:.4f} (pose {:.4f} res {:.4f} flow {:.4f}) rot {:.3f}° tr {:.4f} epe {:.2f} "
+                       "lr {:.3e} {:.2f} steps/s ETA {}{}",
+                       r.step, p.total_steps, r.loss, r.pose_loss, r.residual_loss, r.flow_loss, r.rotation_error_deg,
+                       r.translation_error, r.flow_epe, r.lr, p.steps_per_second, format_duration(p.eta_seconds),
+                       r.skipped ? " [skipped: non-finite]" : "");
+        },
+        &g_stop_requested);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    spdlog::info("train: steps {} → {} in {}, {} skipped, checkpoint {}", summary.start_step, summary.end_step,
+                 format_duration(summary.seconds), summary.skipped_steps, summary.last_checkpoint.string());
+    if (summary.interrupted) throw Error("training interrupted by a signal; resume with --resume");
+  });
+}
+
+}  // namespace fslam::cli

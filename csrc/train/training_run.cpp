@@ -1,0 +1,145 @@
+#include "fslam/train/training_run.h"
+
+#include <ATen/ATen.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+
+#include "fslam/io/atomic_file.h"
+#include "fslam/util/check.h"
+
+namespace fslam::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path checkpoint_path(const fs::path& output_dir, int64_t step) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "step_%08lld.pt", static_cast<long long>(step));
+  return output_dir / "checkpoints" / name;
+}
+
+TrainBatch stack_clips(const std::vector<data::Clip>& clips) {
+  std::vector<at::Tensor> images, poses, disps, intrinsics;
+  for (const data::Clip& clip : clips) {
+    images.push_back(clip.images);
+    poses.push_back(clip.poses);
+    disps.push_back(clip.disps);
+    intrinsics.push_back(clip.intrinsics);
+  }
+  TrainBatch batch;
+  batch.images = at::stack(images);
+  batch.poses = at::stack(poses);
+  batch.disps = at::stack(disps);
+  batch.intrinsics = at::stack(intrinsics);
+  batch.ii = clips.front().ii;
+  batch.jj = clips.front().jj;
+  return batch;
+}
+
+void append_csv(const fs::path& path, const StepReport& r, double steps_per_second) {
+  const bool fresh = !fs::exists(path);
+  std::ofstream out(path, std::ios::app);
+  FSLAM_CHECK(out.good(), "cannot append to '", path.string(), "'");
+  if (fresh) {
+    out << "step,loss,pose_loss,residual_loss,flow_loss,rotation_error_deg,translation_error,flow_epe,lr,runs,skipped,"
+           "steps_per_second\n";
+  }
+  out << std::setprecision(9) << r.step << ',' << r.loss << ',' << r.pose_loss << ',' << r.residual_loss << ','
+      << r.flow_loss << ',' << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ','
+      << r.lr << ',' << r.runs << ',' << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
+}
+
+}  // namespace
+
+void TrainingRunOptions::Check() const {
+  FSLAM_CHECK(!data_root.empty(), "train: data root is empty (set train.data_root)");
+  FSLAM_CHECK(!output_dir.empty(), "train: output directory is empty (set train.output)");
+  FSLAM_CHECK(batch >= 1, "train.batch must be >= 1, got ", batch);
+  FSLAM_CHECK(checkpoint_every >= 1, "train.checkpoint_every must be >= 1, got ", checkpoint_every);
+  FSLAM_CHECK(log_every >= 1, "train.log_every must be >= 1, got ", log_every);
+  model.Check();
+  trainer.Check();
+  dataset.check();
+  clip.check();
+  loader.check();
+}
+
+fs::path latest_checkpoint(const fs::path& output_dir) {
+  const fs::path dir = output_dir / "checkpoints";
+  if (!fs::is_directory(dir)) return {};
+  fs::path best;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("step_", 0) == 0 && entry.path().extension() == ".pt" && (best.empty() || name > best.filename()))
+      best = entry.path();
+  }
+  return best;
+}
+
+TrainingRunSummary run_training(const TrainingRunOptions& options,
+                                const std::function<void(const TrainingProgress&)>& on_progress,
+                                const std::atomic<bool>* stop) {
+  options.Check();
+  const auto start_time = std::chrono::steady_clock::now();
+  fs::create_directories(options.output_dir / "checkpoints");
+  io::write_file_atomic(options.output_dir / "config.yaml", options.config_yaml);
+
+  Trainer trainer(net::HybridFlowNet(options.model), options.trainer);
+  data::LoaderOptions loader_options = options.loader;
+  TrainingRunSummary summary;
+  if (options.resume) {
+    const fs::path checkpoint = latest_checkpoint(options.output_dir);
+    FSLAM_CHECK(!checkpoint.empty(), "train: --resume given but '", (options.output_dir / "checkpoints").string(),
+                "' holds no checkpoint");
+    loader_options.start_index = trainer.load_checkpoint(checkpoint);
+    summary.last_checkpoint = checkpoint;
+  }
+  summary.start_step = trainer.step();
+  const int64_t total = options.trainer.schedule.total_steps;
+
+  auto dataset = std::make_shared<const data::TartanAirDataset>(options.data_root, data::Split::kTrain, options.dataset);
+  data::ClipLoader loader(dataset, options.clip, loader_options);
+
+  auto save = [&] {
+    summary.last_checkpoint = checkpoint_path(options.output_dir, trainer.step());
+    trainer.save_checkpoint(summary.last_checkpoint, options.config_yaml, loader.position());
+  };
+  auto window_start = std::chrono::steady_clock::now();
+  int64_t window_steps = 0;
+  while (trainer.step() < total) {
+    if (stop != nullptr && stop->load()) {
+      summary.interrupted = true;
+      break;
+    }
+    std::vector<data::Clip> clips;
+    for (int64_t k = 0; k < options.batch; ++k) clips.push_back(loader.next());
+    const StepReport report = trainer.train_step(stack_clips(clips));
+    ++window_steps;
+    if (report.step % options.log_every == 0 || report.step == total) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
+      TrainingProgress progress;
+      progress.report = report;
+      progress.total_steps = total;
+      progress.steps_per_second = elapsed > 0 ? window_steps / elapsed : 0;
+      progress.eta_seconds = progress.steps_per_second > 0 ? (total - report.step) / progress.steps_per_second : 0;
+      append_csv(options.output_dir / "log.csv", report, progress.steps_per_second);
+      if (on_progress) on_progress(progress);
+      window_start = std::chrono::steady_clock::now();
+      window_steps = 0;
+    }
+    if (report.step % options.checkpoint_every == 0) save();
+  }
+  if (summary.last_checkpoint != checkpoint_path(options.output_dir, trainer.step())) save();
+  summary.end_step = trainer.step();
+  summary.skipped_steps = trainer.skipped_steps();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  return summary;
+}
+
+}  // namespace fslam::train

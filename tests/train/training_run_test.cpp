@@ -1,0 +1,85 @@
+// A whole (tiny) training run on `fslam synth` data: interruption, checkpoint, resumption, log and config files.
+#include "fslam/train/training_run.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "fslam/data/synth.h"
+#include "fslam/util/check.h"
+#include "test_support.h"
+
+namespace fslam::train {
+namespace {
+
+TrainingRunOptions tiny_run(const std::filesystem::path& dir) {
+  data::SynthOptions synth;
+  synth.width = 128;
+  synth.height = 96;
+  synth.intrinsics = {64.0, 64.0, 64.0, 48.0};
+  synth.frames = 16;
+  synth.seed = 5;
+  if (!std::filesystem::exists(dir / "data")) data::write_synth_dataset(dir / "data", synth, 1);
+  TrainingRunOptions options;
+  options.data_root = dir / "data";
+  options.output_dir = dir / "run";
+  options.checkpoint_every = 100;
+  options.log_every = 1;
+  options.config_yaml = "train:\n  note: tiny\n";
+  options.trainer.iterations = 1;
+  options.trainer.restart_probability = 0.0;
+  options.trainer.schedule.total_steps = 3;
+  options.trainer.schedule.pct_start = 0.5;
+  options.clip.frames = 3;
+  options.clip.height = 64;
+  options.clip.width = 64;
+  options.clip.min_flow = 0.5;
+  options.clip.max_flow = 40.0;
+  options.loader.workers = 1;
+  return options;
+}
+
+int64_t count_lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  int64_t lines = 0;
+  std::string line;
+  while (std::getline(in, line)) ++lines;
+  return lines;
+}
+
+TEST(TrainingRun, InterruptCheckpointAndResume) {
+  const auto dir = testing::make_temp_dir("training_run");
+  TrainingRunOptions options = tiny_run(dir);
+  std::atomic<bool> stop{false};
+  // Stop after the second step, as a SIGINT handler would.
+  const TrainingRunSummary first = run_training(
+      options, [&](const TrainingProgress& progress) { stop = progress.report.step >= 2; }, &stop);
+  EXPECT_TRUE(first.interrupted);
+  EXPECT_EQ(first.end_step, 2);
+  EXPECT_EQ(first.last_checkpoint.filename(), "step_00000002.pt");
+  EXPECT_EQ(latest_checkpoint(options.output_dir), first.last_checkpoint);
+
+  options.resume = true;
+  const TrainingRunSummary second = run_training(options);
+  EXPECT_FALSE(second.interrupted);
+  EXPECT_EQ(second.start_step, 2);
+  EXPECT_EQ(second.end_step, 3);
+  EXPECT_TRUE(std::filesystem::exists(options.output_dir / "checkpoints" / "step_00000003.pt"));
+  EXPECT_EQ(count_lines(options.output_dir / "log.csv"), 1 + 3);  // header + one row per step
+  EXPECT_EQ(read_checkpoint_config(second.last_checkpoint), options.config_yaml);
+  std::ifstream config(options.output_dir / "config.yaml");
+  EXPECT_TRUE(config.good());
+}
+
+TEST(TrainingRun, ResumeWithoutACheckpointAndMissingDataAreErrors) {
+  const auto dir = testing::make_temp_dir("training_run");
+  TrainingRunOptions options = tiny_run(dir);
+  options.resume = true;
+  EXPECT_THROW(run_training(options), fslam::Error);
+  options.resume = false;
+  options.data_root = dir / "nothing_here";
+  EXPECT_THROW(run_training(options), fslam::Error);
+}
+
+}  // namespace
+}  // namespace fslam::train
