@@ -50,14 +50,19 @@ def read_aliases(path):
     return out
 
 
-def load_checkpoint(path):
+def load_checkpoint(path, trust_pickle=False):
+    import pickle
+
     import torch
 
     if not os.path.isfile(path):
         raise ConversionError(f"input '{path}' does not exist")
     try:
-        ckpt = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as e:  # truncated zip, not a torch file, foreign pickle
+        ckpt = torch.load(path, map_location="cpu", weights_only=not trust_pickle)
+    except pickle.UnpicklingError as e:  # readable archive holding objects other than tensors and containers
+        raise ConversionError(f"'{path}' holds Python objects that weights-only loading refuses "
+                              f"({str(e)[:200]}); if you trust the file, rerun with --trust-pickle")
+    except Exception as e:  # truncated zip, not a torch file
         raise ConversionError(f"cannot read '{path}' as a PyTorch checkpoint (truncated or wrong file?): "
                               f"{type(e).__name__}: {str(e)[:300]}")
     if isinstance(ckpt, dict) and "model" in ckpt and isinstance(ckpt["model"], dict):
@@ -112,13 +117,15 @@ def main(argv=None):
     parser.add_argument("--output", required=True, help="fslam prior weight file to write")
     parser.add_argument("--keys", default=os.path.join(HERE, "foundationstereo_vits_keys.txt"))
     parser.add_argument("--aliases", default=os.path.join(HERE, "foundationstereo_vits_key_aliases.txt"))
+    parser.add_argument("--trust-pickle", action="store_true",
+                        help="load with weights_only=False (runs the file's pickled code: trusted files only)")
     args = parser.parse_args(argv)
     try:
         import torch
 
         keys = read_keys(args.keys)
         aliases = read_aliases(args.aliases)
-        state = load_checkpoint(args.input)
+        state = load_checkpoint(args.input, args.trust_pickle)
         out = convert(state, keys, aliases)
         dropped = sum(1 for k in state if k not in out and k not in aliases)
         out["__format__"] = FORMAT
