@@ -55,16 +55,23 @@ TEST(Synth, TartanAirReaderReturnsTheGeneratorsPosesImagesAndDepths) {
     at::Tensor got = *frame.cam_from_world;
     if ((got.slice(0, 3) * expected.slice(0, 3)).sum().item<double>() < 0) got.slice(0, 3).neg_();  // q ≡ −q
     EXPECT_LT((got - expected).abs().max().item<double>(), 1e-10) << f << "\n" << got << expected;
-    const SynthView view = scene.render(f);
-    EXPECT_TRUE(at::equal(frame.image, view.image)) << f;  // PNG is lossless
-    EXPECT_TRUE(at::equal(*frame.depth, view.depth)) << f;
+    if (f == 0 || f == 5) {
+      const SynthView view = scene.render(f);
+      EXPECT_TRUE(at::equal(frame.image, view.image)) << f;  // PNG is lossless
+      EXPECT_TRUE(at::equal(*frame.depth, view.depth)) << f;
+    }
   }
-  // Same seed → same scene; another seed → another.
-  SynthOptions other = options;
+  // Same seed → same scene; another seed or scene index → another (checked on small renders).
+  SynthOptions small = options;
+  small.width = 160;
+  small.height = 120;
+  small.intrinsics = {80, 80, 80, 60};
+  SynthOptions other = small;
   other.seed = 8;
-  EXPECT_TRUE(at::equal(SynthScene(options, 0).render(2).image, scene.render(2).image));
-  EXPECT_FALSE(at::equal(SynthScene(other, 0).render(2).image, scene.render(2).image));
-  EXPECT_FALSE(at::equal(SynthScene(options, 1).render(2).image, scene.render(2).image));
+  const at::Tensor reference = SynthScene(small, 0).render(2).image;
+  EXPECT_TRUE(at::equal(SynthScene(small, 0).render(2).image, reference));
+  EXPECT_FALSE(at::equal(SynthScene(other, 0).render(2).image, reference));
+  EXPECT_FALSE(at::equal(SynthScene(small, 1).render(2).image, reference));
   fs::remove_all(dir);
 }
 

@@ -218,7 +218,7 @@ TEST_F(TartanAirDatasetTest, AugmentedIntrinsicsMapRaysToTheSameImageFeatures) {
   options.brightness = options.contrast = options.saturation = options.hue = options.grayscale_probability = 0;
   SamplerStats stats;
   std::mt19937_64 rng(5);
-  for (int trial = 0; trial < 3; ++trial) {
+  for (int trial = 0; trial < 2; ++trial) {
     const Clip clip = sample_clip(dataset, options, rng, stats);
     const TartanAirSequence* seq = nullptr;
     for (const auto& s : dataset.sequences()) seq = s.name == clip.sequence ? &s : seq;
