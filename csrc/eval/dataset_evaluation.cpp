@@ -35,11 +35,13 @@ std::vector<SequenceSpec> sequences_of(const DatasetEvalOptions& o) {
     FSLAM_CHECK(std::filesystem::is_directory(o.root), "evaluate: dataset root ", o.root.string(),
                 " is not a directory");
     for (const auto& entry : std::filesystem::directory_iterator(o.root)) {
-      if (entry.is_directory() && std::filesystem::exists(entry.path() / "groundtruth.txt"))
+      if (entry.is_directory() && (std::filesystem::exists(entry.path() / "groundtruth.txt") ||
+                                   std::filesystem::exists(entry.path() / "pose_left.txt")))
         out.push_back({entry.path().filename().string(), entry.path().filename().string()});
     }
     std::sort(out.begin(), out.end(), [](const SequenceSpec& a, const SequenceSpec& b) { return a.name < b.name; });
-    FSLAM_CHECK(!out.empty(), "evaluate: no sub-directory of ", o.root.string(), " holds a groundtruth.txt");
+    FSLAM_CHECK(!out.empty(), "evaluate: no sub-directory of ", o.root.string(),
+                " holds a groundtruth.txt (or a TartanAir pose_left.txt)");
   }
   return out;
 }
@@ -120,7 +122,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
       const std::filesystem::path seq = o.root / spec.directory;
       const std::filesystem::path gt_path =
           o.dataset == "euroc" ? first_existing({seq / "mav0" / "state_groundtruth_estimate0" / "data.csv"})
-                               : first_existing({seq / "groundtruth.txt"});
+                               : first_existing({seq / "groundtruth.txt", seq / "pose_left.txt"});
       FSLAM_CHECK(!gt_path.empty(), "no ground truth under ", seq.string());
       const std::filesystem::path est_path =
           first_existing({o.results / (spec.directory + ".txt"), o.results / (spec.name + ".txt"),

@@ -126,7 +126,8 @@ TrajectoryFormat parse_trajectory_format(const std::string& name) {
   if (name == "tum") return TrajectoryFormat::kTum;
   if (name == "euroc") return TrajectoryFormat::kEuroc;
   if (name == "kitti") return TrajectoryFormat::kKitti;
-  throw Error("unknown trajectory format '" + name + "' (expected auto, tum, euroc or kitti)");
+  if (name == "tartanair") return TrajectoryFormat::kTartanair;
+  throw Error("unknown trajectory format '" + name + "' (expected auto, tum, euroc, kitti or tartanair)");
 }
 
 std::string to_string(TrajectoryFormat format) {
@@ -135,6 +136,7 @@ std::string to_string(TrajectoryFormat format) {
     case TrajectoryFormat::kTum: return "tum";
     case TrajectoryFormat::kEuroc: return "euroc";
     case TrajectoryFormat::kKitti: return "kitti";
+    case TrajectoryFormat::kTartanair: return "tartanair";
   }
   return "?";
 }
@@ -153,9 +155,10 @@ TrajectoryFormat detect_trajectory_format(const std::filesystem::path& path) {
     const std::vector<std::string> fields = split(line, Split::kTolerant);
     if (fields.size() == 12 && !commas) return TrajectoryFormat::kKitti;
     if (fields.size() == 8) return TrajectoryFormat::kTum;
+    if (fields.size() == 7 && !commas) return TrajectoryFormat::kTartanair;
     throw Error(detail::concat("cannot detect the format of ", path.string(), ": line ", i + 1, " has ",
                                fields.size(),
-                               " fields (TUM: 8, KITTI: 12, EuRoC csv: >= 8 comma-separated); use --format"));
+                               " fields (TUM: 8, KITTI: 12, TartanAir: 7, EuRoC csv: >= 8 comma-separated); use --format"));
   }
   throw Error("trajectory file " + path.string() + " has no poses (empty or only comments)");
 }
@@ -246,6 +249,27 @@ Trajectory read_kitti_trajectory(const std::filesystem::path& path) {
   return t;
 }
 
+Trajectory read_tartanair_trajectory(const std::filesystem::path& path) {
+  const std::vector<std::string> lines = read_lines(path);
+  Trajectory t;
+  t.source = path.string();
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string& line = lines[i];
+    const std::size_t number = i + 1;
+    if (is_blank(line) || is_comment(line, true)) continue;
+    const std::vector<std::string> fields = split(line, Split::kWhitespace);
+    FSLAM_CHECK(fields.size() == 7, path.string(), ":", number, ": expected 7 fields (tx ty tz qx qy qz qw), got ",
+                fields.size());
+    double v[7];
+    for (std::size_t k = 0; k < 7; ++k) v[k] = parse_number(fields[k], path, number, k);
+    // NED → camera axes: [1, 2, 0, 4, 5, 3, 6].
+    t.positions.emplace_back(v[1], v[2], v[0]);
+    t.orientations.push_back(checked_quaternion(v[6], v[4], v[5], v[3], path, number));
+  }
+  check_not_empty(t, path);
+  return t;
+}
+
 Trajectory read_trajectory(const std::filesystem::path& path, const TrajectoryReadOptions& options) {
   FSLAM_CHECK(std::filesystem::exists(path), "trajectory file ", path.string(), " does not exist");
   TrajectoryFormat format = options.format;
@@ -254,6 +278,7 @@ Trajectory read_trajectory(const std::filesystem::path& path, const TrajectoryRe
     case TrajectoryFormat::kTum: return read_tum_trajectory(path, options.strict_tum, options.stamp_unit);
     case TrajectoryFormat::kEuroc: return read_euroc_trajectory(path);
     case TrajectoryFormat::kKitti: return read_kitti_trajectory(path);
+    case TrajectoryFormat::kTartanair: return read_tartanair_trajectory(path);
     case TrajectoryFormat::kAuto: break;
   }
   throw Error("read_trajectory: no format for " + path.string());

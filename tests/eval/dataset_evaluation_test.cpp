@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
 #include "eval_test_support.h"
 #include "fslam/eval/auc.h"
 #include "fslam/util/check.h"
@@ -97,6 +101,35 @@ TEST(DatasetEvaluation, EurocBodyFrameAndCam0Frame) {
   const DatasetEvaluation cam = evaluate_dataset(o);
   ASSERT_TRUE(cam.sequences[6].ok);
   EXPECT_GT(std::abs(cam.sequences[6].stats.rmse - v102.stats.rmse), 1e-4);
+  fs::remove_all(dir);
+}
+
+TEST(DatasetEvaluation, TartanAirPoseLeftIsPairedByIndex) {
+  const fs::path dir = make_temp_dir("tartanair_dataset");
+  const fs::path root = dir / "root", results = dir / "results";
+  fs::create_directories(root / "P001");
+  fs::create_directories(results);
+  // Ground truth in NED (tx ty tz qx qy qz qw); the estimate in camera axes at half scale, shifted, with stamps.
+  std::ostringstream gt, est;
+  gt << std::setprecision(17);
+  est << std::setprecision(17);
+  for (int i = 0; i < 20; ++i) {
+    const double n = 0.3 * i, e = std::sin(0.4 * i), d = 0.1 * i * i / 20.0;
+    gt << n << ' ' << e << ' ' << d << " 0 0 0 1\n";
+    est << i << ' ' << 0.5 * e + 1 << ' ' << 0.5 * d << ' ' << 0.5 * n - 2 << " 0 0 0 1\n";
+  }
+  write_file(root / "P001" / "pose_left.txt", gt.str());
+  write_file(results / "P001.txt", est.str());
+  DatasetEvalOptions o;
+  o.dataset = "tartanair";
+  o.root = root;
+  o.results = results;
+  const DatasetEvaluation ev = evaluate_dataset(o);
+  ASSERT_EQ(ev.sequences.size(), 1u);
+  ASSERT_TRUE(ev.sequences[0].ok) << ev.sequences[0].error;
+  EXPECT_EQ(ev.sequences[0].pairs, 20u);
+  EXPECT_NEAR(ev.sequences[0].stats.rmse, 0.0, 1e-9);
+  EXPECT_NEAR(ev.sequences[0].scale, 2.0, 1e-9);
   fs::remove_all(dir);
 }
 

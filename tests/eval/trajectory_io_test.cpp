@@ -75,6 +75,23 @@ TEST(TrajectoryIo, ReadsKittiPosesWithoutStamps) {
   EXPECT_EQ(detect_trajectory_format(trajectories_dir() / "KITTI_00_SPTAM.txt"), TrajectoryFormat::kKitti);
 }
 
+TEST(TrajectoryIo, ReadsTartanAirPosesInNedAndReordersTheAxes) {
+  const auto dir = make_temp_dir("tartanair");
+  // Pose 1: position (1, 2, 3) NED, rotation 90° about the NED x axis (qx = sin 45°, qw = cos 45°).
+  const double h = std::sqrt(0.5);
+  const auto path = write_file(dir / "pose_left.txt", "0 0 0 0 0 0 1\n1 2 3 " + std::to_string(h) + " 0 0 " +
+                                                          std::to_string(h) + "\n");
+  EXPECT_EQ(detect_trajectory_format(path), TrajectoryFormat::kTartanair);
+  const Trajectory t = read_trajectory(path);
+  ASSERT_EQ(t.size(), 2u);
+  EXPECT_FALSE(t.has_stamps());
+  EXPECT_EQ(t.positions[1], Eigen::Vector3d(2, 3, 1));  // [1, 2, 0]
+  // NED x becomes the camera-convention z axis: the rotation is now about z.
+  EXPECT_NEAR(t.orientations[1].z(), h, 1e-6);
+  EXPECT_NEAR(t.orientations[1].x(), 0.0, 1e-12);
+  EXPECT_NEAR(t.orientations[1].w(), h, 1e-6);
+}
+
 TEST(TrajectoryIo, TolerantTumAcceptsTabsCommasBlankLinesAndTrailingSpace) {
   const auto dir = make_temp_dir("tum_tolerant");
   const std::string text =

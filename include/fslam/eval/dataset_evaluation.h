@@ -5,8 +5,8 @@
 //   euroc     <MH_01_easy ... V2_03_difficult>/mav0/state_groundtruth_estimate0/data.csv, converted from the body
 //             to the cam0 frame with T_BS of mav0/cam0/sensor.yaml (T_WC = T_WB·T_BS) when that file exists
 //   eth3d, 7scenes, tartanair
-//             every sub-directory of ROOT holding groundtruth.txt (TUM format; for 7-Scenes and TartanAir convert
-//             the per-frame poses / pose_left.txt to TUM first), sorted by name
+//             every sub-directory of ROOT holding groundtruth.txt (TUM format; for 7-Scenes convert the per-frame
+//             poses to TUM first) or TartanAir's pose_left.txt (index-paired with the estimate), sorted by name
 // The estimate of a sequence is the first existing of RESULTS/<dir>.txt, RESULTS/<name>.txt,
 // RESULTS/<dir>/trajectory.txt, RESULTS/<name>/trajectory.txt (TUM, camera→world, as `fslam slam` writes).
 // A sequence without estimate, or whose evaluation throws, is a failure: "-" in the tables, 0 in the AUC.

@@ -8,6 +8,8 @@
 // - EuRoC csv (`state_groundtruth_estimate0/data.csv`): `t_ns, px, py, pz, qw, qx, qy, qz[, more...]`, ≥ 8 comma
 //   separated fields, `#` header; stamps are nanoseconds (divided by 1e9 as evo does).
 // - KITTI: 12 numbers per line, the row-major 3×4 [R|t] of camera→world; no stamps (paired by index).
+// - TartanAir `pose_left.txt`: `tx ty tz qx qy qz qw` per line in NED axes, no stamps (paired by index); the axes
+//   are reordered to the camera convention (x ← y, y ← z, z ← x, DESIGN.md §3), the pose stays camera→world.
 // Nanosecond stamps in TUM files are detected (any stamp > 1e12, i.e. after the year 33000 when read as seconds)
 // and converted to seconds unless StampUnit says otherwise. Quaternions are normalised on reading; KITTI rotations
 // are projected onto SO(3). Every parse error names the file and the 1-based line.
@@ -20,7 +22,7 @@
 
 namespace fslam::eval {
 
-enum class TrajectoryFormat { kAuto, kTum, kEuroc, kKitti };
+enum class TrajectoryFormat { kAuto, kTum, kEuroc, kKitti, kTartanair };
 enum class StampUnit { kAuto, kSeconds, kNanoseconds };
 
 struct TrajectoryReadOptions {
@@ -29,12 +31,13 @@ struct TrajectoryReadOptions {
   StampUnit stamp_unit = StampUnit::kAuto;             // TUM stamps; EuRoC csv is always nanoseconds
 };
 
-// "tum", "euroc", "kitti", "auto" ⇄ enum; parse throws fslam::Error naming the value.
+// "tum", "euroc", "kitti", "tartanair", "auto" ⇄ enum; parse throws fslam::Error naming the value.
 TrajectoryFormat parse_trajectory_format(const std::string& name);
 std::string to_string(TrajectoryFormat format);
 
 // From the extension (.csv → EuRoC) and the first data line: 12 whitespace-separated numbers → KITTI, ≥ 8
-// comma-separated fields with an integer first field → EuRoC, 8 fields → TUM. Throws naming file and line otherwise.
+// comma-separated fields with an integer first field → EuRoC, 8 fields → TUM, 7 fields → TartanAir. Throws naming
+// file and line otherwise.
 TrajectoryFormat detect_trajectory_format(const std::filesystem::path& path);
 
 Trajectory read_trajectory(const std::filesystem::path& path, const TrajectoryReadOptions& options = {});
@@ -42,6 +45,7 @@ Trajectory read_tum_trajectory(const std::filesystem::path& path, bool strict = 
                                StampUnit stamp_unit = StampUnit::kAuto);
 Trajectory read_euroc_trajectory(const std::filesystem::path& path);
 Trajectory read_kitti_trajectory(const std::filesystem::path& path);
+Trajectory read_tartanair_trajectory(const std::filesystem::path& path);
 
 // TUM format, single spaces, stamps with 9 decimals and values with 17 significant digits. Needs stamps.
 void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
