@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgproc.hpp>
@@ -232,8 +233,12 @@ TartanAirDataset::TartanAirDataset(const fs::path& root, Split split, const Tart
     for (const std::string& v : options_.validation) held_out = held_out || name.rfind(v, 0) == 0;
     if ((split == Split::kTrain && held_out) || (split == Split::kValidation && !held_out)) continue;
     TartanAirSequence seq = load_sequence(root, dir, options_);
-    const fs::path cache = dir / "frame_graph.npy", key_file = dir / "frame_graph.key";
+    // The key's hash names the files: processes with other parameters never overwrite each other's cache, and a
+    // stale cache (edited poses or depth files) is simply not found.
     const std::string key = graph_key(seq, options_);
+    char tag[32];
+    std::snprintf(tag, sizeof(tag), "frame_graph_%016llx", static_cast<unsigned long long>(fnv1a(key)));
+    const fs::path cache = dir / (std::string(tag) + ".npy"), key_file = dir / (std::string(tag) + ".key");
     at::Tensor graph;
     if (!options_.rebuild_graph && fs::is_regular_file(cache) && fs::is_regular_file(key_file) &&
         read_all(key_file) == key) {

@@ -80,7 +80,12 @@ TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionK
   EXPECT_EQ(seq.name, "synth_000/Easy/P000");
   EXPECT_EQ(seq.images.size(), 40u);
   EXPECT_FALSE(seq.graph_from_cache);
-  EXPECT_TRUE(fs::is_regular_file(seq.dir / "frame_graph.npy"));
+  int cache_files = 0;
+  for (const auto& entry : fs::directory_iterator(seq.dir)) {
+    const std::string name = entry.path().filename().string();
+    cache_files += name.rfind("frame_graph_", 0) == 0 && entry.path().extension() == ".npy";
+  }
+  EXPECT_EQ(cache_files, 1);
   // Every pair within max_offset is either in the graph with the reference flow, or below the validity threshold.
   int checked = 0;
   for (int64_t i : {0, 7, 20, 39}) {
@@ -111,7 +116,8 @@ TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionK
   TartanAirOptions other = options;
   other.graph_subsample = 16;
   EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, other).sequences()[0].graph_from_cache);
-  EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);
+  // ... in its own file: the first parameters' cache is still there.
+  EXPECT_TRUE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);
   // Edited poses → stale → rebuilt.
   const fs::path pose_file = seq.dir / "pose_left.txt";
   std::string text;
@@ -126,7 +132,7 @@ TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionK
   std::ofstream(pose_file) << edited;
   EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);
   std::ofstream(pose_file) << text;
-  TartanAirDataset(*root_, Split::kAll, options);  // restore the cache for the other tests
+  EXPECT_TRUE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);
 }
 
 TEST_F(TartanAirDatasetTest, ValidationSplitHoldsOutListedSequences) {

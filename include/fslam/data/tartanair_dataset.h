@@ -9,8 +9,10 @@
 // flow induced in i's pixels by i's depth and the two poses, computed on the depth subsampled every
 // `graph_subsample` pixels with the intrinsics divided alike; pairs where fewer than min_valid_fraction of the
 // subsampled pixels project validly (in front, inside) are left out. Cached next to the data as
-// frame_graph.npy ([K, 3] float64 rows i, j, flow) + frame_graph.key; the key holds a format version, the graph
-// parameters and a hash of pose_left.txt and the depth file list, and a mismatch rebuilds the cache.
+// frame_graph_<hash>.npy ([K, 3] float64 rows i, j, flow) + frame_graph_<hash>.key, where the key text holds a
+// format version, the graph parameters and a hash of pose_left.txt and of the depth files' names and sizes, and
+// <hash> is the key's hash: another key (other parameters, edited data) finds no cache and rebuilds; processes with
+// different parameters never overwrite each other's files (writes are atomic).
 //
 // Clip: a random frame, then 5 times a next frame whose flow from the current one lies in [min_flow, max_flow]
 // (preferring frames later in time), as DROID-SLAM. A clip with a repeated frame is rejected and counted; a start
