@@ -7,9 +7,11 @@
 
 #include <Eigen/Geometry>
 #include <fstream>
+#include <system_error>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <unistd.h>
 
 #include "fslam/data/clip_loader.h"
 #include "fslam/data/synth.h"
@@ -25,17 +27,41 @@ namespace fs = std::filesystem;
 
 class TartanAirDatasetTest : public ::testing::Test {
  protected:
+  // The generated set is made once per build of this binary (keyed by its modification time and size) and shared
+  // by the test processes that ctest starts, published by an atomic rename; each process copies it, because the
+  // tests write caches and edit pose files.
   static void SetUpTestSuite() {
+    const fs::path exe = fs::read_symlink("/proc/self/exe");
+    const std::string stamp = std::to_string(fs::last_write_time(exe).time_since_epoch().count()) + "_" +
+                              std::to_string(fs::file_size(exe));
+    const fs::path base = fs::temp_directory_path() / ("fslam_test_tartanair_base_" + stamp);
+    if (!fs::is_regular_file(base / "complete")) {
+      const fs::path tmp = base.string() + ".tmp" + std::to_string(::getpid());
+      fs::remove_all(tmp);
+      SynthOptions options;
+      options.width = 320;
+      options.height = 240;
+      options.intrinsics = {160, 160, 160, 120};
+      options.frames = 40;
+      options.seed = 3;
+      options.step = 0.08;
+      write_synth_dataset(tmp, options, 2);
+      std::ofstream(tmp / "complete") << "ok\n";
+      std::error_code error;
+      fs::rename(tmp, base, error);  // fails when another process published first: use theirs
+      if (error) fs::remove_all(tmp);
+      for (const auto& entry : fs::directory_iterator(fs::temp_directory_path())) {  // older builds' sets
+        const std::string name = entry.path().filename().string();
+        if (name.rfind("fslam_test_tartanair_base_", 0) == 0 && entry.path() != base &&
+            name.find(".tmp") == std::string::npos) {
+          fs::remove_all(entry.path(), error);
+        }
+      }
+    }
     root_ = new fs::path(fs::temp_directory_path() / ("fslam_test_tartanair_" + std::to_string(::getpid())));
     fs::remove_all(*root_);
-    SynthOptions options;
-    options.width = 320;
-    options.height = 240;
-    options.intrinsics = {160, 160, 160, 120};
-    options.frames = 40;
-    options.seed = 3;
-    options.step = 0.08;
-    write_synth_dataset(*root_, options, 2);
+    fs::copy(base, *root_, fs::copy_options::recursive);
+    fs::remove(*root_ / "complete");
   }
   static void TearDownTestSuite() {
     fs::remove_all(*root_);
