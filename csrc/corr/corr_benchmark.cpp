@@ -178,6 +178,7 @@ void CorrBenchOptions::check() const {
   FSLAM_CHECK(device == "cuda" || type == at::kFloat, "corr benchmark: ", dtype, " needs device cuda");
   if (device == "cuda") {
     FSLAM_CHECK(detail::cuda_kernels_compiled(), "corr benchmark: this build has no CUDA kernels");
+    FSLAM_CHECK(at::hasCUDA(), "corr benchmark: device cuda asked for, but no CUDA device is present");
   }
 }
 
