@@ -37,6 +37,7 @@ const char* kTrainDefaults = R"(train:
   log_every: 10
 model:
   prior: none               # foundationstereo | none
+  prior_weights: ""         # with foundationstereo: tools/convert_foundationstereo.py output
   ba_steps: 2
   ba_ep: 0.1
   ba_lm: 1.0e-4
@@ -79,6 +80,7 @@ train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
   o.trainer.schedule.pct_start = c.get_double("train.pct_start");
   o.trainer.schedule.anneal = train::parse_anneal(c.get_string("train.anneal"));
   o.model.prior = net::parse_prior_kind(c.get_string("model.prior"));
+  o.prior_weights = c.get_string("model.prior_weights");
   o.model.ba.steps = c.get_int("model.ba_steps");
   o.model.ba.ep = c.get_double("model.ba_ep");
   o.model.ba.lm = c.get_double("model.ba_lm");

@@ -33,6 +33,7 @@ void HybridFlowNetOptions::Check() const {
   ba.Check();
   reliability.Check();
   FSLAM_CHECK(motion_clamp > 0, "motion_clamp must be > 0, got ", motion_clamp);
+  FSLAM_CHECK(fusion_blocks >= 0, "fusion_blocks must be >= 0, got ", fusion_blocks);
 }
 
 at::Tensor normalize_images(const at::Tensor& images) {
@@ -45,20 +46,33 @@ at::Tensor normalize_images(const at::Tensor& images) {
 
 HybridFlowNetImpl::HybridFlowNetImpl(HybridFlowNetOptions options) : options_(std::move(options)) {
   options_.Check();
-  FSLAM_CHECK(options_.prior == PriorKind::kNone,
-              "prior 'foundationstereo' is not wired into HybridFlowNet yet: use prior 'none' (trainable encoders)");
   adaptation_ = register_module("adaptation", ResidualEncoder(kDescriptorDim, EncoderNorm::kInstance));
-  context_encoder_ = register_module("context", ResidualEncoder(kHiddenDim + kContextDim, EncoderNorm::kNone));
+  if (options_.prior == PriorKind::kNone) {
+    context_encoder_ = register_module("context", ResidualEncoder(kHiddenDim + kContextDim, EncoderNorm::kNone));
+  } else {
+    prior_ = register_module("prior", std::make_shared<prior::PriorBranch>());
+    fusion_ = register_module("fusion", DescriptorFusion(kDescriptorDim, kDescriptorDim, kDescriptorDim,
+                                                         options_.fusion_blocks));
+  }
   update_ = register_module("update", UpdateOperator(options_.corr.channels()));
 }
 
 FrameFeatures HybridFlowNetImpl::encode(const at::Tensor& images) {
   const at::Tensor normalized = normalize_images(images);
   FrameFeatures features;
-  features.descriptor = adaptation_->forward(normalized);
-  const at::Tensor context = context_encoder_->forward(normalized);
-  features.hidden = at::tanh(context.narrow(2, 0, kHiddenDim));
-  features.input = at::relu(context.narrow(2, kHiddenDim, kContextDim));
+  const at::Tensor adaptation = adaptation_->forward(normalized);
+  if (prior_ == nullptr) {
+    features.descriptor = adaptation;
+    const at::Tensor context = context_encoder_->forward(normalized);
+    features.hidden = at::tanh(context.narrow(2, 0, kHiddenDim));
+    features.input = at::relu(context.narrow(2, kHiddenDim, kContextDim));
+    return features;
+  }
+  const int64_t b = images.size(0), n = images.size(1);
+  const prior::PriorOutput geometry = prior_->forward(images.flatten(0, 1));  // frozen: no graph
+  features.descriptor = fusion_->forward(geometry.features, adaptation.flatten(0, 1)).unflatten(0, {b, n});
+  features.hidden = geometry.hidden.unflatten(0, {b, n});
+  features.input = geometry.context.unflatten(0, {b, n});
   return features;
 }
 

@@ -70,8 +70,13 @@ struct Trainer::Optimizer {
 Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options)
     : model_(std::move(model)), options_(std::move(options)), schedule_(options_.schedule) {
   options_.Check();
+  // Only the trainable parameters: the frozen prior branch has requires_grad = false.
+  std::vector<at::Tensor> trainable;
+  for (const at::Tensor& p : model_->parameters()) {
+    if (p.requires_grad()) trainable.push_back(p);
+  }
   optimizer_ = std::make_unique<Optimizer>(Optimizer{torch::optim::AdamW(
-      model_->parameters(), torch::optim::AdamWOptions(schedule_.lr(0)).weight_decay(options_.weight_decay))});
+      trainable, torch::optim::AdamWOptions(schedule_.lr(0)).weight_decay(options_.weight_decay))});
 }
 
 Trainer::~Trainer() = default;
@@ -100,8 +105,9 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
   StepReport report;
   report.lr = lr;
   report.runs = 0;
+  // One run, then another from the detached final state while the draw falls below restart_probability.
   double draw = 0.0;
-  while (draw < options_.restart_probability) {
+  do {
     draw = uniform(rng);
     ++report.runs;
     const net::FrameFeatures features = model_->encode(batch.images);
@@ -142,7 +148,7 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
     if (std::isfinite(report.loss)) loss.backward();
     poses = state.poses.detach();
     disps = state.disps.detach();
-  }
+  } while (draw < options_.restart_probability);
 
   const std::vector<at::Tensor> parameters = model_->parameters();
   report.skipped = !std::isfinite(report.loss) || !all_finite(parameters);

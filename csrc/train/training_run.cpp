@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "fslam/io/atomic_file.h"
+#include "fslam/net/prior/prior_weights.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
@@ -63,6 +64,9 @@ void TrainingRunOptions::Check() const {
   FSLAM_CHECK(checkpoint_every >= 1, "train.checkpoint_every must be >= 1, got ", checkpoint_every);
   FSLAM_CHECK(log_every >= 1, "train.log_every must be >= 1, got ", log_every);
   model.Check();
+  FSLAM_CHECK(model.prior != net::PriorKind::kFoundationStereo || !prior_weights.empty(),
+              "train: prior 'foundationstereo' needs model.prior_weights (convert the official checkpoint with "
+              "tools/convert_foundationstereo.py)");
   trainer.Check();
   dataset.check();
   clip.check();
@@ -89,7 +93,9 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   fs::create_directories(options.output_dir / "checkpoints");
   io::write_file_atomic(options.output_dir / "config.yaml", options.config_yaml);
 
-  Trainer trainer(net::HybridFlowNet(options.model), options.trainer);
+  net::HybridFlowNet model(options.model);
+  if (model->prior_branch() != nullptr) net::prior::load_prior_weights(*model->prior_branch(), options.prior_weights);
+  Trainer trainer(model, options.trainer);
   data::LoaderOptions loader_options = options.loader;
   TrainingRunSummary summary;
   if (options.resume) {

@@ -13,7 +13,7 @@ namespace {
 constexpr int64_t kFrames = 6, kHeight = 64, kWidth = 96;
 
 // The band graph |i − j| ≤ 2, both directions: 18 edges for 6 frames.
-std::pair<at::Tensor, at::Tensor> band_graph(int64_t n) {
+std::pair<at::Tensor, at::Tensor> band_graph(int64_t n) {  // NOLINT: shared by the suites below
   std::vector<int64_t> ii, jj;
   for (int64_t i = 0; i < n; ++i) {
     for (int64_t j = 0; j < n; ++j) {
@@ -83,6 +83,31 @@ TEST(HybridFlowNet, RejectsAnIncompleteState) {
   state.disps = at::Tensor();
   EXPECT_THROW(net->step(state, correlation, features), fslam::Error);
   EXPECT_THROW(parse_prior_kind("midas"), fslam::Error);
+}
+
+}  // namespace
+}  // namespace fslam::net
+
+namespace fslam::net {
+namespace {
+
+TEST(HybridFlowNet, FoundationStereoPriorFeedsDescriptorAndContextAndStaysFrozen) {
+  at::manual_seed(1);
+  HybridFlowNetOptions options;
+  options.prior = PriorKind::kFoundationStereo;
+  HybridFlowNet net(options);
+  ASSERT_NE(net->prior_branch(), nullptr);
+  const auto [ii, jj] = band_graph(3);
+  const at::Tensor images = at::randint(0, 256, {1, 3, 3, 64, 64}, at::kByte);
+  const FrameFeatures features = net->encode(images);
+  EXPECT_EQ(features.descriptor.sizes(), (at::IntArrayRef{1, 3, 128, 8, 8}));
+  EXPECT_EQ(features.hidden.sizes(), (at::IntArrayRef{1, 3, 128, 8, 8}));
+  EXPECT_FALSE(features.hidden.requires_grad());  // the context comes from the frozen ContextNet
+  EXPECT_TRUE(features.descriptor.requires_grad());  // the fusion and adaptation branch are trainable
+  features.descriptor.abs().mean().backward();
+  for (const auto& item : net->prior_branch()->named_parameters()) {
+    EXPECT_FALSE(item.value().grad().defined()) << item.key();
+  }
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <sstream>
 
 #include "fslam/data/synth.h"
 #include "fslam/util/check.h"
@@ -66,6 +67,17 @@ TEST(TrainingRun, InterruptCheckpointAndResume) {
   EXPECT_EQ(second.end_step, 3);
   EXPECT_TRUE(std::filesystem::exists(options.output_dir / "checkpoints" / "step_00000003.pt"));
   EXPECT_EQ(count_lines(options.output_dir / "log.csv"), 1 + 3);  // header + one row per step
+  // Every logged step trained on a clip: a positive loss and one run (no restarts configured).
+  std::ifstream log(options.output_dir / "log.csv");
+  std::string row;
+  std::getline(log, row);
+  while (std::getline(log, row)) {
+    std::stringstream fields(row);
+    std::string step, loss;
+    std::getline(fields, step, ',');
+    std::getline(fields, loss, ',');
+    EXPECT_GT(std::stod(loss), 0.0) << row;
+  }
   EXPECT_EQ(read_checkpoint_config(second.last_checkpoint), options.config_yaml);
   std::ifstream config(options.output_dir / "config.yaml");
   EXPECT_TRUE(config.good());

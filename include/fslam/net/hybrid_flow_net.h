@@ -1,7 +1,9 @@
 // The Hybrid Flow Network and its iteration (paper Algorithm 1, DESIGN.md §4 net/ and §7).
 //
-// encode(): every frame once — the matching descriptor (with `prior: none`, the adaptation branch alone) and the
-// context split into the GRU's initial hidden state (tanh) and its input (relu).
+// encode(): every frame once — the matching descriptor and the context split into the GRU's initial hidden state
+// (tanh) and its input (relu). With `prior: foundationstereo` the descriptor fuses the frozen FoundationStereo
+// FeatureNet with the adaptation branch and the context is ContextNet's (images: multiples of 64); with
+// `prior: none` the descriptor is the adaptation branch alone and a trainable encoder gives the context.
 // step(): one iteration of the graph, shared unchanged by training (with gradients) and SLAM (without):
 //   1. coords1 = π(T_ji·π⁻¹(u_i, d_i)) from the current poses and depths (DROID-SLAM's reading of F^t); poses, depths
 //      and the previous target are detached first (DROID-SLAM's unroll: only the hidden state carries gradient);
@@ -23,6 +25,7 @@
 #include "fslam/corr/corr_block.h"
 #include "fslam/corr/corr_options.h"
 #include "fslam/net/descriptor_fusion.h"
+#include "fslam/net/prior/prior_branch.h"
 #include "fslam/net/residual_encoder.h"
 #include "fslam/net/update_operator.h"
 
@@ -40,6 +43,8 @@ struct HybridFlowNetOptions {
   ba::ReliabilityOptions reliability;
   // The motion features' inputs are clamped to ±motion_clamp grid pixels (DROID-SLAM: 64). > 0.
   double motion_clamp = 64.0;
+  // Residual blocks of the descriptor fusion (prior: foundationstereo). ≥ 0.
+  int64_t fusion_blocks = 2;
   void Check() const;
 };
 
@@ -81,11 +86,15 @@ class HybridFlowNetImpl : public torch::nn::Module {
   StepOutput step(GraphState& state, const corr::CorrBlock& correlation, const FrameFeatures& features);
 
   const HybridFlowNetOptions& options() const { return options_; }
+  // The frozen prior branch (prior: foundationstereo), or nullptr; load its weights with prior::load_prior_weights.
+  std::shared_ptr<prior::PriorBranch> prior_branch() const { return prior_; }
 
  private:
   HybridFlowNetOptions options_;
   ResidualEncoder adaptation_{nullptr};
-  ResidualEncoder context_encoder_{nullptr};
+  ResidualEncoder context_encoder_{nullptr};   // prior: none
+  std::shared_ptr<prior::PriorBranch> prior_;  // prior: foundationstereo
+  DescriptorFusion fusion_{nullptr};           // prior: foundationstereo
   UpdateOperator update_{nullptr};
 };
 TORCH_MODULE(HybridFlowNet);

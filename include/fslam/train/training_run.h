@@ -27,6 +27,8 @@ struct TrainingRunOptions {
   int64_t log_every = 10;            // steps between progress reports and CSV rows (≥ 1)
   bool resume = false;               // continue from the newest checkpoint in output_dir/checkpoints
   std::string config_yaml;           // the resolved config, stored with every checkpoint
+  // Weight file of the frozen prior (tools/convert_foundationstereo.py); required with prior: foundationstereo.
+  std::filesystem::path prior_weights;
   net::HybridFlowNetOptions model;
   TrainerOptions trainer;            // trainer.schedule.total_steps is the run's length
   data::TartanAirOptions dataset;
