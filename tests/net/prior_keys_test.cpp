@@ -33,6 +33,7 @@ int64_t unique_numel(const std::vector<at::Tensor>& tensors) {
 }
 
 TEST(PriorKeys, NamesAndShapesEqualTheOfficialList) {
+  FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE();
   const auto ref = testing::prior_reference_dir();
   const auto keys = testing::read_key_list(ref / "foundationstereo_vits_keys.txt");
   const auto aliases = testing::read_aliases(ref / "foundationstereo_vits_key_aliases.txt");
@@ -82,6 +83,7 @@ TEST(PriorKeys, ParameterCounts) {
 }
 
 TEST(PriorKeys, WeightRuleMatchesTheChecksums) {
+  FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE();
   const auto ref = testing::prior_reference_dir();
   // Categories against the reference's own assignment.
   std::ifstream cats(ref / "parity" / "categories.txt");

@@ -39,6 +39,7 @@ const std::vector<std::string>& comparison_order() {
 // weights (float32 vs float64 runs of the reference itself differ by up to 4e-4 there). deconv8_4 is the decoder
 // stage between x8 and x4 (x4 = conv4(cat(deconv8_4, vit_feat))) and gets their tolerance.
 void check_parity(at::ScalarType dtype, net::prior::TensorTaps* taps_out = nullptr) {
+  FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE();
   const auto golden = testing::load_tensor_dict(testing::prior_reference_dir() / "parity" /
                                                 "golden_vits_192x256.pt");
   ASSERT_TRUE(golden.count("image_raw"));

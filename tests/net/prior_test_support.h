@@ -15,6 +15,11 @@ namespace fslam::testing {
 // ../shared/reference (FoundationStereo key list, aliases, parity goldens).
 std::filesystem::path prior_reference_dir();
 
+// Skips the current test (reported as skipped, never passed) when the shared reference files are not there.
+#define FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE()                                                       \
+  if (!std::filesystem::is_directory(::fslam::testing::prior_reference_dir()))                      \
+  GTEST_SKIP() << "no reference files at " << ::fslam::testing::prior_reference_dir().string()
+
 struct KeyEntry {
   std::string name, dtype;
   std::vector<int64_t> shape;

@@ -97,6 +97,7 @@ class PriorWeightsTest : public ::testing::Test {
     if (!dir_.empty()) fs::remove_all(dir_);  // some 500 MB of checkpoints
   }
   void SetUp() override {
+    FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE();
     if (python_.empty()) GTEST_SKIP() << "no Python with torch (set FSLAM_PYTHON)";
     ASSERT_TRUE(fs::exists(converter_)) << converter_;
     ASSERT_EQ(made_, 0) << make_log_;
