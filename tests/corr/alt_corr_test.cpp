@@ -17,18 +17,8 @@ namespace {
 using fslam::testing::relative_error;
 using testing::random_coords;
 using testing::random_normal;
-
-struct Result {
-  at::Tensor out, fmaps, coords;
-};
-
-template <typename F>
-Result run(F&& layer, const at::Tensor& fmaps, const at::Tensor& coords, const at::Tensor& grad_out) {
-  const at::Tensor f = fmaps.detach().requires_grad_(true), c = coords.detach().requires_grad_(true);
-  const at::Tensor out = layer(f, c);
-  const auto grads = torch::autograd::grad({out}, {f, c}, {grad_out});
-  return {out.detach(), grads[0], grads[1]};
-}
+using testing::Result;
+using testing::run;
 
 struct Case {
   int64_t B, N, C, h, w;

@@ -3,6 +3,7 @@
 
 #include <ATen/ATen.h>
 #include <ATen/CPUGeneratorImpl.h>
+#include <torch/csrc/autograd/autograd.h>
 
 namespace fslam::corr::testing {
 
@@ -30,6 +31,20 @@ inline at::Tensor random_coords(at::IntArrayRef lead, int64_t h, int64_t w, doub
 inline at::Tensor random_normal(at::IntArrayRef sizes, at::ScalarType type, uint64_t seed) {
   at::Generator gen = generator(seed);
   return at::randn(sizes, gen, at::kDouble).to(type);
+}
+
+// Output and gradients (w.r.t. the feature maps and the coordinates, for the upstream gradient grad_out) of a
+// correlation layer `layer(fmaps, coords)`.
+struct Result {
+  at::Tensor out, fmaps, coords;
+};
+
+template <typename F>
+Result run(F&& layer, const at::Tensor& fmaps, const at::Tensor& coords, const at::Tensor& grad_out) {
+  const at::Tensor f = fmaps.detach().requires_grad_(true), c = coords.detach().requires_grad_(true);
+  const at::Tensor out = layer(f, c);
+  const auto grads = torch::autograd::grad({out}, {f, c}, {grad_out});
+  return {out.detach(), grads[0], grads[1]};
 }
 
 }  // namespace fslam::corr::testing
