@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <sstream>
 
+#include "fused_cuda.h"
 #include "fslam/ba/normal_equations.h"
 #include "fslam/ba/residuals.h"
 #include "fslam/geom/se3.h"
@@ -71,6 +72,8 @@ bool any_requires_grad(const BaProblem& p) {
 
 }  // namespace
 
+bool fused_supports(const at::Device& device) { return device.is_cpu() || (device.is_cuda() && fused_cuda_compiled()); }
+
 std::string BaSummary::BriefReport() const {
   std::ostringstream out;
   out << "BA: " << steps << " steps, " << failed_steps << " failed factorisations";
@@ -86,10 +89,11 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
     FSLAM_CHECK(!(c10::GradMode::is_enabled() && any_requires_grad(problem)),
                 "the fused BA implementation is not differentiable: use implementation=torch for autograd, or "
                 "call it under no-grad");
-    FSLAM_CHECK(problem.poses.device().is_cpu(), "the fused BA implementation runs on CPU tensors (got ",
-                problem.poses.device(), "); use implementation=torch on other devices");
+    FSLAM_CHECK(fused_supports(problem.poses.device()), "the fused BA implementation runs on CPU",
+                fused_cuda_compiled() ? " or CUDA" : "", " tensors (got ", problem.poses.device(),
+                "); use implementation=torch on other devices");
   }
-  const int64_t b = problem.poses.size(0), n = problem.poses.size(1);
+  const int64_t n = problem.poses.size(1);
   const int64_t fixed = std::min(options.fixed_poses, n);
   const SystemLayout layout = make_layout(problem.ii, problem.jj, n, options.fixed_poses, options.use_geometry);
 
@@ -125,7 +129,6 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
     disps = (disps + solution.dz.to(disps.scalar_type()).view(disps.sizes())).clamp_min(options.min_disp);
     ++result.summary.steps;
   }
-  (void)b;
   result.poses = poses;
   result.disps = disps;
   return result;

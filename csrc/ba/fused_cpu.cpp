@@ -1,7 +1,8 @@
-// The fused CPU assembly of the reduced camera system (normal_equations.h): one pass over each edge's pixels
-// accumulates every block of that edge, then the per-frame depth terms, the E blocks, the Schur fill and S are
-// summed in a fixed order. All sums are float64 and every output element is reduced by one thread in a fixed
-// order, so the result does not depend on the thread count.
+// The fused assembly of the reduced camera system (normal_equations.h). On the CPU: one pass over each edge's
+// pixels accumulates every block of that edge (fused_pixel.h), then the per-frame depth terms, the E blocks, the
+// Schur fill and S are summed in a fixed order. All sums are float64 and every output element is reduced by one
+// thread in a fixed order, so the result does not depend on the thread count. On a GPU: our kernels build the
+// per-edge blocks (fused_cuda.h) and ATen ops sum them (reduce_edge_terms).
 #include <ATen/ATen.h>
 #include <ATen/Dispatch.h>
 #include <ATen/Parallel.h>
@@ -9,84 +10,29 @@
 #include <array>
 #include <vector>
 
+#include "edge_terms.h"
+#include "fused_cuda.h"
+#include "fused_pixel.h"
 #include "fslam/ba/normal_equations.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {
 namespace {
 
-constexpr int kDim = 6;
+constexpr int kDim = fused::kDim;
 
-// Per-edge sums over its pixels.
-// Per-edge sums over its pixels. With `js` (∂prediction/∂s of the geometry rows, the last two; else null) also
-// the geometry rows' terms at their sample in frame j (normal_equations.h).
+// Per-edge sums over its pixels (fused_pixel.h): h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], and the
+// per-pixel terms of `data`.
 template <typename scalar_t>
-void accumulate_edges(const scalar_t* r, const scalar_t* w, const scalar_t* ji, const scalar_t* jj,
-                      const scalar_t* jd, const scalar_t* js, int64_t num_edges, int64_t hw, int64_t rows,
-                      double* h_out, double* v_out, double* e_out, double* c_out, double* wz_out, double* es_out,
-                      double* cs_out, double* ws_out) {
-  // h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], e_out [BE, 2, 6, hw], c_out/wz_out [BE, hw]; with js:
-  // es_out [BE, 2, 6, hw] (J_ξiᵀWJ_s, J_ξjᵀWJ_s), cs_out [BE, hw] (W·J_s²), ws_out [BE, hw] (J_s·W·r).
-  const int64_t first_geometry_row = js != nullptr ? rows - 2 : rows;
+void accumulate_edges(const fused::PixelTermData<scalar_t>& data, int64_t num_edges, int64_t hw, int64_t rows,
+                      double* h_out, double* v_out) {
   at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
     for (int64_t e = begin; e < end; ++e) {
       std::array<double, 3 * kDim * kDim> h{};
       std::array<double, 2 * kDim> v{};
-      double* e_i = e_out + e * 2 * kDim * hw;
-      double* e_j = e_i + kDim * hw;
       for (int64_t p = 0; p < hw; ++p) {
-        double c = 0.0, wz = 0.0, cs = 0.0, wsr = 0.0;
-        std::array<double, kDim> ei{}, ej{}, esi{}, esj{};
-        const int64_t base = (e * hw + p) * rows;
-        for (int64_t row = 0; row < rows; ++row) {
-          const double weight = static_cast<double>(w[base + row]);
-          if (weight == 0.0) continue;
-          const double res = static_cast<double>(r[base + row]);
-          const double d = static_cast<double>(jd[base + row]);
-          const scalar_t* a = ji + (base + row) * kDim;
-          const scalar_t* b = jj + (base + row) * kDim;
-          std::array<double, kDim> wa, wb;
-          for (int k = 0; k < kDim; ++k) {
-            wa[k] = weight * static_cast<double>(a[k]);
-            wb[k] = weight * static_cast<double>(b[k]);
-          }
-          for (int k = 0; k < kDim; ++k) {
-            for (int l = 0; l < kDim; ++l) {
-              h[k * kDim + l] += wa[k] * static_cast<double>(a[l]);
-              h[kDim * kDim + k * kDim + l] += wa[k] * static_cast<double>(b[l]);
-              h[2 * kDim * kDim + k * kDim + l] += wb[k] * static_cast<double>(b[l]);
-            }
-            v[k] += wa[k] * res;
-            v[kDim + k] += wb[k] * res;
-            ei[k] += wa[k] * d;
-            ej[k] += wb[k] * d;
-          }
-          c += weight * d * d;
-          wz += weight * d * res;
-          if (row >= first_geometry_row) {
-            const double sample = static_cast<double>(js[(e * hw + p) * 2 + row - first_geometry_row]);
-            cs += weight * sample * sample;
-            wsr += weight * sample * res;
-            for (int k = 0; k < kDim; ++k) {
-              esi[k] += wa[k] * sample;
-              esj[k] += wb[k] * sample;
-            }
-          }
-        }
-        for (int k = 0; k < kDim; ++k) {
-          e_i[k * hw + p] = ei[k];
-          e_j[k * hw + p] = ej[k];
-        }
-        c_out[e * hw + p] = c;
-        wz_out[e * hw + p] = wz;
-        if (js != nullptr) {
-          for (int k = 0; k < kDim; ++k) {
-            es_out[(e * 2 * kDim + k) * hw + p] = esi[k];
-            es_out[(e * 2 * kDim + kDim + k) * hw + p] = esj[k];
-          }
-          cs_out[e * hw + p] = cs;
-          ws_out[e * hw + p] = wsr;
-        }
+        fused::accumulate_hessian(e, p, hw, rows, data, h.data(), v.data());
+        fused::pixel_terms(e, p, hw, rows, data);
       }
       std::copy(h.begin(), h.end(), h_out + e * 3 * kDim * kDim);
       std::copy(v.begin(), v.end(), v_out + e * 2 * kDim);
@@ -96,47 +42,95 @@ void accumulate_edges(const scalar_t* r, const scalar_t* w, const scalar_t* ji, 
 
 }  // namespace
 
-ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
-                             const BaOptions& options) {
-  FSLAM_CHECK(lin.residual.device().is_cpu(), "the fused BA assembly runs on CPU tensors only (got ",
-              lin.residual.device(), "); use implementation=torch on other devices");
+EdgeTerms PackedEdgeTerms::unpack() const {
+  EdgeTerms t;
+  t.h_ii = h.select(2, 0);
+  t.h_ij = h.select(2, 1);
+  t.h_jj = h.select(2, 2);
+  t.v_i = v.select(2, 0);
+  t.v_j = v.select(2, 1);
+  t.e_i = e.select(2, 0);
+  t.e_j = e.select(2, 1);
+  t.c = c;
+  t.w = w;
+  if (e_sample.defined()) {
+    t.e_sample_i = e_sample.select(2, 0);
+    t.e_sample_j = e_sample.select(2, 1);
+    t.c_sample = c_sample;
+    t.w_sample = w_sample;
+  }
+  return t;
+}
+
+PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
   const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
   const int64_t rows = lin.residual.size(3);
+  const at::TensorOptions dopts = lin.residual.options().dtype(at::kDouble);
+  const bool geometry = lin.jac_sample.defined();
+  PackedEdgeTerms out;
+  out.h = at::empty({b, num_edges, 3, kDim, kDim}, dopts);
+  out.v = at::empty({b, num_edges, 2, kDim}, dopts);
+  out.e = at::empty({b, num_edges, 2, kDim, hw}, dopts);
+  out.c = at::empty({b, num_edges, hw}, dopts);
+  out.w = at::empty({b, num_edges, hw}, dopts);
+  if (geometry) {
+    out.e_sample = at::empty({b, num_edges, 2, hw, kDim}, dopts);
+    out.c_sample = at::empty({b, num_edges, hw}, dopts);
+    out.w_sample = at::empty({b, num_edges, hw}, dopts);
+  }
+  if (lin.residual.is_cuda()) {
+    edge_terms_cuda(lin, out);
+    return out;
+  }
+  FSLAM_CHECK(lin.residual.device().is_cpu(), "the fused BA assembly runs on CPU or CUDA tensors (got ",
+              lin.residual.device(), "); use implementation=torch on other devices");
+  const at::Tensor r = lin.residual.contiguous(), w = lin.weight.contiguous();
+  const at::Tensor ji = lin.jac_pose_i.contiguous(), jj = lin.jac_pose_j.contiguous();
+  const at::Tensor jd = lin.jac_disp.contiguous();
+  const at::Tensor js = geometry ? lin.jac_sample.contiguous() : at::Tensor();
+  AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "ba_accumulate_edges", [&] {
+    fused::PixelTermData<scalar_t> data{};
+    data.residual = r.data_ptr<scalar_t>();
+    data.weight = w.data_ptr<scalar_t>();
+    data.jac_pose_i = ji.data_ptr<scalar_t>();
+    data.jac_pose_j = jj.data_ptr<scalar_t>();
+    data.jac_disp = jd.data_ptr<scalar_t>();
+    data.e_blocks = out.e.data_ptr<double>();
+    data.c = out.c.data_ptr<double>();
+    data.w = out.w.data_ptr<double>();
+    if (geometry) {
+      data.jac_sample = js.data_ptr<scalar_t>();
+      data.e_sample = out.e_sample.data_ptr<double>();
+      data.c_sample = out.c_sample.data_ptr<double>();
+      data.w_sample = out.w_sample.data_ptr<double>();
+    }
+    accumulate_edges<scalar_t>(data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
+  });
+  return out;
+}
+
+ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
+                             const BaOptions& options) {
+  const PackedEdgeTerms terms = edge_terms_fused(lin);
+  if (lin.residual.is_cuda()) {
+    // ATen's index_add sums the kernel's blocks on the GPU (atomics: not bit-reproducible run to run).
+    return reduce_edge_terms(terms.unpack(), lin.corner_index, lin.corner_weight, eta, layout, options);
+  }
+  const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
   const int64_t n = layout.num_frames, p = layout.num_poses;
   const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
   const int64_t num_k = static_cast<int64_t>(layout.e_blocks.size());
   const int64_t num_pairs = static_cast<int64_t>(layout.pair_a.size());
   const at::TensorOptions dopts = lin.residual.options().dtype(at::kDouble);
-
-  const at::Tensor r = lin.residual.contiguous(), w = lin.weight.contiguous();
-  const at::Tensor ji = lin.jac_pose_i.contiguous(), jj = lin.jac_pose_j.contiguous();
-  const at::Tensor jd = lin.jac_disp.contiguous();
-  at::Tensor h_e = at::empty({b, num_edges, 3, kDim, kDim}, dopts);
-  at::Tensor v_e = at::empty({b, num_edges, 2, kDim}, dopts);
-  at::Tensor e_e = at::empty({b, num_edges, 2, kDim, hw}, dopts);
-  at::Tensor c_e = at::empty({b, num_edges, hw}, dopts);
-  at::Tensor wz_e = at::empty({b, num_edges, hw}, dopts);
+  const at::Tensor &h_e = terms.h, &v_e = terms.v, &e_e = terms.e, &c_e = terms.c, &wz_e = terms.w;
+  const at::Tensor &es_e = terms.e_sample, &cs_e = terms.c_sample, &ws_e = terms.w_sample;
   // The geometry rows' terms at the corners of their samples in frame jj[e] (normal_equations.h).
   const bool geometry = lin.jac_sample.defined();
-  at::Tensor js, es_e, cs_e, ws_e, corner_index, corner_weight;
+  at::Tensor corner_index, corner_weight;
   if (geometry) {
-    js = lin.jac_sample.contiguous();
-    es_e = at::empty({b, num_edges, 2, kDim, hw}, dopts);
-    cs_e = at::empty({b, num_edges, hw}, dopts);
-    ws_e = at::empty({b, num_edges, hw}, dopts);
     corner_index = lin.corner_index.contiguous();
     corner_weight = lin.corner_weight.to(at::kDouble).contiguous();
   }
-  AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "ba_accumulate_edges", [&] {
-    accumulate_edges<scalar_t>(r.data_ptr<scalar_t>(), w.data_ptr<scalar_t>(), ji.data_ptr<scalar_t>(),
-                               jj.data_ptr<scalar_t>(), jd.data_ptr<scalar_t>(),
-                               geometry ? js.data_ptr<scalar_t>() : nullptr, b * num_edges, hw, rows,
-                               h_e.data_ptr<double>(), v_e.data_ptr<double>(), e_e.data_ptr<double>(),
-                               c_e.data_ptr<double>(), wz_e.data_ptr<double>(),
-                               geometry ? es_e.data_ptr<double>() : nullptr,
-                               geometry ? cs_e.data_ptr<double>() : nullptr,
-                               geometry ? ws_e.data_ptr<double>() : nullptr);
-  });
   const int64_t* corners = geometry ? corner_index.data_ptr<int64_t>() : nullptr;
   const double* corner_w = geometry ? corner_weight.data_ptr<double>() : nullptr;
 
@@ -218,12 +212,12 @@ ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, co
             for (int64_t q = 0; q < kDim * hw; ++q) out[q] += src[q];
             continue;
           }
-          const double* src = es + (be * 2 + side - 2) * kDim * hw;
+          const double* src = es + (be * 2 + side - 2) * hw * kDim;
           for (int64_t q = 0; q < hw; ++q) {
             for (int k = 0; k < 4; ++k) {
               const int64_t corner = corners[(be * hw + q) * 4 + k];
               const double weight = corner_w[(be * hw + q) * 4 + k];
-              for (int l = 0; l < kDim; ++l) out[l * hw + corner] += weight * src[l * hw + q];
+              for (int l = 0; l < kDim; ++l) out[l * hw + corner] += weight * src[q * kDim + l];
             }
           }
         }

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 
+#include "edge_terms.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {
@@ -163,49 +164,58 @@ SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num
   return layout;
 }
 
-ReducedSystem assemble_torch(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
-                             const BaOptions& options) {
+EdgeTerms edge_terms_torch(const Linearization& lin) {
   const at::Tensor& r = lin.residual;
   const at::Tensor& w = lin.weight;
-  const int64_t b = r.size(0), hw = r.size(2);
-  const int64_t n = layout.num_frames, p = layout.num_poses;
-  const at::Device device = r.device();
-  const at::TensorOptions opts = r.options();
-
+  EdgeTerms t;
   const at::Tensor w_ji = lin.jac_pose_i * w.unsqueeze(-1);  // [B, E, hw, R, 6]
   const at::Tensor w_jj = lin.jac_pose_j * w.unsqueeze(-1);
-  const at::Tensor h_ii = at::einsum("bepri,beprj->beij", {w_ji, lin.jac_pose_i});
-  const at::Tensor h_ij = at::einsum("bepri,beprj->beij", {w_ji, lin.jac_pose_j});
-  const at::Tensor h_jj = at::einsum("bepri,beprj->beij", {w_jj, lin.jac_pose_j});
-  const at::Tensor v_i = at::einsum("bepri,bepr->bei", {w_ji, r});
-  const at::Tensor v_j = at::einsum("bepri,bepr->bei", {w_jj, r});
-  const at::Tensor e_i = at::einsum("bepri,bepr->beip", {w_ji, lin.jac_disp});  // [B, E, 6, hw]
-  const at::Tensor e_j = at::einsum("bepri,bepr->beip", {w_jj, lin.jac_disp});
-  const bool geometry = lin.jac_sample.defined();
-  const int64_t rows = r.size(3);
-  const at::Tensor c_e = (w * lin.jac_disp * lin.jac_disp).sum(-1);  // [B, E, hw]
-  const at::Tensor w_e = (w * lin.jac_disp * r).sum(-1);
+  t.h_ii = at::einsum("bepri,beprj->beij", {w_ji, lin.jac_pose_i});
+  t.h_ij = at::einsum("bepri,beprj->beij", {w_ji, lin.jac_pose_j});
+  t.h_jj = at::einsum("bepri,beprj->beij", {w_jj, lin.jac_pose_j});
+  t.v_i = at::einsum("bepri,bepr->bei", {w_ji, r});
+  t.v_j = at::einsum("bepri,bepr->bei", {w_jj, r});
+  t.e_i = at::einsum("bepri,bepr->beip", {w_ji, lin.jac_disp});
+  t.e_j = at::einsum("bepri,bepr->beip", {w_jj, lin.jac_disp});
+  t.c = (w * lin.jac_disp * lin.jac_disp).sum(-1);
+  t.w = (w * lin.jac_disp * r).sum(-1);
+  if (lin.jac_sample.defined()) {
+    const int64_t rows = r.size(3);
+    const at::Tensor ws = w.narrow(-1, rows - 2, 2) * lin.jac_sample;  // W·J_s [B, E, hw, 2]
+    t.c_sample = (ws * lin.jac_sample).sum(-1);
+    t.w_sample = (ws * r.narrow(-1, rows - 2, 2)).sum(-1);
+    t.e_sample_i = at::einsum("bepri,bepr->bepi", {lin.jac_pose_i.narrow(-2, rows - 2, 2), ws});
+    t.e_sample_j = at::einsum("bepri,bepr->bepi", {lin.jac_pose_j.narrow(-2, rows - 2, 2), ws});
+  }
+  return t;
+}
+
+ReducedSystem reduce_edge_terms(const EdgeTerms& terms, const at::Tensor& corner_index,
+                                const at::Tensor& corner_weight, const at::Tensor& eta, const SystemLayout& layout,
+                                const BaOptions& options) {
+  const int64_t b = terms.c.size(0), hw = terms.c.size(2);
+  const int64_t n = layout.num_frames, p = layout.num_poses;
+  const at::Device device = terms.c.device();
+  const at::TensorOptions opts = terms.c.options();
+  const bool geometry = terms.c_sample.defined();
 
   const at::Tensor frame_i = long_tensor(layout.edge_frame_i, device);
-  at::Tensor c = at::zeros({b, n, hw}, opts).index_add(1, frame_i, c_e) + 1e-7;
+  at::Tensor c = at::zeros({b, n, hw}, opts).index_add(1, frame_i, terms.c) + 1e-7;
   if (eta.defined()) c = c + options.eta_factor * eta.reshape({b, n, hw});
-  at::Tensor w_disp = at::zeros({b, n, hw}, opts).index_add(1, frame_i, w_e);
+  at::Tensor w_disp = at::zeros({b, n, hw}, opts).index_add(1, frame_i, terms.w);
   // The geometry rows' terms at the corners of their samples in frame jj[e].
   at::Tensor e_sample_i, e_sample_j;
   if (geometry) {
-    const at::Tensor ws = w.narrow(-1, rows - 2, 2) * lin.jac_sample;  // W·J_s [B, E, hw, 2]
-    const at::Tensor c_s = (ws * lin.jac_sample).sum(-1, true);  // [B, E, hw, 1]
-    const at::Tensor w_s = (ws * r.narrow(-1, rows - 2, 2)).sum(-1, true);
-    const at::Tensor corner = lin.corner_weight.unsqueeze(-1);  // [B, E, hw, 4, 1]
-    c = c + scatter_corners(at::zeros({b, n, hw, 1}, opts), layout.edge_frame_j, lin.corner_index,
-                            c_s.unsqueeze(-2) * corner)
+    const at::Tensor corner = corner_weight.unsqueeze(-1);  // [B, E, hw, 4, 1]
+    c = c + scatter_corners(at::zeros({b, n, hw, 1}, opts), layout.edge_frame_j, corner_index,
+                            terms.c_sample.unsqueeze(-1).unsqueeze(-2) * corner)
                 .squeeze(-1);
-    w_disp = w_disp + scatter_corners(at::zeros({b, n, hw, 1}, opts), layout.edge_frame_j, lin.corner_index,
-                                      w_s.unsqueeze(-2) * corner)
+    w_disp = w_disp + scatter_corners(at::zeros({b, n, hw, 1}, opts), layout.edge_frame_j, corner_index,
+                                      terms.w_sample.unsqueeze(-1).unsqueeze(-2) * corner)
                           .squeeze(-1);
     // J_ξᵀ·W·J_s·b_k [B, E, hw, 4, 6].
-    e_sample_i = at::einsum("bepri,bepr->bepi", {lin.jac_pose_i.narrow(-2, rows - 2, 2), ws}).unsqueeze(-2) * corner;
-    e_sample_j = at::einsum("bepri,bepr->bepi", {lin.jac_pose_j.narrow(-2, rows - 2, 2), ws}).unsqueeze(-2) * corner;
+    e_sample_i = terms.e_sample_i.unsqueeze(-2) * corner;
+    e_sample_j = terms.e_sample_j.unsqueeze(-2) * corner;
   }
   ReducedSystem out;
   out.inv_c = 1.0 / c;
@@ -214,20 +224,20 @@ ReducedSystem assemble_torch(const Linearization& lin, const at::Tensor& eta, co
   const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
   const int64_t num_e = static_cast<int64_t>(layout.e_blocks.size());
   at::Tensor s_blocks = at::zeros({b, num_s, 6, 6}, opts);
-  s_blocks = index_add_valid(s_blocks, layout.edge_s_ii, h_ii);
-  s_blocks = index_add_valid(s_blocks, layout.edge_s_ij, h_ij);
-  s_blocks = index_add_valid(s_blocks, layout.edge_s_ji, h_ij.transpose(-1, -2));
-  s_blocks = index_add_valid(s_blocks, layout.edge_s_jj, h_jj);
+  s_blocks = index_add_valid(s_blocks, layout.edge_s_ii, terms.h_ii);
+  s_blocks = index_add_valid(s_blocks, layout.edge_s_ij, terms.h_ij);
+  s_blocks = index_add_valid(s_blocks, layout.edge_s_ji, terms.h_ij.transpose(-1, -2));
+  s_blocks = index_add_valid(s_blocks, layout.edge_s_jj, terms.h_jj);
   at::Tensor rhs = at::zeros({b, p, 6}, opts);
-  rhs = index_add_valid(rhs, layout.edge_pose_i, v_i);
-  rhs = index_add_valid(rhs, layout.edge_pose_j, v_j);
+  rhs = index_add_valid(rhs, layout.edge_pose_i, terms.v_i);
+  rhs = index_add_valid(rhs, layout.edge_pose_j, terms.v_j);
   at::Tensor e_blocks = at::zeros({b, num_e, 6, hw}, opts);
-  e_blocks = index_add_valid(e_blocks, layout.edge_e_i, e_i);
-  e_blocks = index_add_valid(e_blocks, layout.edge_e_j, e_j);
+  e_blocks = index_add_valid(e_blocks, layout.edge_e_i, terms.e_i);
+  e_blocks = index_add_valid(e_blocks, layout.edge_e_j, terms.e_j);
   if (geometry && num_e > 0) {
     at::Tensor by_pixel = e_blocks.transpose(2, 3);  // [B, K, hw, 6]
-    by_pixel = scatter_corners(by_pixel, layout.edge_e_sample_i, lin.corner_index, e_sample_i);
-    by_pixel = scatter_corners(by_pixel, layout.edge_e_sample_j, lin.corner_index, e_sample_j);
+    by_pixel = scatter_corners(by_pixel, layout.edge_e_sample_i, corner_index, e_sample_i);
+    by_pixel = scatter_corners(by_pixel, layout.edge_e_sample_j, corner_index, e_sample_j);
     e_blocks = by_pixel.transpose(2, 3).contiguous();
   }
 
@@ -253,6 +263,11 @@ ReducedSystem assemble_torch(const Linearization& lin, const at::Tensor& eta, co
   out.rhs = rhs;
   out.e_blocks = e_blocks;
   return out;
+}
+
+ReducedSystem assemble_torch(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
+                             const BaOptions& options) {
+  return reduce_edge_terms(edge_terms_torch(lin), lin.corner_index, lin.corner_weight, eta, layout, options);
 }
 
 at::Tensor dense_reduced_matrix(const ReducedSystem& system, const SystemLayout& layout, const BaOptions& options) {
@@ -298,10 +313,10 @@ StepSolution solve_dense(const ReducedSystem& system, const SystemLayout& layout
 }
 
 StepSolution solve_sparse(const ReducedSystem& system, const SystemLayout& layout, const BaOptions& options) {
-  FSLAM_CHECK(system.s_blocks.device().is_cpu(), "solve_sparse needs CPU tensors");
   const int64_t b = system.rhs.size(0), p = layout.num_poses, dim = 6 * p;
-  const at::Tensor blocks = system.s_blocks.to(at::kDouble).contiguous();
-  const at::Tensor rhs = system.rhs.to(at::kDouble).contiguous();
+  // The reduced system is small (6×6 blocks); on a GPU only it travels to the host, E and C stay.
+  const at::Tensor blocks = system.s_blocks.to(at::kCPU, at::kDouble).contiguous();
+  const at::Tensor rhs = system.rhs.to(at::kCPU, at::kDouble).contiguous();
   at::Tensor dx = at::zeros({b, p, 6}, rhs.options());
   at::Tensor failed = at::zeros({b}, rhs.options().dtype(at::kBool));
   const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
@@ -347,9 +362,9 @@ StepSolution solve_sparse(const ReducedSystem& system, const SystemLayout& layou
     failed.data_ptr<bool>()[batch] = !ok;
   }
   StepSolution out;
-  out.failed = failed;
-  out.dx = dx.to(system.rhs.scalar_type());
-  out.dz = back_substitute(system, layout, out.dx, failed);
+  out.failed = failed.to(system.rhs.device());
+  out.dx = dx.to(system.rhs.options());
+  out.dz = back_substitute(system, layout, out.dx, out.failed);
   return out;
 }
 

@@ -6,10 +6,12 @@
 // retraction T ← Exp(ξ)·T, inverse depths by d ← max(d + Δd, min_disp).
 //
 // Implementation::kTorch is differentiable by autograd (gradients reach target, weight and eta, and the input
-// poses and disps); Implementation::kFused is the inference path (CPU, no autograd).
+// poses and disps); Implementation::kFused is the inference path (CPU, or CUDA in a build with CUDA kernels; no
+// autograd).
 #pragma once
 
 #include <ATen/core/Tensor.h>
+#include <c10/core/Device.h>
 
 #include <cstdint>
 #include <string>
@@ -49,6 +51,9 @@ struct BaResult {
   at::Tensor disps;  // [B, N, h, w] ≥ min_disp
   BaSummary summary;
 };
+
+// Whether Implementation::kFused runs on tensors of this device (CPU always; CUDA when the kernels are built in).
+bool fused_supports(const at::Device& device);
 
 // Throws fslam::Error for malformed inputs (shapes, dtypes, devices, edge indices) or options.
 BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options);

@@ -1,0 +1,412 @@
+// The per-(edge, pixel) work of the fused BA implementation, shared by the CPU loops (fused_linearize_cpu.cpp,
+// fused_cpu.cpp) and the CUDA kernels (ba_cuda_kernels.cu): plain C++ on raw pointers (no LibTorch), float64
+// arithmetic, compiled for the host and, by nvcc, for the device. The drivers only map threads to indices, so the
+// CUDA kernels compute what the CPU tests check, expression for expression.
+//
+// The residuals, Jacobians and weights are those of the ATen composite `linearize` (residuals.h); the per-pixel
+// terms of the normal equations those of `assemble_torch` (normal_equations.h).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#if defined(__CUDACC__)
+#define FSLAM_BA_HD __host__ __device__ inline
+#else
+#define FSLAM_BA_HD inline
+#endif
+
+namespace fslam::ba::fused {
+
+constexpr int kDim = 6;
+
+// One edge (i → j) of one batch element at the linearisation point (trivially copyable: uploaded as bytes).
+struct EdgeGeometry {
+  double r_ji[9], r_ij[9];  // row-major rotations of T_ji = T_j·T_i⁻¹ and T_ij = T_ji⁻¹
+  double t_ji[3], t_ij[3];
+  double adj_ji[36], adj_ij[36];  // Adj(T) = [[R, hat(t)·R], [0, R]]
+  double k_i[4], k_j[4];          // fx, fy, cx, cy of frames i and j
+  int64_t i, j;
+  int64_t batch;
+};
+
+struct PixelConstants {
+  int64_t edges, frames, h, w;
+  int64_t rows;  // 2 (flow) or 4 (flow, geometry)
+  double weight_scale;
+  double tau2;       // geometry gate τ²
+  double min_depth;  // geom::kMinDepth
+};
+
+// Pointers of one linearisation ([B·E·hw] pixels; see residuals.h Linearization). Geometry pointers are null
+// without the geometry term.
+template <typename T>
+struct LinearizationData {
+  const T* disps;   // [B, N, hw]
+  const T* target;  // [B, E, hw, 2]
+  const T* weight;  // [B, E, hw, 2]
+  T* residual;      // [B, E, hw, R]
+  T* row_weight;    // [B, E, hw, R]
+  T* jac_pose_i;    // [B, E, hw, R, 6]
+  T* jac_pose_j;
+  T* jac_disp;      // [B, E, hw, R]
+  bool* flow_valid;  // [B, E, hw]
+  // Flow pass output, geometry pass input: some valid flow row with ω > 0 at this pixel [B, E, hw].
+  unsigned char* row_support;
+  const unsigned char* frame_support;  // [B, N, hw]: OR of row_support over the edges leaving each frame
+  bool* geometry_active;
+  T* jac_sample;      // [B, E, hw, 2]
+  int64_t* corner_index;  // [B, E, hw, 4]
+  T* corner_weight;       // [B, E, hw, 4]
+};
+
+FSLAM_BA_HD bool finite(double x) {
+#if defined(__CUDA_ARCH__)
+  return isfinite(x);
+#else
+  return std::isfinite(x);
+#endif
+}
+
+// ∂π/∂X (2×3) with the convention of geom::project_edges (Z clamped away from 0).
+FSLAM_BA_HD void projection_jacobian(const double* k, const double* p, double out[6]) {
+  const double z = ::fabs(p[2]) < 1e-6 ? 1e-6 : p[2];
+  const double iz = 1.0 / z;
+  out[0] = k[0] * iz;
+  out[1] = 0.0;
+  out[2] = -k[0] * p[0] * iz * iz;
+  out[3] = 0.0;
+  out[4] = k[1] * iz;
+  out[5] = -k[1] * p[1] * iz * iz;
+}
+
+FSLAM_BA_HD void project(const double* k, const double* p, double& u, double& v) {
+  const double z = ::fabs(p[2]) < 1e-6 ? (p[2] < 0 ? -1e-6 : 1e-6) : p[2];
+  u = k[0] * p[0] / z + k[2];
+  v = k[1] * p[1] / z + k[3];
+}
+
+// J (2×6) = A (2×3) · [s·I, −hat(P)] (3×6).
+FSLAM_BA_HD void point_jacobian(const double a[6], double s, const double* p, double j[12]) {
+  for (int row = 0; row < 2; ++row) {
+    const double* ar = a + row * 3;
+    j[row * 6 + 0] = ar[0] * s;
+    j[row * 6 + 1] = ar[1] * s;
+    j[row * 6 + 2] = ar[2] * s;
+    // −hat(P) = [[0, P_z, −P_y], [−P_z, 0, P_x], [P_y, −P_x, 0]]
+    j[row * 6 + 3] = -ar[1] * p[2] + ar[2] * p[1];
+    j[row * 6 + 4] = ar[0] * p[2] - ar[2] * p[0];
+    j[row * 6 + 5] = -ar[0] * p[1] + ar[1] * p[0];
+  }
+}
+
+// out (2×6) = j (2×6) · m (6×6).
+FSLAM_BA_HD void times6(const double j[12], const double* m, double out[12]) {
+  for (int row = 0; row < 2; ++row) {
+    for (int col = 0; col < 6; ++col) {
+      double sum = 0.0;
+      for (int k = 0; k < 6; ++k) sum += j[row * 6 + k] * m[k * 6 + col];
+      out[row * 6 + col] = sum;
+    }
+  }
+}
+
+// The forward projection of pixel (x, y) of frame i with inverse depth d into frame j and its Jacobians.
+struct FlowPixel {
+  double u, v;
+  bool projected;   // in front of camera j (Z > min_depth), inside frame j, finite
+  double ji[12];    // ∂u_j/∂ξ_i
+  double jj[12];    // ∂u_j/∂ξ_j
+  double jd[2];     // ∂u_j/∂d_i
+};
+
+FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d,
+                                    const PixelConstants& c) {
+  FlowPixel f;
+  const double ray[3] = {(x - g.k_i[2]) / g.k_i[0], (y - g.k_i[3]) / g.k_i[1], 1.0};
+  double pt[3];
+  for (int r = 0; r < 3; ++r) {
+    pt[r] = g.r_ji[r * 3] * ray[0] + g.r_ji[r * 3 + 1] * ray[1] + g.r_ji[r * 3 + 2] + g.t_ji[r] * d;
+  }
+  project(g.k_j, pt, f.u, f.v);
+  f.projected = pt[2] > c.min_depth && f.u >= 0 && f.u <= c.w - 1 && f.v >= 0 && f.v <= c.h - 1 && finite(f.u) &&
+                finite(f.v);
+  double a[6];
+  projection_jacobian(g.k_j, pt, a);
+  point_jacobian(a, d, pt, f.jj);
+  times6(f.jj, g.adj_ji, f.ji);
+  for (double& value : f.ji) value = -value;
+  f.jd[0] = a[0] * g.t_ji[0] + a[1] * g.t_ji[1] + a[2] * g.t_ji[2];
+  f.jd[1] = a[3] * g.t_ji[0] + a[4] * g.t_ji[1] + a[5] * g.t_ji[2];
+  return f;
+}
+
+// The projection of pixel `idx` = (b·E + e)·hw + p of the edge's frame i.
+template <typename T>
+FSLAM_BA_HD FlowPixel project_pixel_at(const EdgeGeometry& g, int64_t idx, const PixelConstants& c,
+                                       const LinearizationData<T>& data) {
+  const int64_t hw = c.h * c.w;
+  const int64_t p = idx % hw;
+  const double d = static_cast<double>(data.disps[(g.batch * c.frames + g.i) * hw + p]);
+  return project_pixel(g, p % c.w, p / c.w, d, c);
+}
+
+// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support.
+template <typename T>
+FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx,
+                                      const PixelConstants& c, const LinearizationData<T>& data) {
+  const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
+  const bool valid = f.projected && finite(tx) && finite(ty);
+  data.flow_valid[idx] = valid;
+  double om[2];
+  for (int k = 0; k < 2; ++k) {
+    const double o = static_cast<double>(data.weight[idx * 2 + k]);
+    om[k] = finite(o) ? o : 0.0;
+  }
+  data.row_support[idx] = valid && (om[0] + om[1] > 0);
+  const double res[2] = {tx - f.u, ty - f.v};
+  for (int k = 0; k < 2; ++k) {
+    const int64_t row = idx * c.rows + k;
+    data.residual[row] = static_cast<T>(valid ? res[k] : 0.0);
+    data.row_weight[row] = static_cast<T>(valid ? c.weight_scale * om[k] : 0.0);
+    for (int l = 0; l < kDim; ++l) {
+      data.jac_pose_i[row * kDim + l] = static_cast<T>(valid ? f.ji[k * kDim + l] : 0.0);
+      data.jac_pose_j[row * kDim + l] = static_cast<T>(valid ? f.jj[k * kDim + l] : 0.0);
+    }
+    data.jac_disp[row] = static_cast<T>(valid ? f.jd[k] : 0.0);
+  }
+}
+
+FSLAM_BA_HD int64_t clamp_index(int64_t v, int64_t hi) { return v < 0 ? 0 : (v > hi ? hi : v); }
+
+// The geometry rows (2, 3) of pixel `idx` with its projection f, after every flow row (it reads frame_support of
+// frame j).
+template <typename T>
+FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx,
+                                          const PixelConstants& c, const LinearizationData<T>& data) {
+  const int64_t hw = c.h * c.w, h = c.h, w = c.w;
+  const int64_t p = idx % hw, x = p % w, y = p / w;
+  const T* d_j = data.disps + (g.batch * c.frames + g.j) * hw;
+  const unsigned char* sup_j = data.frame_support + (g.batch * c.frames + g.j) * hw;
+  const double u = f.u, v = f.v;
+  bool active = f.projected;
+  double s = 0.0, sx = 0.0, sy = 0.0;
+  int64_t corner[4] = {0, 0, 0, 0};
+  double cw[4] = {0, 0, 0, 0};
+  if (active) {
+    const double x0 = ::floor(u), y0 = ::floor(v);
+    const double wx = u - x0, wy = v - y0;
+    const int64_t ix = static_cast<int64_t>(x0), iy = static_cast<int64_t>(y0);
+    double val[4];
+    double sup_sum = 0.0;
+    const int64_t cx[4] = {ix, ix + 1, ix, ix + 1}, cy[4] = {iy, iy, iy + 1, iy + 1};
+    cw[0] = (1 - wx) * (1 - wy);
+    cw[1] = wx * (1 - wy);
+    cw[2] = (1 - wx) * wy;
+    cw[3] = wx * wy;
+    for (int k = 0; k < 4; ++k) {
+      corner[k] = clamp_index(cy[k], h - 1) * w + clamp_index(cx[k], w - 1);
+      const bool inside = cx[k] >= 0 && cx[k] <= w - 1 && cy[k] >= 0 && cy[k] <= h - 1;
+      val[k] = inside ? static_cast<double>(d_j[cy[k] * w + cx[k]]) : 0.0;
+      const double su = inside ? static_cast<double>(sup_j[cy[k] * w + cx[k]]) : 0.0;
+      sup_sum += cw[k] * su;
+    }
+    s = cw[0] * val[0] + cw[1] * val[1] + cw[2] * val[2] + cw[3] * val[3];
+    sx = (1 - wy) * (val[1] - val[0]) + wy * (val[3] - val[2]);
+    sy = (1 - wx) * (val[2] - val[0]) + wx * (val[3] - val[1]);
+    active = sup_sum > 1.0 - 1e-6 && finite(s);
+  }
+  double jig[12] = {0}, jjg[12] = {0}, jdg[2] = {0, 0}, jsg[2] = {0, 0}, res[2] = {0, 0};
+  if (active) {
+    const double q[3] = {(u - g.k_j[2]) / g.k_j[0], (v - g.k_j[3]) / g.k_j[1], 1.0};
+    double yp[3];
+    for (int r = 0; r < 3; ++r) {
+      yp[r] = g.r_ij[r * 3] * q[0] + g.r_ij[r * 3 + 1] * q[1] + g.r_ij[r * 3 + 2] + g.t_ij[r] * s;
+    }
+    double ub, vb;
+    project(g.k_i, yp, ub, vb);
+    res[0] = x - ub;
+    res[1] = y - vb;
+    active = yp[2] > c.min_depth && finite(ub) && finite(vb) && res[0] * res[0] + res[1] * res[1] < c.tau2;
+    if (active) {
+      double a[6], ab[12], abj[12];
+      projection_jacobian(g.k_i, yp, a);
+      point_jacobian(a, s, yp, ab);
+      times6(ab, g.adj_ij, abj);
+      // G = R_ij[:, :2]·diag(1/fx_j, 1/fy_j) + t_ij·∇ᵀ (3×2); AG = A·G (2×2).
+      double gm[6];
+      for (int r = 0; r < 3; ++r) {
+        gm[r * 2] = g.r_ij[r * 3] / g.k_j[0] + g.t_ij[r] * sx;
+        gm[r * 2 + 1] = g.r_ij[r * 3 + 1] / g.k_j[1] + g.t_ij[r] * sy;
+      }
+      double ag[4];
+      for (int r = 0; r < 2; ++r) {
+        for (int k = 0; k < 2; ++k) {
+          ag[r * 2 + k] = a[r * 3] * gm[k] + a[r * 3 + 1] * gm[2 + k] + a[r * 3 + 2] * gm[4 + k];
+        }
+      }
+      for (int r = 0; r < 2; ++r) {
+        for (int k = 0; k < kDim; ++k) {
+          jig[r * 6 + k] = ab[r * 6 + k] + ag[r * 2] * f.ji[k] + ag[r * 2 + 1] * f.ji[6 + k];
+          jjg[r * 6 + k] = -abj[r * 6 + k] + ag[r * 2] * f.jj[k] + ag[r * 2 + 1] * f.jj[6 + k];
+        }
+        jdg[r] = ag[r * 2] * f.jd[0] + ag[r * 2 + 1] * f.jd[1];
+        // ∂u_back/∂s = A·t_ij.
+        jsg[r] = a[r * 3] * g.t_ij[0] + a[r * 3 + 1] * g.t_ij[1] + a[r * 3 + 2] * g.t_ij[2];
+      }
+    }
+  }
+  data.geometry_active[idx] = active;
+  double om = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const double o = static_cast<double>(data.weight[idx * 2 + k]);
+    om += finite(o) ? o : 0.0;
+  }
+  double wg = c.weight_scale * (1.0 - 0.5 * om);
+  wg = wg > 0.0 ? wg : 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const int64_t row = idx * c.rows + 2 + k;
+    data.residual[row] = static_cast<T>(active ? res[k] : 0.0);
+    data.row_weight[row] = static_cast<T>(active ? wg : 0.0);
+    for (int l = 0; l < kDim; ++l) {
+      data.jac_pose_i[row * kDim + l] = static_cast<T>(jig[k * kDim + l]);
+      data.jac_pose_j[row * kDim + l] = static_cast<T>(jjg[k * kDim + l]);
+    }
+    data.jac_disp[row] = static_cast<T>(jdg[k]);
+    data.jac_sample[idx * 2 + k] = static_cast<T>(jsg[k]);
+  }
+  for (int k = 0; k < 4; ++k) {
+    data.corner_index[idx * 4 + k] = active ? corner[k] : 0;
+    data.corner_weight[idx * 4 + k] = static_cast<T>(active ? cw[k] : 0.0);
+  }
+}
+
+// Pointers of the per-pixel terms of the normal equations ([B·E] edges × hw pixels, float64; normal_equations.h).
+// The geometry pointers are null without the geometry term.
+template <typename T>
+struct PixelTermData {
+  const T* residual;  // the linearisation's [B·E, hw, R] rows
+  const T* weight;
+  const T* jac_pose_i;
+  const T* jac_pose_j;
+  const T* jac_disp;
+  const T* jac_sample;  // [B·E, hw, 2] ∂prediction/∂s of the geometry rows
+  double* e_blocks;     // [B·E, 2, 6, hw]: Σ_rows J_ξiᵀ·W·J_d, Σ_rows J_ξjᵀ·W·J_d
+  double* c;            // [B·E, hw]: Σ W·J_d²
+  double* w;            // [B·E, hw]: Σ J_d·W·r
+  double* e_sample;     // [B·E, 2, hw, 6]: J_ξiᵀ·W·J_s, J_ξjᵀ·W·J_s (the geometry rows)
+  double* c_sample;     // [B·E, hw]: W·J_s²
+  double* w_sample;     // [B·E, hw]: J_s·W·r
+};
+
+// The per-pixel terms of pixel p of edge be (rows with weight 0 skipped, in row order).
+template <typename T>
+FSLAM_BA_HD void pixel_terms(int64_t be, int64_t p, int64_t hw, int64_t rows, const PixelTermData<T>& data) {
+  const bool geometry = data.jac_sample != nullptr;
+  const int64_t first_geometry_row = geometry ? rows - 2 : rows;
+  double c = 0.0, wz = 0.0, cs = 0.0, wsr = 0.0;
+  double ei[kDim] = {0}, ej[kDim] = {0}, esi[kDim] = {0}, esj[kDim] = {0};
+  const int64_t base = (be * hw + p) * rows;
+  for (int64_t row = 0; row < rows; ++row) {
+    const double weight = static_cast<double>(data.weight[base + row]);
+    if (weight == 0.0) continue;
+    const double res = static_cast<double>(data.residual[base + row]);
+    const double d = static_cast<double>(data.jac_disp[base + row]);
+    const T* a = data.jac_pose_i + (base + row) * kDim;
+    const T* b = data.jac_pose_j + (base + row) * kDim;
+    const double sample =
+        row >= first_geometry_row ? static_cast<double>(data.jac_sample[(be * hw + p) * 2 + row - first_geometry_row])
+                                  : 0.0;
+    for (int k = 0; k < kDim; ++k) {
+      const double wa = weight * static_cast<double>(a[k]);
+      const double wb = weight * static_cast<double>(b[k]);
+      ei[k] += wa * d;
+      ej[k] += wb * d;
+      if (row >= first_geometry_row) {
+        esi[k] += wa * sample;
+        esj[k] += wb * sample;
+      }
+    }
+    c += weight * d * d;
+    wz += weight * d * res;
+    if (row >= first_geometry_row) {
+      cs += weight * sample * sample;
+      wsr += weight * sample * res;
+    }
+  }
+  double* e_i = data.e_blocks + be * 2 * kDim * hw;
+  double* e_j = e_i + kDim * hw;
+  for (int k = 0; k < kDim; ++k) {
+    e_i[k * hw + p] = ei[k];
+    e_j[k * hw + p] = ej[k];
+  }
+  data.c[be * hw + p] = c;
+  data.w[be * hw + p] = wz;
+  if (geometry) {
+    for (int k = 0; k < kDim; ++k) {
+      data.e_sample[(be * 2 * hw + p) * kDim + k] = esi[k];
+      data.e_sample[((be * 2 + 1) * hw + p) * kDim + k] = esj[k];
+    }
+    data.c_sample[be * hw + p] = cs;
+    data.w_sample[be * hw + p] = wsr;
+  }
+}
+
+// An edge's Hessian blocks h[108] (Σ J_ξiᵀ·W·J_ξi, Σ J_ξiᵀ·W·J_ξj, Σ J_ξjᵀ·W·J_ξj, 6×6 row-major) and gradients
+// v[12] (Σ J_ξiᵀ·W·r, Σ J_ξjᵀ·W·r), summed over the rows of pixel p (the CPU's per-edge accumulation).
+template <typename T>
+FSLAM_BA_HD void accumulate_hessian(int64_t be, int64_t p, int64_t hw, int64_t rows, const PixelTermData<T>& data,
+                                    double h[108], double v[12]) {
+  const int64_t base = (be * hw + p) * rows;
+  for (int64_t row = 0; row < rows; ++row) {
+    const double weight = static_cast<double>(data.weight[base + row]);
+    if (weight == 0.0) continue;
+    const double res = static_cast<double>(data.residual[base + row]);
+    double a[kDim], b[kDim], wa[kDim], wb[kDim];
+    for (int k = 0; k < kDim; ++k) {
+      a[k] = static_cast<double>(data.jac_pose_i[(base + row) * kDim + k]);
+      b[k] = static_cast<double>(data.jac_pose_j[(base + row) * kDim + k]);
+      wa[k] = weight * a[k];
+      wb[k] = weight * b[k];
+    }
+    for (int k = 0; k < kDim; ++k) {
+      for (int l = 0; l < kDim; ++l) {
+        h[k * kDim + l] += wa[k] * a[l];
+        h[36 + k * kDim + l] += wa[k] * b[l];
+        h[72 + k * kDim + l] += wb[k] * b[l];
+      }
+      v[k] += wa[k] * res;
+      v[kDim + k] += wb[k] * res;
+    }
+  }
+}
+
+// One of the four groups of accumulate_hessian's sums, into acc[36] (the CUDA kernel: one thread block per edge
+// and group keeps 36 accumulators per thread in registers): group 0, 1, 2: the h blocks ii, ij, jj; 3: v.
+template <typename T>
+FSLAM_BA_HD void accumulate_hessian_group(int group, int64_t be, int64_t p, int64_t hw, int64_t rows,
+                                          const PixelTermData<T>& data, double acc[36]) {
+  const int64_t base = (be * hw + p) * rows;
+  for (int64_t row = 0; row < rows; ++row) {
+    const double weight = static_cast<double>(data.weight[base + row]);
+    if (weight == 0.0) continue;
+    const T* a = data.jac_pose_i + (base + row) * kDim;
+    const T* b = data.jac_pose_j + (base + row) * kDim;
+    if (group == 3) {
+      const double res = static_cast<double>(data.residual[base + row]);
+      for (int k = 0; k < kDim; ++k) {
+        acc[k] += weight * static_cast<double>(a[k]) * res;
+        acc[kDim + k] += weight * static_cast<double>(b[k]) * res;
+      }
+      continue;
+    }
+    const T* left = group == 2 ? b : a;
+    const T* right = group == 0 ? a : b;
+    for (int k = 0; k < kDim; ++k) {
+      const double wl = weight * static_cast<double>(left[k]);
+      for (int l = 0; l < kDim; ++l) acc[k * kDim + l] += wl * static_cast<double>(right[l]);
+    }
+  }
+}
+
+}  // namespace fslam::ba::fused

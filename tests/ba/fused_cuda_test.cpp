@@ -1,0 +1,256 @@
+// The fused BA implementation on CUDA tensors against its CPU kernels and the torch implementation on the same
+// inputs. Skipped, visibly, when no CUDA device is present (scripts/device_check.sh runs them on a GPU machine).
+#include <gtest/gtest.h>
+#include <torch/cuda.h>
+
+#include <limits>
+
+#include "ba_scene.h"
+#include "edge_terms.h"
+#include "fused_pixel.h"
+#include "fslam/ba/bundle_adjustment.h"
+#include "fslam/ba/normal_equations.h"
+#include "fslam/ba/residuals.h"
+#include "fslam/util/check.h"
+#include "test_support.h"
+
+namespace fslam::ba {
+namespace {
+
+using fslam::testing::relative_error;
+using testing::GraphKind;
+using testing::Scene;
+using testing::SceneOptions;
+
+#define FSLAM_REQUIRE_CUDA()                                                              \
+  do {                                                                                    \
+    if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device: CUDA test not run"; \
+  } while (false)
+
+const at::Device kCuda(at::kCUDA, 0);
+
+Scene scene(at::ScalarType dtype, uint64_t seed) {
+  SceneOptions o;
+  o.frames = 7;
+  o.h = 16;
+  o.w = 24;
+  o.graph = GraphKind::kRandom;
+  o.seed = seed;
+  o.dtype = dtype;
+  return testing::make_scene(o);
+}
+
+BaProblem problem_on(const Scene& s, const at::Tensor& poses, const at::Tensor& disps, const at::Device& device) {
+  BaProblem p;
+  p.poses = poses.to(device);
+  p.disps = disps.to(device);
+  p.intrinsics = s.intrinsics.to(device);
+  p.ii = s.ii.to(device);
+  p.jj = s.jj.to(device);
+  p.target = s.target.to(device);
+  p.weight = s.weight.to(device);
+  p.eta = at::full(disps.sizes(), 1e-3, disps.options()).to(device);
+  return p;
+}
+
+double mismatch_fraction(const at::Tensor& a, const at::Tensor& b) {
+  return (a.cpu() != b.cpu()).to(at::kDouble).mean().item<double>();
+}
+
+TEST(BaFused, ReportsTheDevicesItRunsOn) {
+  EXPECT_TRUE(fused_supports(at::Device(at::kCPU)));
+  EXPECT_FALSE(fused_supports(at::Device(at::kMeta)));
+}
+
+// The CUDA kernel sums an edge's Hessian in four groups of 36 accumulators (fused_pixel.h); the CPU in one pass.
+TEST(BaFused, HessianGroupsMatchTheCombinedSum) {
+  const int64_t edges = 3, hw = 5, rows = 4;
+  at::manual_seed(3);
+  const at::Tensor r = at::randn({edges, hw, rows}, at::kDouble), w = at::rand({edges, hw, rows}, at::kDouble);
+  w.select(2, 1).zero_();  // rows with weight 0 are skipped
+  const at::Tensor ji = at::randn({edges, hw, rows, 6}, at::kDouble), jj = at::randn({edges, hw, rows, 6}, at::kDouble);
+  fused::PixelTermData<double> data{};
+  data.residual = r.data_ptr<double>();
+  data.weight = w.data_ptr<double>();
+  data.jac_pose_i = ji.data_ptr<double>();
+  data.jac_pose_j = jj.data_ptr<double>();
+  for (int64_t e = 0; e < edges; ++e) {
+    double h[108] = {0}, v[12] = {0}, groups[4][36] = {{0}};
+    for (int64_t p = 0; p < hw; ++p) {
+      fused::accumulate_hessian(e, p, hw, rows, data, h, v);
+      for (int g = 0; g < 4; ++g) fused::accumulate_hessian_group(g, e, p, hw, rows, data, groups[g]);
+    }
+    for (int k = 0; k < 108; ++k) EXPECT_NEAR(groups[k / 36][k % 36], h[k], 1e-12) << "edge " << e << " entry " << k;
+    for (int k = 0; k < 12; ++k) EXPECT_NEAR(groups[3][k], v[k], 1e-12);
+    // And both against ATen: H_ij = Σ J_iᵀ·W·J_j.
+    const at::Tensor wji = ji[e] * w[e].unsqueeze(-1);
+    const at::Tensor h_ij = at::einsum("pri,prj->ij", {wji, jj[e]});
+    for (int k = 0; k < 36; ++k) EXPECT_NEAR(h[36 + k], h_ij.view(-1)[k].item<double>(), 1e-12);
+  }
+}
+
+TEST(BaFusedCuda, RunsOnTheCudaDevice) {
+  FSLAM_REQUIRE_CUDA();
+  EXPECT_TRUE(fused_supports(kCuda)) << "a CUDA device is present but this build has no BA CUDA kernels";
+}
+
+// On a GPU the kernel's per-edge blocks (in the kernels' packed layout) are summed by the ATen reduction of the
+// torch implementation. The same path on the CPU kernel's blocks gives the CPU's fixed-order reduction.
+TEST(BaFused, KernelBlocksSummedByAtenMatchTheCpuReduction) {
+  for (const bool geometry : {false, true}) {
+    const Scene s = scene(at::kDouble, 61);
+    const auto [poses0, disps0] = testing::perturb(s, 2, 62, 0.02, 0.02, 0.1, 0.2);
+    BaOptions options;
+    options.use_geometry = geometry;
+    at::NoGradGuard no_grad;
+    const Linearization lin = linearize_fused(poses0, disps0, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
+    const at::Tensor eta = at::full(disps0.sizes(), 0.01, disps0.options());
+    const SystemLayout layout = make_layout(s.ii, s.jj, 7, 2, geometry);
+    const ReducedSystem a = assemble_fused(lin, eta, layout, options);
+    const ReducedSystem b =
+        reduce_edge_terms(edge_terms_fused(lin).unpack(), lin.corner_index, lin.corner_weight, eta, layout, options);
+    EXPECT_LT(relative_error(b.s_blocks, a.s_blocks), 1e-12) << "geometry " << geometry;
+    EXPECT_LT(relative_error(b.rhs, a.rhs), 1e-12);
+    EXPECT_LT(relative_error(b.e_blocks, a.e_blocks), 1e-12);
+    EXPECT_LT(relative_error(b.inv_c, a.inv_c), 1e-12);
+    EXPECT_LT(relative_error(b.w_disp, a.w_disp), 1e-12);
+  }
+}
+
+// The same per-pixel code (fused_pixel.h) on both devices: float64 arithmetic, so the outputs agree to rounding
+// (the GPU contracts multiply-adds); gates and masks may flip only on exact ties.
+TEST(BaFusedCuda, LinearizationMatchesTheCpuKernel) {
+  FSLAM_REQUIRE_CUDA();
+  for (const at::ScalarType dtype : {at::kDouble, at::kFloat}) {
+    for (const bool geometry : {false, true}) {
+      const Scene s = scene(dtype, 71);
+      const auto [poses0, disps0] = testing::perturb(s, 2, 72, 0.02, 0.02, 0.1, 0.2);
+      BaOptions options;
+      options.use_geometry = geometry;
+      at::NoGradGuard no_grad;
+      const Linearization cpu =
+          linearize_fused(poses0, disps0, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
+      const Linearization gpu =
+          linearize_fused(poses0.to(kCuda), disps0.to(kCuda), s.intrinsics.to(kCuda), s.ii.to(kCuda),
+                          s.jj.to(kCuda), s.target.to(kCuda), s.weight.to(kCuda), options);
+      ASSERT_TRUE(gpu.residual.is_cuda());
+      const double tolerance = dtype == at::kDouble ? 1e-9 : 1e-5;
+      EXPECT_EQ(mismatch_fraction(cpu.flow_valid, gpu.flow_valid), 0.0);
+      if (geometry) EXPECT_LT(mismatch_fraction(cpu.geometry_active, gpu.geometry_active), 1e-3);
+      // Rows whose weights agree (all, but for a flipped gate) carry the same residuals and Jacobians.
+      const at::Tensor same = (cpu.weight == gpu.weight.cpu()).all(-1);  // [B, E, hw]
+      EXPECT_GT(same.to(at::kDouble).mean().item<double>(), 0.999);
+      const auto where_same = [&](const at::Tensor& t, int64_t extra_dims) {
+        at::Tensor mask = same;
+        for (int64_t k = 0; k < extra_dims; ++k) mask = mask.unsqueeze(-1);
+        return at::where(mask, t.cpu(), at::zeros_like(t.cpu()));
+      };
+      EXPECT_LT(relative_error(where_same(gpu.residual, 1), where_same(cpu.residual, 1)), tolerance);
+      EXPECT_LT(relative_error(where_same(gpu.jac_pose_i, 2), where_same(cpu.jac_pose_i, 2)), tolerance);
+      EXPECT_LT(relative_error(where_same(gpu.jac_pose_j, 2), where_same(cpu.jac_pose_j, 2)), tolerance);
+      EXPECT_LT(relative_error(where_same(gpu.jac_disp, 1), where_same(cpu.jac_disp, 1)), tolerance);
+      if (geometry) {
+        EXPECT_LT(relative_error(where_same(gpu.jac_sample, 1), where_same(cpu.jac_sample, 1)), tolerance);
+        EXPECT_LT(relative_error(where_same(gpu.corner_weight, 1), where_same(cpu.corner_weight, 1)), tolerance);
+        EXPECT_LT(mismatch_fraction(gpu.corner_index, cpu.corner_index), 1e-3);
+      }
+    }
+  }
+}
+
+// The per-edge blocks of our CUDA kernel, summed by ATen, against the CPU kernel's fixed-order sums of the same
+// linearisation (float64 both: only the summation order differs).
+TEST(BaFusedCuda, AssemblyMatchesTheCpuKernel) {
+  FSLAM_REQUIRE_CUDA();
+  for (const bool geometry : {false, true}) {
+    const Scene s = scene(at::kDouble, 81);
+    const auto [poses0, disps0] = testing::perturb(s, 2, 82, 0.02, 0.02, 0.1, 0.2);
+    BaOptions options;
+    options.use_geometry = geometry;
+    at::NoGradGuard no_grad;
+    const Linearization cpu = linearize_fused(poses0, disps0, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
+    Linearization gpu = cpu;
+    for (at::Tensor* t : {&gpu.residual, &gpu.weight, &gpu.jac_pose_i, &gpu.jac_pose_j, &gpu.jac_disp,
+                          &gpu.flow_valid, &gpu.geometry_active, &gpu.jac_sample, &gpu.corner_index,
+                          &gpu.corner_weight}) {
+      if (t->defined()) *t = t->to(kCuda);
+    }
+    const at::Tensor eta = at::full(disps0.sizes(), 0.01, disps0.options());
+    const SystemLayout layout = make_layout(s.ii, s.jj, 7, 2, geometry);
+    const ReducedSystem a = assemble_fused(cpu, eta, layout, options);
+    const ReducedSystem b = assemble_fused(gpu, eta.to(kCuda), layout, options);
+    ASSERT_TRUE(b.s_blocks.is_cuda());
+    EXPECT_LT(relative_error(b.s_blocks.cpu(), a.s_blocks), 1e-10) << "geometry " << geometry;
+    EXPECT_LT(relative_error(b.rhs.cpu(), a.rhs), 1e-10);
+    EXPECT_LT(relative_error(b.e_blocks.cpu(), a.e_blocks), 1e-10);
+    EXPECT_LT(relative_error(b.inv_c.cpu(), a.inv_c), 1e-10);
+    EXPECT_LT(relative_error(b.w_disp.cpu(), a.w_disp), 1e-10);
+    // And the whole step: the reduced system solved on the host, back-substituted on the GPU.
+    const StepSolution da = solve_sparse(a, layout, options), db = solve_sparse(b, layout, options);
+    EXPECT_TRUE(db.dz.is_cuda());
+    EXPECT_LT(relative_error(db.dx.cpu(), da.dx), 1e-8);
+    EXPECT_LT(relative_error(db.dz.cpu(), da.dz), 1e-8);
+  }
+}
+
+TEST(BaFusedCuda, StepsAgreeWithTorchAndFixedPosesStay) {
+  FSLAM_REQUIRE_CUDA();
+  for (const at::ScalarType dtype : {at::kDouble, at::kFloat}) {
+    const Scene s = scene(dtype, 91);
+    const auto [poses0, disps0] = testing::perturb(s, 2, 92, 0.02, 0.02, 0.1, 0.2);
+    BaOptions torch_options;
+    torch_options.steps = 3;
+    BaOptions fused = torch_options;
+    fused.implementation = Implementation::kFused;
+    at::NoGradGuard no_grad;
+    const BaResult reference = bundle_adjust(problem_on(s, poses0, disps0, at::kCPU), torch_options);
+    const BaResult result = bundle_adjust(problem_on(s, poses0, disps0, kCuda), fused);
+    ASSERT_TRUE(result.poses.is_cuda());
+    const double tolerance = dtype == at::kDouble ? 1e-4 : 3e-3;  // as FusedAgreesWithTorch on the CPU
+    EXPECT_LT(relative_error(result.poses.cpu(), reference.poses), tolerance);
+    EXPECT_LT(relative_error(result.disps.cpu(), reference.disps), tolerance);
+    EXPECT_TRUE(at::equal(result.poses.narrow(1, 0, 2).cpu(), poses0.narrow(1, 0, 2)));
+    EXPECT_EQ(result.summary.failed_steps, 0);
+  }
+}
+
+TEST(BaFusedCuda, DegenerateInputsGiveFiniteOutputs) {
+  FSLAM_REQUIRE_CUDA();
+  const Scene s = scene(at::kFloat, 101);
+  const auto [poses0, disps0] = testing::perturb(s, 2, 102, 0.01, 0.01, 0.05, 0.1);
+  BaOptions options;
+  options.implementation = Implementation::kFused;
+  at::NoGradGuard no_grad;
+  const auto expect_finite = [&](const BaResult& r, const at::Tensor& poses) {
+    EXPECT_TRUE(at::isfinite(r.poses).all().item<bool>());
+    EXPECT_TRUE(at::isfinite(r.disps).all().item<bool>());
+    EXPECT_GE(r.disps.min().item<double>(), options.min_disp - 1e-9);
+    EXPECT_TRUE(at::equal(r.poses.narrow(1, 0, 2).cpu(), poses.narrow(1, 0, 2).cpu()));
+  };
+  {  // zero weights
+    BaProblem p = problem_on(s, poses0, disps0, kCuda);
+    p.weight = at::zeros_like(p.weight);
+    const BaResult r = bundle_adjust(p, options);
+    expect_finite(r, poses0);
+    EXPECT_LT((r.poses.cpu() - poses0).abs().max().item<double>(), 1e-6);
+  }
+  {  // NaN targets and weights
+    BaProblem p = problem_on(s, poses0, disps0, kCuda);
+    p.target = p.target.clone();
+    p.target.narrow(2, 0, 3).fill_(std::numeric_limits<float>::quiet_NaN());
+    p.weight = p.weight.clone();
+    p.weight.narrow(3, 0, 2).fill_(std::numeric_limits<float>::quiet_NaN());
+    expect_finite(bundle_adjust(p, options), poses0);
+  }
+  {  // inverse depth 0 everywhere
+    expect_finite(bundle_adjust(problem_on(s, poses0, at::zeros_like(disps0), kCuda), options), poses0);
+  }
+  {  // coinciding frames
+    at::Tensor poses = poses0.clone();
+    poses[0][3] = poses0[0][2];
+    expect_finite(bundle_adjust(problem_on(s, poses, disps0, kCuda), options), poses);
+  }
+}
+
+}  // namespace
+}  // namespace fslam::ba
