@@ -7,8 +7,9 @@
 #                                         what is carried): configure -DFSLAM_CORE_ONLY=ON, build, test, benchmark
 #
 # With the `device` tool: run `scripts/device_check.sh` with carry [".device_deps"]. Results are printed and, when
-# $OUT is set, written there (corr_cuda_tests.log, corr_bench_cuda*.md, net_bench_cuda.md, summary.md).
-# Exit status: nonzero when the build fails (the corr or net targets), a CUDA test fails, a benchmark fails, or a
+# $OUT is set, written there (corr_cuda_tests.log (every CUDA test), corr_bench_cuda*.md, net_bench_cuda.md,
+# ba_bench_cuda.md, ba_bench_cpu.md, summary.md).
+# Exit status: nonzero when the build fails (the corr, ba or net targets), a CUDA test fails, a benchmark fails, or a
 # CUDA test skips (on a GPU machine a skip means the device was not seen: that must not pass silently).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -61,6 +62,9 @@ grep -q "CUDA kernels linked ON" "$RESULTS/configure.log" || { echo "error: CUDA
 echo "== build"
 # The correlation layer's targets must build; the other core tests are built as far as they go.
 cmake --build "$BUILD_DIR/fslam" -j "$JOBS" --target fslam_corr_tests fslam_corr_bench
+# The BA layer's (its CUDA tests: the fused kernels against the CPU kernels and the torch implementation).
+ba_built=1
+cmake --build "$BUILD_DIR/fslam" -j "$JOBS" --target fslam_ba_tests fslam_ba_bench || ba_built=0
 # The network's (its CUDA test: the prior in float16/bfloat16 against float32): a failure is reported, not fatal.
 net_built=1
 cmake --build "$BUILD_DIR/fslam" -j "$JOBS" --target fslam_net_prior_tests fslam_net_bench || net_built=0
@@ -69,6 +73,7 @@ cmake --build "$BUILD_DIR/fslam" -j "$JOBS" -- -k 0 || echo "warning: some other
 echo "== CUDA tests"
 status=0
 [ $net_built = 1 ] || { echo "error: the net targets did not build"; status=1; }
+[ $ba_built = 1 ] || { echo "error: the ba targets did not build"; status=1; }
 : >"$RESULTS/corr_cuda_tests.log"
 for binary in "$BUILD_DIR"/fslam/tests/*/fslam_*_tests; do
   [ -x "$binary" ] || continue
@@ -97,6 +102,16 @@ if [ $net_built = 1 ]; then
     | tee "$RESULTS/net_bench_cuda.md" || status=1
 fi
 
+echo "== benchmark (BA, CUDA and this machine's CPU)"
+: >"$RESULTS/ba_bench_cuda.md"
+: >"$RESULTS/ba_bench_cpu.md"
+if [ $ba_built = 1 ]; then
+  ba_bench="$BUILD_DIR/fslam/csrc/ba/fslam_ba_bench"
+  "$ba_bench" --device cuda --keyframes 8,16,32,64,128 --repeats 5 | tee "$RESULTS/ba_bench_cuda.md" || status=1
+  "$ba_bench" --device cpu --implementations fused --keyframes 8,32,128 --repeats 3 \
+    | tee "$RESULTS/ba_bench_cpu.md" || status=1
+fi
+
 {
   echo "## Device check"
   echo
@@ -116,5 +131,11 @@ fi
   echo
   echo "### Network, CUDA (prior in float32 / float16 / bfloat16)"
   cat "$RESULTS/net_bench_cuda.md"
+  echo
+  echo "### Bundle adjustment, CUDA (torch ops vs our fused kernels)"
+  cat "$RESULTS/ba_bench_cuda.md"
+  echo
+  echo "### Bundle adjustment, fused, this machine's CPU"
+  cat "$RESULTS/ba_bench_cpu.md"
 } | tee "$RESULTS/summary.md"
 exit $status

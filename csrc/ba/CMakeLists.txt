@@ -15,3 +15,8 @@ if(FSLAM_HAVE_NVCC)
     target_compile_definitions(fslam_ba PRIVATE FSLAM_BA_WITH_CUDA=1)
   endif()
 endif()
+
+# Core-only benchmark program (no CLI11): `fslam_ba_bench [--device cpu|cuda] [--keyframes 8,32] ...`.
+add_executable(fslam_ba_bench ba_bench_main.cpp)
+target_link_libraries(fslam_ba_bench PRIVATE fslam_ba)
+fslam_setup_target(fslam_ba_bench)

@@ -1,6 +1,7 @@
 #include "fslam/ba/ba_benchmark.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Context.h>
 #include <ATen/Parallel.h>
 
 #include <algorithm>
@@ -74,6 +75,14 @@ BenchProblem make_problem(int64_t n, int64_t h, int64_t w, uint64_t seed) {
   return out;
 }
 
+BaProblem on_device(const BaProblem& p, const at::Device& device) {
+  BaProblem out = p;
+  for (at::Tensor* t : {&out.poses, &out.disps, &out.intrinsics, &out.ii, &out.jj, &out.target, &out.weight, &out.eta}) {
+    *t = t->to(device);
+  }
+  return out;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -88,6 +97,14 @@ void BaBenchOptions::Check() const {
   FSLAM_CHECK(repeats >= 1, "bench ba: --repeats must be ≥ 1, got ", repeats);
   FSLAM_CHECK(!implementations.empty(), "bench ba: no implementation selected");
   for (const std::string& name : implementations) parse_implementation(name);
+  FSLAM_CHECK(device == "cpu" || device == "cuda", "bench ba: --device must be cpu or cuda, got '", device, "'");
+  if (device == "cuda") {
+    FSLAM_CHECK(at::hasCUDA(), "bench ba: --device cuda, but no CUDA device is available");
+    for (const std::string& name : implementations) {
+      FSLAM_CHECK(parse_implementation(name) != Implementation::kFused || fused_supports(at::Device(at::kCUDA)),
+                  "bench ba: this build has no CUDA kernels for the fused implementation");
+    }
+  }
 }
 
 std::vector<BaBenchRow> run_ba_benchmark(const BaBenchOptions& options) {
@@ -95,7 +112,8 @@ std::vector<BaBenchRow> run_ba_benchmark(const BaBenchOptions& options) {
   at::NoGradGuard no_grad;
   std::vector<BaBenchRow> rows;
   for (int64_t n : options.keyframes) {
-    const BenchProblem bench = make_problem(n, options.height, options.width, options.seed);
+    BenchProblem bench = make_problem(n, options.height, options.width, options.seed);
+    bench.problem = on_device(bench.problem, at::Device(options.device));
     for (const std::string& name : options.implementations) {
       BaOptions ba;
       ba.steps = 1;
@@ -106,7 +124,8 @@ std::vector<BaBenchRow> run_ba_benchmark(const BaBenchOptions& options) {
       std::vector<double> times;
       for (int64_t r = 0; r < options.repeats; ++r) {
         const auto start = std::chrono::steady_clock::now();
-        bundle_adjust(bench.problem, ba);
+        // Reading a value back waits for the device.
+        bundle_adjust(bench.problem, ba).disps.sum().item<double>();
         times.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
       }
       rows.push_back({n, bench.edges, name, median(times)});
@@ -118,8 +137,9 @@ std::vector<BaBenchRow> run_ba_benchmark(const BaBenchOptions& options) {
 std::string ba_benchmark_markdown(const std::vector<BaBenchRow>& rows, const BaBenchOptions& options) {
   std::ostringstream out;
   out << "BA step (1 Gauss–Newton step: linearise, assemble, Schur, solve, update), grid " << options.height << "×"
-      << options.width << ", geometry " << (options.geometry ? "on" : "off") << ", " << at::get_num_threads()
-      << " threads, median of " << options.repeats << "\n\n";
+      << options.width << ", geometry " << (options.geometry ? "on" : "off") << ", "
+      << (options.device == "cuda" ? std::string("CUDA") : std::to_string(at::get_num_threads()) + " CPU threads")
+      << ", median of " << options.repeats << "\n\n";
   out << "| keyframes | edges | pixel-edges |";
   for (const std::string& name : options.implementations) out << " " << name << " ms/step |";
   const bool ratio = options.implementations.size() == 2;

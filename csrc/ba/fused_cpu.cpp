@@ -246,13 +246,16 @@ ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, co
         for (int k = 0; k < kDim; ++k) {
           for (int64_t x = 0; x < hw; ++x) scaled[k * hw + x] = ea[k * hw + x] * q[x];
         }
-        for (int k = 0; k < kDim; ++k) {
-          for (int l = 0; l < kDim; ++l) {
-            double sum = 0.0;
-            for (int64_t x = 0; x < hw; ++x) sum += scaled[k * hw + x] * ebb[l * hw + x];
-            fp[bp * kDim * kDim + k * kDim + l] = sum;
+        // All 36 sums advance together over the pixels (each in pixel order, as one sum at a time would, but as
+        // 36 independent dependency chains instead of one).
+        std::array<double, kDim * kDim> sum{};
+        for (int64_t x = 0; x < hw; ++x) {
+          for (int k = 0; k < kDim; ++k) {
+            const double left = scaled[k * hw + x];
+            for (int l = 0; l < kDim; ++l) sum[k * kDim + l] += left * ebb[l * hw + x];
           }
         }
+        std::copy(sum.begin(), sum.end(), fp + bp * kDim * kDim);
       }
     });
     at::parallel_for(0, b * num_k, 1, [&](int64_t begin, int64_t end) {
@@ -262,11 +265,11 @@ ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, co
         const double* ea = eb + bk * kDim * hw;
         const double* q = qc + (batch * n + frame) * hw;
         const double* wv = wp + (batch * n + frame) * hw;
-        for (int k = 0; k < kDim; ++k) {
-          double sum = 0.0;
-          for (int64_t x = 0; x < hw; ++x) sum += ea[k * hw + x] * q[x] * wv[x];
-          ep[bk * kDim + k] = sum;
+        std::array<double, kDim> sum{};
+        for (int64_t x = 0; x < hw; ++x) {
+          for (int k = 0; k < kDim; ++k) sum[k] += ea[k * hw + x] * q[x] * wv[x];
         }
+        std::copy(sum.begin(), sum.end(), ep + bk * kDim);
       }
     });
   }

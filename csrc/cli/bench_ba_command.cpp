@@ -27,6 +27,7 @@ void add_bench_ba_command(CLI::App& bench) {
   command->add_option("--implementations", options->implementations, "torch and/or fused")
       ->capture_default_str()
       ->delimiter(',');
+  command->add_option("--device", options->device, "cpu or cuda")->capture_default_str();
   command->add_flag("!--no-geometry", options->geometry, "flow residual only (DROID-SLAM's BA)");
   command->add_option("--seed", options->seed, "seed of the synthetic problem")->capture_default_str();
   command->add_option("--threads", *threads, "intra-op threads (0: keep LibTorch's default)")->capture_default_str();

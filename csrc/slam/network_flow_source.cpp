@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 #include <c10/core/GradMode.h>
 
+#include "fslam/ba/bundle_adjustment.h"
 #include "fslam/corr/alt_corr_block.h"
 #include "fslam/corr/corr_block.h"
 #include "fslam/geom/projective.h"
@@ -67,7 +68,7 @@ double NetworkFlowSource::motion(const FrameEncoding& keyframe, const FrameEncod
   const corr::CorrBlock correlation(features.descriptor, state.ii.to(device_), state.jj.to(device_),
                                     network_->options().corr);
   ba::BaOptions ba = network_->options().ba;
-  if (!device_.is_cpu()) ba.implementation = ba::Implementation::kTorch;
+  if (!ba::fused_supports(device_)) ba.implementation = ba::Implementation::kTorch;
   ba.fixed_poses = 2;  // identity poses and unit depth: the induced flow is 0 and ΔF is the flow estimate
   ba.steps = 1;
   const net::StepOutput out = network_->step(
@@ -107,8 +108,9 @@ void NetworkFlowSource::update(GraphUpdate& update) {
 
   const at::Tensor ii_dev = state.ii.to(device_), jj_dev = state.jj.to(device_);
   ba::BaOptions ba = update.ba;
-  // The fused BA runs on CPU tensors; on a GPU the LibTorch-op implementation solves the same problem there.
-  if (!device_.is_cpu()) ba.implementation = ba::Implementation::kTorch;
+  // The fused BA runs on CPU and (in a build with its kernels) CUDA tensors; elsewhere the LibTorch-op
+  // implementation solves the same problem.
+  if (!ba::fused_supports(device_)) ba.implementation = ba::Implementation::kTorch;
   net::StepOutput out;
   if (update.memory_efficient) {
     const corr::AltCorrBlock correlation(features.descriptor, network_->options().corr);

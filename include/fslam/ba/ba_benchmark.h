@@ -1,6 +1,7 @@
 // The BA benchmark behind `fslam bench ba`: time per Gauss–Newton step of both implementations on SLAM-like
 // graphs (each keyframe linked both ways to its 3 predecessors, plus a long-range edge pair to keyframe k − 8 for
-// every fourth keyframe), on a synthetic consistent scene (a tilted plane seen by a sideways-moving camera).
+// every fourth keyframe), on a synthetic consistent scene (a tilted plane seen by a sideways-moving camera), on the
+// CPU or a CUDA device.
 #pragma once
 
 #include <cstdint>
@@ -16,6 +17,7 @@ struct BaBenchOptions {
   int64_t repeats = 3;  // timed steps per configuration (median reported), after one warm-up step
   bool geometry = true;  // with the geometry residual (Bi-Consistent BA)
   std::vector<std::string> implementations{"torch", "fused"};
+  std::string device = "cpu";  // "cpu" | "cuda" (the fused implementation's CUDA kernels, or ATen ops on the GPU)
   uint64_t seed = 0;
   void Check() const;
 };
