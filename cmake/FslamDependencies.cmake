@@ -71,7 +71,11 @@ function(fslam_use_spdlog target)
 endfunction()
 
 # LibTorch as one target: libraries, the wheel's compile flags and the CUDA library paths above.
+# OpenMP: LibTorch's at::parallel_for is an inline template that runs serially unless the code that calls it is
+# compiled with OpenMP (_OPENMP), so our CPU kernels need -fopenmp; at run time they share the libgomp.so.1 that
+# LibTorch loads (same soname).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
 add_library(fslam_torch INTERFACE)
-target_link_libraries(fslam_torch INTERFACE ${TORCH_LIBRARIES})
+target_link_libraries(fslam_torch INTERFACE ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
 target_compile_options(fslam_torch INTERFACE ${FSLAM_TORCH_CXX_FLAGS})
 target_link_options(fslam_torch INTERFACE ${FSLAM_TORCH_LINK_OPTIONS})
