@@ -8,6 +8,7 @@ configure_file(version.h.in ${PROJECT_BINARY_DIR}/generated/fslam/version.h @ONL
 add_executable(fslam
   main.cpp
   config_options.cpp
+  stop_on_signal.cpp
   config_command.cpp
   version_command.cpp
   evaluate_traj_command.cpp

@@ -1,14 +1,17 @@
-// `fslam slam --config configs/slam/X.yaml --input PATH [--dataset D] [--weights W] --flow-source network|oracle
-// --output DIR [--plot] [key=value ...]`: online SLAM over a sequence (fslam/slam/slam_system.h), progress on the
-// terminal, outputs written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml and with --plot
-// trajectory.png). A run that outgrows its keyframe buffer writes everything so far and exits nonzero.
+// `fslam slam --config configs/slam/X.yaml --input PATH|camera:N|URL [--dataset D] [--weights W]
+// --flow-source network|oracle --output DIR [--plot] [key=value ...]`: online SLAM over a sequence or a live
+// stream (fslam/slam/slam_system.h), progress on the terminal; Ctrl-C ends the input and the run finishes. Outputs
+// are written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml and with --plot trajectory.png). A run that outgrows its keyframe buffer writes everything so far and exits nonzero.
 #include <spdlog/spdlog.h>
 #include <torch/cuda.h>
 
 #include <chrono>
 #include <memory>
+#include <optional>
 
 #include "command.h"
+#include "stop_on_signal.h"
+#include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/trajectory_plot.h"
@@ -79,42 +82,81 @@ eval::Trajectory trajectory_of(const std::vector<double>& stamps, const std::vec
   return t;
 }
 
+// The frames of a dataset sequence or of a live stream, one at a time.
+class FrameInput {
+ public:
+  FrameInput(const SlamCommandOptions& o, const data::ReaderOptions& reader, const fs::path& calibration) {
+    if (o.dataset.empty() && data::is_live_source(o.input)) {
+      FSLAM_CHECK(o.flow_source != "oracle", o.input, ": the oracle flow source needs ground truth; a live source has none");
+      live_ = std::make_unique<data::LiveStream>(o.input, calibration, reader);
+    } else {
+      sequence_ = open_input(o.dataset, o.input, reader, calibration);
+    }
+  }
+  std::optional<data::Frame> next() {
+    if (live_) return live_->next();
+    if (next_ >= sequence_->size()) return std::nullopt;
+    return sequence_->read(next_++);
+  }
+  int64_t size() const { return sequence_ ? sequence_->size() : -1; }  // −1: unknown (live)
+  std::string name() const { return live_ ? live_->name() : sequence_->name(); }
+  int64_t height() const { return live_ ? live_->height() : sequence_->height(); }
+  int64_t width() const { return live_ ? live_->width() : sequence_->width(); }
+
+ private:
+  std::unique_ptr<data::Sequence> sequence_;
+  std::unique_ptr<data::LiveStream> live_;
+  int64_t next_ = 0;
+};
+
 void run_slam(const SlamCommandOptions& o) {
   io::Config config = resolve_config(slam::slam_config_defaults(), "slam", o.config);
   const slam::SlamOptions options = slam::slam_options_from_config(config);
   data::ReaderOptions reader = slam::reader_options_from_config(config);
   reader.load_depth = o.flow_source == "oracle";
   const fs::path calibration = config.get_string("input.calibration");
-  std::unique_ptr<data::Sequence> sequence = open_input(o.dataset, o.input, reader, calibration);
+  FrameInput input(o, reader, calibration);
   std::shared_ptr<slam::FlowSource> source = make_flow_source(o, config);
   const fs::path output = o.output;
   fs::create_directories(output);
   config.write(output / "config.yaml");
 
-  slam::SlamSystem system(options, source, sequence->height(), sequence->width());
-  const int64_t n = sequence->size();
-  spdlog::info("slam: {} ({} frames, {}x{}), flow source {}, output {}", sequence->name(), n, sequence->width(),
-               sequence->height(), source->name(), output.string());
+  slam::SlamSystem system(options, source, input.height(), input.width());
+  const int64_t n = input.size();
+  spdlog::info("slam: {} ({}, {}x{}), flow source {}, output {}", input.name(),
+               n >= 0 ? std::to_string(n) + " frames" : std::string("live: Ctrl-C ends the run"), input.width(),
+               input.height(), source->name(), output.string());
   std::vector<double> gt_stamps;
   std::vector<at::Tensor> gt_poses;
   const auto start = std::chrono::steady_clock::now();
   auto last_report = start;
-  for (int64_t f = 0; f < n; ++f) {
-    const data::Frame frame = sequence->read(f);
-    if (frame.cam_from_world) {
-      gt_stamps.push_back(frame.timestamp);
-      gt_poses.push_back(*frame.cam_from_world);
+  const StopOnSignal stop;  // Ctrl-C ends the input; the run then finishes and writes its outputs
+  int64_t f = 0;  // frames tracked
+  while (std::optional<data::Frame> frame = input.next()) {
+    if (frame->cam_from_world) {
+      gt_stamps.push_back(frame->timestamp);
+      gt_poses.push_back(*frame->cam_from_world);
     }
-    if (!system.track(frame)) break;
+    const bool more = system.track(*frame);
+    ++f;
+    if (!more) break;
     const auto now = std::chrono::steady_clock::now();
-    if (now - last_report > std::chrono::seconds(2) || f + 1 == n) {
+    if (now - last_report > std::chrono::seconds(2) || f == n) {
       last_report = now;
-      const double seconds = std::chrono::duration<double>(now - start).count();
-      const double fps = (f + 1) / seconds;
-      spdlog::info("frame {}/{}  keyframes {}  {:.1f} FPS  ETA {:.0f} s", f + 1, n, system.keyframes(), fps,
-                   (n - f - 1) / fps);
+      const double fps = f / std::chrono::duration<double>(now - start).count();
+      if (n >= 0) {
+        spdlog::info("frame {}/{}  keyframes {}  {:.1f} FPS  ETA {:.0f} s", f, n, system.keyframes(), fps,
+                     (n - f) / fps);
+      } else {
+        spdlog::info("frame {}  keyframes {}  {:.1f} FPS", f, system.keyframes(), fps);
+      }
+    }
+    if (stop.requested()) {
+      spdlog::warn("slam: stopped by a signal after {} frames; finishing with those", f);
+      break;
     }
   }
+  FSLAM_CHECK(f > 0, input.name(), ": no frames");
   spdlog::info("slam: global bundle adjustment and trajectory filling");
   const slam::SlamResult result = system.finish();
   const slam::SlamOutputFiles files = slam::write_slam_outputs(output, result);
@@ -153,7 +195,10 @@ void add_slam_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("slam", "online monocular SLAM on a sequence: trajectory, keyframe depths, stats");
   auto o = std::make_shared<SlamCommandOptions>();
   add_config_options(*command, o->config);
-  command->add_option("--input", o->input, "sequence: a dataset folder, an image folder or a video file")->required();
+  command->add_option("--input", o->input,
+                      "a dataset folder, an image folder, a video file, or a live source: camera:N (device N) or a "
+                      "stream URL (rtsp://, http://); Ctrl-C ends a run and writes its outputs")
+      ->required();
   command->add_option("--dataset", o->dataset,
                       "tum, euroc, eth3d, 7scenes, tartanair, folder or video (default: detected from the layout)");
   command->add_option("--weights", o->weights, "network weights: a training checkpoint or an exported .fslam file");

@@ -4,11 +4,10 @@
 // with RANK / WORLD_SIZE / LOCAL_RANK / MASTER_ADDR / MASTER_PORT in its environment joins that group (Gloo).
 #include <spdlog/spdlog.h>
 
-#include <atomic>
-#include <csignal>
 #include <memory>
 
 #include "command.h"
+#include "stop_on_signal.h"
 #include "fslam/io/model_config.h"
 #include "fslam/train/training_run.h"
 #include "fslam/train/worker_launcher.h"
@@ -16,9 +15,6 @@
 
 namespace fslam::cli {
 namespace {
-
-std::atomic<bool> g_stop_requested{false};
-extern "C" void request_stop(int) { g_stop_requested = true; }
 
 const std::string kTrainDefaults = std::string(R"(train:
   data_root: ""             # TartanAir layout (real TartanAir or `fslam synth` output)
@@ -130,9 +126,7 @@ void add_train_command(CLI::App& app) {
       spdlog::info("train: rank {} of {} ({})", run.parallel->rank(), run.parallel->world_size(),
                    run.parallel->backend_name());
     }
-    g_stop_requested = false;
-    std::signal(SIGINT, request_stop);
-    std::signal(SIGTERM, request_stop);
+    const StopOnSignal stop;  // SIGINT/SIGTERM: checkpoint and stop
     spdlog::info("train: data {}, output {}, {} steps{}", run.data_root.string(), run.output_dir.string(),
                  run.trainer.schedule.total_steps, *resume ? " (resuming)" : "");
     const train::TrainingRunSummary summary = train::run_training(
@@ -145,13 +139,11 @@ void add_train_command(CLI::App& app) {
                        r.translation_error, r.flow_epe, r.lr, p.steps_per_second, format_duration(p.eta_seconds),
                        r.skipped ? " [skipped: non-finite]" : "");
         },
-        &g_stop_requested,
+        stop.flag(),
         [](int64_t step, const train::ValidationReport& v) {
           spdlog::info("validation at step {}: {} clips, rot {:.3f}° tr {:.4f} epe {:.3f} px ({:.1f} s)", step,
                        v.clips, v.rotation_error_deg, v.translation_error, v.flow_epe, v.seconds);
         });
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
     spdlog::info("train: steps {} → {} in {}, {} skipped, checkpoint {}", summary.start_step, summary.end_step,
                  format_duration(summary.seconds), summary.skipped_steps, summary.last_checkpoint.string());
     if (summary.interrupted) throw Error("training interrupted by a signal; resume with --resume");

@@ -1,4 +1,5 @@
 fslam_add_library(NAME fslam_data
-  SOURCES sequence.cpp image_utils.cpp text_table.cpp readers.cpp synth.cpp tartanair_dataset.cpp clip_loader.cpp
+  SOURCES sequence.cpp image_utils.cpp text_table.cpp readers.cpp live_stream.cpp synth.cpp tartanair_dataset.cpp
+          clip_loader.cpp
   DEPS fslam_io fslam_geom fslam_torch fslam::opencv Eigen3::Eigen
   PRIVATE_DEPS yaml-cpp)

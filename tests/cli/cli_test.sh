@@ -95,6 +95,27 @@ case "$CASE" in
     [ ! -e "$TMP/model.fslam" ] || { echo "a failed export left $TMP/model.fslam"; exit 1; }
     expect_failure "--output" "$FSLAM" export --weights "$TMP/noise.pt"
     ;;
+  slam_live_and_signal)
+    # A live source that cannot be opened is named; Ctrl-C (SIGINT) ends a run: it finishes with the frames so far,
+    # writes its outputs and exits 0.
+    expect_failure "camera:97: cannot open camera 97" "$FSLAM" slam --input camera:97 --flow-source network \
+      --weights "$TMP/none.pt" --output "$TMP/live"
+    expect_failure "needs ground truth" "$FSLAM" slam --input camera:97 --flow-source oracle --output "$TMP/live"
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 400 --width 128 --height 96 --seed 3 >/dev/null || exit 1
+    sequence=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
+    root=$(cd "$(dirname "$0")/../.." && pwd)
+    "$FSLAM" slam --config "$root/configs/slam/demo.yaml" --dataset tartanair --input "$sequence" \
+      --flow-source oracle --output "$TMP/run" input.height=96 input.width=128 motion_filter.thresh=0.6 \
+      >"$TMP/run.log" 2>&1 &
+    pid=$!
+    for _ in $(seq 600); do grep -q "frame [0-9]*/400" "$TMP/run.log" && break; sleep 0.1; done
+    kill -INT "$pid"
+    wait "$pid" || { echo "the interrupted run exited nonzero"; cat "$TMP/run.log"; exit 1; }
+    grep -q "stopped by a signal" "$TMP/run.log" || { cat "$TMP/run.log"; exit 1; }
+    poses=$(grep -vc '^#' "$TMP/run/trajectory.txt")
+    [ "$poses" -gt 0 ] && [ "$poses" -lt 400 ] || { echo "trajectory.txt has $poses poses"; exit 1; }
+    echo "ok: interrupted after $poses of 400 frames, outputs written"
+    ;;
   bad_log_level)
     expect_failure "loud" "$FSLAM" --log-level loud version
     ;;
