@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <sstream>
 
 #include "fslam/util/check.h"
 #include "test_support.h"
@@ -11,18 +10,11 @@
 namespace fslam::io {
 namespace {
 
-std::string read_all(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 TEST(AtomicFile, WritesAndReplaces) {
   const auto dir = testing::make_temp_dir("atomic");
   write_file_atomic(dir / "sub" / "a.txt", "first");
   write_file_atomic(dir / "sub" / "a.txt", "second");
-  EXPECT_EQ(read_all(dir / "sub" / "a.txt"), "second");
+  EXPECT_EQ(testing::read_file(dir / "sub" / "a.txt"), "second");
   // No temporary files are left behind.
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "sub"), {}), 1);
 }
@@ -36,7 +28,7 @@ TEST(AtomicFile, FailedWriterLeavesTheOldFileIntact) {
                                    throw fslam::Error("writer died");
                                  }),
                fslam::Error);
-  EXPECT_EQ(read_all(dir / "a.txt"), "old");
+  EXPECT_EQ(testing::read_file(dir / "a.txt"), "old");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), {}), 1);
 }
 

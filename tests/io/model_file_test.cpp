@@ -8,7 +8,6 @@
 
 #include <fstream>
 #include <random>
-#include <sstream>
 
 #include "fslam/geom/se3.h"
 #include "fslam/io/model_config.h"
@@ -45,13 +44,6 @@ void write_training_checkpoint(const std::filesystem::path& path, const net::Hyb
   archive.write("model", model_archive);
   archive.write("optimizer", optimizer_archive);
   archive.save_to(path.string());
-}
-
-std::string read_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
 }
 
 void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
@@ -209,7 +201,7 @@ void expect_load_error(const std::filesystem::path& path, const std::vector<std:
 
 TEST_F(ModelFileTest, BrokenFilesGiveErrorsNamingTheFileAndTheProblem) {
   export_model(checkpoint_, dir_ / "model.fslam", false, "test");
-  const std::string bytes = read_bytes(dir_ / "model.fslam");
+  const std::string bytes = testing::read_file(dir_ / "model.fslam");
 
   expect_load_error(dir_ / "absent.fslam", {"absent.fslam", "does not exist"});
   expect_load_error(dir_, {"not a regular file"});

@@ -6,8 +6,6 @@
 #include <ATen/ATen.h>
 
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "fslam/eval/point_cloud_io.h"
 #include "fslam/util/check.h"
@@ -15,13 +13,6 @@
 
 namespace fslam::io {
 namespace {
-
-std::string read_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
 
 void expect_points_read_back(const std::filesystem::path& path, const at::Tensor& points) {
   const std::vector<Eigen::Vector3d> read = eval::read_ply_points(path);
@@ -42,7 +33,7 @@ TEST(Ply, BinaryWithColoursIsReadBackExactly) {
   expect_points_read_back(dir / "cloud.ply", points);
 
   // The colour bytes follow each vertex's 12 coordinate bytes.
-  const std::string bytes = read_bytes(dir / "cloud.ply");
+  const std::string bytes = testing::read_file(dir / "cloud.ply");
   const std::string end = "end_header\n";
   const size_t body = bytes.find(end) + end.size();
   ASSERT_EQ(bytes.size() - body, 257u * 15);
@@ -63,7 +54,7 @@ TEST(Ply, AsciiAndColourlessCloudsAreReadBackExactly) {
   expect_points_read_back(dir / "ascii.ply", points.to(at::kFloat));
   write_ply(dir / "plain.ply", points);
   expect_points_read_back(dir / "plain.ply", points.to(at::kFloat));
-  EXPECT_EQ(read_bytes(dir / "plain.ply").find("uchar"), std::string::npos);
+  EXPECT_EQ(testing::read_file(dir / "plain.ply").find("uchar"), std::string::npos);
   write_ply(dir / "empty.ply", at::zeros({0, 3}));
   EXPECT_TRUE(eval::read_ply_points(dir / "empty.ply").empty());
 }

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <system_error>
 #include <vector>
 
@@ -42,6 +44,13 @@ double relative_error(const at::Tensor& a, const at::Tensor& b, double floor) {
   const at::Tensor ad = a.to(at::kDouble), bd = b.to(at::kDouble);
   const double scale = std::max(bd.abs().max().item<double>(), floor);
   return (ad - bd).abs().max().item<double>() / scale;
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
 }
 
 std::filesystem::path shared_data_dir() {

@@ -27,4 +27,7 @@ std::filesystem::path shared_data_dir();
 // test ends without failing (kept for debugging when it fails); made by a suite's set-up, it stays.
 std::filesystem::path make_temp_dir(const std::string& name);
 
+// The whole content of a file (binary; "" when it cannot be read).
+std::string read_file(const std::filesystem::path& path);
+
 }  // namespace fslam::testing

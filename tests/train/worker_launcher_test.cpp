@@ -13,13 +13,6 @@
 namespace fslam::train {
 namespace {
 
-std::string read_all(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 WorkerLaunchOptions shell_workers(int64_t workers) {
   WorkerLaunchOptions options;
   options.workers = workers;
@@ -35,7 +28,7 @@ TEST(WorkerLauncher, EveryWorkerGetsItsRankEnvironment) {
   run_local_workers({"sh", "-c", script}, shell_workers(3));
   std::string port;
   for (int rank = 0; rank < 3; ++rank) {
-    std::stringstream fields(read_all(dir / ("rank_" + std::to_string(rank) + ".txt")));
+    std::stringstream fields(testing::read_file(dir / ("rank_" + std::to_string(rank) + ".txt")));
     std::string r, local, world, addr, p;
     fields >> r >> local >> world >> addr >> p;
     EXPECT_EQ(r, std::to_string(rank));
