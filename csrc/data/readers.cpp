@@ -421,7 +421,10 @@ std::unique_ptr<Sequence> open_tartanair(const fs::path& root, const ReaderOptio
   const cv::Size size = image_size(records.front().image);
   camera.width = size.width;
   camera.height = size.height;
-  camera.intrinsics = {320.0, 320.0, 320.0, 240.0};
+  // TartanAir's camera: fx = fy = 320, cx = 320, cy = 240 at 640×480 (a 90° horizontal field of view). Images of
+  // another size (`fslam synth --width/--height`) keep that camera scaled to their width, as the training dataset
+  // reads them (tartanair_dataset.cpp).
+  camera.intrinsics = {size.width / 2.0, size.width / 2.0, size.width / 2.0, size.height / 2.0};
   return make_file_sequence("tartanair/" + sequence_name(root), camera, std::move(records), options);
 }
 

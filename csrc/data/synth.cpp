@@ -13,6 +13,7 @@
 
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
+#include "fslam/io/ply.h"
 #include "fslam/util/check.h"
 #include "image_utils.h"
 #include "parallel.h"
@@ -398,6 +399,31 @@ SynthView SynthScene::render_pose(const std::array<double, 7>& pose, double expo
   return view;
 }
 
+namespace {
+
+// The reference cloud of the map metrics (`fslam evaluate --map`): the exact depth of every 10th frame, every 4th
+// pixel in x and y, in the world frame of the ground-truth poses.
+constexpr int64_t kCloudFrameStride = 10;
+constexpr int64_t kCloudPixelStride = 4;
+
+void append_world_points(const at::Tensor& depth, const std::array<double, 7>& cam_from_world,
+                         const std::array<double, 4>& k, std::vector<float>& out) {
+  const Eigen::Quaterniond q(cam_from_world[6], cam_from_world[3], cam_from_world[4], cam_from_world[5]);
+  const Eigen::Matrix3d world_from_cam_r = q.normalized().toRotationMatrix().transpose();
+  const Vec3 origin = -(world_from_cam_r * Vec3(cam_from_world[0], cam_from_world[1], cam_from_world[2]));
+  const int64_t h = depth.size(0), w = depth.size(1);
+  const float* z = depth.data_ptr<float>();
+  for (int64_t v = 0; v < h; v += kCloudPixelStride) {
+    for (int64_t u = 0; u < w; u += kCloudPixelStride) {
+      const double t = z[v * w + u];
+      const Vec3 p = origin + world_from_cam_r * Vec3((u - k[2]) / k[0] * t, (v - k[3]) / k[1] * t, t);
+      out.insert(out.end(), {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const SynthOptions& options,
                                                      int64_t scene_index) {
   const SynthScene scene(options, scene_index);
@@ -405,8 +431,10 @@ std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const 
   fs::create_directories(dir / "depth_left");
   std::vector<std::array<double, 7>> poses;
   std::string pose_text;
+  std::vector<float> cloud;  // world points of the reference cloud, x y z
   for (int64_t f = 0; f < options.frames; ++f) {
     const SynthView view = scene.render(f);
+    if (f % kCloudFrameStride == 0) append_world_points(view.depth, scene.cam_from_world(f), options.intrinsics, cloud);
     char stem[32];
     std::snprintf(stem, sizeof(stem), "%06lld", static_cast<long long>(f));
     const cv::Mat rgb = tensor_to_rgb(view.image);
@@ -437,6 +465,8 @@ std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const 
     pose_text += std::string(line) + "\n";
   }
   io::write_file_atomic(dir / "pose_left.txt", pose_text);
+  const int64_t points = static_cast<int64_t>(cloud.size() / 3);
+  io::write_ply(dir / "gt_cloud.ply", at::from_blob(cloud.data(), {points, 3}, at::kFloat));
   return poses;
 }
 

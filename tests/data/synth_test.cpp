@@ -5,11 +5,13 @@
 #include <ATen/ATen.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "fslam/data/readers.h"
+#include "fslam/eval/point_cloud_io.h"
 #include "fslam/geom/projective.h"
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
@@ -60,6 +62,19 @@ TEST(Synth, TartanAirReaderReturnsTheGeneratorsPosesImagesAndDepths) {
       EXPECT_TRUE(at::equal(frame.image, view.image)) << f;  // PNG is lossless
       EXPECT_TRUE(at::equal(*frame.depth, view.depth)) << f;
     }
+  }
+  // The reference cloud: frame 0 (every 10th frame), every 4th pixel, back-projected into the world; each point
+  // projects to its pixel in frame 0 at the rendered depth.
+  const std::vector<Eigen::Vector3d> cloud = eval::read_ply_points(dir / "gt_cloud.ply");
+  ASSERT_EQ(cloud.size(), 120u * 160u);
+  const at::Tensor depth0 = scene.render(0).depth;
+  const Eigen::Quaterniond q0(poses[0][6], poses[0][3], poses[0][4], poses[0][5]);
+  for (const size_t k : {size_t{0}, size_t{5000}, size_t{19199}}) {
+    const Eigen::Vector3d p = q0.normalized() * cloud[k] + Eigen::Vector3d(poses[0][0], poses[0][1], poses[0][2]);
+    const int64_t u = static_cast<int64_t>(k % 160) * 4, v = static_cast<int64_t>(k / 160) * 4;
+    EXPECT_NEAR(p.z(), depth0[v][u].item<double>(), 1e-5 * p.z()) << k;
+    EXPECT_NEAR(320 * p.x() / p.z() + 320, u, 1e-3) << k;
+    EXPECT_NEAR(320 * p.y() / p.z() + 240, v, 1e-3) << k;
   }
   // Same seed → same scene; another seed or scene index → another (checked on small renders).
   SynthOptions small = options;

@@ -36,7 +36,8 @@ std::unique_ptr<Sequence> open_euroc(const std::filesystem::path& root, const Re
 std::unique_ptr<Sequence> open_7scenes(const std::filesystem::path& seq_dir, const ReaderOptions& options = {});
 
 // TartanAir: image_left/NNNNNN_left.png, depth_left/NNNNNN_left_depth.npy (float32 metres), pose_left.txt
-// (camera→world, NED: axes reordered [1, 2, 0, 4, 5, 3, 6] then inverted). fx = fy = 320, cx = 320, cy = 240.
+// (camera→world, NED: axes reordered [1, 2, 0, 4, 5, 3, 6] then inverted). fx = fy = 320, cx = 320, cy = 240 at
+// TartanAir's 640×480; other image sizes (fslam synth) scale that camera: fx = fy = cx = W/2, cy = H/2.
 // Poses and depths are metric (scale 1); the training dataset divides by 5. Timestamps index / options.fps.
 std::unique_ptr<Sequence> open_tartanair(const std::filesystem::path& root, const ReaderOptions& options = {});
 

@@ -60,7 +60,9 @@ class SynthScene {
 };
 
 // Writes scene `scene_index` to `dir` in TartanAir's layout: image_left/NNNNNN_left.png,
-// depth_left/NNNNNN_left_depth.npy (float32 [H, W]), pose_left.txt (camera→world, NED, one line per frame).
+// depth_left/NNNNNN_left_depth.npy (float32 [H, W]), pose_left.txt (camera→world, NED, one line per frame), and
+// gt_cloud.ply: the reference cloud of `fslam evaluate --map` (the exact depth of every 10th frame, every 4th pixel,
+// in the ground truth's world frame).
 // Returns the world→camera poses (optical axes) it wrote.
 std::vector<std::array<double, 7>> write_synth_scene(const std::filesystem::path& dir, const SynthOptions& options,
                                                      int64_t scene_index);
