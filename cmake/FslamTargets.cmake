@@ -40,3 +40,22 @@ function(fslam_add_test)
     PROPERTIES LABELS "${labels}" ENVIRONMENT "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
     DISCOVERY_TIMEOUT 60)
 endfunction()
+
+# fslam_add_cuda_kernels(LIBRARY lib DEFINE NAME SOURCES a.cu ...): a layer's CUDA kernels (plain .cu files, no
+# LibTorch headers) as an object library, linked into LIBRARY (which then sees NAME=1) when the LibTorch found has
+# CUDA; otherwise compiled by nvcc, when present, as a compile check only.
+function(fslam_add_cuda_kernels)
+  cmake_parse_arguments(ARG "" "LIBRARY;DEFINE" "SOURCES" ${ARGN})
+  if(NOT FSLAM_HAVE_NVCC)
+    return()
+  endif()
+  set(objects ${ARG_LIBRARY}_cuda)
+  add_library(${objects} OBJECT ${ARG_SOURCES})
+  set_target_properties(${objects} PROPERTIES CUDA_ARCHITECTURES "${FSLAM_CUDA_ARCHITECTURES}"
+                                              POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${objects} PRIVATE $<$<COMPILE_LANGUAGE:CUDA>:-O3>)
+  if(FSLAM_WITH_CUDA)
+    target_sources(${ARG_LIBRARY} PRIVATE $<TARGET_OBJECTS:${objects}>)
+    target_compile_definitions(${ARG_LIBRARY} PRIVATE ${ARG_DEFINE}=1)
+  endif()
+endfunction()

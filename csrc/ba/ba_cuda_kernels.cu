@@ -8,28 +8,20 @@ constexpr int kWarps = kThreads / 32;
 
 int64_t blocks_for(int64_t items) { return (items + kThreads - 1) / kThreads; }
 
-template <typename T>
-__global__ void linearize_flow_kernel(const fused::EdgeGeometry* __restrict__ geometry,
-                                      fused::PixelConstants constants, fused::LinearizationData<T> data,
-                                      int64_t pixels) {
+// One pass of the linearisation: the flow rows, or (kGeometryRows) the geometry rows. The projection is recomputed
+// in the second pass rather than stored (cheaper than ~230 bytes per pixel of memory traffic on a GPU).
+template <typename T, bool kGeometryRows>
+__global__ void linearize_kernel(const fused::EdgeGeometry* __restrict__ geometry, fused::PixelConstants constants,
+                                 fused::LinearizationData<T> data, int64_t pixels) {
   const int64_t idx = blockIdx.x * static_cast<int64_t>(blockDim.x) + threadIdx.x;
   if (idx >= pixels) return;
-  const int64_t hw = constants.h * constants.w;
-  const fused::EdgeGeometry& g = geometry[idx / hw];
-  fused::linearize_flow_pixel(g, fused::project_pixel_at(g, idx, constants, data), idx, constants, data);
-}
-
-template <typename T>
-__global__ void linearize_geometry_kernel(const fused::EdgeGeometry* __restrict__ geometry,
-                                          fused::PixelConstants constants, fused::LinearizationData<T> data,
-                                          int64_t pixels) {
-  const int64_t idx = blockIdx.x * static_cast<int64_t>(blockDim.x) + threadIdx.x;
-  if (idx >= pixels) return;
-  const int64_t hw = constants.h * constants.w;
-  // The projection is recomputed rather than stored between the passes (cheaper than 230 bytes per pixel of
-  // memory traffic on a GPU).
-  const fused::EdgeGeometry& g = geometry[idx / hw];
-  fused::linearize_geometry_pixel(g, fused::project_pixel_at(g, idx, constants, data), idx, constants, data);
+  const fused::EdgeGeometry& g = geometry[idx / (constants.h * constants.w)];
+  const fused::FlowPixel f = fused::project_pixel_at(g, idx, constants, data);
+  if (kGeometryRows) {
+    fused::linearize_geometry_pixel(g, f, idx, constants, data);
+  } else {
+    fused::linearize_flow_pixel(g, f, idx, constants, data);
+  }
 }
 
 template <typename T>
@@ -76,7 +68,7 @@ template <typename T>
 cudaError_t linearize_flow(const fused::EdgeGeometry* geometry, const fused::PixelConstants& constants,
                            const fused::LinearizationData<T>& data, int64_t pixels, cudaStream_t stream) {
   if (pixels == 0) return cudaSuccess;
-  linearize_flow_kernel<T><<<blocks_for(pixels), kThreads, 0, stream>>>(geometry, constants, data, pixels);
+  linearize_kernel<T, false><<<blocks_for(pixels), kThreads, 0, stream>>>(geometry, constants, data, pixels);
   return cudaGetLastError();
 }
 
@@ -84,7 +76,7 @@ template <typename T>
 cudaError_t linearize_geometry(const fused::EdgeGeometry* geometry, const fused::PixelConstants& constants,
                                const fused::LinearizationData<T>& data, int64_t pixels, cudaStream_t stream) {
   if (pixels == 0) return cudaSuccess;
-  linearize_geometry_kernel<T><<<blocks_for(pixels), kThreads, 0, stream>>>(geometry, constants, data, pixels);
+  linearize_kernel<T, true><<<blocks_for(pixels), kThreads, 0, stream>>>(geometry, constants, data, pixels);
   return cudaGetLastError();
 }
 

@@ -78,11 +78,8 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
     out.c_sample = at::empty({b, num_edges, hw}, dopts);
     out.w_sample = at::empty({b, num_edges, hw}, dopts);
   }
-  if (lin.residual.is_cuda()) {
-    edge_terms_cuda(lin, out);
-    return out;
-  }
-  FSLAM_CHECK(lin.residual.device().is_cpu(), "the fused BA assembly runs on CPU or CUDA tensors (got ",
+  const bool cuda = lin.residual.is_cuda();
+  FSLAM_CHECK(cuda || lin.residual.device().is_cpu(), "the fused BA assembly runs on CPU or CUDA tensors (got ",
               lin.residual.device(), "); use implementation=torch on other devices");
   const at::Tensor r = lin.residual.contiguous(), w = lin.weight.contiguous();
   const at::Tensor ji = lin.jac_pose_i.contiguous(), jj = lin.jac_pose_j.contiguous();
@@ -104,7 +101,11 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
       data.c_sample = out.c_sample.data_ptr<double>();
       data.w_sample = out.w_sample.data_ptr<double>();
     }
-    accumulate_edges<scalar_t>(data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
+    if (cuda) {
+      edge_terms_cuda(r, data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
+    } else {
+      accumulate_edges<scalar_t>(data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
+    }
   });
   return out;
 }

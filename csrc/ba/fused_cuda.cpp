@@ -1,7 +1,6 @@
 #include "fused_cuda.h"
 
 #include <ATen/ATen.h>
-#include <ATen/Dispatch.h>
 
 #include "fslam/util/check.h"
 
@@ -51,38 +50,14 @@ void linearize_geometry_cuda(const at::Tensor& geometry, const fused::PixelConst
       "BA linearisation (geometry rows)");
 }
 
-void edge_terms_cuda(const Linearization& lin, const PackedEdgeTerms& out) {
-  FSLAM_CHECK(lin.residual.is_cuda(), "edge_terms_cuda needs a CUDA linearisation");
-  const c10::cuda::CUDAGuard guard(lin.residual.device());
-  const int64_t b = lin.residual.size(0), e = lin.residual.size(1), hw = lin.residual.size(2);
-  const int64_t rows = lin.residual.size(3);
-  const bool geometry = lin.jac_sample.defined();
-  const at::Tensor r = lin.residual.contiguous(), w = lin.weight.contiguous();
-  const at::Tensor ji = lin.jac_pose_i.contiguous(), jj = lin.jac_pose_j.contiguous();
-  const at::Tensor jd = lin.jac_disp.contiguous();
-  const at::Tensor js = geometry ? lin.jac_sample.contiguous() : at::Tensor();
-  const cudaStream_t stream = stream_of(r);
-  AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "ba_edge_terms_cuda", [&] {
-    fused::PixelTermData<scalar_t> data{};
-    data.residual = r.data_ptr<scalar_t>();
-    data.weight = w.data_ptr<scalar_t>();
-    data.jac_pose_i = ji.data_ptr<scalar_t>();
-    data.jac_pose_j = jj.data_ptr<scalar_t>();
-    data.jac_disp = jd.data_ptr<scalar_t>();
-    data.e_blocks = out.e.data_ptr<double>();
-    data.c = out.c.data_ptr<double>();
-    data.w = out.w.data_ptr<double>();
-    if (geometry) {
-      data.jac_sample = js.data_ptr<scalar_t>();
-      data.e_sample = out.e_sample.data_ptr<double>();
-      data.c_sample = out.c_sample.data_ptr<double>();
-      data.w_sample = out.w_sample.data_ptr<double>();
-    }
-    check_launch(kernels::hessian_blocks(data, b * e, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>(),
-                                         stream),
-                 "BA Hessian blocks");
-    check_launch(kernels::pixel_terms(data, b * e, hw, rows, stream), "BA per-pixel terms");
-  });
+template <typename T>
+void edge_terms_cuda(const at::Tensor& like, const fused::PixelTermData<T>& data, int64_t edges, int64_t hw,
+                     int64_t rows, double* h_out, double* v_out) {
+  FSLAM_CHECK(like.is_cuda(), "edge_terms_cuda needs CUDA tensors");
+  const c10::cuda::CUDAGuard guard(like.device());
+  const cudaStream_t stream = stream_of(like);
+  check_launch(kernels::hessian_blocks(data, edges, hw, rows, h_out, v_out, stream), "BA Hessian blocks");
+  check_launch(kernels::pixel_terms(data, edges, hw, rows, stream), "BA per-pixel terms");
 }
 
 #else
@@ -105,7 +80,11 @@ void linearize_geometry_cuda(const at::Tensor&, const fused::PixelConstants&, co
                              int64_t) {
   no_cuda();
 }
-void edge_terms_cuda(const Linearization&, const PackedEdgeTerms&) { no_cuda(); }
+template <typename T>
+void edge_terms_cuda(const at::Tensor&, const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, double*,
+                     double*) {
+  no_cuda();
+}
 
 #endif
 
@@ -117,5 +96,9 @@ template void linearize_geometry_cuda<float>(const at::Tensor&, const fused::Pix
                                              const fused::LinearizationData<float>&, int64_t);
 template void linearize_geometry_cuda<double>(const at::Tensor&, const fused::PixelConstants&,
                                               const fused::LinearizationData<double>&, int64_t);
+template void edge_terms_cuda<float>(const at::Tensor&, const fused::PixelTermData<float>&, int64_t, int64_t,
+                                     int64_t, double*, double*);
+template void edge_terms_cuda<double>(const at::Tensor&, const fused::PixelTermData<double>&, int64_t, int64_t,
+                                      int64_t, double*, double*);
 
 }  // namespace fslam::ba

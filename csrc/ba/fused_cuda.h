@@ -7,7 +7,6 @@
 
 #include <cstdint>
 
-#include "edge_terms.h"
 #include "fused_pixel.h"
 #include "fslam/ba/residuals.h"
 
@@ -25,8 +24,10 @@ template <typename T>
 void linearize_geometry_cuda(const at::Tensor& geometry, const fused::PixelConstants& constants,
                              const fused::LinearizationData<T>& data, int64_t pixels);
 
-// The per-edge Hessian blocks and per-pixel terms of a CUDA linearisation, by our kernels, into `out` (allocated
-// by edge_terms_fused on the linearisation's device).
-void edge_terms_cuda(const Linearization& lin, const PackedEdgeTerms& out);
+// The per-edge Hessian blocks (h_out [edges, 3, 6, 6], v_out [edges, 2, 6]) and the per-pixel terms of `data`, all
+// CUDA pointers on the device of `like`, by our kernels (edge_terms_fused prepares them).
+template <typename T>
+void edge_terms_cuda(const at::Tensor& like, const fused::PixelTermData<T>& data, int64_t edges, int64_t hw,
+                     int64_t rows, double* h_out, double* v_out);
 
 }  // namespace fslam::ba

@@ -22,11 +22,6 @@ using testing::GraphKind;
 using testing::Scene;
 using testing::SceneOptions;
 
-#define FSLAM_REQUIRE_CUDA()                                                              \
-  do {                                                                                    \
-    if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device: CUDA test not run"; \
-  } while (false)
-
 const at::Device kCuda(at::kCUDA, 0);
 
 Scene scene(at::ScalarType dtype, uint64_t seed) {

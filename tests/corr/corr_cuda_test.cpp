@@ -18,11 +18,6 @@ using fslam::testing::relative_error;
 using testing::random_coords;
 using testing::random_normal;
 
-#define FSLAM_REQUIRE_CUDA()                                                              \
-  do {                                                                                    \
-    if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device: CUDA test not run"; \
-  } while (false)
-
 struct Grads {
   at::Tensor out, a, b;
 };

@@ -47,7 +47,7 @@ TEST(PriorBranchInference, ReducedPrecisionOnCpuIsRejected) {
 // for float16 (10-bit mantissa) and 8e-2 for bfloat16 (7-bit mantissa) — several times the rounding of a
 // single product, as errors accumulate over ~60 layers; a wrong cast or a saturated activation gives O(1).
 TEST(PriorCuda, Float16AndBFloat16InferenceMatchFloat32) {
-  if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device: CUDA test not run";
+  FSLAM_REQUIRE_CUDA();
   PriorBranch branch;
   testing::fill_well_conditioned(branch, 7);
   branch.to(at::Device(at::kCUDA, 0));

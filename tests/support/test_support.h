@@ -2,10 +2,18 @@
 #pragma once
 
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
+#include <torch/cuda.h>
 
 #include <filesystem>
 #include <functional>
 #include <string>
+
+// Skips the test, visibly, when no CUDA device is present (scripts/device_check.sh fails on such a skip).
+#define FSLAM_REQUIRE_CUDA()                                                              \
+  do {                                                                                    \
+    if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device: CUDA test not run"; \
+  } while (false)
 
 namespace fslam::testing {
 
