@@ -84,28 +84,21 @@ std::vector<EdgeGeometry> edge_geometry(const at::Tensor& poses, const at::Tenso
   return out;
 }
 
-// The flow pass on the CPU; it keeps every pixel's projection for the geometry pass.
-template <typename scalar_t>
-void flow_rows_cpu(const std::vector<EdgeGeometry>& geo, const fused::PixelConstants& c,
-                   const fused::LinearizationData<scalar_t>& data, std::vector<fused::FlowPixel>& projections) {
+// One pass (flow or geometry rows) over every (batch, edge) and pixel on the CPU. Like a CUDA thread, the geometry
+// pass recomputes each pixel's projection: storing it (~230 bytes per pixel-edge) costs more in fresh pages.
+template <typename scalar_t, bool kGeometryRows>
+void linearize_cpu(const std::vector<EdgeGeometry>& geo, const fused::PixelConstants& c,
+                   const fused::LinearizationData<scalar_t>& data) {
   const int64_t hw = c.h * c.w, num_edges = static_cast<int64_t>(geo.size());
   at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
     for (int64_t idx = begin * hw; idx < end * hw; ++idx) {
       const EdgeGeometry& g = geo[idx / hw];
-      projections[idx] = fused::project_pixel_at(g, idx, c, data);
-      fused::linearize_flow_pixel(g, projections[idx], idx, c, data);
-    }
-  });
-}
-
-template <typename scalar_t>
-void geometry_rows_cpu(const std::vector<EdgeGeometry>& geo, const fused::PixelConstants& c,
-                       const fused::LinearizationData<scalar_t>& data,
-                       const std::vector<fused::FlowPixel>& projections) {
-  const int64_t hw = c.h * c.w, num_edges = static_cast<int64_t>(geo.size());
-  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t idx = begin * hw; idx < end * hw; ++idx) {
-      fused::linearize_geometry_pixel(geo[idx / hw], projections[idx], idx, c, data);
+      const fused::FlowPixel f = fused::project_pixel_at(g, idx, c, data);
+      if constexpr (kGeometryRows) {
+        fused::linearize_geometry_pixel(g, f, idx, c, data);
+      } else {
+        fused::linearize_flow_pixel(g, f, idx, c, data);
+      }
     }
   });
 }
@@ -176,11 +169,10 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
                              at::TensorOptions().dtype(at::kByte))
                    .to(disps.device())
              : at::Tensor();
-    std::vector<fused::FlowPixel> projections(cuda ? 0 : static_cast<size_t>(b * e * hw));
     if (cuda) {
       linearize_flow_cuda(geo_device, c, data, b * e * hw);
     } else {
-      flow_rows_cpu<scalar_t>(geo, c, data, projections);
+      linearize_cpu<scalar_t, false>(geo, c, data);
     }
     if (!options.use_geometry) return;
     // Support of every frame's depth: OR over the edges leaving it, as a sum of 0/1 values (exact in float32, so
@@ -198,7 +190,7 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     if (cuda) {
       linearize_geometry_cuda(geo_device, c, data, b * e * hw);
     } else {
-      geometry_rows_cpu<scalar_t>(geo, c, data, projections);
+      linearize_cpu<scalar_t, true>(geo, c, data);
     }
   });
   return out;
