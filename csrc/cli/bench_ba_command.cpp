@@ -7,6 +7,7 @@
 #include "command.h"
 #include "fslam/ba/ba_benchmark.h"
 #include "fslam/io/atomic_file.h"
+#include "fslam/io/cpu_block_cache.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
@@ -15,6 +16,7 @@ void add_bench_ba_command(CLI::App& bench) {
   auto options = std::make_shared<ba::BaBenchOptions>();
   auto output = std::make_shared<std::string>();
   auto threads = std::make_shared<int>(0);
+  auto cpu_cache_mb = std::make_shared<int64_t>(2048);
   CLI::App* command = bench.add_subcommand(
       "ba", "bundle adjustment: time per step of the torch-op and fused implementations on SLAM-like graphs");
   command->add_option("--keyframes", options->keyframes, "keyframe counts to run")
@@ -31,10 +33,14 @@ void add_bench_ba_command(CLI::App& bench) {
   command->add_flag("!--no-geometry", options->geometry, "flow residual only (DROID-SLAM's BA)");
   command->add_option("--seed", options->seed, "seed of the synthetic problem")->capture_default_str();
   command->add_option("--threads", *threads, "intra-op threads (0: keep LibTorch's default)")->capture_default_str();
+  command->add_option("--cpu-cache-mb", *cpu_cache_mb,
+                      "freed CPU blocks kept for reuse, MiB (as runtime.cpu_cache_mb; 0 = off)")
+      ->capture_default_str();
   command->add_option("--output", *output, "also write the Markdown table to this file");
-  command->callback([options, output, threads] {
+  command->callback([options, output, threads, cpu_cache_mb] {
     FSLAM_CHECK(*threads >= 0, "bench ba: --threads must be >= 0, got ", *threads);
     if (*threads > 0) at::set_num_threads(*threads);
+    io::configure_cpu_block_cache(*cpu_cache_mb * (int64_t{1} << 20));
     const std::string table = ba::ba_benchmark_markdown(ba::run_ba_benchmark(*options), *options);
     std::cout << table;
     if (!output->empty()) io::write_file_atomic(*output, table);

@@ -1,6 +1,7 @@
 #include <spdlog/spdlog.h>
 
 #include "command.h"
+#include "fslam/io/cpu_block_cache.h"
 #include "fslam/io/runtime.h"
 
 namespace fslam::cli {
@@ -16,6 +17,7 @@ io::Config resolve_config(const std::string& defaults_yaml, const std::string& c
   if (!options.config_path.empty()) config.merge_file(options.config_path);
   config.apply_overrides(options.overrides);
   const int threads = io::configure_threads(config.get_int("runtime.threads"));
+  io::configure_cpu_block_cache(config.get_int("runtime.cpu_cache_mb") * (int64_t{1} << 20));
   spdlog::debug("{}: {} intra-op threads", command_name, threads);
   return config;
 }

@@ -1,4 +1,5 @@
-// Process-wide runtime settings taken from a command's config: logging level and intra-op thread count.
+// Process-wide runtime settings taken from a command's config: logging level and intra-op thread count (and the
+// CPU block cache, io/cpu_block_cache.h).
 // Called once by each CLI subcommand, never from library constructors.
 #pragma once
 

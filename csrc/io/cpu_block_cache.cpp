@@ -1,0 +1,113 @@
+#include "fslam/io/cpu_block_cache.h"
+
+#include <c10/core/Allocator.h>
+#include <c10/core/CPUAllocator.h>
+#include <c10/core/impl/alloc_cpu.h>
+
+#include <list>
+#include <mutex>
+
+#include "fslam/util/check.h"
+
+namespace fslam::io {
+namespace {
+
+// Above c10's default allocator (0) and below the corr benchmark's counting wrapper (100), which wraps whatever is
+// installed.
+constexpr uint8_t kPriority = 50;
+
+class CpuBlockCache final : public c10::Allocator {
+ public:
+  explicit CpuBlockCache(c10::Allocator* base) : base_(base) {}
+
+  c10::DataPtr allocate(size_t bytes) override {
+    if (bytes < kCpuBlockCacheMinBytes) return base_->allocate(bytes);
+    void* data = take(bytes);
+    if (data == nullptr) data = c10::alloc_cpu(bytes);
+    return c10::DataPtr(data, new Block{data, bytes}, &release, c10::Device(c10::kCPU));
+  }
+  void copy_data(void* dest, const void* src, std::size_t count) const override {
+    default_copy_data(dest, src, count);
+  }
+
+  void set_limit(int64_t bytes) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    limit_ = bytes;
+    evict_to_limit();
+  }
+  c10::Allocator* base() const { return base_; }
+  CpuBlockCacheStats stats() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {hits_, misses_, cached_bytes_, static_cast<int64_t>(free_.size())};
+  }
+
+ private:
+  struct Block {
+    void* data;
+    size_t bytes;
+  };
+
+  // A kept block of exactly `bytes`, or null.
+  void* take(size_t bytes) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = free_.begin(); it != free_.end(); ++it) {
+      if (it->bytes == bytes) {
+        void* data = it->data;
+        cached_bytes_ -= static_cast<int64_t>(bytes);
+        free_.erase(it);
+        ++hits_;
+        return data;
+      }
+    }
+    ++misses_;
+    return nullptr;
+  }
+
+  static void release(void* context);
+
+  void keep(Block block) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(block);
+    cached_bytes_ += static_cast<int64_t>(block.bytes);
+    evict_to_limit();
+  }
+
+  // Frees the oldest kept blocks until the limit holds. Called with the mutex held.
+  void evict_to_limit() {
+    while (cached_bytes_ > limit_ && !free_.empty()) {
+      c10::free_cpu(free_.front().data);
+      cached_bytes_ -= static_cast<int64_t>(free_.front().bytes);
+      free_.pop_front();
+    }
+  }
+
+  c10::Allocator* base_;
+  std::mutex mutex_;
+  std::list<Block> free_;  // oldest first
+  int64_t limit_ = 0, cached_bytes_ = 0, hits_ = 0, misses_ = 0;
+};
+
+// Never destroyed: tensors allocated through it may outlive every scope.
+CpuBlockCache& cache() {
+  static auto* instance = new CpuBlockCache(c10::GetCPUAllocator());
+  return *instance;
+}
+
+void CpuBlockCache::release(void* context) {
+  auto* block = static_cast<Block*>(context);
+  cache().keep(*block);
+  delete block;
+}
+
+}  // namespace
+
+void configure_cpu_block_cache(int64_t max_cached_bytes) {
+  FSLAM_CHECK(max_cached_bytes >= 0, "runtime.cpu_cache_mb must be >= 0, got ", max_cached_bytes / (1 << 20));
+  CpuBlockCache& c = cache();
+  c.set_limit(max_cached_bytes);
+  c10::SetCPUAllocator(max_cached_bytes > 0 ? static_cast<c10::Allocator*>(&c) : c.base(), kPriority);
+}
+
+CpuBlockCacheStats cpu_block_cache_stats() { return cache().stats(); }
+
+}  // namespace fslam::io
