@@ -1,7 +1,7 @@
 // A CPU allocator for LibTorch that keeps freed large blocks for reuse. The BA, correlation and network steps
-// allocate the same hundreds of MB of tensors every iteration; glibc returns such blocks (≥ 32 MiB always, smaller
-// ones past its mmap threshold) to the kernel on free, so every step faults the same pages in again, zero-filled
-// (at 128 keyframes that was ~40 % of a fused BA step). Blocks of at least kCpuBlockCacheMinBytes that are freed
+// allocate the same hundreds of MB of tensors every iteration; glibc returns blocks above its mmap threshold (a
+// dynamic one, at most 32 MiB) to the kernel on free, so every step faults the same pages in again, zero-filled
+// (at 128 keyframes that was ~25–40 % of a fused BA step). Blocks of at least kCpuBlockCacheMinBytes that are freed
 // are kept, up to a byte limit (oldest evicted first), and handed out again for an allocation of exactly their
 // size. Smaller allocations go to c10's allocator untouched.
 //
