@@ -6,6 +6,7 @@
 
 #include <list>
 #include <mutex>
+#include <unordered_map>
 
 #include "fslam/util/check.h"
 
@@ -16,16 +17,26 @@ namespace {
 // installed.
 constexpr uint8_t kPriority = 50;
 
+// Every allocation comes from c10::alloc_cpu with the data pointer as its context and one deleter (`release`), so
+// that LibTorch's raw_allocate / raw_deallocate (used by oneDNN's convolutions) work too. The sizes of live
+// cacheable blocks are looked up by pointer.
 class CpuBlockCache final : public c10::Allocator {
  public:
   explicit CpuBlockCache(c10::Allocator* base) : base_(base) {}
 
   c10::DataPtr allocate(size_t bytes) override {
-    if (bytes < kCpuBlockCacheMinBytes) return base_->allocate(bytes);
-    void* data = take(bytes);
-    if (data == nullptr) data = c10::alloc_cpu(bytes);
-    return c10::DataPtr(data, new Block{data, bytes}, &release, c10::Device(c10::kCPU));
+    void* data = nullptr;
+    if (bytes >= kCpuBlockCacheMinBytes) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      data = take(bytes);
+      if (data == nullptr) data = c10::alloc_cpu(bytes);
+      live_[data] = bytes;
+    } else {
+      data = c10::alloc_cpu(bytes);
+    }
+    return c10::DataPtr(data, data, &release, c10::Device(c10::kCPU));
   }
+  c10::DeleterFnPtr raw_deleter() const override { return &release; }
   void copy_data(void* dest, const void* src, std::size_t count) const override {
     default_copy_data(dest, src, count);
   }
@@ -47,9 +58,25 @@ class CpuBlockCache final : public c10::Allocator {
     size_t bytes;
   };
 
-  // A kept block of exactly `bytes`, or null.
-  void* take(size_t bytes) {
+  static void release(void* data);
+
+  // Keeps a freed block of this allocator's, or frees memory it does not know (allocated before it was installed).
+  void give_back(void* data) {
+    if (data == nullptr) return;
     std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = live_.find(data);
+    if (it == live_.end()) {
+      c10::free_cpu(data);
+      return;
+    }
+    free_.push_back({data, it->second});
+    cached_bytes_ += static_cast<int64_t>(it->second);
+    live_.erase(it);
+    evict_to_limit();
+  }
+
+  // A kept block of exactly `bytes`, or null. Called with the mutex held.
+  void* take(size_t bytes) {
     for (auto it = free_.begin(); it != free_.end(); ++it) {
       if (it->bytes == bytes) {
         void* data = it->data;
@@ -63,15 +90,6 @@ class CpuBlockCache final : public c10::Allocator {
     return nullptr;
   }
 
-  static void release(void* context);
-
-  void keep(Block block) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(block);
-    cached_bytes_ += static_cast<int64_t>(block.bytes);
-    evict_to_limit();
-  }
-
   // Frees the oldest kept blocks until the limit holds. Called with the mutex held.
   void evict_to_limit() {
     while (cached_bytes_ > limit_ && !free_.empty()) {
@@ -83,7 +101,8 @@ class CpuBlockCache final : public c10::Allocator {
 
   c10::Allocator* base_;
   std::mutex mutex_;
-  std::list<Block> free_;  // oldest first
+  std::list<Block> free_;                     // oldest first
+  std::unordered_map<void*, size_t> live_;  // cacheable blocks handed out
   int64_t limit_ = 0, cached_bytes_ = 0, hits_ = 0, misses_ = 0;
 };
 
@@ -93,11 +112,7 @@ CpuBlockCache& cache() {
   return *instance;
 }
 
-void CpuBlockCache::release(void* context) {
-  auto* block = static_cast<Block*>(context);
-  cache().keep(*block);
-  delete block;
-}
+void CpuBlockCache::release(void* data) { cache().give_back(data); }
 
 }  // namespace
 

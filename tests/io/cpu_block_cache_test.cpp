@@ -1,6 +1,7 @@
 #include "fslam/io/cpu_block_cache.h"
 
 #include <ATen/ATen.h>
+#include <c10/core/CPUAllocator.h>
 #include <gtest/gtest.h>
 
 #include <thread>
@@ -53,6 +54,22 @@ TEST_F(CpuBlockCacheTest, SmallBlocksAreNotKeptAndTheLimitEvictsTheOldest) {
   configure_cpu_block_cache(kMiB);  // a lower limit frees what no longer fits
   EXPECT_EQ(cpu_block_cache_stats().cached_bytes, 0);
   EXPECT_THROW(configure_cpu_block_cache(-1), Error);
+}
+
+// LibTorch's raw_allocate / raw_deallocate (oneDNN's convolutions use them) go through the same blocks.
+TEST_F(CpuBlockCacheTest, RawAllocationsAreSupported) {
+  c10::Allocator* allocator = c10::GetCPUAllocator();
+  ASSERT_NE(allocator->raw_deleter(), nullptr);
+  void* large = allocator->raw_allocate(2 * kMiB);
+  void* small = allocator->raw_allocate(100);
+  allocator->raw_deallocate(small);
+  allocator->raw_deallocate(large);
+  EXPECT_EQ(cpu_block_cache_stats().cached_bytes, 2 * kMiB);
+  EXPECT_EQ(allocator->raw_allocate(2 * kMiB), large);
+  allocator->raw_deallocate(large);
+  // A convolution on the CPU (the path that found the need).
+  const at::Tensor image = at::randn({1, 8, 256, 256}), weight = at::randn({16, 8, 3, 3});
+  EXPECT_TRUE(at::isfinite(at::conv2d(image, weight)).all().item<bool>());
 }
 
 TEST_F(CpuBlockCacheTest, ConcurrentAllocationsStayCorrect) {
