@@ -16,7 +16,7 @@ void add_bench_ba_command(CLI::App& bench) {
   auto options = std::make_shared<ba::BaBenchOptions>();
   auto output = std::make_shared<std::string>();
   auto threads = std::make_shared<int>(0);
-  auto cpu_cache_mb = std::make_shared<int64_t>(2048);
+  auto cpu_cache_mb = std::make_shared<int64_t>(512);
   CLI::App* command = bench.add_subcommand(
       "ba", "bundle adjustment: time per step of the torch-op and fused implementations on SLAM-like graphs");
   command->add_option("--keyframes", options->keyframes, "keyframe counts to run")

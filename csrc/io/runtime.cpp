@@ -30,7 +30,7 @@ const char* runtime_config_defaults() {
   threads: 0          # intra-op threads; 0 = all cores
   device: auto        # auto (CUDA when present), cpu, cuda, cuda:N
   seed: 0
-  cpu_cache_mb: 2048  # freed CPU tensor blocks >= 1 MiB kept for reuse, at most this many MiB; 0 = off
+  cpu_cache_mb: 512   # freed CPU tensor blocks >= 1 MiB kept for reuse, at most this many MiB; 0 = off
 )";
 }
 

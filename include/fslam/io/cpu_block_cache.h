@@ -6,7 +6,7 @@
 // size. Smaller allocations go to c10's allocator untouched.
 //
 // Process-wide, like the thread count: installed by each CLI command from `runtime.cpu_cache_mb` (io/runtime.h),
-// never from library code. Thread-safe.
+// never from library code. Thread-safe. The price: up to the limit in resident memory (docs/benchmarks.md).
 #pragma once
 
 #include <cstddef>
