@@ -24,6 +24,7 @@ const std::string kTrainDefaults = std::string(R"(train:
   iterations: 15            # update iterations per clip
   lr: 3.5e-4
   weight_decay: 1.0e-5
+  optimizer: adamw          # adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)
   pct_start: 0.01
   anneal: linear            # linear | cos
   clip_norm: 2.5
@@ -70,6 +71,7 @@ train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
   o.trainer.restart_probability = c.get_double("train.restart_probability");
   o.trainer.clip_norm = c.get_double("train.clip_norm");
   o.trainer.weight_decay = c.get_double("train.weight_decay");
+  o.trainer.optimizer = train::parse_optimizer(c.get_string("train.optimizer"));
   o.trainer.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
   o.trainer.schedule.max_lr = c.get_double("train.lr");
   o.trainer.schedule.total_steps = c.get_int("train.steps");

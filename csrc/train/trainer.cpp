@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 #include <torch/nn/utils/clip_grad.h>
 #include <torch/optim/adamw.h>
+#include <torch/optim/sgd.h>
 #include <torch/serialize/archive.h>
 
 #include <cmath>
@@ -53,6 +54,14 @@ bool all_finite(const std::vector<at::Tensor>& tensors) {
 
 }  // namespace
 
+OptimizerKind parse_optimizer(const std::string& name) {
+  if (name == "adamw") return OptimizerKind::kAdamW;
+  if (name == "sgd") return OptimizerKind::kSgd;
+  throw Error("unknown optimizer '" + name + "' (train.optimizer: use adamw or sgd)");
+}
+
+const char* optimizer_name(OptimizerKind kind) { return kind == OptimizerKind::kSgd ? "sgd" : "adamw"; }
+
 void TrainerOptions::Check() const {
   FSLAM_CHECK(iterations >= 1, "train.iterations must be >= 1, got ", iterations);
   FSLAM_CHECK(gamma > 0 && gamma <= 1, "train.gamma must lie in (0, 1], got ", gamma);
@@ -65,7 +74,7 @@ void TrainerOptions::Check() const {
 }
 
 struct Trainer::Optimizer {
-  torch::optim::AdamW adamw;
+  std::unique_ptr<torch::optim::Optimizer> optimizer;
 };
 
 net::GraphState initial_graph_state(const TrainBatch& batch) {
@@ -105,8 +114,14 @@ Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_p
   for (const at::Tensor& p : model_->parameters()) {
     if (p.requires_grad()) trainable.push_back(p);
   }
-  optimizer_ = std::make_unique<Optimizer>(Optimizer{torch::optim::AdamW(
-      trainable, torch::optim::AdamWOptions(schedule_.lr(0)).weight_decay(options_.weight_decay))});
+  optimizer_ = std::make_unique<Optimizer>();
+  if (options_.optimizer == OptimizerKind::kSgd) {
+    optimizer_->optimizer = std::make_unique<torch::optim::SGD>(
+        trainable, torch::optim::SGDOptions(schedule_.lr(0)).weight_decay(options_.weight_decay));
+  } else {
+    optimizer_->optimizer = std::make_unique<torch::optim::AdamW>(
+        trainable, torch::optim::AdamWOptions(schedule_.lr(0)).weight_decay(options_.weight_decay));
+  }
 }
 
 Trainer::~Trainer() = default;
@@ -117,10 +132,8 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
               options_.schedule.total_steps, ")");
   model_->train();
   const double lr = schedule_.lr(step_);
-  for (auto& group : optimizer_->adamw.param_groups()) {
-    static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
-  }
-  optimizer_->adamw.zero_grad();
+  for (auto& group : optimizer_->optimizer->param_groups()) group.options().set_lr(lr);
+  optimizer_->optimizer->zero_grad();
 
   const net::GraphState initial = initial_graph_state(batch);
   at::Tensor poses = initial.poses, disps = initial.disps;
@@ -197,11 +210,11 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
     if (!report.skipped) parallel_->sum_gradients(parameters);
   }
   if (report.skipped) {
-    optimizer_->adamw.zero_grad();
+    optimizer_->optimizer->zero_grad();
     ++skipped_steps_;
   } else {
     torch::nn::utils::clip_grad_norm_(parameters, options_.clip_norm);
-    optimizer_->adamw.step();
+    optimizer_->optimizer->step();
   }
   ++step_;
   report.step = step_;
@@ -217,9 +230,10 @@ void Trainer::save_checkpoint(const std::filesystem::path& path, const std::stri
   archive.write("loader_position", c10::IValue(loader_position));
   archive.write("config", c10::IValue(config_yaml));
   archive.write("prior", c10::IValue(net::prior_kind_name(model_->options().prior)));
+  archive.write("optimizer_kind", c10::IValue(std::string(optimizer_name(options_.optimizer))));
   torch::serialize::OutputArchive model_archive, optimizer_archive;
   model_->save(model_archive);
-  optimizer_->adamw.save(optimizer_archive);
+  optimizer_->optimizer->save(optimizer_archive);
   archive.write("model", model_archive);
   archive.write("optimizer", optimizer_archive);
   io::write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
@@ -259,12 +273,20 @@ int64_t Trainer::load_checkpoint(const std::filesystem::path& path) {
   FSLAM_CHECK(prior.toStringRef() == net::prior_kind_name(model_->options().prior), "checkpoint '", path.string(),
               "' was trained with prior '", prior.toStringRef(), "', the model has prior '",
               net::prior_kind_name(model_->options().prior), "'");
+  // Checkpoints written before the optimiser was selectable hold AdamW's state.
+  c10::IValue kind;
+  const std::string saved_optimizer = archive.try_read("optimizer_kind", kind) && kind.isString()
+                                          ? kind.toStringRef()
+                                          : std::string(optimizer_name(OptimizerKind::kAdamW));
+  FSLAM_CHECK(saved_optimizer == optimizer_name(options_.optimizer), "checkpoint '", path.string(),
+              "' holds the state of optimizer '", saved_optimizer, "', this run uses train.optimizer '",
+              optimizer_name(options_.optimizer), "'");
   torch::serialize::InputArchive model_archive, optimizer_archive;
   FSLAM_CHECK(archive.try_read("model", model_archive) && archive.try_read("optimizer", optimizer_archive),
               "checkpoint '", path.string(), "' lacks the model or optimiser state");
   try {
     model_->load(model_archive);
-    optimizer_->adamw.load(optimizer_archive);
+    optimizer_->optimizer->load(optimizer_archive);
   } catch (const c10::Error& error) {
     throw Error("checkpoint '" + path.string() + "' does not fit this model: " + error.what_without_backtrace());
   }

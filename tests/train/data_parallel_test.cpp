@@ -1,6 +1,11 @@
 // Data-parallel training over Gloo: two ranks (this test binary and a copy of it started as rank 1, meeting through
-// a FileStore) with one clip each must end with the parameters of one process that trains on both clips as a
-// batch, and a non-finite loss on one rank must skip the step on both.
+// a FileStore) with one clip each against one process that trains on both clips as a batch. What the mathematics
+// fixes is asserted: the step-0 gradients (summed over the ranks, clipped) equal the batch's up to float32
+// summation-order rounding, one plain SGD step (linear in the gradient) moves the weights alike up to lr times that
+// rounding, both ranks hold identical bits, and a non-finite loss on one rank skips the step on both. AdamW's
+// agreement over a few steps is reported, not asserted: its first updates are ±lr whatever the gradient's size, so
+// the rounding of near-zero gradient entries decides their sign and the difference depends on the CPU's summation
+// order (it exceeded any fixed limit on an Intel Xeon).
 #include "fslam/train/distributed.h"
 
 #include <gtest/gtest.h>
@@ -8,7 +13,9 @@
 #include <torch/serialize.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <iostream>
 
 #include "fslam/geom/se3.h"
 #include "fslam/train/trainer.h"
@@ -57,10 +64,42 @@ using trainer_testing::seeded_model;
 using trainer_testing::small_trainer_options;
 
 struct RankResult {
-  std::vector<at::Tensor> parameters;
-  std::vector<at::Tensor> first_gradients;  // after step 0: averaged over the ranks and clipped
+  std::vector<at::Tensor> sgd_parameters;   // after one plain SGD step
+  std::vector<at::Tensor> first_gradients;  // of that step: summed over the ranks and clipped
+  StepReport sgd_report;
+  std::vector<at::Tensor> parameters;       // after kSteps AdamW steps
   std::vector<StepReport> reports;
 };
+
+// One SGD step of lr(0) = 0.01 (moves a weight by up to 0.01·2.5, far above the rounding checked below).
+TrainerOptions sgd_trainer_options() {
+  TrainerOptions options = small_trainer_options();
+  options.optimizer = OptimizerKind::kSgd;
+  options.schedule.max_lr = 0.01 * options.schedule.div_factor;
+  return options;
+}
+
+// The relative rounding difference of two float32 summation orders of n terms grows like u·√n (u = 2⁻²⁴, rounding
+// errors adding as a random walk); 8 covers its spread. n: the terms summed into one weight's gradient or the loss,
+// every full-resolution pixel of every frame of the batch, for every update iteration of every run.
+double summation_tolerance(const StepReport& report) {
+  const double n = 2.0 /* clips */ * kFrames * kHeight * kWidth * static_cast<double>(small_trainer_options().iterations) *
+                   static_cast<double>(report.runs);
+  return 8.0 * std::ldexp(1.0, -24) * std::sqrt(n);
+}
+
+double max_abs(const std::vector<at::Tensor>& tensors) {
+  double m = 0;
+  for (const at::Tensor& t : tensors) m = std::max(m, t.abs().max().item<double>());
+  return m;
+}
+
+double max_abs_difference(const std::vector<at::Tensor>& a, const std::vector<at::Tensor>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double m = 0;
+  for (size_t k = 0; k < std::min(a.size(), b.size()); ++k) m = std::max(m, (a[k] - b[k]).abs().max().item<double>());
+  return m;
+}
 
 std::vector<at::Tensor> gradients_of(net::HybridFlowNet& model) {
   std::vector<at::Tensor> out;
@@ -70,17 +109,20 @@ std::vector<at::Tensor> gradients_of(net::HybridFlowNet& model) {
   return out;
 }
 
-// Rank `rank` of 2: kSteps steps on its own clip (rank r reads clip r), from a model initialised differently on
-// each rank (the broadcast must make them equal).
+// Rank `rank` of 2 on its own clip (rank r reads clip r), from models initialised differently on each rank (the
+// broadcast must make them equal): one SGD step, then kSteps AdamW steps.
 RankResult run_rank(const std::filesystem::path& dir, int64_t rank) {
   auto parallel = std::make_shared<DataParallel>(dir / "store", rank, 2, c10::Device(c10::kCPU),
                                                  std::chrono::seconds(120));
   EXPECT_EQ(parallel->backend_name(), "gloo");
-  Trainer trainer(seeded_model(rank == 0 ? 1 : 99), small_trainer_options(), parallel);
   RankResult result;
+  Trainer sgd(seeded_model(rank == 0 ? 1 : 99), sgd_trainer_options(), parallel);
+  result.sgd_report = sgd.train_step(make_clip(rank));
+  result.first_gradients = gradients_of(sgd.model());
+  result.sgd_parameters = parameters_of(sgd.model());
+  Trainer trainer(seeded_model(rank == 0 ? 1 : 99), small_trainer_options(), parallel);
   for (int64_t step = 0; step < kSteps; ++step) {
     result.reports.push_back(trainer.train_step(make_clip(rank, rank == 1 && step == kNonFiniteStep)));
-    if (step == 0) result.first_gradients = gradients_of(trainer.model());
   }
   result.parameters = parameters_of(trainer.model());
   return result;
@@ -92,6 +134,7 @@ TEST(DataParallelWorker, RankOne) {
   if (dir == nullptr) GTEST_SKIP() << "rank 1 of DataParallel.TwoGlooRanksMatchOneProcessWithBothClipsAsABatch";
   RankResult result = run_rank(dir, 1);
   torch::save(result.parameters, (std::filesystem::path(dir) / "rank1.pt").string());
+  torch::save(result.sgd_parameters, (std::filesystem::path(dir) / "rank1_sgd.pt").string());
 }
 
 pid_t start_rank_one(const std::filesystem::path& dir) {
@@ -118,57 +161,75 @@ TEST(DataParallel, TwoGlooRanksMatchOneProcessWithBothClipsAsABatch) {
   int status = 0;
   ASSERT_EQ(waitpid(rank_one, &status, 0), rank_one);
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "rank 1 failed, status " << status;
-  std::vector<at::Tensor> rank1_parameters;
+  std::vector<at::Tensor> rank1_parameters, rank1_sgd_parameters;
   torch::load(rank1_parameters, (dir / "rank1.pt").string());
+  torch::load(rank1_sgd_parameters, (dir / "rank1_sgd.pt").string());
 
   // The reference: one process, both clips as one batch (the batch with the NaN clip is skipped as a whole).
+  Trainer single_sgd(seeded_model(1), sgd_trainer_options());
+  const std::vector<at::Tensor> initial = parameters_of(single_sgd.model());
+  const StepReport reference_sgd = single_sgd.train_step(both_clips(make_clip(0), make_clip(1)));
+  const std::vector<at::Tensor> reference_gradients = gradients_of(single_sgd.model());
+  const std::vector<at::Tensor> reference_sgd_parameters = parameters_of(single_sgd.model());
+
+  // Step 0: gradients and loss to summation rounding.
+  ASSERT_FALSE(rank0.sgd_report.skipped);
+  ASSERT_EQ(rank0.sgd_report.runs, reference_sgd.runs);
+  const double tolerance = summation_tolerance(reference_sgd);
+  const double gradient_scale = max_abs(reference_gradients);
+  const double gradient_difference = max_abs_difference(rank0.first_gradients, reference_gradients);
+  std::cout << "step-0 gradients: largest difference " << gradient_difference << ", largest entry " << gradient_scale
+            << ", tolerance " << tolerance * gradient_scale << "\n";
+  EXPECT_GT(gradient_scale, 0.0);
+  EXPECT_LE(gradient_difference, tolerance * gradient_scale);
+  EXPECT_NEAR(rank0.sgd_report.loss, reference_sgd.loss, tolerance * reference_sgd.loss);
+
+  // One SGD step: Δp = −lr·(g + wd·p), so the weights differ by lr times the gradient difference, plus the rounding
+  // of the update (one float32 ulp of each side's weight).
+  const double lr = reference_sgd.lr;
+  const double sgd_limit = lr * tolerance * gradient_scale + 2.0 * std::ldexp(1.0, -23) * max_abs(initial);
+  const double sgd_difference = max_abs_difference(rank0.sgd_parameters, reference_sgd_parameters);
+  const double sgd_change = max_abs_difference(reference_sgd_parameters, initial);
+  std::cout << "SGD step (lr " << lr << "): largest change " << sgd_change << ", largest difference " << sgd_difference
+            << ", limit " << sgd_limit << "\n";
+  EXPECT_GT(sgd_change, 100.0 * sgd_limit);  // the step is far above the rounding it is checked to
+  EXPECT_LE(sgd_difference, sgd_limit);
+  // Both ranks applied the same summed gradient to the same broadcast weights: identical bits.
+  EXPECT_EQ(max_abs_difference(rank0.sgd_parameters, rank1_sgd_parameters), 0.0);
+
+  // AdamW, kSteps steps: the skip decisions and restart draws agree, step 0's loss to rounding, the ranks' weights
+  // bit for bit; the agreement with the single process is reported.
   Trainer single(seeded_model(1), small_trainer_options());
-  const std::vector<at::Tensor> initial = parameters_of(single.model());
   std::vector<StepReport> reference;
-  std::vector<at::Tensor> reference_gradients;
   for (int64_t step = 0; step < kSteps; ++step) {
     reference.push_back(single.train_step(both_clips(make_clip(0), make_clip(1, step == kNonFiniteStep))));
-    if (step == 0) reference_gradients = gradients_of(single.model());
   }
-  double gradient_difference = 0, gradient_scale = 0;
-  for (size_t k = 0; k < reference_gradients.size(); ++k) {
-    gradient_difference =
-        std::max(gradient_difference, (rank0.first_gradients[k] - reference_gradients[k]).abs().max().item<double>());
-    gradient_scale = std::max(gradient_scale, reference_gradients[k].abs().max().item<double>());
-  }
-  // The step-0 gradients (summed over the ranks, clipped) equal the batch's up to float32 rounding: measured 1.8e-6
-  // against a largest entry of 0.155.
-  EXPECT_LT(gradient_difference, 1e-4 * gradient_scale) << "largest gradient entry " << gradient_scale;
-  const std::vector<at::Tensor> expected = parameters_of(single.model());
-
   for (int64_t step = 0; step < kSteps; ++step) {
     EXPECT_EQ(rank0.reports[step].skipped, step == kNonFiniteStep) << "step " << step;
     EXPECT_EQ(reference[step].skipped, step == kNonFiniteStep) << "step " << step;
     EXPECT_EQ(rank0.reports[step].runs, reference[step].runs) << "step " << step;
-    if (step != kNonFiniteStep) {
-      EXPECT_NEAR(rank0.reports[step].loss, reference[step].loss, 1e-4 * reference[step].loss) << "step " << step;
-    }
+    std::cout << "AdamW step " << step << ": loss " << rank0.reports[step].loss << " (2 ranks) vs "
+              << reference[step].loss << " (one process)\n";
   }
+  EXPECT_NEAR(rank0.reports[0].loss, reference[0].loss, tolerance * reference[0].loss);
+  const std::vector<at::Tensor> expected = parameters_of(single.model());
   ASSERT_EQ(rank0.parameters.size(), expected.size());
   ASSERT_EQ(rank1_parameters.size(), expected.size());
-  double max_difference = 0, max_change = 0, sum_difference = 0, count = 0, above = 0;
+  EXPECT_EQ(max_abs_difference(rank0.parameters, rank1_parameters), 0.0);
+  double sum_difference = 0, count = 0, above = 0;
   for (size_t k = 0; k < expected.size(); ++k) {
-    // Both ranks applied the same summed gradient to the same broadcast weights: identical bits.
-    EXPECT_TRUE(at::equal(rank0.parameters[k], rank1_parameters[k])) << "parameter " << k;
-    max_difference = std::max(max_difference, (rank0.parameters[k] - expected[k]).abs().max().item<double>());
-    max_change = std::max(max_change, (expected[k] - initial[k]).abs().max().item<double>());
     const at::Tensor d = (rank0.parameters[k] - expected[k]).abs();
     sum_difference += d.sum().item<double>();
-    count += d.numel();
+    count += static_cast<double>(d.numel());
     above += (d > 1e-7).sum().item<double>();
   }
-  // AdamW's first updates are about ±lr whatever the gradient's size, so the rounding above flips a few weights
-  // whose gradient is near zero (measured: 0.06 % of the weights differ by > 1e-7, mean difference 1.3e-9, largest
-  // 2.1e-5 against a largest change of 1.0e-4); all others agree.
-  EXPECT_GT(max_change, 1e-5);
-  EXPECT_LT(sum_difference / count, 1e-7);
-  EXPECT_LT(above / count, 0.01);
-  EXPECT_LT(max_difference, max_change);
+  const double adamw_difference = max_abs_difference(rank0.parameters, expected);
+  const double adamw_change = max_abs_difference(expected, initial);
+  std::cout << "AdamW after " << kSteps << " steps (reported, not asserted): " << 100.0 * above / count
+            << " % of the weights differ by > 1e-7, mean difference " << sum_difference / count << ", largest "
+            << adamw_difference << " against a largest change of " << adamw_change << "\n";
+  ::testing::Test::RecordProperty("adamw_weights_above_1e-7_percent", std::to_string(100.0 * above / count));
+  ::testing::Test::RecordProperty("adamw_largest_difference", std::to_string(adamw_difference));
 }
 
 }  // namespace

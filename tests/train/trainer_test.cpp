@@ -60,6 +60,30 @@ TEST(Trainer, StepUpdatesTheModelWithFiniteLossesAtTheScheduledRate) {
   EXPECT_GT(changed, 0);
 }
 
+// train.optimizer = sgd: p ← p − lr·(g + wd·p) with g the clipped gradient (still in p.grad() after the step).
+TEST(Trainer, PlainSgdStepsAgainstTheGradient) {
+  TrainerOptions options = small_trainer_options();
+  options.optimizer = OptimizerKind::kSgd;
+  options.weight_decay = 0.1;
+  Trainer trainer(seeded_model(1), options);
+  const std::vector<at::Tensor> before = parameters_of(trainer.model());
+  const StepReport report = trainer.train_step(make_batch());
+  ASSERT_FALSE(report.skipped);
+  const std::vector<at::Tensor> after = parameters_of(trainer.model());
+  const std::vector<at::Tensor> parameters = trainer.model()->parameters();
+  double largest_step = 0;
+  for (size_t k = 0; k < parameters.size(); ++k) {
+    const at::Tensor g = parameters[k].grad().defined() ? parameters[k].grad() : at::zeros_like(before[k]);
+    const at::Tensor expected = parameters[k].requires_grad() ? before[k] - report.lr * (g + 0.1 * before[k]) : before[k];
+    EXPECT_TRUE(at::allclose(after[k], expected, 0, 2e-7 * (1 + before[k].abs().max().item<double>()))) << k;
+    largest_step = std::max(largest_step, (after[k] - before[k]).abs().max().item<double>());
+  }
+  EXPECT_GT(largest_step, 1e-8);
+  EXPECT_EQ(parse_optimizer("sgd"), OptimizerKind::kSgd);
+  EXPECT_EQ(parse_optimizer("adamw"), OptimizerKind::kAdamW);
+  EXPECT_THROW(parse_optimizer("adam"), fslam::Error);
+}
+
 TEST(Trainer, ResumesExactlyFromACheckpoint) {
   const TrainBatch batch = make_batch();
   const auto dir = testing::make_temp_dir("trainer");
@@ -104,6 +128,16 @@ TEST(Trainer, BadCheckpointsAreNamed) {
   std::filesystem::copy_file(dir / "full.pt", dir / "cut.pt");
   std::filesystem::resize_file(dir / "cut.pt", size / 2);
   EXPECT_NE(message_of(dir / "cut.pt").find("cut.pt"), std::string::npos);
+  // AdamW's state into an SGD run.
+  TrainerOptions sgd = small_trainer_options();
+  sgd.optimizer = OptimizerKind::kSgd;
+  Trainer sgd_trainer(seeded_model(3), sgd);
+  try {
+    sgd_trainer.load_checkpoint(dir / "full.pt");
+    ADD_FAILURE() << "an AdamW checkpoint loaded into an SGD trainer";
+  } catch (const fslam::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("train.optimizer"), std::string::npos) << error.what();
+  }
 }
 
 TEST(Trainer, RejectsBadOptionsAndBatches) {

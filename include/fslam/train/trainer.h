@@ -5,7 +5,7 @@
 // `fixed_poses` fixed, inverse depth 1), `iterations` calls of HybridFlowNet::step, losses summed over iterations
 // with weight γ^(n−k−1) (pose 10, residual 0.01, flow 0.05), backward; with probability `restart_probability` the
 // clip is run again from the detached final state (repeatedly, as DROID-SLAM), the gradients accumulating. Then
-// gradient-norm clipping, AdamW, and the one-cycle learning rate of the next step. The restart draws come from an
+// gradient-norm clipping, AdamW (or plain SGD, whose step is linear in the gradient), and the one-cycle learning rate of the next step. The restart draws come from an
 // RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose loss or gradient is not
 // finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group): every rank runs its own
 // clips, backpropagates its loss divided by the world size, the gradients are summed across ranks before clipping
@@ -25,13 +25,21 @@
 
 namespace fslam::train {
 
+// AdamW is DROID-SLAM's and the paper's optimiser. Plain SGD (no momentum; weight decay added to the gradient) makes
+// the update a linear function of the gradient, so two runs whose gradients agree to rounding agree after a step to
+// lr times that rounding (the data-parallel test relies on it; AdamW's first steps are ±lr whatever the gradient).
+enum class OptimizerKind { kAdamW, kSgd };
+OptimizerKind parse_optimizer(const std::string& name);  // "adamw" | "sgd"
+const char* optimizer_name(OptimizerKind kind);
+
 struct TrainerOptions {
   int64_t iterations = 15;            // update iterations per run of a clip (≥ 1)
   double gamma = 0.9;                 // weight γ^(n−k−1) of iteration k of n, in (0, 1]
   double pose_weight = 10.0, residual_weight = 0.01, flow_weight = 0.05;  // ≥ 0
   double restart_probability = 0.2;   // in [0, 1)
   double clip_norm = 2.5;             // gradient-norm clip (> 0)
-  double weight_decay = 1e-5;         // AdamW (≥ 0); the learning rate comes from `schedule`
+  double weight_decay = 1e-5;         // ≥ 0; the learning rate comes from `schedule`
+  OptimizerKind optimizer = OptimizerKind::kAdamW;
   OneCycleOptions schedule;
   uint64_t seed = 0;
   void Check() const;
