@@ -28,7 +28,7 @@ endfunction()
 # fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, tests discovered.
 function(fslam_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
-  add_executable(${ARG_NAME} ${ARG_SOURCES})
+  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads>)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} fslam_test_support GTest::gtest GTest::gtest_main)
   fslam_setup_target(${ARG_NAME})
   set(labels ${ARG_LABELS})

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "command.h"
+#include "fslam/io/runtime.h"
 #include "fslam/ba/ba_benchmark.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/cpu_block_cache.h"
@@ -32,14 +33,14 @@ void add_bench_ba_command(CLI::App& bench) {
   command->add_option("--device", options->device, "cpu or cuda")->capture_default_str();
   command->add_flag("!--no-geometry", options->geometry, "flow residual only (DROID-SLAM's BA)");
   command->add_option("--seed", options->seed, "seed of the synthetic problem")->capture_default_str();
-  command->add_option("--threads", *threads, "intra-op threads (0: keep LibTorch's default)")->capture_default_str();
+  command->add_option("--threads", *threads, "intra-op threads (0: all cores)")->capture_default_str();
   command->add_option("--cpu-cache-mb", *cpu_cache_mb,
                       "freed CPU blocks kept for reuse, MiB (as runtime.cpu_cache_mb; 0 = off)")
       ->capture_default_str();
   command->add_option("--output", *output, "also write the Markdown table to this file");
   command->callback([options, output, threads, cpu_cache_mb] {
     FSLAM_CHECK(*threads >= 0, "bench ba: --threads must be >= 0, got ", *threads);
-    if (*threads > 0) at::set_num_threads(*threads);
+    io::configure_threads(*threads);
     io::configure_cpu_block_cache(*cpu_cache_mb * (int64_t{1} << 20));
     const std::string table = ba::ba_benchmark_markdown(ba::run_ba_benchmark(*options), *options);
     std::cout << table;

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "command.h"
+#include "fslam/io/runtime.h"
 #include "fslam/corr/corr_benchmark.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
@@ -30,11 +31,11 @@ void add_bench_corr_command(CLI::App& bench) {
   command->add_option("--scope", options->scope, "lookup (pyramid given), full (from the maps) or all")
       ->capture_default_str();
   command->add_option("--seed", options->seed, "seed of the random inputs")->capture_default_str();
-  command->add_option("--threads", *threads, "intra-op threads (0: keep LibTorch's default)")->capture_default_str();
+  command->add_option("--threads", *threads, "intra-op threads (0: all cores)")->capture_default_str();
   command->add_option("--output", *output, "also write the Markdown table to this file");
   command->callback([options, output, threads] {
     FSLAM_CHECK(*threads >= 0, "bench corr: --threads must be >= 0, got ", *threads);
-    if (*threads > 0) at::set_num_threads(*threads);
+    io::configure_threads(*threads);
     const corr::CorrBenchResult result = corr::run_corr_benchmark(*options);
     const std::string table = corr::corr_benchmark_markdown(result, *options);
     std::cout << table;

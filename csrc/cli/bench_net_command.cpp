@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "command.h"
+#include "fslam/io/runtime.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/net/net_benchmark.h"
 #include "fslam/util/check.h"
@@ -31,11 +32,11 @@ void add_bench_net_command(CLI::App& bench) {
       ->capture_default_str()
       ->delimiter(',');
   command->add_option("--seed", options->seed, "seed of the inputs and weights")->capture_default_str();
-  command->add_option("--threads", *threads, "intra-op threads (0: keep LibTorch's default)")->capture_default_str();
+  command->add_option("--threads", *threads, "intra-op threads (0: all cores)")->capture_default_str();
   command->add_option("--output", *output, "also write the Markdown table to this file");
   command->callback([options, output, threads] {
     FSLAM_CHECK(*threads >= 0, "bench net: --threads must be >= 0, got ", *threads);
-    if (*threads > 0) at::set_num_threads(*threads);
+    io::configure_threads(*threads);
     const std::string table = net::net_benchmark_markdown(net::run_net_benchmark(*options), *options);
     std::cout << table;
     if (!output->empty()) io::write_file_atomic(*output, table);

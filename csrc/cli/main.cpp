@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   fslam::cli::add_export_command(app);
 
   try {
+    fslam::io::configure_threads(0);  // fixed from the start, even for commands without runtime.threads
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     return app.exit(error);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "command.h"
+#include "fslam/io/runtime.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/net/feature_pca.h"
@@ -87,7 +88,7 @@ void write_png(const fs::path& path, const at::Tensor& rgb_hwc) {
 
 void run_prior_features(const PriorFeaturesOptions& o) {
   FSLAM_CHECK(o.threads >= 0, "prior-features: --threads must be >= 0, got ", o.threads);
-  if (o.threads > 0) at::set_num_threads(o.threads);
+  io::configure_threads(o.threads);
   const at::ScalarType dtype = o.double_precision ? at::kDouble : at::kFloat;
   const at::Tensor image = read_rgb_image(o.image).to(dtype);
   net::prior::PriorBranch branch;
@@ -129,7 +130,7 @@ void add_prior_features_command(CLI::App& app) {
       ->required();
   command->add_option("--output", options->output, "output directory")->required();
   command->add_flag("--double", options->double_precision, "run in float64 (numerical checks)");
-  command->add_option("--threads", options->threads, "intra-op threads (0: keep LibTorch's default)")
+  command->add_option("--threads", options->threads, "intra-op threads (0: all cores)")
       ->capture_default_str();
   command->callback([options] { run_prior_features(*options); });
 }

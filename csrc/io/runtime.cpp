@@ -1,6 +1,7 @@
 #include "fslam/io/runtime.h"
 
 #include <ATen/Parallel.h>
+#include <omp.h>
 #include <spdlog/spdlog.h>
 
 #include <thread>
@@ -21,6 +22,11 @@ int configure_threads(int64_t requested) {
   FSLAM_CHECK(requested >= 0, "runtime.threads must be >= 0 (0 = all cores), got ", requested);
   const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int threads = requested == 0 ? hardware : static_cast<int>(requested);
+  // A fixed team size is what makes LibTorch's CPU results repeat run to run: at::parallel_for and oneDNN split
+  // their work (and so their sums) by the team size, and MKL, left at its default MKL_DYNAMIC=TRUE, picks its own
+  // thread count per call. set_num_threads also turns MKL's dynamic adjustment off; OpenMP's is turned off too, in
+  // case the environment (OMP_DYNAMIC) turned it on.
+  omp_set_dynamic(0);
   at::set_num_threads(threads);
   return at::get_num_threads();
 }

@@ -2,3 +2,7 @@ add_library(fslam_test_support STATIC test_support.cpp)
 target_link_libraries(fslam_test_support PUBLIC fslam_torch GTest::gtest)
 fslam_setup_target(fslam_test_support)
 target_include_directories(fslam_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Linked into every test binary as an object (a static library would drop it: nothing refers to it).
+add_library(fslam_test_fixed_threads OBJECT fixed_threads.cpp)
+target_link_libraries(fslam_test_fixed_threads PRIVATE fslam_torch GTest::gtest)
+fslam_setup_target(fslam_test_fixed_threads)
