@@ -7,6 +7,7 @@ train:
   steps: 20
   iterations: 3
   pct_start: 0.1
+  anneal: linear             # the documented runs (docs/training.md) were measured with it
   checkpoint_every: 10
   log_every: 1
 data:

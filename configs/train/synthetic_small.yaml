@@ -9,6 +9,7 @@ train:
   iterations: 3
   lr: 5.0e-4
   pct_start: 0.05
+  anneal: linear             # the documented runs (docs/training.md) were measured with it
   restart_probability: 0.0   # one run per step: more steps in the hour
   checkpoint_every: 25
   log_every: 5

@@ -24,7 +24,8 @@ ReliabilityMasks reliability_masks(const at::Tensor& poses, const at::Tensor& di
   const ResidualTerms geo = geometry_residual(p, d, k, ii, jj);
   const at::Tensor zero = at::zeros({}, d.options());
   ReliabilityMasks out;
-  out.flow_residual_norm = at::where(flow.valid, flow.residual.norm(2, -1), zero);
+  // L1, as the paper's L_flow = ‖u_proj − (u_i + F_i→j)‖₁ that M_edge thresholds; the node term stays L2.
+  out.flow_residual_norm = at::where(flow.valid, flow.residual.abs().sum(-1), zero);
   out.edge = (flow.valid & (out.flow_residual_norm < options.tau_edge)).to(d.scalar_type());
 
   const at::Tensor geo_norm = at::where(geo.valid, geo.residual.norm(2, -1), zero);

@@ -26,7 +26,7 @@ const std::string kTrainDefaults = std::string(R"(train:
   weight_decay: 1.0e-5
   optimizer: adamw          # adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)
   pct_start: 0.01
-  anneal: linear            # linear | cos
+  anneal: cos               # cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear
   clip_norm: 2.5
   gamma: 0.9
   pose_weight: 10.0

@@ -130,6 +130,12 @@ void TartanAirOptions::check() const {
   FSLAM_CHECK(min_valid_fraction >= 0 && min_valid_fraction <= 1, "tartanair: min_valid_fraction must be in [0, 1]");
 }
 
+double clip_scale(const at::Tensor& disps, bool by_quantile) {
+  if (by_quantile) return 0.7 * at::quantile(disps.flatten().to(at::kDouble), 0.98).item<double>();
+  const at::Tensor above = disps.masked_select(disps > 0.01);
+  return above.numel() > 0 ? above.to(at::kDouble).mean().item<double>() : 1.0;
+}
+
 void ClipOptions::check() const {
   FSLAM_CHECK(frames >= 2, "clip: frames must be >= 2, got ", frames);
   FSLAM_CHECK(min_flow >= 0 && max_flow > min_flow, "clip: flow range [", min_flow, ", ", max_flow, "] is empty");
@@ -393,13 +399,8 @@ Clip sample_clip(const TartanAirDataset& dataset, const ClipOptions& options, st
   clip.disps = at::stack(disps);
   at::Tensor pose_t = at::tensor(poses, at::kDouble).view({n, 7});
   // Normalise the inverse depth (and the scene scale with it): disp / s, translation · s.
-  const at::Tensor valid = clip.disps > 0;
-  FSLAM_CHECK(valid.any().item<bool>(), seq->name, ": clip frames have no valid depth");
-  const at::Tensor valid_disps = clip.disps.masked_select(valid);
-  double s = valid_disps.mean().item<double>();
-  if (options.normalize_by_quantile) {
-    s = 0.7 * at::quantile(valid_disps.to(at::kDouble), 0.98).item<double>();
-  }
+  FSLAM_CHECK((clip.disps > 0).any().item<bool>(), seq->name, ": clip frames have no valid depth");
+  const double s = clip_scale(clip.disps, options.normalize_by_quantile);
   clip.disps = clip.disps / s;
   pose_t.slice(1, 0, 3).mul_(s);
   clip.poses = pose_t.to(at::kFloat);

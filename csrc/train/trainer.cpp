@@ -90,6 +90,10 @@ net::GraphState initial_graph_state(const TrainBatch& batch) {
   return state;
 }
 
+at::Tensor restart_disparity(const at::Tensor& upsampled) {
+  return upsampled.detach().slice(2, 3, at::indexing::None, 8).slice(3, 3, at::indexing::None, 8).contiguous();
+}
+
 void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, net::GraphState& state,
                           int64_t iterations, const IterationCallback& after_iteration) {
   const net::FrameFeatures features = model->encode(batch.images);
@@ -155,6 +159,7 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
     at::Tensor pose_total = at::zeros({}, batch.disps.options());
     at::Tensor residual_total = at::zeros({}, batch.disps.options());
     at::Tensor flow_total = at::zeros({}, batch.disps.options());
+    at::Tensor next_disps;
     run_graph_iterations(model_, batch, state, options_.iterations,
                          [&](int64_t k, const net::GraphState& current, const net::StepOutput& out) {
       const double weight = std::pow(options_.gamma, static_cast<double>(options_.iterations - k - 1));
@@ -162,12 +167,13 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
       const geom::EdgeProjection projection =
           geom::project_edges(current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
       const at::Tensor residual = residual_loss(out.target, projection.coords, projection.valid);
-      const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses,
-                                      net::upsample_disparity(current.disps, out.upmask), batch.intrinsics);
+      const at::Tensor upsampled = net::upsample_disparity(current.disps, out.upmask);
+      const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
       pose_total = pose_total + weight * pose.loss;
       residual_total = residual_total + weight * residual;
       flow_total = flow_total + weight * flow.loss;
       if (k + 1 == options_.iterations) {
+        next_disps = restart_disparity(upsampled);
         report.rotation_error_deg = pose.rotation_error_deg;
         report.translation_error = pose.translation_error;
         report.flow_epe = flow.epe;
@@ -190,7 +196,7 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
       losses_finite = false;
     }
     poses = state.poses.detach();
-    disps = state.disps.detach();
+    disps = next_disps;
   } while (draw < options_.restart_probability);
 
   const std::vector<at::Tensor> parameters = model_->parameters();

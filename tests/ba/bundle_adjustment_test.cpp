@@ -266,7 +266,10 @@ TEST(BundleAdjustment, FusedIsBitIdenticalAcrossRunsAndThreadCounts) {
   EXPECT_TRUE(at::equal(b.disps, c.disps));
 }
 
-TEST(BundleAdjustment, TorchIsBitIdenticalAcrossRunsAndThreadCounts) {
+// The torch implementation is made of LibTorch operators, whose reductions split their sums by the thread count
+// (at::parallel_reduce) above a grain size: bit-identical run to run at one thread count (with the thread settings
+// of fslam, tests/support/fixed_threads.cpp), and across thread counts equal to float32 rounding only.
+TEST(BundleAdjustment, TorchRepeatsBitForBitAtOneThreadCountAndAgreesAcrossCounts) {
   SceneOptions o;
   o.frames = 6;
   o.h = 12;
@@ -280,8 +283,10 @@ TEST(BundleAdjustment, TorchIsBitIdenticalAcrossRunsAndThreadCounts) {
   const BaResult c = run_fused(s, poses0, disps0, 2, Implementation::kTorch);
   EXPECT_TRUE(at::equal(b.poses, c.poses));
   EXPECT_TRUE(at::equal(b.disps, c.disps));
-  EXPECT_TRUE(at::equal(a.poses, b.poses));
-  EXPECT_TRUE(at::equal(a.disps, b.disps));
+  // Three float32 Gauss-Newton steps of a well-conditioned 6-frame problem: rounding of the sums over the 192
+  // pixels of each of the edges, amplified by the solve, stays far below 1e-4 of the values.
+  EXPECT_TRUE(at::allclose(a.poses, b.poses, 0, 1e-4));
+  EXPECT_TRUE(at::allclose(a.disps, b.disps, 0, 1e-4 * b.disps.abs().max().item<double>()));
 }
 
 // The two implementations build the same reduced system and take the same steps.

@@ -65,7 +65,8 @@ TEST(Reliability, MasksOnAConstructedCase) {
         ASSERT_EQ(nm[0][frame][y][x], node) << frame << " " << x << " " << y;
         for (int64_t e = 0; e < e_count; ++e) {
           if (src[e] != frame) continue;
-          const double edge = (fv[0][e][y][x] && std::hypot(fr[0][e][y][x][0], fr[0][e][y][x][1]) < 5.0) ? 1.0 : 0.0;
+          const double l1 = std::abs(fr[0][e][y][x][0]) + std::abs(fr[0][e][y][x][1]);  // the paper's L_flow
+          const double edge = (fv[0][e][y][x] && l1 < 5.0) ? 1.0 : 0.0;
           ASSERT_EQ(em[0][e][y][x], edge);
           ASSERT_EQ(mm[0][e][y][x], edge * node);
         }
@@ -73,6 +74,23 @@ TEST(Reliability, MasksOnAConstructedCase) {
     }
   }
   EXPECT_FALSE(m.mask.requires_grad());
+}
+
+// M_edge thresholds the L1 norm of the flow residual: a residual of (3, 3) px (L1 6, L2 4.24) is unreliable at
+// τ_edge = 5, one of (2, 2) (L1 4) is reliable.
+TEST(Reliability, EdgeMaskThresholdsTheL1NormOfTheFlowResidual) {
+  testing::SceneOptions o;
+  o.frames = 3;
+  o.band = 1;
+  const testing::Scene s = testing::make_scene(o);
+  at::Tensor target = s.target.clone();
+  target[0][0].narrow(0, 4, 4).narrow(1, 4, 4).add_(3.0);
+  target[0][0].narrow(0, 12, 4).narrow(1, 12, 4).add_(2.0);
+  const ReliabilityMasks m = reliability_masks(s.poses, s.disps, s.intrinsics, s.ii, s.jj, target);
+  ASSERT_TRUE(s.valid[0][0].narrow(0, 4, 12).narrow(1, 4, 12).all().item<bool>());
+  EXPECT_NEAR(m.flow_residual_norm[0][0][5][5].item<double>(), 6.0, 1e-6);
+  EXPECT_EQ(m.edge[0][0].narrow(0, 4, 4).narrow(1, 4, 4).max().item<double>(), 0.0);
+  EXPECT_EQ(m.edge[0][0].narrow(0, 12, 4).narrow(1, 12, 4).min().item<double>(), 1.0);
 }
 
 TEST(Reliability, OptionsAreChecked) {

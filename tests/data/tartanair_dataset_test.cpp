@@ -288,6 +288,15 @@ TEST_F(TartanAirDatasetTest, AugmentedIntrinsicsMapRaysToTheSameImageFeatures) {
   }
 }
 
+// DROID-SLAM's rule written out: s = mean of the inverse depths > 0.01 (0 marks no depth, 0.005 is too small to
+// count): {0.005, 1, 3} → 2; none above 0.01 → 1. DPVO's: 0.7 · the 0.98 quantile of all values.
+TEST(ClipScale, MeanOfTheInverseDepthsAbove0_01OrDpvoQuantile) {
+  EXPECT_DOUBLE_EQ(clip_scale(at::tensor({0.0f, 0.005f, 1.0f, 3.0f}).view({1, 2, 2}), false), 2.0);
+  EXPECT_DOUBLE_EQ(clip_scale(at::tensor({0.0f, 0.005f, 0.01f}), false), 1.0);
+  // 51 values 0..50: the 0.98 quantile interpolates at position 49 → 49.
+  EXPECT_NEAR(clip_scale(at::arange(51, at::kFloat), true), 0.7 * 49.0, 1e-9);
+}
+
 TEST_F(TartanAirDatasetTest, ImpossibleFlowRangeIsAnErrorNamingTheThreshold) {
   const TartanAirDataset dataset(*root_, Split::kAll);
   ClipOptions options;

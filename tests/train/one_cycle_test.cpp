@@ -60,6 +60,7 @@ std::vector<std::vector<double>> pytorch_one_cycle(const std::vector<OneCycleOpt
 TEST(OneCycle, LinearAndCosMatchPyTorch) {
   OneCycleOptions linear;
   linear.total_steps = 1000;
+  linear.anneal = Anneal::kLinear;
   OneCycleOptions cosine = linear;
   cosine.pct_start = 0.3;
   cosine.anneal = Anneal::kCos;
@@ -76,12 +77,27 @@ TEST(OneCycle, LinearAndCosMatchPyTorch) {
   }
 }
 
+// The default is PyTorch's anneal_strategy='cos' (DROID-SLAM's train.py passes none). Hand values: max_lr 1,
+// 85 steps, pct_start 0.2, so phase 1 is steps 0..16 and phase 2 16..84; both probes sit at pct = 1/4:
+// lr(4) = 1 + (0.04 − 1)/2·(cos(π/4) + 1), lr(33) = 4e-6 + (1 − 4e-6)/2·(cos(π/4) + 1).
+TEST(OneCycle, DefaultAnnealIsCos) {
+  OneCycleOptions options;
+  EXPECT_EQ(options.anneal, Anneal::kCos);
+  options.max_lr = 1.0;
+  options.total_steps = 85;
+  options.pct_start = 0.2;
+  const OneCycleSchedule schedule(options);
+  EXPECT_NEAR(schedule.lr(4), 0.18058875, 1e-7);
+  EXPECT_NEAR(schedule.lr(33), 0.85355400, 1e-7);
+}
+
 TEST(OneCycle, EndpointsFollowTheFactors) {
   OneCycleOptions options;
   options.total_steps = 300000;
   const OneCycleSchedule schedule(options);
-  EXPECT_DOUBLE_EQ(schedule.lr(0), 3.5e-4 / 25);
-  EXPECT_DOUBLE_EQ(schedule.lr(2999), 3.5e-4);  // pct_start·total − 1
+  // cos annealing (the default) reaches its endpoints through end + (start − end)/2·(cos + 1): to rounding.
+  EXPECT_NEAR(schedule.lr(0), 3.5e-4 / 25, 1e-12 * 3.5e-4);
+  EXPECT_NEAR(schedule.lr(2999), 3.5e-4, 1e-12 * 3.5e-4);  // pct_start·total − 1
   EXPECT_NEAR(schedule.lr(299999), 3.5e-4 / 25 / 1e4, 1e-18);
 }
 

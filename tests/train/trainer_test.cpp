@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "fslam/geom/se3.h"
+#include "fslam/net/convex_upsample.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
 #include "trainer_test_support.h"
@@ -82,6 +83,20 @@ TEST(Trainer, PlainSgdStepsAgainstTheGradient) {
   EXPECT_EQ(parse_optimizer("sgd"), OptimizerKind::kSgd);
   EXPECT_EQ(parse_optimizer("adamw"), OptimizerKind::kAdamW);
   EXPECT_THROW(parse_optimizer("adam"), fslam::Error);
+}
+
+// A restart starts from the up-sampled disparity at [3::8, 3::8] (DROID-SLAM train.py), not from the 1/8-grid BA
+// state. The mask makes up-sampled pixel (3, 3) of every cell take its bottom-right neighbour (3×3 neighbourhood
+// index 8; zero padding past the border), so the restart's values are the grid's shifted by one row and column.
+TEST(Trainer, RestartDisparityIsTheUpsampledDisparityAtRowsAndColumns3Mod8) {
+  const at::Tensor coarse = at::arange(1, 10, at::kFloat).view({1, 1, 3, 3});
+  at::Tensor mask = at::zeros({1, 1, 9, 8, 8, 3, 3});
+  mask.select(2, 8).select(2, 3).select(2, 3).fill_(60.0);
+  const at::Tensor up = net::upsample_disparity(coarse, mask.view({1, 1, 576, 3, 3}));
+  const at::Tensor restart = restart_disparity(up.requires_grad_());
+  const at::Tensor expected = at::tensor({5.0f, 6.0f, 0.0f, 8.0f, 9.0f, 0.0f, 0.0f, 0.0f, 0.0f}).view({1, 1, 3, 3});
+  EXPECT_FALSE(restart.requires_grad());
+  EXPECT_TRUE(at::allclose(restart, expected, 0, 1e-5)) << restart;
 }
 
 TEST(Trainer, ResumesExactlyFromACheckpoint) {

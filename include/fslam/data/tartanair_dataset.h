@@ -81,10 +81,15 @@ struct ClipOptions {
   bool augment = true;                 // colour jitter, grayscale and random scale (false: scale = cover, no jitter)
   double brightness = 0.25, contrast = 0.25, saturation = 0.25, hue = 0.4 / 3.14159;  // jitter ranges
   double grayscale_probability = 0.1;
-  bool normalize_by_quantile = false;  // mean inverse depth → 1 (default) or 0.7 · quantile(disp, 0.98) → 1
+  bool normalize_by_quantile = false;  // clip_scale's DROID-SLAM rule (default) or DPVO's quantile rule
   int64_t max_attempts = 100;          // sampling attempts per clip before it is an error
   void check() const;
 };
+
+// The factor a clip's inverse depths are divided by (and its translations multiplied by). DROID-SLAM
+// (data_readers/base.py, __getitem__): the mean of the inverse depths above 0.01, 1 when there are none. With
+// `by_quantile`, DPVO's (dpvo/data_readers/base.py): 0.7 · the 0.98 quantile of all of them.
+double clip_scale(const at::Tensor& disps, bool by_quantile);
 
 // One training clip (N = ClipOptions::frames, H×W the crop).
 struct Clip {

@@ -21,7 +21,7 @@ struct OneCycleOptions {
   double pct_start = 0.01;
   double div_factor = 25.0;
   double final_div_factor = 1e4;
-  Anneal anneal = Anneal::kLinear;
+  Anneal anneal = Anneal::kCos;  // PyTorch's OneCycleLR default, which DROID-SLAM's train.py keeps
   void Check() const;
 };
 

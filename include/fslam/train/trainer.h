@@ -4,7 +4,8 @@
 // Per optimiser step: the initial state (pose 0 = ground truth, poses 1…N−1 = ground-truth pose 1, the first
 // `fixed_poses` fixed, inverse depth 1), `iterations` calls of HybridFlowNet::step, losses summed over iterations
 // with weight γ^(n−k−1) (pose 10, residual 0.01, flow 0.05), backward; with probability `restart_probability` the
-// clip is run again from the detached final state (repeatedly, as DROID-SLAM), the gradients accumulating. Then
+// clip is run again from the detached final state (repeatedly, as DROID-SLAM; the inverse depths from the last
+// iteration's up-sampled disparity, restart_disparity), the gradients accumulating. Then
 // gradient-norm clipping, AdamW (or plain SGD, whose step is linear in the gradient), and the one-cycle learning rate of the next step. The restart draws come from an
 // RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose loss or gradient is not
 // finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group): every rank runs its own
@@ -63,6 +64,10 @@ net::GraphState initial_graph_state(const TrainBatch& batch);
 using IterationCallback = std::function<void(int64_t, const net::GraphState&, const net::StepOutput&)>;
 void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, net::GraphState& state,
                           int64_t iterations, const IterationCallback& after_iteration);
+
+// The inverse depth a restart starts from: the last iteration's convex-upsampled disparity [B, N, 8h, 8w] sampled
+// at rows and columns 3::8 (DROID-SLAM train.py: disp0 = disps_est[-1][:, :, 3::8, 3::8]), detached.
+at::Tensor restart_disparity(const at::Tensor& upsampled);
 
 class DataParallel;
 
