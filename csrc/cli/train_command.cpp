@@ -25,6 +25,7 @@ const std::string kTrainDefaults = std::string(R"(train:
   lr: 3.5e-4
   weight_decay: 1.0e-5
   optimizer: adamw          # adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)
+  ddp_gradients: per_rank   # per_rank (DROID-SLAM's DDP: the gradient gate sees one rank's clips) | global_batch
   pct_start: 0.01
   anneal: cos               # cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear
   clip_norm: 2.5
@@ -72,6 +73,7 @@ train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
   o.trainer.clip_norm = c.get_double("train.clip_norm");
   o.trainer.weight_decay = c.get_double("train.weight_decay");
   o.trainer.optimizer = train::parse_optimizer(c.get_string("train.optimizer"));
+  o.trainer.ddp_gradients = train::parse_ddp_gradients(c.get_string("train.ddp_gradients"));
   o.trainer.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
   o.trainer.schedule.max_lr = c.get_double("train.lr");
   o.trainer.schedule.total_steps = c.get_int("train.steps");

@@ -60,6 +60,12 @@ OptimizerKind parse_optimizer(const std::string& name) {
   throw Error("unknown optimizer '" + name + "' (train.optimizer: use adamw or sgd)");
 }
 
+DdpGradients parse_ddp_gradients(const std::string& name) {
+  if (name == "per_rank") return DdpGradients::kPerRank;
+  if (name == "global_batch") return DdpGradients::kGlobalBatch;
+  throw Error("unknown data-parallel gradient mode '" + name + "' (train.ddp_gradients: use per_rank or global_batch)");
+}
+
 const char* optimizer_name(OptimizerKind kind) { return kind == OptimizerKind::kSgd ? "sgd" : "adamw"; }
 
 void TrainerOptions::Check() const {
@@ -188,10 +194,11 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
     report.flow_loss += flow_total.item<double>();
     // A non-finite loss skips this rank's backward (its gradients would be garbage); the step is skipped below.
     if (std::isfinite(loss_value)) {
-      // Data-parallel: each rank's loss is its share of the global batch mean, so every gradient entry is the one
-      // the global batch would have; elementwise operations on gradients (the update heads' gradient gate) then
-      // act as in one process, and the sum over the ranks is the global batch's gradient.
-      (parallel_ != nullptr ? loss / static_cast<double>(parallel_->world_size()) : loss).backward();
+      // Data-parallel, global_batch: each rank's loss is its share of the global batch mean, so every gradient entry
+      // (at the gradient gate too) is the one the global batch would have, and the sum over the ranks is the global
+      // batch's gradient. per_rank: the unscaled loss, averaged after the backward (DdpGradients).
+      const bool share = parallel_ != nullptr && options_.ddp_gradients == DdpGradients::kGlobalBatch;
+      (share ? loss / static_cast<double>(parallel_->world_size()) : loss).backward();
     } else {
       losses_finite = false;
     }
@@ -213,7 +220,16 @@ StepReport Trainer::train_step(const TrainBatch& batch) {
     report.rotation_error_deg = means[4];
     report.translation_error = means[5];
     report.flow_epe = means[6];
-    if (!report.skipped) parallel_->sum_gradients(parameters);
+    if (!report.skipped) {
+      parallel_->sum_gradients(parameters);
+      if (options_.ddp_gradients == DdpGradients::kPerRank) {
+        at::NoGradGuard no_grad;
+        const double inverse_world = 1.0 / static_cast<double>(parallel_->world_size());
+        for (const at::Tensor& p : parameters) {
+          if (p.grad().defined()) p.grad().mul_(inverse_world);
+        }
+      }
+    }
   }
   if (report.skipped) {
     optimizer_->optimizer->zero_grad();

@@ -1,6 +1,7 @@
 // Data-parallel training over Gloo: two ranks (this test binary and a copy of it started as rank 1, meeting through
-// a FileStore) with one clip each against one process that trains on both clips as a batch. What the mathematics
-// fixes is asserted: the step-0 gradients (summed over the ranks, clipped) equal the batch's up to float32
+// a FileStore) with one clip each against their one-process equivalents: for train.ddp_gradients = global_batch one
+// process that trains on both clips as a batch, for per_rank the mean of the two clips' separate gradients. What the
+// mathematics fixes is asserted: the step-0 gradients (summed over the ranks, clipped) equal the batch's up to float32
 // summation-order rounding, one plain SGD step (linear in the gradient) moves the weights alike up to lr times that
 // rounding, both ranks hold identical bits, and a non-finite loss on one rank skips the step on both. AdamW's
 // agreement over a few steps is reported, not asserted: its first updates are ±lr whatever the gradient's size, so
@@ -64,18 +65,35 @@ using trainer_testing::seeded_model;
 using trainer_testing::small_trainer_options;
 
 struct RankResult {
-  std::vector<at::Tensor> sgd_parameters;   // after one plain SGD step
+  std::vector<at::Tensor> per_rank_gradients;  // per_rank, step 0, unclipped: averaged over the ranks
+  std::vector<at::Tensor> sgd_parameters;   // global_batch: after one plain SGD step
   std::vector<at::Tensor> first_gradients;  // of that step: summed over the ranks and clipped
   StepReport sgd_report;
   std::vector<at::Tensor> parameters;       // after kSteps AdamW steps
   std::vector<StepReport> reports;
 };
 
+// global_batch (the one-process batch is its equivalent) unless the test asks for per_rank.
+TrainerOptions global_batch_options() {
+  TrainerOptions options = small_trainer_options();
+  options.ddp_gradients = DdpGradients::kGlobalBatch;
+  return options;
+}
+
 // One SGD step of lr(0) = 0.01 (moves a weight by up to 0.01·2.5, far above the rounding checked below).
 TrainerOptions sgd_trainer_options() {
-  TrainerOptions options = small_trainer_options();
+  TrainerOptions options = global_batch_options();
   options.optimizer = OptimizerKind::kSgd;
   options.schedule.max_lr = 0.01 * options.schedule.div_factor;
+  return options;
+}
+
+// per_rank without clipping, so that the averaged gradient can be compared with the mean of per-clip gradients
+// (clipping scales by the norm of the whole average).
+TrainerOptions per_rank_options() {
+  TrainerOptions options = sgd_trainer_options();
+  options.ddp_gradients = DdpGradients::kPerRank;
+  options.clip_norm = 1e30;
   return options;
 }
 
@@ -110,17 +128,20 @@ std::vector<at::Tensor> gradients_of(net::HybridFlowNet& model) {
 }
 
 // Rank `rank` of 2 on its own clip (rank r reads clip r), from models initialised differently on each rank (the
-// broadcast must make them equal): one SGD step, then kSteps AdamW steps.
+// broadcast must make them equal): one per_rank SGD step, one global_batch SGD step, then kSteps AdamW steps.
 RankResult run_rank(const std::filesystem::path& dir, int64_t rank) {
   auto parallel = std::make_shared<DataParallel>(dir / "store", rank, 2, c10::Device(c10::kCPU),
                                                  std::chrono::seconds(120));
   EXPECT_EQ(parallel->backend_name(), "gloo");
   RankResult result;
+  Trainer per_rank(seeded_model(rank == 0 ? 1 : 99), per_rank_options(), parallel);
+  per_rank.train_step(make_clip(rank));
+  result.per_rank_gradients = gradients_of(per_rank.model());
   Trainer sgd(seeded_model(rank == 0 ? 1 : 99), sgd_trainer_options(), parallel);
   result.sgd_report = sgd.train_step(make_clip(rank));
   result.first_gradients = gradients_of(sgd.model());
   result.sgd_parameters = parameters_of(sgd.model());
-  Trainer trainer(seeded_model(rank == 0 ? 1 : 99), small_trainer_options(), parallel);
+  Trainer trainer(seeded_model(rank == 0 ? 1 : 99), global_batch_options(), parallel);
   for (int64_t step = 0; step < kSteps; ++step) {
     result.reports.push_back(trainer.train_step(make_clip(rank, rank == 1 && step == kNonFiniteStep)));
   }
@@ -197,9 +218,28 @@ TEST(DataParallel, TwoGlooRanksMatchOneProcessWithBothClipsAsABatch) {
   // Both ranks applied the same summed gradient to the same broadcast weights: identical bits.
   EXPECT_EQ(max_abs_difference(rank0.sgd_parameters, rank1_sgd_parameters), 0.0);
 
+  // per_rank: the mean of the two clips' own (unscaled, unclipped) gradients, to the same summation bound.
+  std::vector<at::Tensor> per_clip_mean;
+  for (int64_t clip = 0; clip < 2; ++clip) {
+    Trainer alone(seeded_model(1), per_rank_options());
+    alone.train_step(make_clip(clip));
+    const std::vector<at::Tensor> g = gradients_of(alone.model());
+    if (per_clip_mean.empty()) {
+      for (const at::Tensor& t : g) per_clip_mean.push_back(t / 2.0);
+    } else {
+      for (size_t k = 0; k < g.size(); ++k) per_clip_mean[k] += g[k] / 2.0;
+    }
+  }
+  const double per_rank_scale = max_abs(per_clip_mean);
+  const double per_rank_difference = max_abs_difference(rank0.per_rank_gradients, per_clip_mean);
+  std::cout << "per_rank step-0 gradients: largest difference " << per_rank_difference << ", largest entry "
+            << per_rank_scale << "\n";
+  EXPECT_GT(per_rank_scale, 0.0);
+  EXPECT_LE(per_rank_difference, tolerance * per_rank_scale);
+
   // AdamW, kSteps steps: the skip decisions and restart draws agree, step 0's loss to rounding, the ranks' weights
   // bit for bit; the agreement with the single process is reported.
-  Trainer single(seeded_model(1), small_trainer_options());
+  Trainer single(seeded_model(1), global_batch_options());
   std::vector<StepReport> reference;
   for (int64_t step = 0; step < kSteps; ++step) {
     reference.push_back(single.train_step(both_clips(make_clip(0), make_clip(1, step == kNonFiniteStep))));

@@ -9,8 +9,8 @@
 // gradient-norm clipping, AdamW (or plain SGD, whose step is linear in the gradient), and the one-cycle learning rate of the next step. The restart draws come from an
 // RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose loss or gradient is not
 // finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group): every rank runs its own
-// clips, backpropagates its loss divided by the world size, the gradients are summed across ranks before clipping
-// (the gradient of the mean over all ranks' clips), and a step is skipped on every rank when any rank's loss or
+// clips, the gradients are combined across ranks before clipping into the gradient of the mean over all ranks' clips
+// (how each rank's backward is scaled: DdpGradients), and a step is skipped on every rank when any rank's loss or
 // gradient is not finite, so the ranks' parameters stay identical.
 #pragma once
 
@@ -33,6 +33,16 @@ enum class OptimizerKind { kAdamW, kSgd };
 OptimizerKind parse_optimizer(const std::string& name);  // "adamw" | "sgd"
 const char* optimizer_name(OptimizerKind kind);
 
+// Data parallelism: what each rank backpropagates, and so what the update heads' 0.01 gradient gate sees.
+//   kPerRank: its own loss, unscaled; the gradients are averaged over the ranks after the backward. The gate sees one
+//     rank's clips, as in DROID-SLAM's train.py (DistributedDataParallel averages after each rank's backward), which
+//     the paper's numbers come from. One process equivalent: the mean of per-clip gradients.
+//   kGlobalBatch: its loss divided by the world size; the gradients are summed. Every gradient entry, at the gate too,
+//     is the one of one process training on all ranks' clips as a batch.
+// The two differ only where the gate acts.
+enum class DdpGradients { kPerRank, kGlobalBatch };
+DdpGradients parse_ddp_gradients(const std::string& name);  // "per_rank" | "global_batch"
+
 struct TrainerOptions {
   int64_t iterations = 15;            // update iterations per run of a clip (≥ 1)
   double gamma = 0.9;                 // weight γ^(n−k−1) of iteration k of n, in (0, 1]
@@ -41,6 +51,7 @@ struct TrainerOptions {
   double clip_norm = 2.5;             // gradient-norm clip (> 0)
   double weight_decay = 1e-5;         // ≥ 0; the learning rate comes from `schedule`
   OptimizerKind optimizer = OptimizerKind::kAdamW;
+  DdpGradients ddp_gradients = DdpGradients::kPerRank;
   OneCycleOptions schedule;
   uint64_t seed = 0;
   void Check() const;
