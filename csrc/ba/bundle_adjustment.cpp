@@ -126,7 +126,9 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
           geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
       poses = at::cat({fixed_part, moved}, 1);
     }
-    disps = (disps + solution.dz.to(disps.scalar_type()).view(disps.sizes())).clamp_min(options.min_disp);
+    disps = disps + solution.dz.to(disps.scalar_type()).view(disps.sizes());
+    if (options.reset_disp_above > 0) disps = at::where(disps > options.reset_disp_above, at::zeros_like(disps), disps);
+    disps = disps.clamp_min(options.min_disp);
     ++result.summary.steps;
   }
   result.poses = poses;

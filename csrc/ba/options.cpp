@@ -28,7 +28,8 @@ std::string BaOptions::Validate() const {
       !finite_at_least("eta_factor", eta_factor, 0.0, false) ||
       !finite_at_least("geometry_tau", geometry_tau, 0.0, true) ||
       !finite_at_least("weight_scale", weight_scale, 0.0, true) ||
-      !finite_at_least("min_disp", min_disp, 0.0, false)) {
+      !finite_at_least("min_disp", min_disp, 0.0, false) ||
+      !finite_at_least("reset_disp_above", reset_disp_above, 0.0, false)) {
     return out.str();
   }
   return {};

@@ -21,6 +21,8 @@ namespace fslam::train {
 namespace {
 
 constexpr int64_t kCheckpointFormatVersion = 1;
+// DROID-SLAM's training BA (geom/ba.py BA) sets inverse depths above 10 to 0 after every step.
+constexpr double kTrainingDispReset = 10.0;
 
 // splitmix64 of (seed, step): independent, reproducible streams per optimiser step.
 uint64_t step_seed(uint64_t seed, int64_t step) {
@@ -104,8 +106,11 @@ void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, ne
                           int64_t iterations, const IterationCallback& after_iteration) {
   const net::FrameFeatures features = model->encode(batch.images);
   const corr::CorrBlock correlation(features.descriptor, batch.ii, batch.jj, model->options().corr);
+  const net::HybridFlowNetImpl::CorrelationLookup lookup = [&correlation](const at::Tensor& coords) { return correlation(coords); };
+  ba::BaOptions ba = model->options().ba;
+  ba.reset_disp_above = kTrainingDispReset;
   for (int64_t k = 0; k < iterations; ++k) {
-    const net::StepOutput out = model->step(state, correlation, features);
+    const net::StepOutput out = model->step(state, lookup, features, ba);
     after_iteration(k, state, out);
   }
 }

@@ -289,6 +289,33 @@ TEST(BundleAdjustment, TorchRepeatsBitForBitAtOneThreadCountAndAgreesAcrossCount
   EXPECT_TRUE(at::allclose(a.disps, b.disps, 0, 1e-4 * b.disps.abs().max().item<double>()));
 }
 
+// reset_disp_above (DROID-SLAM geom/ba.py, training): with every weight 0 and η = 1 the step is Δd = 0, so the
+// rule alone acts: 0.5 stays, 12 > 10 becomes 0 and is then clamped to min_disp; off (0), 12 stays.
+TEST(BundleAdjustment, InverseDepthsAboveTheResetThresholdRestartFromMinDisp) {
+  SceneOptions o;
+  o.frames = 3;
+  const Scene s = testing::make_scene(o);
+  at::Tensor disps = at::full(s.disps.sizes(), 0.5, s.disps.options());
+  disps[0][2][3][4] = 12.0;
+  BaProblem problem = problem_of(s, s.poses, disps, 1.0);
+  problem.weight = at::zeros_like(s.weight);
+  for (const Implementation implementation : {Implementation::kTorch, Implementation::kFused}) {
+    BaOptions options;
+    options.implementation = implementation;
+    options.use_geometry = false;
+    options.reset_disp_above = 10.0;
+    at::NoGradGuard no_grad;
+    const BaResult reset = bundle_adjust(problem, options);
+    EXPECT_DOUBLE_EQ(reset.disps[0][2][3][4].item<double>(), options.min_disp);
+    EXPECT_TRUE(at::allclose(reset.disps[0][0], disps[0][0], 0, 1e-12));
+    options.reset_disp_above = 0.0;
+    EXPECT_DOUBLE_EQ(bundle_adjust(problem, options).disps[0][2][3][4].item<double>(), 12.0);
+  }
+  BaOptions bad;
+  bad.reset_disp_above = -1.0;
+  EXPECT_THROW(bad.Check(), fslam::Error);
+}
+
 // The two implementations build the same reduced system and take the same steps.
 TEST(BundleAdjustment, FusedAgreesWithTorch) {
   for (const at::ScalarType dtype : {at::kFloat, at::kDouble}) {

@@ -3,7 +3,7 @@
 // Minimises Σ_e Σ_u ω·‖r_flow‖² + (1 − mean ω)·‖r_geo‖² (both scaled by options.weight_scale, the geometry term
 // only where ‖r_geo‖ < τ) over the non-fixed poses and every frame's inverse depth, by options.steps
 // Gauss–Newton / Levenberg–Marquardt steps with the Schur complement on the depths. Poses are updated by the left
-// retraction T ← Exp(ξ)·T, inverse depths by d ← max(d + Δd, min_disp).
+// retraction T ← Exp(ξ)·T, inverse depths by d ← max(d + Δd, min_disp) (d + Δd above reset_disp_above → 0 first).
 //
 // Implementation::kTorch is differentiable by autograd (gradients reach target, weight and eta, and the input
 // poses and disps); Implementation::kFused is the inference path (CPU, or CUDA in a build with CUDA kernels; no

@@ -38,6 +38,10 @@ struct BaOptions {
   double weight_scale = 1e-3;
   // Inverse depths are clamped to ≥ min_disp after every step (DESIGN.md §3). ≥ 0.
   double min_disp = 1e-3;
+  // > 0: inverse depths above it are set to 0 after every step, before the clamp (DROID-SLAM geom/ba.py BA, its
+  // training BA: a point nearer than 1/10 of the normalised scene scale is a divergence, restarted from far away).
+  // 0 = off (DROID-SLAM's inference BA only clamps). Set by the training call site (train::run_graph_iterations).
+  double reset_disp_above = 0;
   Implementation implementation = Implementation::kTorch;
 
   // Empty when the options are usable, otherwise a message naming the field, its value and the constraint.

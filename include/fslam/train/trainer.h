@@ -71,7 +71,8 @@ struct TrainBatch {
 net::GraphState initial_graph_state(const TrainBatch& batch);
 
 // Encodes the batch's frames once and runs `iterations` calls of HybridFlowNet::step on `state` (updated in place),
-// calling `after_iteration(k, state, output)` after iteration k. Shared by training and validation.
+// calling `after_iteration(k, state, output)` after iteration k. Shared by training and validation. The BA is the
+// model's with DROID-SLAM's training rule added: inverse depths above 10 reset to 0 after every BA step.
 using IterationCallback = std::function<void(int64_t, const net::GraphState&, const net::StepOutput&)>;
 void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, net::GraphState& state,
                           int64_t iterations, const IterationCallback& after_iteration);
