@@ -26,7 +26,7 @@ namespace fslam::data {
 namespace fs = std::filesystem;
 
 namespace {
-constexpr const char* kGraphVersion = "fslam-frame-graph-v1";
+constexpr const char* kGraphVersion = "fslam-frame-graph-v2";  // v2: DROID-SLAM's rule (all pairs, both directions)
 
 uint64_t fnv1a(const std::string& text, uint64_t h = 1469598103934665603ULL) {
   for (unsigned char c : text) {
@@ -105,7 +105,7 @@ std::string graph_key(const TartanAirSequence& seq, const TartanAirOptions& opti
   uint64_t h = fnv1a(read_all(seq.dir / "pose_left.txt"));
   for (const fs::path& d : seq.depths) h = fnv1a(d.filename().string() + std::to_string(fs::file_size(d)), h);
   key << kGraphVersion << " frames=" << seq.images.size() << " subsample=" << options.graph_subsample
-      << " max_offset=" << options.max_offset << " min_valid=" << options.min_valid_fraction
+      << " min_valid=" << options.min_valid_fraction
       << " depth_scale=" << options.depth_scale << " hash=" << std::hex << h << "\n";
   return key.str();
 }
@@ -126,7 +126,6 @@ at::Tensor load_depth_scaled(const fs::path& path, double depth_scale) {
 void TartanAirOptions::check() const {
   FSLAM_CHECK(depth_scale > 0, "tartanair: depth_scale must be > 0");
   FSLAM_CHECK(graph_subsample >= 1, "tartanair: graph_subsample must be >= 1");
-  FSLAM_CHECK(max_offset >= 1, "tartanair: max_offset must be >= 1");
   FSLAM_CHECK(min_valid_fraction >= 0 && min_valid_fraction <= 1, "tartanair: min_valid_fraction must be in [0, 1]");
 }
 
@@ -148,12 +147,11 @@ void ClipOptions::check() const {
 at::Tensor compute_frame_graph(const TartanAirSequence& seq, const TartanAirOptions& options) {
   const int64_t n = static_cast<int64_t>(seq.images.size());
   const int64_t s = options.graph_subsample;
-  // Depth at the pixels (s/2 + s·a, s/2 + s·b) — DROID-SLAM's [3::8] for s = 8 — of every frame.
-  struct Grid {
-    std::vector<float> depth;  // [gh·gw], 0 = invalid
-  };
-  std::vector<Grid> grids(static_cast<size_t>(n));
+  // Depth at the pixels (s/2 + s·a, s/2 + s·b) of every frame — DROID-SLAM's [f//2::f] for f = s — with invalid
+  // depth (none, or below 0.01) filled with the mean of the frame's valid subsampled depth.
   int64_t gw = 0, gh = 0;
+  std::vector<std::vector<Eigen::Vector3d>> points(static_cast<size_t>(n));  // camera points of each frame's grid
+  const auto& k = seq.intrinsics;
   for (int64_t f = 0; f < n; ++f) {
     const at::Tensor d = load_depth_scaled(seq.depths[static_cast<size_t>(f)], options.depth_scale)
                              .slice(0, s / 2, at::nullopt, s)
@@ -165,7 +163,26 @@ at::Tensor compute_frame_graph(const TartanAirSequence& seq, const TartanAirOpti
     }
     FSLAM_CHECK(d.size(0) == gh && d.size(1) == gw, seq.depths[static_cast<size_t>(f)].string(),
                 ": depth size differs from the sequence's first depth map");
-    grids[static_cast<size_t>(f)].depth.assign(d.data_ptr<float>(), d.data_ptr<float>() + d.numel());
+    const float* depth = d.data_ptr<float>();
+    double sum = 0;
+    int64_t count = 0;
+    for (int64_t q = 0; q < gh * gw; ++q) {
+      if (depth[q] >= 0.01f) {
+        sum += depth[q];
+        ++count;
+      }
+    }
+    if (count == 0) continue;  // no depth at all: the frame has no points and so no pairs
+    const double fill = sum / static_cast<double>(count);
+    std::vector<Eigen::Vector3d>& frame = points[static_cast<size_t>(f)];
+    frame.reserve(static_cast<size_t>(gh * gw));
+    for (int64_t b = 0; b < gh; ++b) {
+      for (int64_t a = 0; a < gw; ++a) {
+        const double z = depth[b * gw + a] >= 0.01f ? depth[b * gw + a] : fill;
+        const double u = s / 2 + s * a, v = s / 2 + s * b;
+        frame.emplace_back((u - k[2]) / k[0] * z, (v - k[3]) / k[1] * z, z);
+      }
+    }
   }
   std::vector<Eigen::Isometry3d> cam_from_world(static_cast<size_t>(n));
   for (int64_t f = 0; f < n; ++f) {
@@ -175,51 +192,53 @@ at::Tensor compute_frame_graph(const TartanAirSequence& seq, const TartanAirOpti
     t.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
     cam_from_world[static_cast<size_t>(f)] = t;
   }
-  const auto& k = seq.intrinsics;
-  const double u_min = s / 2, u_max = s / 2 + s * (gw - 1), v_min = s / 2, v_max = s / 2 + s * (gh - 1);
-  const double needed = options.min_valid_fraction * static_cast<double>(gh * gw);
-  // rows_per_frame[i] = (j, flow) pairs; frames in parallel, each writing only its own row.
-  std::vector<std::vector<std::pair<int64_t, double>>> rows_per_frame(static_cast<size_t>(n));
+  // DROID-SLAM clamps each pixel's flow at MAX_FLOW = 100 pixels of the subsampled grid.
+  const double max_pixel_flow = 100.0 * static_cast<double>(s);
+  // Σ over frame `from`'s points of the in-front flow magnitude into frame `to`, and how many are in front.
+  auto directed = [&](int64_t from, int64_t to, double& magnitude_sum, int64_t& in_front) {
+    const Eigen::Isometry3d to_from =
+        cam_from_world[static_cast<size_t>(to)] * cam_from_world[static_cast<size_t>(from)].inverse();
+    for (const Eigen::Vector3d& p : points[static_cast<size_t>(from)]) {
+      const Eigen::Vector3d x = to_from * p;
+      if (x.z() <= geom::kMinDepth * p.z()) continue;  // the homogeneous depth ratio z_j / z_i
+      const double uj = k[0] * x.x() / x.z() + k[2], vj = k[1] * x.y() / x.z() + k[3];
+      const double ui = k[0] * p.x() / p.z() + k[2], vi = k[1] * p.y() / p.z() + k[3];
+      magnitude_sum += std::min(std::hypot(uj - ui, vj - vi), max_pixel_flow);
+      ++in_front;
+    }
+  };
+  // DROID-SLAM (data_readers/rgbd_utils.py compute_distance_matrix_flow): every pair of the sequence, the mean over
+  // both directions of the in-front pixels' flow, the pair kept when at least min_valid_fraction of both directions'
+  // pixels are in front. Symmetric: pair_rows[i] holds (j, flow) for j > i, frames in parallel.
+  const double needed = options.min_valid_fraction * static_cast<double>(2 * gh * gw);
+  std::vector<std::vector<std::pair<int64_t, double>>> pair_rows(static_cast<size_t>(n));
   parallel_chunks(n, 1, [&](int64_t begin, int64_t end) {
-    std::vector<Eigen::Vector3d> points;
     for (int64_t i = begin; i < end; ++i) {
-      // Frame i's subsampled pixels as camera points.
-      points.clear();
-      const std::vector<float>& depth = grids[static_cast<size_t>(i)].depth;
-      for (int64_t b = 0; b < gh; ++b) {
-        for (int64_t a = 0; a < gw; ++a) {
-          const double z = depth[static_cast<size_t>(b * gw + a)];
-          if (!(z > 0)) continue;
-          const double u = s / 2 + s * a, v = s / 2 + s * b;
-          points.emplace_back((u - k[2]) / k[0] * z, (v - k[3]) / k[1] * z, z);
-        }
-      }
-      const Eigen::Isometry3d world_from_i = cam_from_world[static_cast<size_t>(i)].inverse();
-      for (int64_t j = std::max<int64_t>(0, i - options.max_offset); j <= std::min(n - 1, i + options.max_offset); ++j) {
-        if (j == i) continue;
-        const Eigen::Isometry3d j_from_i = cam_from_world[static_cast<size_t>(j)] * world_from_i;
+      if (points[static_cast<size_t>(i)].empty()) continue;
+      for (int64_t j = i + 1; j < n; ++j) {
+        if (points[static_cast<size_t>(j)].empty()) continue;
         double sum = 0;
         int64_t valid = 0;
-        for (const Eigen::Vector3d& p : points) {
-          const Eigen::Vector3d x = j_from_i * p;
-          if (x.z() <= geom::kMinDepth * p.z()) continue;  // the homogeneous depth ratio z_j / z_i
-          const double uj = k[0] * x.x() / x.z() + k[2], vj = k[1] * x.y() / x.z() + k[3];
-          if (uj < u_min || uj > u_max || vj < v_min || vj > v_max) continue;
-          const double ui = k[0] * p.x() / p.z() + k[2], vi = k[1] * p.y() / p.z() + k[3];
-          sum += std::hypot(uj - ui, vj - vi);
-          ++valid;
-        }
+        directed(i, j, sum, valid);
+        directed(j, i, sum, valid);
         if (valid > 0 && static_cast<double>(valid) >= needed) {
-          rows_per_frame[static_cast<size_t>(i)].emplace_back(j, sum / static_cast<double>(valid));
+          pair_rows[static_cast<size_t>(i)].emplace_back(j, sum / static_cast<double>(valid));
         }
       }
     }
   });
+  std::vector<std::vector<std::pair<int64_t, double>>> rows_per_frame(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    for (const auto& [j, flow] : pair_rows[static_cast<size_t>(i)]) {
+      rows_per_frame[static_cast<size_t>(i)].emplace_back(j, flow);
+      rows_per_frame[static_cast<size_t>(j)].emplace_back(i, flow);
+    }
+  }
   std::vector<double> rows;
   for (int64_t i = 0; i < n; ++i) {
-    for (const auto& [j, flow] : rows_per_frame[static_cast<size_t>(i)]) {
-      rows.insert(rows.end(), {static_cast<double>(i), static_cast<double>(j), flow});
-    }
+    std::vector<std::pair<int64_t, double>>& row = rows_per_frame[static_cast<size_t>(i)];
+    std::sort(row.begin(), row.end());
+    for (const auto& [j, flow] : row) rows.insert(rows.end(), {static_cast<double>(i), static_cast<double>(j), flow});
   }
   return at::tensor(rows, at::kDouble).view({-1, 3});
 }

@@ -71,15 +71,21 @@ class TartanAirDatasetTest : public ::testing::Test {
 };
 fs::path* TartanAirDatasetTest::root_ = nullptr;
 
-// Mean induced flow of pair (i, j) by the geometry layer (geom::induced_flow) on the depth subsampled at pixels
-// (s/2 + s·a, s/2 + s·b), whose grid intrinsics are (fx/s, fy/s, (cx − s/2)/s, (cy − s/2)/s); flow × s = pixels.
+// DROID-SLAM's rule (data_readers/rgbd_utils.py compute_distance_matrix_flow) written out with the geometry layer
+// (geom::project_edges): depth subsampled at pixels (s/2 + s·a, s/2 + s·b), invalid depth (< 0.01) filled with the
+// frame's valid mean; grid intrinsics (fx/s, fy/s, (cx − s/2)/s, (cy − s/2)/s); the flows i→j and j→i, each pixel's
+// magnitude clamped at 100 grid px; mean over the in-front pixels of both directions (× s = pixels), and the
+// fraction of both directions' pixels in front.
 double reference_mean_flow(const TartanAirSequence& seq, int64_t i, int64_t j, int64_t s, double depth_scale,
                            double* valid_fraction) {
   auto grid_disp = [&](int64_t f) {
-    const at::Tensor depth = (io::read_npy(seq.depths[f]).to(at::kFloat) / depth_scale)
-                                 .slice(0, s / 2, at::nullopt, s)
-                                 .slice(1, s / 2, at::nullopt, s);
-    return at::where(depth > 0, depth.reciprocal(), at::zeros_like(depth));
+    at::Tensor depth = (io::read_npy(seq.depths[f]).to(at::kFloat) / depth_scale)
+                           .slice(0, s / 2, at::nullopt, s)
+                           .slice(1, s / 2, at::nullopt, s);
+    depth = at::where(at::isfinite(depth), depth, at::zeros_like(depth));
+    const at::Tensor valid = depth >= 0.01;
+    const at::Tensor mean = depth.masked_select(valid).mean();
+    return at::where(valid, depth, mean).reciprocal();
   };
   const at::Tensor disps = at::stack({grid_disp(i), grid_disp(j)}).unsqueeze(0);
   std::vector<float> p;
@@ -91,11 +97,15 @@ double reference_mean_flow(const TartanAirSequence& seq, int64_t i, int64_t j, i
                   static_cast<float>((k[3] - s / 2) / s)})
           .view({1, 1, 4})
           .expand({1, 2, 4});
-  const geom::InducedFlow flow =
-      geom::induced_flow(poses, disps, grid_k, at::tensor({int64_t{0}}), at::tensor({int64_t{1}}));
-  const at::Tensor valid = flow.valid[0][0] & (disps[0][0] > 0);
-  *valid_fraction = valid.to(at::kDouble).mean().item<double>();
-  return (flow.flow[0][0].norm(2, -1) * s).masked_select(valid).to(at::kDouble).mean().item<double>();
+  const geom::EdgeProjection projection = geom::project_edges(
+      poses, disps, grid_k, at::tensor({int64_t{0}, int64_t{1}}), at::tensor({int64_t{1}, int64_t{0}}), false);
+  const at::Tensor grid = at::stack(at::meshgrid({at::arange(disps.size(2), at::kFloat),
+                                                  at::arange(disps.size(3), at::kFloat)}, "ij")).flip(0)
+                              .permute({1, 2, 0});
+  const at::Tensor magnitude = (projection.coords[0] - grid).norm(2, -1).clamp_max(100.0);
+  const at::Tensor in_front = projection.in_front[0];
+  *valid_fraction = in_front.to(at::kDouble).mean().item<double>();
+  return (magnitude * s).masked_select(in_front).to(at::kDouble).mean().item<double>();
 }
 
 TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionKey) {
@@ -112,11 +122,12 @@ TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionK
     cache_files += name.rfind("frame_graph_", 0) == 0 && entry.path().extension() == ".npy";
   }
   EXPECT_EQ(cache_files, 1);
-  // Every pair within max_offset is either in the graph with the reference flow, or below the validity threshold.
+  // Every pair, however far apart, is either in the graph with the reference flow, or below the validity threshold;
+  // the graph is symmetric.
   int checked = 0;
   for (int64_t i : {0, 7, 20, 39}) {
     std::map<int64_t, float> row(seq.graph[i].begin(), seq.graph[i].end());
-    for (int64_t j : {i - 9, i - 1, i + 1, i + 3, i + 12}) {
+    for (int64_t j : {i - 39, i - 9, i - 1, i + 1, i + 3, i + 12, i + 39}) {
       if (j < 0 || j >= 40) continue;
       double fraction = 0;
       const double flow = reference_mean_flow(seq, i, j, options.graph_subsample, options.depth_scale, &fraction);
@@ -126,6 +137,8 @@ TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionK
       }
       ASSERT_EQ(row.count(j), 1u) << i << "," << j << " valid " << fraction;
       EXPECT_NEAR(row[j], flow, 1e-3 * flow + 1e-2) << i << "," << j;
+      std::map<int64_t, float> back(seq.graph[j].begin(), seq.graph[j].end());
+      EXPECT_EQ(back[i], row[j]) << j << "," << i;
       ++checked;
     }
   }
@@ -140,7 +153,7 @@ TEST_F(TartanAirDatasetTest, FrameGraphMatchesAReferenceAndIsCachedWithAVersionK
   EXPECT_EQ(again.sequences()[0].graph, seq.graph);
   // Other parameters → another key → rebuilt.
   TartanAirOptions other = options;
-  other.graph_subsample = 16;
+  other.graph_subsample = 8;
   EXPECT_FALSE(TartanAirDataset(*root_, Split::kAll, other).sequences()[0].graph_from_cache);
   // ... in its own file: the first parameters' cache is still there.
   EXPECT_TRUE(TartanAirDataset(*root_, Split::kAll, options).sequences()[0].graph_from_cache);

@@ -5,10 +5,12 @@
 // <scene>/<Easy|Hard>/<Pxxx>/; `fslam synth`: synth_NNN/Easy/P000/). Depth and translation are divided by
 // `depth_scale` (5, as DROID-SLAM). Poses are world→camera after the NED reorder + inversion of the sequence reader.
 //
-// Frame graph: for frames i, j with 0 < |i − j| ≤ max_offset, the mean magnitude (full-resolution pixels) of the
-// flow induced in i's pixels by i's depth and the two poses, computed on the depth subsampled every
-// `graph_subsample` pixels with the intrinsics divided alike; pairs where fewer than min_valid_fraction of the
-// subsampled pixels project validly (in front, inside) are left out. Cached next to the data as
+// Frame graph (DROID-SLAM's data_readers/rgbd_utils.py compute_distance_matrix_flow): for every pair i ≠ j of the
+// sequence, the mean magnitude (full-resolution pixels, each clamped at 100 grid pixels) of the flow induced in i's
+// pixels by i's depth towards j and in j's pixels towards i, over the pixels that stay in front (z_j/z_i > 0.2),
+// computed on the depth subsampled every `graph_subsample` pixels, invalid depth (none, < 0.01) filled with the
+// frame's mean; symmetric; pairs where fewer than min_valid_fraction of both directions' pixels are in front are
+// left out. Cached next to the data as
 // frame_graph_<hash>.npy ([K, 3] float64 rows i, j, flow) + frame_graph_<hash>.key, where the key text holds a
 // format version, the graph parameters and a hash of pose_left.txt and of the depth files' names and sizes, and
 // <hash> is the key's hash: another key (other parameters, edited data) finds no cache and rebuilds; processes with
@@ -33,9 +35,8 @@ namespace fslam::data {
 
 struct TartanAirOptions {
   double depth_scale = 5.0;           // depth and translations divided by this
-  int64_t graph_subsample = 8;        // pixel stride of the depth used for the frame graph
-  int64_t max_offset = 64;            // graph pairs |i − j| ≤ max_offset
-  double min_valid_fraction = 0.3;    // pairs with fewer valid subsampled pixels are left out of the graph
+  int64_t graph_subsample = 16;       // pixel stride of the depth used for the frame graph (DROID-SLAM's f = 16)
+  double min_valid_fraction = 0.7;    // pairs with fewer in-front subsampled pixels (both directions) are left out
   // Held-out sequences: relative paths under the root ("scene/Easy/P001") or their prefixes. Also read from
   // <root>/validation.txt (one per line) when that file exists.
   std::vector<std::string> validation;
