@@ -76,9 +76,14 @@ void TrainingRunOptions::Check() const {
   FSLAM_CHECK(validate_every >= 0, "train.validate_every must be >= 0 (0: never), got ", validate_every);
   FSLAM_CHECK(validation_clips >= 1, "train.validation_clips must be >= 1, got ", validation_clips);
   model.Check();
-  FSLAM_CHECK(model.prior != net::PriorKind::kFoundationStereo || !prior_weights.empty(),
-              "train: prior 'foundationstereo' needs model.prior_weights (convert the official checkpoint with "
-              "tools/convert_foundationstereo.py)");
+  if (model.prior == net::PriorKind::kFoundationStereo) {
+    FSLAM_CHECK(!prior_weights.empty(),
+                "train: model.prior 'foundationstereo' needs model.prior_weights, which is unset (convert the official "
+                "FoundationStereo checkpoint with tools/convert_foundationstereo.py and set model.prior_weights to "
+                "its output; configs/train/tartanair_no_prior.yaml trains without the prior)");
+    FSLAM_CHECK(fs::is_regular_file(prior_weights), "train: model.prior_weights '", prior_weights.string(),
+                "' does not exist (make it with tools/convert_foundationstereo.py from the official checkpoint)");
+  }
   trainer.Check();
   dataset.check();
   clip.check();

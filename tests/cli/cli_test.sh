@@ -53,6 +53,15 @@ case "$CASE" in
     expect_failure "train.stepz" "$FSLAM" train train.stepz=3
     expect_failure "data_root" "$FSLAM" train
     expect_failure "unknown prior" "$FSLAM" train train.data_root=/nonexistent model.prior=midas
+    # The paper's recipe needs the converted FoundationStereo weights: unset or missing, the error names the key and
+    # the converter.
+    recipe="$(dirname "$0")/../../configs/train/tartanair.yaml"
+    expect_failure "model.prior_weights" "$FSLAM" train --config "$recipe" train.data_root="$TMP"
+    expect_failure "tools/convert_foundationstereo.py" "$FSLAM" train --config "$recipe" train.data_root="$TMP"
+    expect_failure "$TMP/none.pt" "$FSLAM" train --config "$recipe" train.data_root="$TMP" model.prior_weights="$TMP/none.pt"
+    # The ablation config resolves and needs no weights: it gets as far as the (empty) data root.
+    expect_failure "no TartanAir sequence" "$FSLAM" train --config "$(dirname "$0")/../../configs/train/tartanair_no_prior.yaml" \
+      train.data_root="$TMP"
     ;;
   train_nproc)
     # Two Gloo workers on this machine: both train, only rank 0 writes the log and checkpoints; a failing worker
