@@ -118,6 +118,7 @@ void add_train_command(CLI::App& app) {
     const io::Config config = resolve_config(kTrainDefaults, "train", *options);
     train::TrainingRunOptions run = to_run_options(config, *resume);
     const std::optional<train::DistributedEnvironment> environment = train::distributed_environment_from_env();
+    run.device = train::training_device(config.get_string("runtime.device"), environment ? environment->local_rank : 0);
     if (*nproc > 1 && !environment) {
       spdlog::info("train: starting {} data-parallel workers", *nproc);
       train::WorkerLaunchOptions launch;
@@ -126,13 +127,13 @@ void add_train_command(CLI::App& app) {
       return;
     }
     if (environment && environment->world_size > 1) {
-      run.parallel = std::make_shared<train::DataParallel>(*environment, c10::Device(c10::kCPU));
+      run.parallel = std::make_shared<train::DataParallel>(*environment, run.device);
       spdlog::info("train: rank {} of {} ({})", run.parallel->rank(), run.parallel->world_size(),
                    run.parallel->backend_name());
     }
     const StopOnSignal stop;  // SIGINT/SIGTERM: checkpoint and stop
-    spdlog::info("train: data {}, output {}, {} steps{}", run.data_root.string(), run.output_dir.string(),
-                 run.trainer.schedule.total_steps, *resume ? " (resuming)" : "");
+    spdlog::info("train: data {}, output {}, {} steps on {}{}", run.data_root.string(), run.output_dir.string(),
+                 run.trainer.schedule.total_steps, run.device.str(), *resume ? " (resuming)" : "");
     const train::TrainingRunSummary summary = train::run_training(
         run,
         [](const train::TrainingProgress& p) {

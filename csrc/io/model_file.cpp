@@ -71,7 +71,7 @@ torch::serialize::InputArchive open_archive(const std::filesystem::path& path) {
   FSLAM_CHECK(std::filesystem::is_regular_file(path), "model file ", quoted(path), " is not a regular file");
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path.string());
+    archive.load_from(path.string(), c10::Device(c10::kCPU));  // a checkpoint written on CUDA reads anywhere
   } catch (const c10::Error& error) {
     throw Error("cannot read model file " + quoted(path) + ": not a torch archive, or truncated or corrupted (" +
                 first_line(error.what_without_backtrace()) + ")");

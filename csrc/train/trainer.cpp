@@ -85,6 +85,20 @@ struct Trainer::Optimizer {
   std::unique_ptr<torch::optim::Optimizer> optimizer;
 };
 
+TrainBatch batch_on_device(const TrainBatch& batch, c10::Device device) {
+  if (batch.images.device() == device) return batch;
+  const bool pin = device.is_cuda() && batch.images.device().is_cpu();
+  auto move = [&](const at::Tensor& t) { return (pin ? t.pin_memory() : t).to(device, /*non_blocking=*/pin); };
+  TrainBatch out;
+  out.images = move(batch.images);
+  out.poses = move(batch.poses);
+  out.disps = move(batch.disps);
+  out.intrinsics = move(batch.intrinsics);
+  out.ii = move(batch.ii);
+  out.jj = move(batch.jj);
+  return out;
+}
+
 net::GraphState initial_graph_state(const TrainBatch& batch) {
   net::GraphState state;
   state.poses = batch.poses.narrow(1, 1, 1).expand_as(batch.poses).clone();
@@ -117,7 +131,7 @@ void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, ne
 
 Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_ptr<DataParallel> parallel)
     : model_(std::move(model)), options_(std::move(options)), schedule_(options_.schedule),
-      parallel_(std::move(parallel)) {
+      parallel_(std::move(parallel)), device_(model_->parameters().front().device()) {
   options_.Check();
   if (parallel_ != nullptr) {
     at::NoGradGuard no_grad;
@@ -141,8 +155,9 @@ Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_p
 
 Trainer::~Trainer() = default;
 
-StepReport Trainer::train_step(const TrainBatch& batch) {
-  check_batch(batch);
+StepReport Trainer::train_step(const TrainBatch& host_batch) {
+  check_batch(host_batch);
+  const TrainBatch batch = batch_on_device(host_batch, device_);
   FSLAM_CHECK(step_ < options_.schedule.total_steps, "training already reached its total_steps (",
               options_.schedule.total_steps, ")");
   model_->train();
@@ -268,11 +283,12 @@ void Trainer::save_checkpoint(const std::filesystem::path& path, const std::stri
 
 namespace {
 
-torch::serialize::InputArchive open_checkpoint(const std::filesystem::path& path) {
+// Tensors are mapped onto `device` whatever device wrote them.
+torch::serialize::InputArchive open_checkpoint(const std::filesystem::path& path, c10::Device device) {
   FSLAM_CHECK(std::filesystem::exists(path), "checkpoint '", path.string(), "' does not exist");
   torch::serialize::InputArchive archive;
   try {
-    archive.load_from(path.string());
+    archive.load_from(path.string(), device);
   } catch (const c10::Error& error) {
     throw Error("cannot read checkpoint '" + path.string() + "' (truncated or not an fslam checkpoint): " +
                 error.what_without_backtrace());
@@ -294,7 +310,7 @@ int64_t read_int(torch::serialize::InputArchive& archive, const char* key, const
 }  // namespace
 
 int64_t Trainer::load_checkpoint(const std::filesystem::path& path) {
-  torch::serialize::InputArchive archive = open_checkpoint(path);
+  torch::serialize::InputArchive archive = open_checkpoint(path, device_);
   c10::IValue prior;
   FSLAM_CHECK(archive.try_read("prior", prior) && prior.isString(), "checkpoint '", path.string(), "' has no 'prior'");
   FSLAM_CHECK(prior.toStringRef() == net::prior_kind_name(model_->options().prior), "checkpoint '", path.string(),
@@ -323,7 +339,7 @@ int64_t Trainer::load_checkpoint(const std::filesystem::path& path) {
 }
 
 std::string read_checkpoint_config(const std::filesystem::path& path) {
-  torch::serialize::InputArchive archive = open_checkpoint(path);
+  torch::serialize::InputArchive archive = open_checkpoint(path, c10::Device(c10::kCPU));
   c10::IValue config;
   FSLAM_CHECK(archive.try_read("config", config) && config.isString(), "checkpoint '", path.string(),
               "' has no config");

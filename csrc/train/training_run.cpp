@@ -1,6 +1,7 @@
 #include "fslam/train/training_run.h"
 
 #include <ATen/ATen.h>
+#include <torch/cuda.h>
 
 #include <chrono>
 #include <cstdio>
@@ -66,6 +67,35 @@ void append_validation_csv(const fs::path& path, int64_t step, const ValidationR
 
 }  // namespace
 
+void check_training_device(c10::Device device) {
+  FSLAM_CHECK(device.is_cpu() || device.is_cuda(), "train: runtime.device ", device.str(),
+              " is neither the CPU nor a CUDA device");
+  if (device.is_cpu()) return;
+  const int64_t count = torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
+  FSLAM_CHECK(count > 0, "train: runtime.device is ", device.str(),
+              " but no CUDA device is present (use runtime.device=cpu)");
+  FSLAM_CHECK(device.index() >= 0 && device.index() < count, "train: runtime.device is ", device.str(),
+              " but this machine has ", count, " CUDA device(s)");
+}
+
+c10::Device training_device(const std::string& name, int64_t local_rank) {
+  const int64_t count = torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
+  c10::Device device(c10::kCPU);
+  if (name == "auto") {
+    if (count > 0) device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(local_rank));
+  } else if (name == "cuda") {
+    device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(local_rank));
+  } else if (name != "cpu") {
+    try {
+      device = c10::Device(name);
+    } catch (const c10::Error&) {
+      throw Error("train: runtime.device '" + name + "' is not a device (use auto, cpu, cuda or cuda:N)");
+    }
+  }
+  check_training_device(device);
+  return device;
+}
+
 void TrainingRunOptions::Check() const {
   FSLAM_CHECK(!data_root.empty(), "train: data root is empty (set train.data_root)");
   FSLAM_CHECK(!output_dir.empty(), "train: output directory is empty (set train.output)");
@@ -75,6 +105,7 @@ void TrainingRunOptions::Check() const {
   FSLAM_CHECK(max_skipped_in_row >= 1, "train.max_skipped_in_row must be >= 1, got ", max_skipped_in_row);
   FSLAM_CHECK(validate_every >= 0, "train.validate_every must be >= 0 (0: never), got ", validate_every);
   FSLAM_CHECK(validation_clips >= 1, "train.validation_clips must be >= 1, got ", validation_clips);
+  check_training_device(device);
   model.Check();
   if (model.prior == net::PriorKind::kFoundationStereo) {
     FSLAM_CHECK(!prior_weights.empty(),
@@ -118,6 +149,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   at::manual_seed(options.trainer.seed);
   net::HybridFlowNet model(options.model);
   if (model->prior_branch() != nullptr) net::prior::load_prior_weights(*model->prior_branch(), options.prior_weights);
+  model->to(options.device);
   Trainer trainer(model, options.trainer, options.parallel);
   data::LoaderOptions loader_options = options.loader;
   if (options.parallel != nullptr) loader_options.rank = options.parallel->rank();

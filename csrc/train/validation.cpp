@@ -39,6 +39,7 @@ ValidationReport Validator::evaluate(net::HybridFlowNet& model, int64_t iteratio
     batch.intrinsics = clip.intrinsics.unsqueeze(0);
     batch.ii = clip.ii;
     batch.jj = clip.jj;
+    batch = batch_on_device(batch, model->parameters().front().device());
     net::GraphState state = initial_graph_state(batch);
     at::Tensor upmask;
     run_graph_iterations(model, batch, state, iterations,

@@ -53,6 +53,12 @@ case "$CASE" in
     expect_failure "train.stepz" "$FSLAM" train train.stepz=3
     expect_failure "data_root" "$FSLAM" train
     expect_failure "unknown prior" "$FSLAM" train train.data_root=/nonexistent model.prior=midas
+    expect_failure "runtime.device 'tpu'" "$FSLAM" train train.data_root="$TMP" runtime.device=tpu
+    if "$FSLAM" version | grep -q "CUDA device present: no"; then
+      # Fails at once, before any data is read.
+      expect_failure "no CUDA device is present" "$FSLAM" train train.data_root=/nonexistent runtime.device=cuda
+      expect_failure "runtime.device is cuda:1" "$FSLAM" train train.data_root=/nonexistent runtime.device=cuda:1
+    fi
     # The paper's recipe needs the converted FoundationStereo weights: unset or missing, the error names the key and
     # the converter.
     recipe="$(dirname "$0")/../../configs/train/tartanair.yaml"

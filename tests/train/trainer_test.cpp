@@ -123,6 +123,36 @@ TEST(Trainer, ResumesExactlyFromACheckpoint) {
   EXPECT_EQ(read_checkpoint_config(dir / "ckpt.pt"), "train:\n  note: test\n");
 }
 
+// CUDA training (device machine only): the same seed gives the first step's loss of the CPU to float tolerance, a
+// checkpoint written on CUDA resumes on the CPU (and the other way round) at the same step with the loss of the
+// uninterrupted run.
+TEST(TrainerCuda, MatchesTheCpuAndResumesAcrossDevices) {
+  FSLAM_REQUIRE_CUDA();
+  const TrainBatch batch = make_batch();
+  const c10::Device cuda(c10::kCUDA, 0);
+  Trainer cpu(seeded_model(5), small_trainer_options());
+  net::HybridFlowNet cuda_model = seeded_model(5);
+  cuda_model->to(cuda);
+  Trainer gpu(cuda_model, small_trainer_options());
+  const StepReport cpu_first = cpu.train_step(batch), gpu_first = gpu.train_step(batch);
+  EXPECT_EQ(gpu_first.runs, cpu_first.runs);
+  EXPECT_NEAR(gpu_first.loss, cpu_first.loss, 1e-3 * cpu_first.loss);
+  const auto dir = testing::make_temp_dir("trainer_cuda");
+  gpu.save_checkpoint(dir / "cuda.pt", "", 0);
+  cpu.save_checkpoint(dir / "cpu.pt", "", 0);
+  const StepReport gpu_second = gpu.train_step(batch), cpu_second = cpu.train_step(batch);
+  Trainer on_cpu(seeded_model(6), small_trainer_options());
+  on_cpu.load_checkpoint(dir / "cuda.pt");
+  EXPECT_EQ(on_cpu.step(), 1);
+  EXPECT_NEAR(on_cpu.train_step(batch).loss, gpu_second.loss, 1e-3 * gpu_second.loss);
+  net::HybridFlowNet other = seeded_model(6);
+  other->to(cuda);
+  Trainer on_gpu(other, small_trainer_options());
+  on_gpu.load_checkpoint(dir / "cpu.pt");
+  EXPECT_EQ(on_gpu.step(), 1);
+  EXPECT_NEAR(on_gpu.train_step(batch).loss, cpu_second.loss, 1e-3 * cpu_second.loss);
+}
+
 TEST(Trainer, BadCheckpointsAreNamed) {
   const auto dir = testing::make_temp_dir("trainer");
   Trainer trainer(seeded_model(3), small_trainer_options());

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <ATen/core/Tensor.h>
+#include <c10/core/Device.h>
 
 #include <filesystem>
 #include <functional>
@@ -66,6 +67,10 @@ struct TrainBatch {
   at::Tensor ii, jj;      // [E]
 };
 
+// The batch on `device`: from the CPU to CUDA through pinned memory with non-blocking copies (ordered on the
+// current stream before the step's kernels); unchanged when it is already there.
+TrainBatch batch_on_device(const TrainBatch& batch, c10::Device device);
+
 // DROID-SLAM's initial state of a batch: pose 0 and pose 1 from the ground truth, every later pose at pose 1, inverse
 // depth 1 on the 1/8 grid, grid intrinsics, the batch's edges (hidden, mask and target undefined).
 net::GraphState initial_graph_state(const TrainBatch& batch);
@@ -95,7 +100,9 @@ struct StepReport {
 
 class Trainer {
  public:
-  // With `parallel`, the model's parameters are first broadcast from rank 0 (identical initial weights).
+  // Trains on the device of the model's parameters (move the model first): each batch is copied there, losses and
+  // optimiser state live there. With `parallel`, the model's parameters are first broadcast from rank 0 (identical
+  // initial weights).
   Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_ptr<DataParallel> parallel = nullptr);
   ~Trainer();
 
@@ -109,8 +116,9 @@ class Trainer {
   // `config_yaml` (the resolved config) and `loader_position`.
   void save_checkpoint(const std::filesystem::path& path, const std::string& config_yaml,
                        int64_t loader_position) const;
-  // Restores what save_checkpoint wrote; returns the loader position. Throws fslam::Error naming the file when it
-  // is missing, truncated, of another format version, or its tensors do not fit the model.
+  // Restores what save_checkpoint wrote, onto this trainer's device whatever device wrote it (CPU ↔ CUDA); returns
+  // the loader position. Throws fslam::Error naming the file when it is missing, truncated, of another format
+  // version, or its tensors do not fit the model.
   int64_t load_checkpoint(const std::filesystem::path& path);
 
  private:
@@ -120,6 +128,7 @@ class Trainer {
   OneCycleSchedule schedule_;
   std::unique_ptr<Optimizer> optimizer_;
   std::shared_ptr<DataParallel> parallel_;
+  c10::Device device_;
   int64_t step_ = 0;
   int64_t skipped_steps_ = 0;
 };

@@ -36,6 +36,9 @@ struct TrainingRunOptions {
   // Validation on the dataset's validation sequences every this many steps and at step 0 of a fresh run (0: never).
   int64_t validate_every = 0;
   int64_t validation_clips = 8;      // clips of the fixed validation set (≥ 1)
+  // Where the model, the optimiser state, the batches and the losses live (runtime.device); clips are prepared on
+  // CPU worker threads and copied over (batch_on_device). A CUDA device must be present.
+  c10::Device device = c10::Device(c10::kCPU);
   std::shared_ptr<DataParallel> parallel;  // data-parallel group, or nullptr for a single process
   std::function<void(TrainBatch&)> batch_hook;  // applied to every batch before its step (tests: corrupt data)
   std::string config_yaml;           // the resolved config, stored with every checkpoint
@@ -48,6 +51,12 @@ struct TrainingRunOptions {
   data::LoaderOptions loader;        // start_index is set from the checkpoint on resume
   void Check() const;
 };
+
+// runtime.device for training: "auto" (CUDA device `local_rank` when one is present, else the CPU), "cpu", "cuda"
+// (device `local_rank`: one GPU per data-parallel worker on a machine) or "cuda:N". Throws fslam::Error naming
+// runtime.device when that device is not present.
+c10::Device training_device(const std::string& name, int64_t local_rank);
+void check_training_device(c10::Device device);
 
 struct TrainingProgress {
   StepReport report;
