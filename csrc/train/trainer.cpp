@@ -120,7 +120,9 @@ void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, ne
                           int64_t iterations, const IterationCallback& after_iteration) {
   const net::FrameFeatures features = model->encode(batch.images);
   const corr::CorrBlock correlation(features.descriptor, batch.ii, batch.jj, model->options().corr);
-  const net::HybridFlowNetImpl::CorrelationLookup lookup = [&correlation](const at::Tensor& coords) { return correlation(coords); };
+  const net::HybridFlowNetImpl::CorrelationLookup lookup = [&correlation](const at::Tensor& coords) {
+    return correlation(coords);
+  };
   ba::BaOptions ba = model->options().ba;
   ba.reset_disp_above = kTrainingDispReset;
   for (int64_t k = 0; k < iterations; ++k) {

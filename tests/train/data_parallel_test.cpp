@@ -101,8 +101,8 @@ TrainerOptions per_rank_options() {
 // errors adding as a random walk); 8 covers its spread. n: the terms summed into one weight's gradient or the loss,
 // every full-resolution pixel of every frame of the batch, for every update iteration of every run.
 double summation_tolerance(const StepReport& report) {
-  const double n = 2.0 /* clips */ * kFrames * kHeight * kWidth * static_cast<double>(small_trainer_options().iterations) *
-                   static_cast<double>(report.runs);
+  const double iterations = static_cast<double>(small_trainer_options().iterations);
+  const double n = 2.0 /* clips */ * kFrames * kHeight * kWidth * iterations * static_cast<double>(report.runs);
   return 8.0 * std::ldexp(1.0, -24) * std::sqrt(n);
 }
 

@@ -75,7 +75,8 @@ TEST(Trainer, PlainSgdStepsAgainstTheGradient) {
   double largest_step = 0;
   for (size_t k = 0; k < parameters.size(); ++k) {
     const at::Tensor g = parameters[k].grad().defined() ? parameters[k].grad() : at::zeros_like(before[k]);
-    const at::Tensor expected = parameters[k].requires_grad() ? before[k] - report.lr * (g + 0.1 * before[k]) : before[k];
+    const at::Tensor expected =
+        parameters[k].requires_grad() ? before[k] - report.lr * (g + 0.1 * before[k]) : before[k];
     EXPECT_TRUE(at::allclose(after[k], expected, 0, 2e-7 * (1 + before[k].abs().max().item<double>()))) << k;
     largest_step = std::max(largest_step, (after[k] - before[k]).abs().max().item<double>());
   }
