@@ -211,7 +211,7 @@ std::vector<double> DataParallel::mean_over_ranks(const std::vector<double>& val
   return std::vector<double>(mean.data_ptr<double>(), mean.data_ptr<double>() + mean.numel());
 }
 
-void DataParallel::sum_gradients(const std::vector<at::Tensor>& parameters, int64_t bucket_bytes) {
+void DataParallel::sum_gradients(const std::vector<at::Tensor>& parameters, double scale, int64_t bucket_bytes) {
   FSLAM_CHECK(bucket_bytes > 0, "data-parallel: bucket size must be > 0, got ", bucket_bytes);
   std::vector<at::Tensor> gradients;
   for (const at::Tensor& p : parameters) {
@@ -221,6 +221,7 @@ void DataParallel::sum_gradients(const std::vector<at::Tensor>& parameters, int6
     over_flat_bucket(bucket, [&](at::Tensor& flat) {
       std::vector<at::Tensor> io{flat};
       group_->wait(group_->backend->allreduce(io, c10d::AllreduceOptions()));
+      if (scale != 1.0) flat.mul_(scale);
     });
   }
 }

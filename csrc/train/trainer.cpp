@@ -243,14 +243,8 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     report.translation_error = means[5];
     report.flow_epe = means[6];
     if (!report.skipped) {
-      parallel_->sum_gradients(parameters);
-      if (options_.ddp_gradients == DdpGradients::kPerRank) {
-        at::NoGradGuard no_grad;
-        const double inverse_world = 1.0 / static_cast<double>(parallel_->world_size());
-        for (const at::Tensor& p : parameters) {
-          if (p.grad().defined()) p.grad().mul_(inverse_world);
-        }
-      }
+      const bool average = options_.ddp_gradients == DdpGradients::kPerRank;
+      parallel_->sum_gradients(parameters, average ? 1.0 / static_cast<double>(parallel_->world_size()) : 1.0);
     }
   }
   if (report.skipped) {

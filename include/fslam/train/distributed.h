@@ -56,11 +56,12 @@ class DataParallel {
   bool all_ranks(bool local);
   // The mean over the ranks of each value (collective).
   std::vector<double> mean_over_ranks(const std::vector<double>& values);
-  // Replaces each defined .grad() by its sum over the ranks: gradients are flattened into buckets of at most
-  // `bucket_bytes` (one dtype per bucket, parameter order), each bucket all-reduced and copied back. Every rank must
-  // pass the same parameters with the same gradients defined. The Trainer backpropagates each rank's loss divided
-  // by the world size, so the sum is the gradient of the mean over all ranks' clips.
-  void sum_gradients(const std::vector<at::Tensor>& parameters, int64_t bucket_bytes = 25 << 20);
+  // Replaces each defined .grad() by `scale` times its sum over the ranks: gradients are flattened into buckets of
+  // at most `bucket_bytes` (one dtype per bucket, parameter order), each bucket all-reduced, scaled and copied back.
+  // Every rank must pass the same parameters with the same gradients defined. The Trainer gets the gradient of the
+  // mean over all ranks' clips either way (train::DdpGradients): losses divided by the world size and scale 1, or
+  // unscaled losses and scale 1 / world size.
+  void sum_gradients(const std::vector<at::Tensor>& parameters, double scale = 1.0, int64_t bucket_bytes = 25 << 20);
   void barrier();
 
  private:

@@ -5,10 +5,10 @@
 // `fixed_poses` fixed, inverse depth 1), `iterations` calls of HybridFlowNet::step, losses summed over iterations
 // with weight γ^(n−k−1) (pose 10, residual 0.01, flow 0.05), backward; with probability `restart_probability` the
 // clip is run again from the detached final state (repeatedly, as DROID-SLAM; the inverse depths from the last
-// iteration's up-sampled disparity, restart_disparity), the gradients accumulating. Then
-// gradient-norm clipping, AdamW (or plain SGD, whose step is linear in the gradient), and the one-cycle learning rate of the next step. The restart draws come from an
-// RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose loss or gradient is not
-// finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group): every rank runs its own
+// iteration's up-sampled disparity, restart_disparity), the gradients accumulating. Then gradient-norm clipping,
+// AdamW (or plain SGD, whose step is linear in the gradient), and the one-cycle learning rate of the next step. The
+// restart draws come from an RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose
+// loss or gradient is not finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group): every rank runs its own
 // clips, the gradients are combined across ranks before clipping into the gradient of the mean over all ranks' clips
 // (how each rank's backward is scaled: DdpGradients), and a step is skipped on every rank when any rank's loss or
 // gradient is not finite, so the ranks' parameters stay identical.
