@@ -35,15 +35,26 @@ if [ ! -x "$FSLAM_VENV/bin/python" ]; then
   "$PY" -m venv "$FSLAM_VENV"
 fi
 VPY="$FSLAM_VENV/bin/python"
+# Pinned: LibTorch's C++ headers move between releases (2.16 moved ProcessGroupNCCL into c10d::nccl2), so an
+# unpinned wheel can break a clean build overnight. FSLAM_TORCH_VERSION overrides the pin (docs/development.md).
+FSLAM_TORCH_VERSION=${FSLAM_TORCH_VERSION:-2.15.0}
 PIP_PACKAGES=(numpy evo)
-[ "$FSLAM_TORCH" = pypi ] && PIP_PACKAGES=(torch "${PIP_PACKAGES[@]}")
-if ! "$VPY" -c "import importlib,sys; [importlib.import_module(m) for m in sys.argv[1:]]" \
-    $( [ "$FSLAM_TORCH" = pypi ] && echo torch ) numpy evo 2>/dev/null; then
+[ "$FSLAM_TORCH" = pypi ] && PIP_PACKAGES=("torch==$FSLAM_TORCH_VERSION" "${PIP_PACKAGES[@]}")
+if ! "$VPY" - "$FSLAM_TORCH" "$FSLAM_TORCH_VERSION" 2>/dev/null <<'PY'
+import importlib, sys
+kind, version = sys.argv[1], sys.argv[2]
+for name in ("numpy", "evo"):
+    importlib.import_module(name)
+if kind == "pypi":
+    import torch
+    sys.exit(0 if torch.__version__.split("+")[0] == version else 1)
+PY
+then
   echo "[setup] pip: installing ${PIP_PACKAGES[*]} (torch is a few GB on a fresh machine)"
   "$VPY" -m pip install -q --upgrade pip
   "$VPY" -m pip install -q "${PIP_PACKAGES[@]}"
 else
-  echo "[setup] pip: torch, numpy, evo present in $FSLAM_VENV"
+  echo "[setup] pip: torch $FSLAM_TORCH_VERSION, numpy, evo present in $FSLAM_VENV"
 fi
 "$VPY" - <<'PY'
 import torch, numpy

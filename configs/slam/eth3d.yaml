@@ -8,6 +8,7 @@ slam:
   warmup: 8
   keyframe_thresh: 3.5
   beta: 0.5
+  motion_damping: 0.5       # test_eth3d.py --motion_damping 0.5
 motion_filter:
   thresh: 2.0
 frontend:

@@ -4,6 +4,7 @@ input:
   height: 320
   width: 512
 slam:
+  track_stride: 2           # test_euroc.py: track images[::2], fill and evaluate every frame
   buffer: 512
   warmup: 15
   keyframe_thresh: 3.0

@@ -8,6 +8,7 @@ slam:
   warmup: 12
   keyframe_thresh: 3.0
   beta: 0.3
+  motion_damping: 0.5       # test_tartanair.py --motion_damping 0.5
 motion_filter:
   thresh: 2.5
 frontend:

@@ -95,7 +95,8 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
   }
   const int64_t n = problem.poses.size(1);
   const int64_t fixed = std::min(options.fixed_poses, n);
-  const SystemLayout layout = make_layout(problem.ii, problem.jj, n, options.fixed_poses, options.use_geometry);
+  const SystemLayout layout =
+      make_layout(problem.ii, problem.jj, n, options.fixed_poses, options.use_geometry, options.motion_only);
 
   at::Tensor poses = problem.poses, disps = problem.disps;
   const at::Tensor fixed_part = problem.poses.narrow(1, 0, fixed);
@@ -126,9 +127,13 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
           geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
       poses = at::cat({fixed_part, moved}, 1);
     }
-    disps = disps + solution.dz.to(disps.scalar_type()).view(disps.sizes());
-    if (options.reset_disp_above > 0) disps = at::where(disps > options.reset_disp_above, at::zeros_like(disps), disps);
-    disps = disps.clamp_min(options.min_disp);
+    if (!options.motion_only) {
+      disps = disps + solution.dz.to(disps.scalar_type()).view(disps.sizes());
+      if (options.reset_disp_above > 0) {
+        disps = at::where(disps > options.reset_disp_above, at::zeros_like(disps), disps);
+      }
+      disps = disps.clamp_min(options.min_disp);
+    }
     ++result.summary.steps;
   }
   result.poses = poses;

@@ -114,7 +114,8 @@ FSLAM_BA_HD void times6(const double j[12], const double* m, double out[12]) {
 // The forward projection of pixel (x, y) of frame i with inverse depth d into frame j and its Jacobians.
 struct FlowPixel {
   double u, v;
-  bool projected;   // in front of camera j (Z > min_depth), inside frame j, finite
+  bool in_front;    // in front of camera j (Z > min_depth) and finite: the flow rows count (DROID-SLAM)
+  bool inside;      // and inside frame j: the geometry rows can sample D_j
   double ji[12];    // ∂u_j/∂ξ_i
   double jj[12];    // ∂u_j/∂ξ_j
   double jd[2];     // ∂u_j/∂d_i
@@ -129,8 +130,8 @@ FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y,
     pt[r] = g.r_ji[r * 3] * ray[0] + g.r_ji[r * 3 + 1] * ray[1] + g.r_ji[r * 3 + 2] + g.t_ji[r] * d;
   }
   project(g.k_j, pt, f.u, f.v);
-  f.projected = pt[2] > c.min_depth && f.u >= 0 && f.u <= c.w - 1 && f.v >= 0 && f.v <= c.h - 1 && finite(f.u) &&
-                finite(f.v);
+  f.in_front = pt[2] > c.min_depth && finite(f.u) && finite(f.v);
+  f.inside = f.in_front && f.u >= 0 && f.u <= c.w - 1 && f.v >= 0 && f.v <= c.h - 1;
   double a[6];
   projection_jacobian(g.k_j, pt, a);
   point_jacobian(a, d, pt, f.jj);
@@ -156,7 +157,7 @@ template <typename T>
 FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx,
                                       const PixelConstants& c, const LinearizationData<T>& data) {
   const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
-  const bool valid = f.projected && finite(tx) && finite(ty);
+  const bool valid = f.in_front && finite(tx) && finite(ty);
   data.flow_valid[idx] = valid;
   double om[2];
   for (int k = 0; k < 2; ++k) {
@@ -189,7 +190,7 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, const FlowPixel
   const T* d_j = data.disps + (g.batch * c.frames + g.j) * hw;
   const unsigned char* sup_j = data.frame_support + (g.batch * c.frames + g.j) * hw;
   const double u = f.u, v = f.v;
-  bool active = f.projected;
+  bool active = f.inside;
   double s = 0.0, sx = 0.0, sy = 0.0;
   int64_t corner[4] = {0, 0, 0, 0};
   double cw[4] = {0, 0, 0, 0};

@@ -81,7 +81,7 @@ at::Tensor scatter_corners(const at::Tensor& into, const std::vector<int64_t>& b
 }  // namespace
 
 SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num_frames, int64_t fixed_poses,
-                         bool geometry) {
+                         bool geometry, bool motion_only) {
   FSLAM_CHECK(ii.dim() == 1 && jj.dim() == 1 && ii.size(0) == jj.size(0), "ii and jj must be [E], got ", ii.sizes(),
               " and ", jj.sizes());
   FSLAM_CHECK(num_frames >= 1 && fixed_poses >= 0, "num_frames must be ≥ 1 and fixed_poses ≥ 0");
@@ -103,17 +103,17 @@ SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num
     const int64_t ki = pose_of(pi[e]), kj = pose_of(pj[e]);
     if (ki >= 0) {
       s_map[{ki, ki}] = 0;
-      e_map[{ki, pi[e]}] = 0;
+      if (!motion_only) e_map[{ki, pi[e]}] = 0;
     }
     if (kj >= 0) {
       s_map[{kj, kj}] = 0;
-      e_map[{kj, pi[e]}] = 0;
+      if (!motion_only) e_map[{kj, pi[e]}] = 0;
     }
     if (ki >= 0 && kj >= 0) {
       s_map[{ki, kj}] = 0;
       s_map[{kj, ki}] = 0;
     }
-    if (geometry) {
+    if (geometry && !motion_only) {
       if (ki >= 0) e_map[{ki, pj[e]}] = 0;
       if (kj >= 0) e_map[{kj, pj[e]}] = 0;
     }
@@ -145,12 +145,13 @@ SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num
     layout.edge_s_ij.push_back(s_index(ki, kj));
     layout.edge_s_ji.push_back(s_index(kj, ki));
     layout.edge_s_jj.push_back(s_index(kj, kj));
-    layout.edge_e_i.push_back(ki >= 0 ? e_map.at({ki, pi[e]}) : -1);
-    layout.edge_e_j.push_back(kj >= 0 ? e_map.at({kj, pi[e]}) : -1);
+    const bool coupled = !motion_only;
+    layout.edge_e_i.push_back(coupled && ki >= 0 ? e_map.at({ki, pi[e]}) : -1);
+    layout.edge_e_j.push_back(coupled && kj >= 0 ? e_map.at({kj, pi[e]}) : -1);
     layout.edge_frame_i.push_back(pi[e]);
     layout.edge_frame_j.push_back(pj[e]);
-    layout.edge_e_sample_i.push_back(geometry && ki >= 0 ? e_map.at({ki, pj[e]}) : -1);
-    layout.edge_e_sample_j.push_back(geometry && kj >= 0 ? e_map.at({kj, pj[e]}) : -1);
+    layout.edge_e_sample_i.push_back(coupled && geometry && ki >= 0 ? e_map.at({ki, pj[e]}) : -1);
+    layout.edge_e_sample_j.push_back(coupled && geometry && kj >= 0 ? e_map.at({kj, pj[e]}) : -1);
   }
   for (const auto& blocks : blocks_of_frame) {
     for (int64_t a : blocks) {

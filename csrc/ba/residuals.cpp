@@ -86,7 +86,7 @@ ResidualTerms flow_residual(const at::Tensor& poses, const at::Tensor& disps, co
   ResidualTerms out;
   out.prediction = projection.coords;
   out.residual = target - projection.coords;
-  out.valid = projection.valid & finite_rows(projection.coords) & finite_rows(target);
+  out.valid = projection.in_front & finite_rows(projection.coords) & finite_rows(target);
   out.jac_pose_i = projection.jac_pose_i;
   out.jac_pose_j = projection.jac_pose_j;
   out.jac_disp = projection.jac_disp;

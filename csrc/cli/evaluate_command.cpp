@@ -21,7 +21,7 @@ struct EvaluateOptions {
   double max_diff = -1;
   bool keyframes = false;
   double frame_rate = 30.0;
-  bool body_frame = false;
+  std::string gt_frame = "body";
   bool map = false;
   std::string reference_cloud;
   double max_distance = 0.5;
@@ -43,7 +43,9 @@ void run(const EvaluateOptions& o) {
   options.trajectory.max_diff = o.max_diff;
   options.keyframes = o.keyframes;
   options.frame_rate = o.frame_rate;
-  options.euroc_cam0 = !o.body_frame;
+  FSLAM_CHECK(o.gt_frame == "body" || o.gt_frame == "cam0", "evaluate: --gt-frame must be body or cam0, got '",
+              o.gt_frame, "'");
+  options.euroc_cam0 = o.gt_frame == "cam0";
   options.map = o.map;
   options.reference_cloud = o.reference_cloud;
   options.map_metrics.max_distance = o.max_distance;
@@ -88,7 +90,10 @@ void add_evaluate_command(CLI::App& app) {
       ->add_option("--frame-rate", o->frame_rate,
                    "7-Scenes / TartanAir ground-truth stamps are frame index / this (the SLAM run's fps)")
       ->capture_default_str();
-  command->add_flag("--body-frame", o->body_frame, "EuRoC: keep the body-frame ground truth (no T_BS to cam0)");
+  command->add_option("--gt-frame", o->gt_frame,
+                      "EuRoC ground truth: body (as DROID-SLAM's test_euroc.py and evo: comparable numbers) or cam0 "
+                      "(T_WB*T_BS with mav0/cam0/sensor.yaml: the exact camera trajectory)")
+      ->capture_default_str();
   command->add_flag("--map", o->map, "map metrics for every sequence (automatic when the results hold cloud.ply)");
   command->add_option("--reference-cloud", o->reference_cloud,
                       "reference cloud (PLY) relative to each sequence folder (default: the dataset's, see docs)");

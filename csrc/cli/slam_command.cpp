@@ -1,25 +1,23 @@
 // `fslam slam --config configs/slam/X.yaml --input PATH|camera:N|URL [--dataset D] [--weights W]
 // --flow-source network|oracle --output DIR [--plot] [key=value ...]`: online SLAM over a sequence or a live
-// stream (fslam/slam/slam_system.h), progress on the terminal; Ctrl-C ends the input and the run finishes. Outputs
-// are written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml and with --plot trajectory.png). A run that outgrows its keyframe buffer writes everything so far and exits nonzero.
+// stream (the run: fslam/slam/slam_run.h), progress on the terminal; Ctrl-C ends the input and the run finishes.
+// Outputs are written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml and with --plot
+// trajectory.png). A run that outgrows its keyframe buffer writes everything so far and exits nonzero.
 #include <spdlog/spdlog.h>
 #include <torch/cuda.h>
 
 #include <chrono>
 #include <memory>
-#include <optional>
 
 #include "command.h"
 #include "stop_on_signal.h"
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
-#include "fslam/eval/trajectory_metrics.h"
-#include "fslam/eval/trajectory_plot.h"
 #include "fslam/io/model_file.h"
 #include "fslam/slam/network_flow_source.h"
 #include "fslam/slam/oracle_flow_source.h"
 #include "fslam/slam/slam_config.h"
-#include "fslam/slam/slam_outputs.h"
+#include "fslam/slam/slam_run.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
@@ -69,124 +67,61 @@ std::shared_ptr<slam::FlowSource> make_flow_source(const SlamCommandOptions& o, 
   return std::make_shared<slam::NetworkFlowSource>(loaded.model, config.get_bool("network.half_features"));
 }
 
-// The ground-truth poses the reader gave, as an evaluation trajectory (camera→world).
-eval::Trajectory trajectory_of(const std::vector<double>& stamps, const std::vector<at::Tensor>& cam_from_world) {
-  eval::Trajectory t;
-  for (size_t k = 0; k < stamps.size(); ++k) {
-    const at::Tensor c = cam_from_world[k].to(at::kDouble).contiguous();
-    const double* v = c.data_ptr<double>();
-    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    const Eigen::Matrix3d world_from_cam = q.normalized().toRotationMatrix().transpose();
-    t.push_back(stamps[k], -(world_from_cam * Eigen::Vector3d(v[0], v[1], v[2])), Eigen::Quaterniond(world_from_cam));
+// A dataset sequence, or a live stream (camera:N, a stream URL) when no --dataset is given.
+slam::FrameInput open_frames(const SlamCommandOptions& o, const data::ReaderOptions& reader,
+                             const fs::path& calibration) {
+  if (o.dataset.empty() && data::is_live_source(o.input)) {
+    FSLAM_CHECK(o.flow_source != "oracle", o.input, ": the oracle flow source needs ground truth; a live source has none");
+    return slam::FrameInput(std::make_unique<data::LiveStream>(o.input, calibration, reader));
   }
-  return t;
+  return slam::FrameInput(open_input(o.dataset, o.input, reader, calibration));
 }
 
-// The frames of a dataset sequence or of a live stream, one at a time.
-class FrameInput {
- public:
-  FrameInput(const SlamCommandOptions& o, const data::ReaderOptions& reader, const fs::path& calibration) {
-    if (o.dataset.empty() && data::is_live_source(o.input)) {
-      FSLAM_CHECK(o.flow_source != "oracle", o.input, ": the oracle flow source needs ground truth; a live source has none");
-      live_ = std::make_unique<data::LiveStream>(o.input, calibration, reader);
-    } else {
-      sequence_ = open_input(o.dataset, o.input, reader, calibration);
-    }
-  }
-  std::optional<data::Frame> next() {
-    if (live_) return live_->next();
-    if (next_ >= sequence_->size()) return std::nullopt;
-    return sequence_->read(next_++);
-  }
-  int64_t size() const { return sequence_ ? sequence_->size() : -1; }  // −1: unknown (live)
-  std::string name() const { return live_ ? live_->name() : sequence_->name(); }
-  int64_t height() const { return live_ ? live_->height() : sequence_->height(); }
-  int64_t width() const { return live_ ? live_->width() : sequence_->width(); }
-
- private:
-  std::unique_ptr<data::Sequence> sequence_;
-  std::unique_ptr<data::LiveStream> live_;
-  int64_t next_ = 0;
-};
-
-void run_slam(const SlamCommandOptions& o) {
-  io::Config config = resolve_config(slam::slam_config_defaults(), "slam", o.config);
-  const slam::SlamOptions options = slam::slam_options_from_config(config);
+void run_slam_command(const SlamCommandOptions& o) {
+  const io::Config config = resolve_config(slam::slam_config_defaults(), "slam", o.config);
+  slam::SlamRunOptions run;
+  run.slam = slam::slam_options_from_config(config);
+  run.output = o.output;
+  run.config_yaml = config.dump();
+  run.plot = o.plot;
   data::ReaderOptions reader = slam::reader_options_from_config(config);
   reader.load_depth = o.flow_source == "oracle";
-  const fs::path calibration = config.get_string("input.calibration");
-  FrameInput input(o, reader, calibration);
+  slam::FrameInput input = open_frames(o, reader, config.get_string("input.calibration"));
   std::shared_ptr<slam::FlowSource> source = make_flow_source(o, config);
-  const fs::path output = o.output;
-  fs::create_directories(output);
-  config.write(output / "config.yaml");
-
-  slam::SlamSystem system(options, source, input.height(), input.width());
   const int64_t n = input.size();
   spdlog::info("slam: {} ({}, {}x{}), flow source {}, output {}", input.name(),
                n >= 0 ? std::to_string(n) + " frames" : std::string("live: Ctrl-C ends the run"), input.width(),
-               input.height(), source->name(), output.string());
-  std::vector<double> gt_stamps;
-  std::vector<at::Tensor> gt_poses;
-  const auto start = std::chrono::steady_clock::now();
-  auto last_report = start;
+               input.height(), source->name(), o.output);
   const StopOnSignal stop;  // Ctrl-C ends the input; the run then finishes and writes its outputs
-  int64_t f = 0;  // frames tracked
-  while (std::optional<data::Frame> frame = input.next()) {
-    if (frame->cam_from_world) {
-      gt_stamps.push_back(frame->timestamp);
-      gt_poses.push_back(*frame->cam_from_world);
-    }
-    const bool more = system.track(*frame);
-    ++f;
-    if (!more) break;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_report > std::chrono::seconds(2) || f == n) {
-      last_report = now;
-      const double fps = f / std::chrono::duration<double>(now - start).count();
-      if (n >= 0) {
-        spdlog::info("frame {}/{}  keyframes {}  {:.1f} FPS  ETA {:.0f} s", f, n, system.keyframes(), fps,
-                     (n - f) / fps);
-      } else {
-        spdlog::info("frame {}  keyframes {}  {:.1f} FPS", f, system.keyframes(), fps);
-      }
-    }
-    if (stop.requested()) {
-      spdlog::warn("slam: stopped by a signal after {} frames; finishing with those", f);
-      break;
-    }
-  }
-  FSLAM_CHECK(f > 0, input.name(), ": no frames");
-  spdlog::info("slam: global bundle adjustment and trajectory filling");
-  const slam::SlamResult result = system.finish();
-  const slam::SlamOutputFiles files = slam::write_slam_outputs(output, result);
-  const slam::SlamStats& s = result.stats;
+  auto last_report = std::chrono::steady_clock::now();
+  const slam::SlamRunSummary summary = slam::run_slam(
+      run, input, source,
+      [&](const slam::SlamProgress& p) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_report < std::chrono::seconds(2) && p.frames != p.total) return;
+        last_report = now;
+        if (p.total >= 0) {
+          spdlog::info("frame {}/{}  keyframes {}  {:.1f} FPS  ETA {:.0f} s", p.frames, p.total, p.keyframes, p.fps,
+                       p.eta_seconds);
+        } else {
+          spdlog::info("frame {}  keyframes {}  {:.1f} FPS", p.frames, p.keyframes, p.fps);
+        }
+      },
+      stop.flag());
+  const slam::SlamStats& s = summary.stats;
+  if (summary.interrupted) spdlog::warn("slam: stopped by a signal after {} frames; finished with those", s.frames);
   spdlog::info("slam: {} frames, {} keyframes ({} removed), {:.2f} FPS (motion filter {:.1f}, frontend {:.1f}, "
                "backend {:.1f}, filler {:.1f} s), peak RSS {:.0f} MiB",
                s.frames, s.keyframes, s.removed_keyframes, s.fps(), s.times.motion_filter, s.times.frontend,
                s.times.backend, s.times.filler, s.peak_rss_bytes / 1048576.0);
-  if (o.plot) {
-    if (gt_stamps.size() >= 3) {
-      eval::Trajectory estimate;
-      std::vector<double> stamps;
-      std::vector<at::Tensor> poses;
-      for (const slam::FramePose& p : result.frames) {
-        stamps.push_back(p.timestamp);
-        poses.push_back(p.cam_from_world);
-      }
-      eval::TrajectoryEvalOptions evaluation;
-      evaluation.alignment = eval::Alignment::kSim3;
-      const eval::AteResult ate =
-          eval::compute_ate(trajectory_of(gt_stamps, gt_poses), trajectory_of(stamps, poses), evaluation);
-      eval::write_trajectory_plot(ate, output / "trajectory.png");
-      spdlog::info("slam: Sim(3) ATE rmse {:.9g} m over {} frames; plot {}", ate.stats.rmse, ate.est.size(),
-                   (output / "trajectory.png").string());
-    } else {
-      spdlog::warn("slam: --plot needs ground-truth poses (the plot shows the aligned estimate against them); none");
-    }
+  if (summary.ate_rmse) {
+    spdlog::info("slam: Sim(3) ATE rmse {:.9g} m over {} frames; plot {}", *summary.ate_rmse, summary.ate_frames,
+                 (fs::path(o.output) / "trajectory.png").string());
+  } else if (o.plot) {
+    spdlog::warn("slam: --plot needs ground-truth poses (the plot shows the aligned estimate against them); none");
   }
-  spdlog::info("slam: wrote {} files into {}", files.written.size() + 1, output.string());
-  if (!result.complete) throw Error(s.message);
+  spdlog::info("slam: wrote {} files into {}", summary.files.written.size(), o.output);
+  if (!summary.complete) throw Error(s.message);
 }
 
 }  // namespace
@@ -207,7 +142,7 @@ void add_slam_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--output", o->output, "output directory")->required();
   command->add_flag("--plot", o->plot, "also write trajectory.png (estimate aligned to the ground truth)");
-  command->callback([o] { run_slam(*o); });
+  command->callback([o] { run_slam_command(*o); });
 }
 
 }  // namespace fslam::cli

@@ -1,8 +1,10 @@
 // `fslam train --config configs/train/tartanair.yaml [key=value ...] [--resume]`: trains the Hybrid Flow Network
 // + BA end to end (fslam/train/training_run.h). SIGINT/SIGTERM checkpoint and stop; --resume continues from the
-// newest checkpoint of train.output. Data-parallel: `--nproc N` runs N workers on this machine; a worker started
-// with RANK / WORLD_SIZE / LOCAL_RANK / MASTER_ADDR / MASTER_PORT in its environment joins that group (Gloo).
+// newest checkpoint of train.output. Data-parallel: `--nproc N` runs N workers on this machine (`--nproc` alone: one
+// per visible GPU), worker r on cuda:r; a worker started with RANK / WORLD_SIZE / LOCAL_RANK / MASTER_ADDR /
+// MASTER_PORT in its environment joins that group (NCCL on CUDA, Gloo on the CPU).
 #include <spdlog/spdlog.h>
+#include <torch/cuda.h>
 
 #include <memory>
 
@@ -26,6 +28,7 @@ const std::string kTrainDefaults = std::string(R"(train:
   weight_decay: 1.0e-5
   optimizer: adamw          # adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)
   ddp_gradients: per_rank   # per_rank (DROID-SLAM's DDP: the gradient gate sees one rank's clips) | global_batch
+  amp: none                 # none | bf16 | fp16 (CUDA autocast of the convolutions and prior; fp16 scales the loss)
   pct_start: 0.01
   anneal: cos               # cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear
   clip_norm: 2.5
@@ -74,6 +77,7 @@ train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
   o.trainer.weight_decay = c.get_double("train.weight_decay");
   o.trainer.optimizer = train::parse_optimizer(c.get_string("train.optimizer"));
   o.trainer.ddp_gradients = train::parse_ddp_gradients(c.get_string("train.ddp_gradients"));
+  o.trainer.amp = train::parse_mixed_precision(c.get_string("train.amp"));
   o.trainer.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
   o.trainer.schedule.max_lr = c.get_double("train.lr");
   o.trainer.schedule.total_steps = c.get_int("train.steps");
@@ -95,6 +99,29 @@ train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
   return o;
 }
 
+// `--nproc N`, or `--nproc` alone: every visible GPU (on a CUDA device only; CPU workers are counted explicitly).
+int64_t workers_from_nproc(const std::string& text, const c10::Device& device) {
+  if (text.empty()) {
+    FSLAM_CHECK(device.is_cuda(), "train: --nproc without a value starts one worker per GPU, but runtime.device is ",
+                device.str(), "; give the number of CPU workers (--nproc N)");
+    return static_cast<int64_t>(torch::cuda::device_count());
+  }
+  int64_t workers = 0;
+  size_t used = 0;
+  try {
+    workers = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  FSLAM_CHECK(used == text.size() && workers >= 1, "train: --nproc must be a number >= 1, got '", text, "'");
+  if (device.is_cuda()) {
+    const int64_t gpus = static_cast<int64_t>(torch::cuda::device_count());
+    FSLAM_CHECK(workers <= gpus, "train: --nproc ", workers, " on CUDA needs a GPU per worker, and ", gpus,
+                " are visible (CUDA_VISIBLE_DEVICES)");
+  }
+  return workers;
+}
+
 std::string format_duration(double seconds) {
   const int64_t s = static_cast<int64_t>(seconds);
   char text[32];
@@ -109,20 +136,25 @@ void add_train_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("train", "train the Hybrid Flow Network + Bi-Consistent BA on TartanAir clips");
   auto options = std::make_shared<ConfigOptions>();
   auto resume = std::make_shared<bool>(false);
-  auto nproc = std::make_shared<int64_t>(1);
+  auto nproc_text = std::make_shared<std::string>();
   add_config_options(*command, *options);
   command->add_flag("--resume", *resume, "continue from the newest checkpoint in train.output");
-  command->add_option("--nproc", *nproc, "data-parallel workers on this machine (Gloo; each gets batch clips)")
-      ->capture_default_str();
-  command->callback([options, resume, nproc] {
+  CLI::Option* nproc_option =
+      command
+          ->add_option("--nproc", *nproc_text,
+                       "data-parallel workers on this machine, worker r on cuda:r (NCCL) or the CPU (Gloo); each "
+                       "gets train.batch clips. Without a value: one per visible GPU")
+          ->expected(0, 1);
+  command->callback([options, resume, nproc_text, nproc_option] {
     const io::Config config = resolve_config(kTrainDefaults, "train", *options);
     train::TrainingRunOptions run = to_run_options(config, *resume);
     const std::optional<train::DistributedEnvironment> environment = train::distributed_environment_from_env();
     run.device = train::training_device(config.get_string("runtime.device"), environment ? environment->local_rank : 0);
-    if (*nproc > 1 && !environment) {
-      spdlog::info("train: starting {} data-parallel workers", *nproc);
+    const int64_t nproc = nproc_option->count() == 0 ? 1 : workers_from_nproc(*nproc_text, run.device);
+    if (nproc > 1 && !environment) {
+      spdlog::info("train: starting {} data-parallel workers on {}", nproc, run.device.is_cuda() ? "cuda:0.." : "cpu");
       train::WorkerLaunchOptions launch;
-      launch.workers = *nproc;
+      launch.workers = nproc;
       train::run_local_workers(train::own_command_line(), launch);
       return;
     }

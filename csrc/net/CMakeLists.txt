@@ -2,6 +2,7 @@
 fslam_add_library(NAME fslam_net
   SOURCES
     autocast.cpp
+    benchmark_support.cpp
     conv_gru.cpp
     convex_upsample.cpp
     descriptor_fusion.cpp
@@ -10,6 +11,7 @@ fslam_add_library(NAME fslam_net
     hybrid_flow_net.cpp
     net_benchmark.cpp
     residual_encoder.cpp
+    stage_profiler.cpp
     update_operator.cpp
     prior/context_net.cpp
     prior/dinov2.cpp

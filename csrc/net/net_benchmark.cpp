@@ -3,29 +3,20 @@
 #include <ATen/ATen.h>
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
-#include <malloc.h>
-#include <sys/resource.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <functional>
 #include <sstream>
 
 #include "fslam/corr/corr_block.h"
 #include "fslam/geom/se3.h"
 #include "fslam/net/autocast.h"
+#include "fslam/net/benchmark_support.h"
 #include "fslam/net/hybrid_flow_net.h"
 #include "fslam/net/prior/prior_branch.h"
 #include "fslam/net/residual_encoder.h"
 #include "fslam/util/check.h"
-
-#if defined(FSLAM_NET_WITH_CUDA)
-#include <c10/cuda/CUDACachingAllocator.h>
-#include <c10/cuda/CUDAFunctions.h>
-#endif
 
 namespace fslam::net {
 namespace {
@@ -33,109 +24,6 @@ namespace {
 const std::vector<std::string>& known_parts() {
   static const std::vector<std::string> parts = {"FeatureNet", "ContextNet", "adaptation", "step", "encode+step"};
   return parts;
-}
-
-// A "<field>: <n> kB" line of /proc/self/status in bytes; -1 when absent.
-int64_t status_bytes(const std::string& field) {
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(field + ":", 0) == 0) return std::stoll(line.substr(field.size() + 1)) * 1024;
-  }
-  return -1;
-}
-
-// Peak memory of one call above what was held before it (see net_benchmark.h).
-class PeakMemory {
- public:
-  explicit PeakMemory(const at::Device& device) : device_(device) {}
-
-  void start() {
-#if defined(FSLAM_NET_WITH_CUDA)
-    if (device_.is_cuda()) {
-      c10::cuda::device_synchronize();
-      c10::cuda::CUDACachingAllocator::resetPeakStats(device_.index());
-      baseline_ = c10::cuda::CUDACachingAllocator::getDeviceStats(device_.index()).allocated_bytes[0].current;
-      return;
-    }
-#endif
-    malloc_trim(0);  // freed heap pages back to the system, so that the resident set is what is held
-    std::ofstream clear("/proc/self/clear_refs");
-    clear << "5";  // resets VmHWM to the current resident set
-    clear.close();
-    measurable_ = !clear.fail();
-    baseline_ = status_bytes("VmRSS");
-  }
-
-  double stop_mib() const {
-#if defined(FSLAM_NET_WITH_CUDA)
-    if (device_.is_cuda()) {
-      const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(device_.index());
-      return static_cast<double>(stats.allocated_bytes[0].peak - baseline_) / (1024.0 * 1024.0);
-    }
-#endif
-    const int64_t peak = status_bytes("VmHWM");
-    if (!measurable_ || peak < 0 || baseline_ < 0) return -1.0;
-    return static_cast<double>(peak - baseline_) / (1024.0 * 1024.0);
-  }
-
- private:
-  at::Device device_;
-  int64_t baseline_ = 0;
-  bool measurable_ = true;
-};
-
-void synchronize(const at::Device& device) {
-#if defined(FSLAM_NET_WITH_CUDA)
-  if (device.is_cuda()) c10::cuda::device_synchronize();
-#endif
-}
-
-// User + system CPU time of the process (all threads), ms.
-double process_cpu_ms() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  auto ms = [](const timeval& t) { return static_cast<double>(t.tv_sec) * 1e3 + static_cast<double>(t.tv_usec) / 1e3; };
-  return ms(usage.ru_utime) + ms(usage.ru_stime);
-}
-
-struct Sample {
-  double ms = 0, cpu_ms = 0, peak_mib = 0;
-};
-
-Sample measure(const std::function<void()>& call, const at::Device& device, int64_t repeats) {
-  call();  // warm-up
-  synchronize(device);
-  std::vector<double> times, cpu_times;
-  double peak = 0;
-  for (int64_t r = 0; r < repeats; ++r) {
-    PeakMemory memory(device);
-    memory.start();
-    const double cpu_start = process_cpu_ms();
-    const auto start = std::chrono::steady_clock::now();
-    call();
-    synchronize(device);
-    const auto stop = std::chrono::steady_clock::now();
-    times.push_back(std::chrono::duration<double, std::milli>(stop - start).count());
-    cpu_times.push_back(process_cpu_ms() - cpu_start);
-    const double mib = memory.stop_mib();
-    peak = (r == 0 || mib < 0) ? mib : std::max(peak, mib);
-  }
-  std::sort(times.begin(), times.end());
-  std::sort(cpu_times.begin(), cpu_times.end());
-  return {times[times.size() / 2], cpu_times[cpu_times.size() / 2], peak};
-}
-
-// Conv/linear weights N(0, 1/fan_in) (seeded); 1-D parameters keep their constructor values (unit norm weights,
-// zero biases): activations stay of order one, which keeps denormals and overflow out of the timings.
-void randomize_weights(torch::nn::Module& module, uint64_t seed) {
-  at::NoGradGuard no_grad;
-  at::Generator gen = at::detail::createCPUGenerator(seed);
-  for (at::Tensor& p : module.parameters()) {
-    if (p.dim() < 2) continue;
-    const double fan_in = static_cast<double>(p.numel() / p.size(0));
-    p.copy_(at::randn(p.sizes(), gen, at::TensorOptions().dtype(at::kFloat)) / std::sqrt(fan_in));
-  }
 }
 
 // |i − j| <= 2, both directions (the training graph: 18 edges for 6 frames).
@@ -336,14 +224,8 @@ std::string net_benchmark_markdown(const NetBenchResult& result, const NetBenchO
   out << "| part | pass | prior dtype | input | time [ms] | CPU [ms] | peak [MiB] |\n|---|---|---|---|---:|---:|---:|\n";
   char line[512];
   for (const NetBenchRow& r : result.rows) {
-    char peak[32];
-    if (r.peak_mib < 0) {
-      std::snprintf(peak, sizeof(peak), "n/a");
-    } else {
-      std::snprintf(peak, sizeof(peak), "%.1f", r.peak_mib);
-    }
     std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %.1f | %.1f | %s |\n", r.part.c_str(), r.pass.c_str(),
-                  r.dtype.c_str(), r.input.c_str(), r.ms, r.cpu_ms, peak);
+                  r.dtype.c_str(), r.input.c_str(), r.ms, r.cpu_ms, format_peak_mib(r.peak_mib).c_str());
     out << line;
   }
   return out.str();

@@ -2,7 +2,7 @@
 
 #include <ATen/ATen.h>
 
-#include <limits>
+#include <utility>
 
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
@@ -11,39 +11,49 @@
 namespace fslam::slam {
 namespace {
 
-// Pairs per batch: bounds the working memory to about 64 · h · w · 64 bytes of projections.
+// Pairs per batch: bounds the working memory to about 64 · h · w · 64 bytes of points.
 constexpr int64_t kChunk = 64;
+// frame_distance_kernel's MIN_DEPTH (src/droid_kernels.cu: 0.25; the Python projective ops use 0.2).
+constexpr double kMinDepth = 0.25;
+// A pair whose in-front weight falls below this share of the total is "far" (frame_distance_kernel).
+constexpr double kMinValidShare = 0.75;
 
-// Mean flow magnitude per edge over the valid pixels of frame ii (∞ with fewer than half valid).
-at::Tensor mean_flow(const at::Tensor& relative, const at::Tensor& disps_i, const at::Tensor& intrinsics_i) {
-  // Frame 0 of each pair is at the identity, frame 1 at the relative pose: the edge 0 → 1 gives F_ij.
-  const int64_t e = relative.size(0);
-  const at::Tensor identity = at::zeros_like(relative);
-  identity.select(-1, 6).fill_(1.0);
-  const at::Tensor poses = at::stack({identity, relative}, 1);                      // [E, 2, 7]
-  const at::Tensor disps = at::stack({disps_i, disps_i}, 1);                         // [E, 2, h, w]
-  const at::Tensor intrinsics = at::stack({intrinsics_i, intrinsics_i}, 1);         // [E, 2, 4]
-  const at::Tensor zero = at::zeros({1}, at::kLong), one = at::ones({1}, at::kLong);
-  const geom::InducedFlow flow = geom::induced_flow(poses, disps, intrinsics, zero, one);
-  const at::Tensor valid = flow.valid.select(1, 0).to(at::kDouble).flatten(1);     // [E, h·w]
-  const at::Tensor magnitude = flow.flow.select(1, 0).to(at::kDouble).norm(2, -1).flatten(1);
-  const at::Tensor count = valid.sum(1);
-  const at::Tensor mean = (magnitude * valid).sum(1) / count.clamp_min(1.0);
-  const int64_t pixels = valid.size(1);
-  return at::where(count >= 0.5 * pixels, mean, at::full({e}, std::numeric_limits<double>::infinity(), mean.options()));
+// ‖flow‖ of the points Xj [E, h, w, 3] seen from pixel (u, v), with the in-front test Z > kMinDepth.
+std::pair<at::Tensor, at::Tensor> flow_magnitude(const at::Tensor& xj, const at::Tensor& u, const at::Tensor& v,
+                                                 const at::Tensor& intrinsics) {
+  const at::Tensor fx = intrinsics.select(-1, 0).view({-1, 1, 1}), fy = intrinsics.select(-1, 1).view({-1, 1, 1});
+  const at::Tensor cx = intrinsics.select(-1, 2).view({-1, 1, 1}), cy = intrinsics.select(-1, 3).view({-1, 1, 1});
+  const at::Tensor z = xj.select(-1, 2);
+  const at::Tensor in_front = z > kMinDepth;
+  const at::Tensor safe_z = at::where(in_front, z, at::ones_like(z));
+  const at::Tensor du = fx * xj.select(-1, 0) / safe_z + cx - u;
+  const at::Tensor dv = fy * xj.select(-1, 1) / safe_z + cy - v;
+  return {at::sqrt(du * du + dv * dv), in_front};
 }
 
 at::Tensor directed_distance(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                              const at::Tensor& ii, const at::Tensor& jj, double beta) {
   const at::Tensor relative = geom::se3::mul(poses.index_select(0, jj), geom::se3::inv(poses.index_select(0, ii)));
-  const at::Tensor disps_i = disps.index_select(0, ii);
-  const at::Tensor intrinsics_i = intrinsics.index_select(0, ii);
-  const at::Tensor full = mean_flow(relative, disps_i, intrinsics_i);
-  if (beta == 0) return full;
-  at::Tensor translation_only = relative.clone();
-  translation_only.narrow(-1, 3, 3).zero_();
-  translation_only.select(-1, 6).fill_(1.0);
-  return (1.0 - beta) * full + beta * mean_flow(translation_only, disps_i, intrinsics_i);
+  const at::Tensor d = disps.index_select(0, ii).to(at::kDouble);                      // [E, h, w]
+  const at::Tensor k = intrinsics.index_select(0, ii).to(at::kDouble);                 // [E, 4]
+  const int64_t h = d.size(1), w = d.size(2);
+  const auto options = d.options();
+  const at::Tensor v = at::arange(h, options).view({1, h, 1}).expand_as(d);
+  const at::Tensor u = at::arange(w, options).view({1, 1, w}).expand_as(d);
+  const at::Tensor x = (u - k.select(-1, 2).view({-1, 1, 1})) / k.select(-1, 0).view({-1, 1, 1});
+  const at::Tensor y = (v - k.select(-1, 3).view({-1, 1, 1})) / k.select(-1, 1).view({-1, 1, 1});
+  const at::Tensor homogeneous = at::stack({x, y, at::ones_like(x), d}, -1);           // [E, h, w, 4]
+  const at::Tensor pose = relative.to(at::kDouble).view({-1, 1, 1, 7}).expand({-1, h, w, 7});
+  const at::Tensor full = geom::se3::act(pose, homogeneous).narrow(-1, 0, 3);
+  const at::Tensor translated = homogeneous.narrow(-1, 0, 3) + d.unsqueeze(-1) * pose.narrow(-1, 0, 3);
+  const auto [full_flow, full_valid] = flow_magnitude(full, u, v, k);
+  const auto [translation_flow, translation_valid] = flow_magnitude(translated, u, v, k);
+  const at::Tensor wf = beta * full_valid.to(at::kDouble), wt = (1.0 - beta) * translation_valid.to(at::kDouble);
+  const at::Tensor accum = (wf * full_flow + wt * translation_flow).flatten(1).sum(1);
+  const at::Tensor valid = (wf + wt).flatten(1).sum(1);
+  const double total = static_cast<double>(h * w);  // Σ of the weights β + (1 − β) over every pixel
+  return at::where(valid / (total + 1e-8) < kMinValidShare, at::full_like(valid, kFarFrameDistance),
+                   accum / valid.clamp_min(1e-12));
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 
 #include <ATen/ATen.h>
 
+#include <cmath>
+
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -34,6 +36,15 @@ int64_t KeyframeBuffer::append(KeyframeData keyframe) {
   colours_.push_back(std::move(keyframe.colour));
   encodings_.push_back(std::move(keyframe.encoding));
   return slot;
+}
+
+double KeyframeBuffer::normalize_scale() {
+  if (size_ == 0) return 1.0;
+  const double s = disps().mean().item<double>();
+  if (!(s > 0) || !std::isfinite(s)) return 1.0;
+  disps().div_(s);
+  poses().narrow(1, 0, 3).mul_(s);
+  return s;
 }
 
 void KeyframeBuffer::remove(int64_t slot) {

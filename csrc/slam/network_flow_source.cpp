@@ -29,12 +29,28 @@ NetworkFlowSource::NetworkFlowSource(net::HybridFlowNet network, bool half_featu
   network_->eval();
 }
 
+at::Tensor NetworkFlowSource::device_images(const data::Frame& frame) const {
+  return frame.image.to(device_).view({1, 1, 3, frame.height(), frame.width()});
+}
+
 FrameEncoding NetworkFlowSource::encode(const data::Frame& frame, const at::Tensor& grid_intrinsics) {
   at::NoGradGuard no_grad;
-  const at::Tensor images = frame.image.to(device_).view({1, 1, 3, frame.height(), frame.width()});
-  const net::FrameFeatures features = network_->encode(images);
-  return {features.descriptor[0][0].to(storage_type_).contiguous(),
-          features.hidden[0][0].to(storage_type_).contiguous(), features.input[0][0].to(storage_type_).contiguous()};
+  last_ = network_->encode_descriptor(device_images(frame));
+  last_index_ = frame.index;
+  // The context slots stay empty until the frame becomes a keyframe.
+  return {last_.descriptor[0][0].to(storage_type_).contiguous(), at::Tensor(), at::Tensor()};
+}
+
+void NetworkFlowSource::encode_keyframe(const data::Frame& frame, FrameEncoding& encoding) {
+  at::NoGradGuard no_grad;
+  FSLAM_CHECK(encoding.size() == 3, "network flow source: frame ", frame.index, " has no network encoding");
+  const at::Tensor images = device_images(frame);
+  if (last_index_ != frame.index) last_ = network_->encode_descriptor(images);
+  const auto [hidden, input] = network_->encode_context(images, last_);
+  encoding[kHidden] = hidden[0][0].to(storage_type_).contiguous();
+  encoding[kInput] = input[0][0].to(storage_type_).contiguous();
+  last_index_ = -1;
+  last_ = net::DescriptorEncoding{};
 }
 
 net::FrameFeatures NetworkFlowSource::gather(const std::vector<const FrameEncoding*>& encodings) const {
@@ -42,8 +58,10 @@ net::FrameFeatures NetworkFlowSource::gather(const std::vector<const FrameEncodi
   for (const FrameEncoding* e : encodings) {
     FSLAM_CHECK(e != nullptr && e->size() == 3, "network flow source: a frame has no network encoding");
     descriptor.push_back((*e)[kDescriptor]);
-    hidden.push_back((*e)[kHidden]);
-    input.push_back((*e)[kInput]);
+    // A frame that is not a keyframe has no context; no edge starts from it, so zeros stand in.
+    const bool context = (*e)[kHidden].defined();
+    hidden.push_back(context ? (*e)[kHidden] : at::zeros_like((*e)[kDescriptor]));
+    input.push_back(context ? (*e)[kInput] : at::zeros_like((*e)[kDescriptor]));
   }
   net::FrameFeatures features;
   features.descriptor = at::stack(descriptor).unsqueeze(0).to(at::kFloat);
@@ -55,6 +73,7 @@ net::FrameFeatures NetworkFlowSource::gather(const std::vector<const FrameEncodi
 double NetworkFlowSource::motion(const FrameEncoding& keyframe, const FrameEncoding& frame,
                                  const at::Tensor& grid_intrinsics) {
   at::NoGradGuard no_grad;
+  FSLAM_CHECK(keyframe.size() == 3 && keyframe[kHidden].defined(), "network flow source: the keyframe has no context");
   const int64_t h = keyframe[kDescriptor].size(1), w = keyframe[kDescriptor].size(2);
   const at::TensorOptions f32 = at::TensorOptions().dtype(at::kFloat).device(device_);
   net::GraphState state;
@@ -67,12 +86,10 @@ double NetworkFlowSource::motion(const FrameEncoding& keyframe, const FrameEncod
   const net::FrameFeatures features = gather({&keyframe, &frame});
   const corr::CorrBlock correlation(features.descriptor, state.ii.to(device_), state.jj.to(device_),
                                     network_->options().corr);
-  ba::BaOptions ba = network_->options().ba;
-  if (!ba::fused_supports(device_)) ba.implementation = ba::Implementation::kTorch;
-  ba.fixed_poses = 2;  // identity poses and unit depth: the induced flow is 0 and ΔF is the flow estimate
-  ba.steps = 1;
-  const net::StepOutput out = network_->step(
-      state, [&correlation](const at::Tensor& coords) { return correlation(coords); }, features, ba);
+  // Identity poses and unit depth: the induced flow is 0 and ΔF is the flow estimate. Correlation and update only,
+  // as DROID-SLAM's motion_filter.py (no BA, no masks).
+  const net::FlowPrediction out = network_->predict_flow(
+      state, [&correlation](const at::Tensor& coords) { return correlation(coords); }, features);
   return (out.target - out.coords).norm(2, -1).mean().item<double>();
 }
 
@@ -94,11 +111,16 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   // does for a graph that is new as a whole).
   const at::Tensor coords = geom::project_edges(state.poses, state.disps, state.intrinsics, state.ii, state.jj, false)
                                 .coords[0];
+  const at::Tensor ii_cpu = update.ii.to(at::kCPU, at::kLong).contiguous();
+  const int64_t* source_frame = ii_cpu.data_ptr<int64_t>();
   std::vector<at::Tensor> hidden, mask, target;
   for (int64_t k = 0; k < e; ++k) {
+    const FrameEncoding* source = update.encodings.at(source_frame[k]);
+    FSLAM_CHECK(source != nullptr && source->size() == 3 && (*source)[kHidden].defined(),
+                "network flow source: edge ", k, " starts from a frame without context (not a keyframe)");
     const EdgeFlowState* s = update.edge_states[k];
     const bool fresh = s == nullptr || !s->hidden.defined();
-    hidden.push_back(fresh ? features.hidden[0][update.ii[k].item<int64_t>()] : s->hidden.to(at::kFloat));
+    hidden.push_back(fresh ? features.hidden[0][source_frame[k]] : s->hidden.to(at::kFloat));
     mask.push_back(fresh ? at::ones({1, h, w}, f32) : s->mask.to(at::kFloat));
     target.push_back(fresh ? coords[k] : s->target);
   }
@@ -111,15 +133,22 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   // The fused BA runs on CPU and (in a build with its kernels) CUDA tensors; elsewhere the LibTorch-op
   // implementation solves the same problem.
   if (!ba::fused_supports(device_)) ba.implementation = ba::Implementation::kTorch;
+  net::BaOnlyEdges inactive;
+  if (update.inactive_ii.defined() && update.inactive_ii.numel() > 0) {
+    inactive.ii = update.inactive_ii.to(device_);
+    inactive.jj = update.inactive_jj.to(device_);
+    inactive.target = update.inactive_target.to(f32);
+    inactive.weight = update.inactive_weight.to(f32);
+  }
   net::StepOutput out;
   if (update.memory_efficient) {
     const corr::AltCorrBlock correlation(features.descriptor, network_->options().corr);
     out = network_->step(
-        state, [&](const at::Tensor& c) { return correlation(c, ii_dev, jj_dev); }, features, ba);
+        state, [&](const at::Tensor& c) { return correlation(c, ii_dev, jj_dev); }, features, ba, inactive);
   } else {
     const corr::CorrBlock correlation(features.descriptor, ii_dev, jj_dev, network_->options().corr);
     out = network_->step(
-        state, [&correlation](const at::Tensor& c) { return correlation(c); }, features, ba);
+        state, [&correlation](const at::Tensor& c) { return correlation(c); }, features, ba, inactive);
   }
   update.poses = state.poses.to(update.poses.options());
   update.disps = state.disps.to(update.disps.options());
@@ -129,6 +158,7 @@ void NetworkFlowSource::update(GraphUpdate& update) {
     s->hidden = state.hidden[0][k].to(storage_type_).clone();
     s->mask = state.mask[0][k].to(storage_type_).clone();
     s->target = state.target[0][k].clone();
+    s->weight = out.weight[0][k].to(at::kFloat).clone();
   }
 }
 

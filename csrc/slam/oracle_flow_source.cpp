@@ -88,6 +88,18 @@ void OracleFlowSource::update(GraphUpdate& update) {
   problem.jj = update.jj;
   problem.target = c.target;
   problem.weight = c.weight;
+  if (update.inactive_ii.defined() && update.inactive_ii.numel() > 0) {
+    problem.ii = at::cat({update.inactive_ii, update.ii});
+    problem.jj = at::cat({update.inactive_jj, update.jj});
+    problem.target = at::cat({update.inactive_target.to(c.target.options()), c.target}, 1);
+    problem.weight = at::cat({update.inactive_weight.to(c.weight.options()), c.weight}, 1);
+  }
+  for (size_t k = 0; k < update.edge_states.size(); ++k) {
+    EdgeFlowState* s = update.edge_states[k];
+    if (s == nullptr) continue;
+    s->target = c.target[0][static_cast<int64_t>(k)].clone();
+    s->weight = c.weight[0][static_cast<int64_t>(k)].clone();
+  }
   const ba::BaResult solved = ba::bundle_adjust(problem, update.ba);
   update.poses = solved.poses;
   update.disps = solved.disps;

@@ -63,7 +63,9 @@ std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& b
       }
     }
   };
+  // Suppressed around the active and the inactive edges (DROID-SLAM add_proximity_factors: ii, ii_bad, ii_inac).
   for (const GraphEdge& e : graph.edges()) suppress(e.i, e.j);
+  for (const InactiveEdge& e : graph.inactive()) suppress(e.i, e.j);
 
   std::vector<std::pair<int64_t, int64_t>> edges;
   std::set<std::pair<int64_t, int64_t>> chosen;

@@ -17,9 +17,11 @@ slam:
   buffer: 512               # keyframe capacity; a longer sequence stops with a message and writes what it has
   warmup: 8                 # keyframes before the initialisation
   keyframe_thresh: 4.0      # grid px: a keyframe whose neighbours are closer than twice this is removed
-  beta: 0.3                 # weight of the translation-only flow in the frame distance
-  depth_window: 3           # keyframes whose inverse depths initialise the next keyframe's
-  depth_quantile: 0.7
+  beta: 0.3                 # weight of the full-motion flow in the frame distance (1 - beta: translation only)
+  depth_window: 2           # the next keyframe's inverse depth: the depth_quantile of this many keyframes
+  depth_quantile: 0.5       #   before the newest one (DROID-SLAM _init_next_state: median of [t1-3, t1-1))
+  motion_damping: 0.0       # next keyframe's pose: exp(damping * velocity) * newest pose (test_tum.py: 0.5)
+  track_stride: 1           # track every k-th frame, pose all (the final filler; test_euroc.py: 2)
 motion_filter:
   thresh: 2.4               # grid px of mean flow against the last keyframe that makes a new keyframe
 frontend:
@@ -27,10 +29,10 @@ frontend:
   radius: 2                 # band edges to this many previous keyframes (+1)
   nms: 1
   thresh: 16.0              # grid px: proximity edges below this frame distance
-  max_age: 25               # updates an edge lives
+  max_age: 20               # updates an edge lives before it becomes inactive
   max_edges: 48
-  iterations: 4
-  extra_iterations: 2
+  iterations: 3             # DROID-SLAM's iters1
+  extra_iterations: 2       # iters2
   init_iterations: 8
   alt_corr: false           # memory-efficient correlation in the frontend too
   ba_steps: 2
@@ -51,8 +53,11 @@ backend:
   ba_eta_factor: 0.2
   geometry: true
 filler:
+  mode: auto                # final (after the global BA, frames read again: DROID-SLAM) | online (during the run,
+                            #   for live input) | auto (final for a sequence, online for a live stream)
+  motion_only: true         # DROID-SLAM: keyframe depths fixed in the filler's BA (false: adjusted locally too)
   iterations: 6
-  max_pending: 64           # non-keyframes held before they are posed against the last keyframe alone
+  max_pending: 64           # online: non-keyframes held before they are posed against the last keyframe alone
   ba_steps: 2
   ba_ep: 0.1
   ba_lm: 1.0e-4
@@ -87,6 +92,8 @@ SlamOptions slam_options_from_config(const io::Config& c) {
   o.beta = c.get_double("slam.beta");
   o.depth_window = c.get_int("slam.depth_window");
   o.depth_quantile = c.get_double("slam.depth_quantile");
+  o.motion_damping = c.get_double("slam.motion_damping");
+  o.track_stride = c.get_int("slam.track_stride");
   o.motion_thresh = c.get_double("motion_filter.thresh");
   o.frontend.window = c.get_int("frontend.window");
   o.frontend.proximity = {c.get_int("frontend.radius"), c.get_int("frontend.nms"), c.get_double("frontend.thresh")};
@@ -102,6 +109,8 @@ SlamOptions slam_options_from_config(const io::Config& c) {
   o.backend.passes = c.get_ints("backend.passes");
   o.backend.every = c.get_int("backend.every");
   o.backend.ba = ba_options(c, "backend", true);
+  o.filler.mode = parse_filler_mode(c.get_string("filler.mode"));
+  o.filler.motion_only = c.get_bool("filler.motion_only");
   o.filler.iterations = c.get_int("filler.iterations");
   o.filler.max_pending = c.get_int("filler.max_pending");
   o.filler.ba = ba_options(c, "filler", false);

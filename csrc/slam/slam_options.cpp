@@ -22,6 +22,13 @@ std::string validate_ba(const ba::BaOptions& options, const std::string& prefix)
 
 }  // namespace
 
+FillerMode parse_filler_mode(const std::string& name) {
+  if (name == "auto") return FillerMode::kAuto;
+  if (name == "final") return FillerMode::kFinal;
+  if (name == "online") return FillerMode::kOnline;
+  throw Error("unknown filler mode '" + name + "' (filler.mode: use auto, final or online)");
+}
+
 std::string SlamOptions::Validate() const {
   std::ostringstream out;
   if (warmup < 2) out << "slam.warmup must be >= 2, got " << warmup;
@@ -32,6 +39,9 @@ std::string SlamOptions::Validate() const {
   else if (depth_window < 1) out << "slam.depth_window must be >= 1, got " << depth_window;
   else if (!(depth_quantile >= 0 && depth_quantile <= 1))
     out << "slam.depth_quantile must be in [0, 1], got " << depth_quantile;
+  else if (!(motion_damping >= 0 && motion_damping <= 1))
+    out << "slam.motion_damping must be in [0, 1], got " << motion_damping;
+  else if (track_stride < 1) out << "slam.track_stride must be >= 1, got " << track_stride;
   else if (frontend.window < 2) out << "frontend.window must be >= 2, got " << frontend.window;
   else if (frontend.max_age < 1) out << "frontend.max_age must be >= 1, got " << frontend.max_age;
   else if (frontend.max_edges < 2) out << "frontend.max_edges must be >= 2, got " << frontend.max_edges;

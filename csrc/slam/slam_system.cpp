@@ -6,6 +6,7 @@
 
 #include "fslam/slam/frame_distance.h"
 #include "fslam/slam/graph_update.h"
+#include "fslam/slam/next_keyframe.h"
 #include "fslam/slam/proximity_edges.h"
 #include "fslam/util/check.h"
 
@@ -88,9 +89,12 @@ bool SlamSystem::track(const data::Frame& frame) {
     add_keyframe(frame, std::move(encoding), grid_intrinsics);
     return true;
   }
+  const bool fill_online = options_.filler.mode != FillerMode::kFinal;
   if (!(flow >= options_.motion_thresh)) {
-    filler_.add_pending(frame.index, frame.timestamp, std::move(encoding), grid_intrinsics);
-    if (filler_.overflowing()) {
+    // Final mode keeps no encoding: the frame is read again after the global BA.
+    filler_.add_pending(frame.index, frame.timestamp, fill_online ? std::move(encoding) : FrameEncoding{},
+                        grid_intrinsics);
+    if (fill_online && filler_.overflowing()) {
       StageTimer timer(times_.filler);
       filler_.fill(*source_, buffer_);
     }
@@ -101,7 +105,8 @@ bool SlamSystem::track(const data::Frame& frame) {
     message_ = "keyframe buffer full: frame " + std::to_string(frame.index) + " needs keyframe " +
                std::to_string(buffer_.size() + 1) + " but slam.buffer = " + std::to_string(buffer_.capacity()) +
                "; stopped here and kept everything so far (raise slam.buffer, or use input.stride)";
-    filler_.add_pending(frame.index, frame.timestamp, std::move(encoding), grid_intrinsics);
+    filler_.add_pending(frame.index, frame.timestamp, fill_online ? std::move(encoding) : FrameEncoding{},
+                        grid_intrinsics);
     return false;
   }
   add_keyframe(frame, std::move(encoding), grid_intrinsics);
@@ -113,7 +118,7 @@ bool SlamSystem::track(const data::Frame& frame) {
       frontend_update();
     }
   }
-  if (initialized_) {
+  if (initialized_ && fill_online) {
     StageTimer timer(times_.filler);
     filler_.fill(*source_, buffer_);
   }
@@ -125,19 +130,31 @@ bool SlamSystem::track(const data::Frame& frame) {
   return true;
 }
 
+void SlamSystem::add_untracked(const data::Frame& frame) {
+  FSLAM_CHECK(!finished_, "SlamSystem::add_untracked called after finish()");
+  FSLAM_CHECK(options_.filler.mode == FillerMode::kFinal, "frame ", frame.index,
+              " is not tracked (slam.track_stride), which needs filler.mode final to pose it");
+  FSLAM_CHECK(buffer_.size() > 0, "frame ", frame.index, " comes before the first tracked frame");
+  FSLAM_CHECK(frame.intrinsics.defined() && frame.intrinsics.numel() == 4, "frame ", frame.index, " has no intrinsics");
+  filler_.add_pending(frame.index, frame.timestamp, FrameEncoding{}, frame.intrinsics.to(at::kFloat).view({4}) / 8.0);
+}
+
 void SlamSystem::add_keyframe(const data::Frame& frame, FrameEncoding encoding, const at::Tensor& grid_intrinsics) {
+  {
+    StageTimer timer(times_.motion_filter);  // the keyframe's share of the encoder
+    source_->encode_keyframe(frame, encoding);
+  }
   const int64_t n = buffer_.size();
   KeyframeData keyframe;
   keyframe.frame_index = frame.index;
   keyframe.timestamp = frame.timestamp;
-  // DROID-SLAM's next-state guess: the last keyframe's pose, and a quantile of the recent keyframes' depths once
-  // they are optimised (unit inverse depth before the initialisation).
+  // Once initialised, DROID-SLAM's next state (next_keyframe.h). Before: the newest pose (identity, nothing is
+  // optimised yet) and unit inverse depth.
   keyframe.pose = n == 0 ? identity_pose() : buffer_.poses()[n - 1].clone();
   if (initialized_) {
-    const int64_t window = std::min(options_.depth_window, n);
-    const double disp = at::quantile(buffer_.disps().narrow(0, n - window, window).flatten(), options_.depth_quantile)
-                            .item<double>();
-    keyframe.disp = at::full({buffer_.grid_height(), buffer_.grid_width()}, disp, at::kFloat);
+    KeyframeGuess guess = next_keyframe_guess(buffer_, options_);
+    keyframe.pose = guess.pose;
+    keyframe.disp = guess.disp;
   } else {
     keyframe.disp = at::ones({buffer_.grid_height(), buffer_.grid_width()}, at::kFloat);
   }
@@ -162,18 +179,19 @@ void SlamSystem::initialize() {
   update.first_free_pose = 1;
   update.ba = options_.frontend.ba;
   update.memory_efficient = options_.frontend_alt_corr;
+  update.use_inactive = true;
   update_graph(*source_, buffer_, graph_, update);
   const ProximityOptions proximity{kInitProximityRadius, kInitProximityNms, options_.frontend.proximity.thresh};
   for (const auto& [i, j] : proximity_edges(buffer_, graph_, 0, 0, proximity, options_.beta, -1)) graph_.add(i, j);
   update_graph(*source_, buffer_, graph_, update);
-  graph_.remove_if([&](const GraphEdge& e) { return e.i < t - kInitKeptKeyframes; });
+  graph_.remove_if([&](const GraphEdge& e) { return e.i < t - kInitKeptKeyframes; }, /*store=*/true);
   initialized_ = true;
 }
 
 void SlamSystem::frontend_update() {
   const FrontendOptions& f = options_.frontend;
   const int64_t t = buffer_.size();
-  graph_.remove_if([&](const GraphEdge& e) { return e.age > f.max_age; });
+  graph_.remove_if([&](const GraphEdge& e) { return e.age > f.max_age; }, /*store=*/true);
   for (const auto& [i, j] : proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity,
                                             options_.beta, f.max_edges)) {
     graph_.add(i, j);
@@ -185,6 +203,7 @@ void SlamSystem::frontend_update() {
   update.ba = f.ba;
   update.memory_efficient = options_.frontend_alt_corr;
   update.geometry_after_first = true;
+  update.use_inactive = true;
   update_graph(*source_, buffer_, graph_, update);
 
   if (t > kRemovalOffset) {
@@ -207,6 +226,9 @@ void SlamSystem::frontend_update() {
 
 void SlamSystem::backend_pass(int64_t iterations) {
   if (buffer_.size() < 2) return;
+  // droid_backend.py: video.normalize() before every global BA of a monocular map. The filler's relative poses
+  // follow the keyframes' baselines (trajectory_filler.h), so they stay consistent.
+  buffer_.normalize_scale();
   FactorGraph global;
   for (const auto& [i, j] : proximity_edges(buffer_, global, 0, 0, options_.backend.proximity, options_.beta,
                                             options_.backend.edges_per_keyframe * buffer_.size())) {
@@ -220,7 +242,7 @@ void SlamSystem::backend_pass(int64_t iterations) {
   update_graph(*source_, buffer_, global, update);
 }
 
-SlamResult SlamSystem::finish() {
+SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
   FSLAM_CHECK(!finished_, "SlamSystem::finish called twice");
   finished_ = true;
   if (!started_) start_ = Clock::now();
@@ -234,7 +256,7 @@ SlamResult SlamSystem::finish() {
   }
   {
     StageTimer timer(times_.filler);
-    filler_.fill(*source_, buffer_);
+    filler_.fill(*source_, buffer_, replay);
   }
   SlamResult result;
   result.frames = filler_.resolve(buffer_);

@@ -60,7 +60,7 @@ void TrajectoryFiller::add_pending(int64_t frame_index, double timestamp, FrameE
   pending_.push_back({static_cast<int64_t>(records_.size()) - 1, std::move(encoding), std::move(grid_intrinsics)});
 }
 
-void TrajectoryFiller::fill(FlowSource& source, const KeyframeBuffer& buffer) {
+void TrajectoryFiller::fill(FlowSource& source, const KeyframeBuffer& buffer, const FrameReplay& replay) {
   if (pending_.empty() || buffer.size() == 0) return;
   // Group by the keyframe before each frame; a group is posed against that keyframe and the next one.
   std::map<int64_t, std::vector<Pending>> groups;
@@ -75,13 +75,20 @@ void TrajectoryFiller::fill(FlowSource& source, const KeyframeBuffer& buffer) {
     const int64_t after = before + 1 < buffer.size() ? before + 1 : -1;
     for (size_t start = 0; start < group.size(); start += kBatchFrames) {
       const size_t end = std::min(group.size(), start + kBatchFrames);
-      fill_batch(source, buffer, std::vector<Pending>(group.begin() + start, group.begin() + end), before, after);
+      fill_batch(source, buffer, std::vector<Pending>(group.begin() + start, group.begin() + end), before, after,
+                 replay);
     }
   }
 }
 
-void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buffer, const std::vector<Pending>& batch,
-                                  int64_t before_slot, int64_t after_slot) {
+void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buffer, std::vector<Pending> batch,
+                                  int64_t before_slot, int64_t after_slot, const FrameReplay& replay) {
+  for (Pending& p : batch) {
+    if (!p.encoding.empty()) continue;
+    FSLAM_CHECK(replay != nullptr, "trajectory filler: frame ", records_[p.record].frame_index,
+                " was kept without its encoding (final mode) and no input to read it again was given");
+    p.encoding = source.encode(replay(records_[p.record].frame_index), p.intrinsics);
+  }
   std::vector<int64_t> keyframes{before_slot};
   if (after_slot >= 0) keyframes.push_back(after_slot);
   const int64_t k = static_cast<int64_t>(keyframes.size()), m = static_cast<int64_t>(batch.size());
@@ -89,10 +96,28 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   const at::Tensor slots = at::tensor(keyframes, at::kLong);
   const at::Tensor anchor_pose = buffer.poses()[before_slot];
 
+  // Each frame starts between its keyframes, interpolated by time on SE(3) (DROID-SLAM trajectory_filler.py
+  // __fill: exp(w·log(T_after·T_before⁻¹))·T_before, w = (t − t_before)/(t_after − t_before)); at the anchor's pose
+  // when no keyframe follows yet.
+  std::vector<at::Tensor> initial{buffer.poses().index_select(0, slots)};
+  const at::Tensor before_pose = anchor_pose.to(at::kDouble);
+  const at::Tensor motion =
+      after_slot >= 0 ? geom::se3::log(geom::se3::mul(buffer.poses()[after_slot].to(at::kDouble),
+                                                      geom::se3::inv(before_pose)))
+                      : at::Tensor();
+  const double t_before = buffer.timestamp(before_slot), t_after = after_slot >= 0 ? buffer.timestamp(after_slot) : 0;
+  for (const Pending& p : batch) {
+    at::Tensor pose = anchor_pose.view({1, 7});
+    if (motion.defined() && t_after > t_before) {
+      const double w = std::clamp((records_[p.record].timestamp - t_before) / (t_after - t_before), 0.0, 1.0);
+      pose = geom::se3::mul(geom::se3::exp(w * motion), before_pose).to(at::kFloat).view({1, 7});
+    }
+    initial.push_back(pose);
+  }
   GraphUpdate update;
   std::vector<at::Tensor> intrinsics{buffer.intrinsics().index_select(0, slots)};
   for (const Pending& p : batch) intrinsics.push_back(p.intrinsics.to(at::kFloat).view({1, 4}));
-  update.poses = at::cat({buffer.poses().index_select(0, slots), anchor_pose.view({1, 7}).expand({m, 7})}).unsqueeze(0);
+  update.poses = at::cat(initial).unsqueeze(0);
   update.disps = at::cat({buffer.disps().index_select(0, slots), at::ones({m, h, w}, at::kFloat)}).unsqueeze(0);
   update.intrinsics = at::cat(intrinsics).unsqueeze(0);
   std::vector<int64_t> ii, jj;
@@ -111,6 +136,7 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   update.ba = options_.ba;
   update.ba.fixed_poses = k;
   update.ba.use_geometry = false;  // the batch's frames have no optimised depth (DESIGN.md §7)
+  update.ba.motion_only = options_.motion_only;  // DROID-SLAM: the keyframes' depths stay as the map has them
   update.memory_efficient = true;
   for (int64_t iteration = 0; iteration < options_.iterations; ++iteration) source.update(update);
 

@@ -2,8 +2,10 @@
 fslam_add_library(NAME fslam_train
   SOURCES
     distributed.cpp
+    gradient_scaler.cpp
     losses.cpp
     one_cycle.cpp
+    train_benchmark.cpp
     trainer.cpp
     training_run.cpp
     validation.cpp

@@ -1,6 +1,7 @@
 #include "fslam/train/trainer.h"
 
 #include <ATen/ATen.h>
+#include <ATen/record_function.h>
 #include <torch/nn/utils/clip_grad.h>
 #include <torch/optim/adamw.h>
 #include <torch/optim/sgd.h>
@@ -68,6 +69,21 @@ DdpGradients parse_ddp_gradients(const std::string& name) {
   throw Error("unknown data-parallel gradient mode '" + name + "' (train.ddp_gradients: use per_rank or global_batch)");
 }
 
+MixedPrecision parse_mixed_precision(const std::string& name) {
+  if (name == "none") return MixedPrecision::kNone;
+  if (name == "bf16") return MixedPrecision::kBf16;
+  if (name == "fp16") return MixedPrecision::kFp16;
+  throw Error("unknown mixed precision '" + name + "' (train.amp: use none, bf16 or fp16)");
+}
+
+const char* mixed_precision_name(MixedPrecision amp) {
+  switch (amp) {
+    case MixedPrecision::kBf16: return "bf16";
+    case MixedPrecision::kFp16: return "fp16";
+    default: return "none";
+  }
+}
+
 const char* optimizer_name(OptimizerKind kind) { return kind == OptimizerKind::kSgd ? "sgd" : "adamw"; }
 
 void TrainerOptions::Check() const {
@@ -119,7 +135,10 @@ at::Tensor restart_disparity(const at::Tensor& upsampled) {
 void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, net::GraphState& state,
                           int64_t iterations, const IterationCallback& after_iteration) {
   const net::FrameFeatures features = model->encode(batch.images);
-  const corr::CorrBlock correlation(features.descriptor, batch.ii, batch.jj, model->options().corr);
+  const corr::CorrBlock correlation = [&] {
+    RECORD_USER_SCOPE("fslam::correlation volume");  // the stages: fslam/net/stage_profiler.h
+    return corr::CorrBlock(features.descriptor, batch.ii, batch.jj, model->options().corr);
+  }();
   const net::HybridFlowNetImpl::CorrelationLookup lookup = [&correlation](const at::Tensor& coords) {
     return correlation(coords);
   };
@@ -135,6 +154,13 @@ Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_p
     : model_(std::move(model)), options_(std::move(options)), schedule_(options_.schedule),
       parallel_(std::move(parallel)), device_(model_->parameters().front().device()) {
   options_.Check();
+  if (options_.amp != MixedPrecision::kNone) {
+    FSLAM_CHECK(device_.is_cuda(), "train.amp '", mixed_precision_name(options_.amp),
+                "' is CUDA autocast, but the model is on ", device_.str(), " (set train.amp=none on the CPU)");
+    const at::ScalarType dtype = options_.amp == MixedPrecision::kBf16 ? at::kBFloat16 : at::kHalf;
+    model_->set_autocast_dtype(dtype);
+    if (model_->prior_branch() != nullptr) model_->prior_branch()->set_inference_dtype(dtype);
+  }
   if (parallel_ != nullptr) {
     at::NoGradGuard no_grad;
     parallel_->broadcast_from_rank0(model_->parameters());
@@ -190,11 +216,13 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     at::Tensor next_disps;
     run_graph_iterations(model_, batch, state, options_.iterations,
                          [&](int64_t k, const net::GraphState& current, const net::StepOutput& out) {
+      RECORD_USER_SCOPE("fslam::losses");
       const double weight = std::pow(options_.gamma, static_cast<double>(options_.iterations - k - 1));
       const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj);
       const geom::EdgeProjection projection =
           geom::project_edges(current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
-      const at::Tensor residual = residual_loss(out.target, projection.coords, projection.valid);
+      // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM train.py).
+      const at::Tensor residual = residual_loss(out.target, projection.coords, projection.in_front);
       const at::Tensor upsampled = net::upsample_disparity(current.disps, out.upmask);
       const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
       pose_total = pose_total + weight * pose.loss;
@@ -220,7 +248,10 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
       // (at the gradient gate too) is the one the global batch would have, and the sum over the ranks is the global
       // batch's gradient. per_rank: the unscaled loss, averaged after the backward (DdpGradients).
       const bool share = parallel_ != nullptr && options_.ddp_gradients == DdpGradients::kGlobalBatch;
-      (share ? loss / static_cast<double>(parallel_->world_size()) : loss).backward();
+      RECORD_USER_SCOPE("fslam::backward");
+      at::Tensor backward_loss = share ? loss / static_cast<double>(parallel_->world_size()) : loss;
+      if (options_.amp == MixedPrecision::kFp16) backward_loss = backward_loss * scaler_.scale();
+      backward_loss.backward();
     } else {
       losses_finite = false;
     }
@@ -229,6 +260,8 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
   } while (draw < options_.restart_probability);
 
   const std::vector<at::Tensor> parameters = model_->parameters();
+  // float16: the gradients are those of the scaled loss until divided by the scale below.
+  const double unscale = options_.amp == MixedPrecision::kFp16 ? 1.0 / scaler_.scale() : 1.0;
   const bool finite = losses_finite && all_finite(parameters);
   report.skipped = parallel_ != nullptr ? !parallel_->all_ranks(finite) : !finite;
   if (parallel_ != nullptr) {
@@ -243,14 +276,23 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     report.translation_error = means[5];
     report.flow_epe = means[6];
     if (!report.skipped) {
+      RECORD_USER_SCOPE("fslam::gradient all-reduce");
       const bool average = options_.ddp_gradients == DdpGradients::kPerRank;
-      parallel_->sum_gradients(parameters, average ? 1.0 / static_cast<double>(parallel_->world_size()) : 1.0);
+      parallel_->sum_gradients(parameters,
+                               unscale * (average ? 1.0 / static_cast<double>(parallel_->world_size()) : 1.0));
+    }
+  } else if (!report.skipped && unscale != 1.0) {
+    at::NoGradGuard no_grad;
+    for (const at::Tensor& p : parameters) {
+      if (p.grad().defined()) p.grad().mul_(unscale);
     }
   }
+  if (options_.amp == MixedPrecision::kFp16) scaler_.update(report.skipped);
   if (report.skipped) {
     optimizer_->optimizer->zero_grad();
     ++skipped_steps_;
   } else {
+    RECORD_USER_SCOPE("fslam::optimiser");
     torch::nn::utils::clip_grad_norm_(parameters, options_.clip_norm);
     optimizer_->optimizer->step();
   }
@@ -269,6 +311,8 @@ void Trainer::save_checkpoint(const std::filesystem::path& path, const std::stri
   archive.write("config", c10::IValue(config_yaml));
   archive.write("prior", c10::IValue(net::prior_kind_name(model_->options().prior)));
   archive.write("optimizer_kind", c10::IValue(std::string(optimizer_name(options_.optimizer))));
+  archive.write("amp_scale", c10::IValue(scaler_.scale()));
+  archive.write("amp_growth_tracker", c10::IValue(scaler_.growth_tracker()));
   torch::serialize::OutputArchive model_archive, optimizer_archive;
   model_->save(model_archive);
   optimizer_->optimizer->save(optimizer_archive);
@@ -328,6 +372,12 @@ int64_t Trainer::load_checkpoint(const std::filesystem::path& path) {
     optimizer_->optimizer->load(optimizer_archive);
   } catch (const c10::Error& error) {
     throw Error("checkpoint '" + path.string() + "' does not fit this model: " + error.what_without_backtrace());
+  }
+  // The float16 loss scale continues where it was (checkpoints of runs without it keep the initial scale).
+  c10::IValue scale, tracker;
+  if (archive.try_read("amp_scale", scale) && archive.try_read("amp_growth_tracker", tracker) && scale.isDouble() &&
+      tracker.isInt()) {
+    scaler_.restore(scale.toDouble(), tracker.toInt());
   }
   step_ = read_int(archive, "step", path);
   skipped_steps_ = read_int(archive, "skipped_steps", path);

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iomanip>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "fslam/io/atomic_file.h"
@@ -106,6 +107,9 @@ void TrainingRunOptions::Check() const {
   FSLAM_CHECK(validate_every >= 0, "train.validate_every must be >= 0 (0: never), got ", validate_every);
   FSLAM_CHECK(validation_clips >= 1, "train.validation_clips must be >= 1, got ", validation_clips);
   check_training_device(device);
+  FSLAM_CHECK(trainer.amp == MixedPrecision::kNone || device.is_cuda(), "train: train.amp '",
+              mixed_precision_name(trainer.amp), "' is CUDA autocast, but runtime.device is ", device.str(),
+              " (set train.amp=none on the CPU)");
   model.Check();
   if (model.prior == net::PriorKind::kFoundationStereo) {
     FSLAM_CHECK(!prior_weights.empty(),
@@ -180,9 +184,25 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   };
   if (trainer.step() == 0) validate();
 
+  // One batch ahead: the next batch is taken from the loader (whose workers decode clips ahead of it) and its copy
+  // to the device (pinned memory, non-blocking) is queued before the current step runs, so the step after finds
+  // its batch there. A checkpoint's loader position counts the batches trained on, not the one ahead.
+  struct StagedBatch {
+    TrainBatch batch;
+    int64_t loader_position = 0;  // after this batch's clips
+  };
+  auto stage_next = [&] {
+    std::vector<data::Clip> clips;
+    for (int64_t k = 0; k < options.batch; ++k) clips.push_back(loader.next());
+    TrainBatch batch = stack_clips(clips);
+    if (options.batch_hook) options.batch_hook(batch);
+    return StagedBatch{batch_on_device(batch, options.device), loader.position()};
+  };
+  int64_t trained_position = loader.position();
+  std::optional<StagedBatch> ahead;
   auto save = [&] {
     summary.last_checkpoint = checkpoint_path(options.output_dir, trainer.step());
-    if (writer) trainer.save_checkpoint(summary.last_checkpoint, options.config_yaml, loader.position());
+    if (writer) trainer.save_checkpoint(summary.last_checkpoint, options.config_yaml, trained_position);
   };
   auto window_start = std::chrono::steady_clock::now();
   int64_t window_steps = 0;
@@ -195,11 +215,11 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
       summary.interrupted = true;
       break;
     }
-    std::vector<data::Clip> clips;
-    for (int64_t k = 0; k < options.batch; ++k) clips.push_back(loader.next());
-    TrainBatch batch = stack_clips(clips);
-    if (options.batch_hook) options.batch_hook(batch);
-    const StepReport report = trainer.train_step(batch);
+    const StagedBatch current = ahead ? std::move(*ahead) : stage_next();
+    ahead.reset();
+    if (trainer.step() + 1 < total) ahead = stage_next();
+    const StepReport report = trainer.train_step(current.batch);
+    trained_position = current.loader_position;
     ++window_steps;
     skipped_in_row = report.skipped ? skipped_in_row + 1 : 0;
     if (writer && (report.step % options.log_every == 0 || report.step == total || report.skipped)) {

@@ -316,6 +316,53 @@ TEST(BundleAdjustment, InverseDepthsAboveTheResetThresholdRestartFromMinDisp) {
   EXPECT_THROW(bad.Check(), fslam::Error);
 }
 
+// DROID-SLAM's motion_only BA: with the true depths held, perturbed poses return to the truth, the depths come back
+// bit for bit, and one step is the Gauss–Newton step of the poses alone, x = (H + diag(ep + lm·H_kk))⁻¹·v with H
+// and v summed here from the linearisation's rows (no Schur complement).
+TEST(BundleAdjustment, MotionOnlyMovesThePosesAndKeepsEveryDepth) {
+  SceneOptions o;
+  o.frames = 4;
+  const Scene s = testing::make_scene(o);
+  const at::Tensor poses0 = testing::perturb(s, 1, 52, 0.02, 0.02, 0.0, 0.0).first;
+  BaProblem problem = problem_of(s, poses0, s.disps, 1.0);
+  for (const Implementation implementation : {Implementation::kTorch, Implementation::kFused}) {
+    BaOptions options;
+    options.implementation = implementation;
+    options.motion_only = true;
+    options.use_geometry = false;
+    options.fixed_poses = 1;
+    options.steps = 1;
+    at::NoGradGuard no_grad;
+    const BaResult one = bundle_adjust(problem, options);
+    EXPECT_TRUE(at::equal(one.disps, s.disps));
+    // The reference step from the rows.
+    const Linearization lin = linearize(poses0, s.disps, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
+    const int64_t p = o.frames - 1;
+    at::Tensor h = at::zeros({6 * p, 6 * p}, at::kDouble), v = at::zeros({6 * p}, at::kDouble);
+    for (int64_t e = 0; e < s.ii.size(0); ++e) {
+      const int64_t fi = s.ii[e].item<int64_t>() - 1, fj = s.jj[e].item<int64_t>() - 1;
+      const at::Tensor w = lin.weight[0][e].reshape({-1});          // [hw·R]
+      const at::Tensor r = lin.residual[0][e].reshape({-1});
+      const at::Tensor ji = lin.jac_pose_i[0][e].reshape({-1, 6}), jj = lin.jac_pose_j[0][e].reshape({-1, 6});
+      for (const auto& [a, ja] : {std::pair{fi, ji}, std::pair{fj, jj}}) {
+        if (a < 0) continue;
+        v.narrow(0, 6 * a, 6).add_(at::matmul(ja.t(), w * r));
+        for (const auto& [b, jb] : {std::pair{fi, ji}, std::pair{fj, jj}}) {
+          if (b >= 0) h.narrow(0, 6 * a, 6).narrow(1, 6 * b, 6).add_(at::matmul(ja.t() * w, jb));
+        }
+      }
+    }
+    h = h + at::diag(options.ep + options.lm * at::diag(h));
+    const at::Tensor x = at::linalg_solve(h, v).view({1, p, 6});
+    const at::Tensor expected = geom::se3::retr(poses0.narrow(1, 1, p), x);
+    EXPECT_TRUE(at::allclose(one.poses.narrow(1, 1, p), expected, 1e-9, 1e-10)) << implementation_name(implementation);
+    options.steps = 8;
+    const BaResult converged = bundle_adjust(problem, options);
+    EXPECT_TRUE(at::equal(converged.disps, s.disps));
+    EXPECT_LT((converged.poses - s.poses).abs().max().item<double>(), 1e-4) << implementation_name(implementation);
+  }
+}
+
 // The two implementations build the same reduced system and take the same steps.
 TEST(BundleAdjustment, FusedAgreesWithTorch) {
   for (const at::ScalarType dtype : {at::kFloat, at::kDouble}) {

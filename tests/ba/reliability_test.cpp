@@ -7,6 +7,7 @@
 
 #include "ba_scene.h"
 #include "fslam/ba/residuals.h"
+#include "fslam/geom/projective.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {
@@ -26,9 +27,11 @@ TEST(Reliability, MasksOnAConstructedCase) {
   disps[0][2].narrow(0, 4, 6).narrow(1, 12, 6).mul_(8.0);
   const ReliabilityMasks m = reliability_masks(s.poses, disps, s.intrinsics, s.ii, s.jj, target);
 
-  // Edge mask: 0 in the corrupted box of edge 0, 1 at valid clean pixels of edges not touching the depth box.
+  // Edge mask: 0 in the corrupted box of edge 0, 1 at clean pixels of edges not touching the depth box wherever
+  // the point is in front of camera j (the flow rows' validity, also outside the image).
   EXPECT_EQ(m.edge[0][0].narrow(0, 8, 6).narrow(1, 10, 8).max().item<double>(), 0.0);
-  const at::Tensor valid0 = s.valid[0][0];
+  const at::Tensor valid0 =
+      geom::project_edges(s.poses, s.disps, s.intrinsics, s.ii, s.jj, false).in_front[0][0];
   const at::Tensor clean0 = m.edge[0][0].narrow(0, 16, 8);
   EXPECT_TRUE(at::equal(clean0, valid0.narrow(0, 16, 8).to(clean0.scalar_type())));
   // Node mask of frame 2: 0 in the depth box, 1 on clean pixels that have a valid edge.

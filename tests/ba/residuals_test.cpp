@@ -244,6 +244,43 @@ TEST(BaResiduals, FusedLinearizationMatchesComposite) {
   }
 }
 
+// DROID-SLAM's rule for the flow rows (projective_transform_kernel: weight 0 only where Z < MIN_DEPTH): a pixel
+// whose point is in front of camera j counts also when u_j leaves the image; the geometry rows still need u_j
+// inside to sample D_j. The reference computes Z and u_j per pixel from the poses written out as matrices.
+TEST(BaResiduals, FlowRowsCountInFrontOfTheCameraAlsoOutsideTheImage) {
+  Small s = make_small(10);
+  // Frame 1 turned by 0.5 rad about y and moved sideways: a good share of frame 0's pixels land outside frame 1.
+  s.poses[0][1] = geom::se3::exp(at::tensor({0.3, 0.0, 0.0, 0.0, 0.5, 0.0}, at::kDouble));
+  const at::Tensor weight = at::full({1, 5, 6, 8, 2}, 0.5, at::kDouble);
+  BaOptions options;
+  const Linearization torch = linearize(s.poses, s.disps, s.intrinsics, s.ii, s.jj, s.target, weight, options);
+  const Linearization fused = linearize_fused(s.poses, s.disps, s.intrinsics, s.ii, s.jj, s.target, weight, options);
+  const at::Tensor rel = geom::se3::matrix(geom::se3::mul(s.poses[0][1], geom::se3::inv(s.poses[0][0])));
+  const double fx = 7.0, fy = 6.5, cx = 3.6, cy = 2.4;
+  int64_t outside_in_front = 0;
+  for (int64_t y = 0; y < 6; ++y) {
+    for (int64_t x = 0; x < 8; ++x) {
+      const double d = s.disps[0][0][y][x].item<double>();
+      const double p[4] = {(x - cx) / fx, (y - cy) / fy, 1.0, d};
+      double q[3];
+      for (int r = 0; r < 3; ++r) {
+        q[r] = 0;
+        for (int k = 0; k < 4; ++k) q[r] += rel[r][k].item<double>() * p[k];
+      }
+      const bool in_front = q[2] > geom::kMinDepth;
+      const double u = fx * q[0] / q[2] + cx, v = fy * q[1] / q[2] + cy;
+      const bool inside = u >= 0 && u <= 7 && v >= 0 && v <= 5;
+      outside_in_front += in_front && !inside;
+      for (const Linearization* lin : {&torch, &fused}) {
+        EXPECT_EQ(lin->flow_valid[0][0][y][x].item<bool>(), in_front) << x << "," << y;
+        EXPECT_EQ(lin->weight[0][0][y * 8 + x][0].item<double>() > 0, in_front) << x << "," << y;
+        if (!inside) EXPECT_FALSE(lin->geometry_active[0][0][y][x].item<bool>()) << x << "," << y;
+      }
+    }
+  }
+  EXPECT_GT(outside_in_front, 5) << "the scene must send in-front pixels out of the image";
+}
+
 TEST(BaResiduals, SelfEdgeIsAnError) {
   const Small s = make_small(9);
   const at::Tensor ii = at::tensor({0, 1}, at::kLong), jj = at::tensor({1, 1}, at::kLong);

@@ -58,7 +58,13 @@ case "$CASE" in
       # Fails at once, before any data is read.
       expect_failure "no CUDA device is present" "$FSLAM" train train.data_root=/nonexistent runtime.device=cuda
       expect_failure "runtime.device is cuda:1" "$FSLAM" train train.data_root=/nonexistent runtime.device=cuda:1
+      # `--nproc` alone counts GPUs; on the CPU the worker count must be given.
+      expect_failure "one worker per GPU" "$FSLAM" train train.data_root="$TMP" --nproc
     fi
+    # Mixed precision is CUDA autocast: refused on the CPU at once, naming the key.
+    expect_failure "train.amp 'bf16'" "$FSLAM" train train.data_root="$TMP" runtime.device=cpu train.amp=bf16
+    expect_failure "train.amp: use none, bf16 or fp16" "$FSLAM" train train.data_root="$TMP" train.amp=fp8
+    expect_failure "--nproc must be a number" "$FSLAM" train train.data_root="$TMP" runtime.device=cpu --nproc two
     # The paper's recipe needs the converted FoundationStereo weights: unset or missing, the error names the key and
     # the converter.
     recipe="$(dirname "$0")/../../configs/train/tartanair.yaml"
@@ -81,6 +87,30 @@ case "$CASE" in
     [ "$(wc -l <"$TMP/run/log.csv")" -eq 4 ] || { cat "$TMP/run/log.csv"; exit 1; }
     [ -f "$TMP/run/checkpoints/step_00000003.pt" ] || { echo "no final checkpoint"; exit 1; }
     expect_failure "of 2 exited with status 1" "$FSLAM" train --nproc 2 "${tiny[@]}" train.data_root="$TMP/none"
+    ;;
+  train_worker_killed)
+    # A worker killed in the middle of a data-parallel run (rank 0 then waits in a collective for it) stops the run
+    # within the launcher's grace period, with a message naming the worker and the signal.
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 16 --width 128 --height 96 >/dev/null || exit 1
+    "$FSLAM" train --nproc 2 train.data_root="$TMP/data" train.output="$TMP/run" train.steps=100000 \
+      train.iterations=1 train.log_every=1 train.restart_probability=0 data.frames=3 data.height=64 data.width=64 \
+      data.min_flow=0.5 data.max_flow=40 data.workers=1 runtime.threads=1 >"$TMP/out.txt" 2>&1 &
+    launcher=$!
+    for _ in $(seq 600); do [ -f "$TMP/run/log.csv" ] && break; sleep 0.1; done
+    [ -f "$TMP/run/log.csv" ] || { echo "the workers did not start training"; cat "$TMP/out.txt"; exit 1; }
+    victim="" survivor=""
+    for pid in $(cat /proc/"$launcher"/task/*/children); do
+      tr '\0' '\n' <"/proc/$pid/environ" | grep -qx "RANK=1" && victim=$pid || survivor=$pid
+    done
+    [ -n "$victim" ] && [ -n "$survivor" ] || { echo "no rank-0 and rank-1 workers among the launcher's children"; exit 1; }
+    start=$SECONDS
+    kill -9 "$victim"
+    wait "$launcher"
+    rc=$?
+    [ $rc -ne 0 ] || { echo "the run succeeded although a worker was killed"; exit 1; }
+    [ $((SECONDS - start)) -lt 60 ] || { echo "the launcher took $((SECONDS - start)) s to stop"; exit 1; }
+    grep -qF "worker rank 1 of 2 was killed by signal" "$TMP/out.txt" || { cat "$TMP/out.txt"; exit 1; }
+    ! kill -0 "$survivor" 2>/dev/null || { echo "rank 0 survived the launcher"; exit 1; }
     ;;
   train_sigkill_resume)
     # A run killed with SIGKILL after a checkpoint and resumed with --resume logs the same losses at every step as an

@@ -141,6 +141,9 @@ TEST(DatasetEvaluation, EurocBodyFrameAndCam0Frame) {
   EXPECT_DOUBLE_EQ(t_bs(0, 3), -0.0216401454975);
   EXPECT_DOUBLE_EQ(t_bs(1, 0), 0.999557249008);
   EXPECT_EQ(t_bs(3, 3), 1.0);
+  // By default the body frame stays (DROID-SLAM's test_euroc.py, evo); euroc_cam0 converts.
+  EXPECT_NEAR(evaluate_dataset(o).sequences[6].stats.rmse, v102.stats.rmse, 1e-12);
+  o.euroc_cam0 = true;
   const DatasetEvaluation cam = evaluate_dataset(o);
   ASSERT_TRUE(cam.sequences[6].ok);
   EXPECT_GT(std::abs(cam.sequences[6].stats.rmse - v102.stats.rmse), 1e-4);

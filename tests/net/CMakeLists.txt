@@ -3,6 +3,7 @@ fslam_add_test(NAME fslam_net_tests
   SOURCES
     feature_pca_test.cpp
     hybrid_flow_net_test.cpp
+    stage_profiler_test.cpp
     update_operator_test.cpp
   DEPS fslam_net)
 

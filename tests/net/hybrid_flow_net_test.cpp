@@ -110,5 +110,28 @@ TEST(HybridFlowNet, FoundationStereoPriorFeedsDescriptorAndContextAndStaysFrozen
   }
 }
 
+// The SLAM driver's two halves of encode() (descriptor for every frame, context for keyframes) give exactly what
+// encode() gives, with and without the prior; the context of a frame does not depend on the others.
+TEST(HybridFlowNet, EncodeInTwoHalvesIsEncode) {
+  for (const PriorKind prior : {PriorKind::kNone, PriorKind::kFoundationStereo}) {
+    at::manual_seed(2);
+    HybridFlowNetOptions options;
+    options.prior = prior;
+    HybridFlowNet net(options);
+    net->eval();
+    const at::Tensor images = at::randint(0, 256, {1, 2, 3, 64, 64}, at::kByte);
+    at::NoGradGuard no_grad;
+    const FrameFeatures whole = net->encode(images);
+    const DescriptorEncoding half = net->encode_descriptor(images);
+    const auto [hidden, input] = net->encode_context(images, half);
+    EXPECT_TRUE(at::equal(half.descriptor, whole.descriptor)) << prior_kind_name(prior);
+    EXPECT_TRUE(at::equal(hidden, whole.hidden)) << prior_kind_name(prior);
+    EXPECT_TRUE(at::equal(input, whole.input)) << prior_kind_name(prior);
+    const DescriptorEncoding second = net->encode_descriptor(images.narrow(1, 1, 1));
+    const at::Tensor alone = net->encode_context(images.narrow(1, 1, 1), second).first[0][0];
+    EXPECT_LT((alone - whole.hidden[0][1]).abs().max().item<double>(), 1e-4) << prior_kind_name(prior);
+  }
+}
+
 }  // namespace
 }  // namespace fslam::net

@@ -4,6 +4,7 @@ fslam_add_test(NAME fslam_slam_tests
     point_cloud_test.cpp
     slam_outputs_test.cpp
     slam_parts_test.cpp
+    slam_run_test.cpp
     slam_system_test.cpp
   DEPS fslam_slam fslam_data)
 # The issue's 300-frame oracle check (a few minutes on 2 cores).

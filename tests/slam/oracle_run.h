@@ -42,7 +42,8 @@ inline OracleRun run_oracle(const LoopPathOptions& path, const SlamOptions& opti
     ++run.frames_fed;
     if (!system.track(render_frame(scene, s, run.truth[f], static_cast<int64_t>(f)))) break;
   }
-  run.result = system.finish();
+  // filler.mode final reads the frames again: rendered again here.
+  run.result = system.finish([&](int64_t index) { return render_frame(scene, s, run.truth.at(index), index); });
   return run;
 }
 

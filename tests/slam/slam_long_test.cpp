@@ -7,12 +7,17 @@
 namespace fslam::slam {
 namespace {
 
-TEST(SlamOracleLong, ThreeHundredFramesWithALoopAndPureRotation) {
+// Both filler modes: final (after the global BA, DROID-SLAM's; what `fslam slam` uses on a sequence) and online.
+class SlamOracleLong : public ::testing::TestWithParam<FillerMode> {};
+
+TEST_P(SlamOracleLong, ThreeHundredFramesWithALoopAndPureRotation) {
   testing::LoopPathOptions path;
   path.loop_frames = 240;
   path.rotation_frames = 60;
   path.radius = 0.5;
-  const testing::OracleRun run = testing::run_oracle(path, testing::small_grid_options());
+  SlamOptions options = testing::small_grid_options();
+  options.filler.mode = GetParam();
+  const testing::OracleRun run = testing::run_oracle(path, options);
   const SlamResult& r = run.result;
   ASSERT_TRUE(r.complete) << r.stats.message;
   ASSERT_EQ(r.frames.size(), 300u);
@@ -20,11 +25,16 @@ TEST(SlamOracleLong, ThreeHundredFramesWithALoopAndPureRotation) {
   EXPECT_GE(r.stats.keyframes, 20);
   EXPECT_LE(r.stats.keyframes, 150);
   const testing::AteSummary ate = testing::sim3_ate(r.frames, run.truth);
-  std::printf("300-frame oracle: ATE %.5f m, path %.3f m (%.3f %%), %lld keyframes, %.1f s\n", ate.rmse,
-              ate.path_length, 100 * ate.rmse / ate.path_length, static_cast<long long>(r.stats.keyframes),
-              r.stats.seconds);
+  std::printf("300-frame oracle (filler %s): ATE %.5f m, path %.3f m (%.3f %%), %lld keyframes, %.1f s\n",
+              GetParam() == FillerMode::kFinal ? "final" : "online", ate.rmse, ate.path_length,
+              100 * ate.rmse / ate.path_length, static_cast<long long>(r.stats.keyframes), r.stats.seconds);
   EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
 }
+
+INSTANTIATE_TEST_SUITE_P(FillerModes, SlamOracleLong, ::testing::Values(FillerMode::kFinal, FillerMode::kOnline),
+                         [](const ::testing::TestParamInfo<FillerMode>& info) {
+                           return info.param == FillerMode::kFinal ? "Final" : "Online";
+                         });
 
 }  // namespace
 }  // namespace fslam::slam

@@ -10,7 +10,9 @@
 #include "fslam/geom/se3.h"
 #include "fslam/slam/factor_graph.h"
 #include "fslam/slam/frame_distance.h"
+#include "fslam/slam/graph_update.h"
 #include "fslam/slam/keyframe_buffer.h"
+#include "fslam/slam/next_keyframe.h"
 #include "fslam/slam/proximity_edges.h"
 #include "fslam/slam/slam_config.h"
 #include "fslam/slam/trajectory_filler.h"
@@ -32,38 +34,99 @@ TEST(FrameDistance, TranslatedFrontoParallelPlaneGivesItsAnalyticFlow) {
   const at::Tensor intrinsics = at::tensor({fx, fx, 7.5, 5.5}, at::kFloat).repeat({2, 1});
   const at::Tensor d = frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong), at::tensor({1}, at::kLong),
                                       0.3, true);
-  // Pixels flowing out of the image are invalid; the mean over the valid ones is still fx·tx/Z.
+  // Every pixel flows by the same amount, also those whose flow leaves the image (they count, as in DROID-SLAM).
   EXPECT_NEAR(d.item<double>(), fx * tx / z, 1e-4);
   const at::Tensor same = frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong),
                                          at::tensor({0}, at::kLong), 0.3, true);
   EXPECT_NEAR(same.item<double>(), 0.0, 1e-6);
 }
 
-TEST(FrameDistance, TranslationOnlyTermIgnoresRotation) {
-  const int64_t h = 12, w = 16;
-  const at::Tensor poses = at::stack({pose(0, 0, 0), pose(0, 0, 0, 0.05)});
-  const at::Tensor disps = at::full({2, h, w}, 0.5, at::kFloat);
-  const at::Tensor intrinsics = at::tensor({10.0, 10.0, 7.5, 5.5}, at::kFloat).repeat({2, 1});
-  const at::Tensor ii = at::tensor({0}, at::kLong), jj = at::tensor({1}, at::kLong);
-  const double full = frame_distance(poses, disps, intrinsics, ii, jj, 0.0, false).item<double>();
-  const double translation = frame_distance(poses, disps, intrinsics, ii, jj, 1.0, false).item<double>();
-  EXPECT_NEAR(translation, 0.0, 1e-6);
-  // A pure rotation's flow does not depend on depth: X = R_y(θ)·((x − cx)/fx, (y − cy)/fy, 1) projects to
-  // (fx·X/Z + cx, fy·Y/Z + cy); the mean over the pixels that stay inside the image.
-  const double fx = 10.0, cx = 7.5, cy = 5.5, theta = 0.05;
-  double sum = 0;
-  int64_t count = 0;
-  for (int64_t y = 0; y < h; ++y) {
-    for (int64_t x = 0; x < w; ++x) {
-      const double a = (x - cx) / fx, b = (y - cy) / fx;
-      const double px = std::cos(theta) * a + std::sin(theta), pz = -std::sin(theta) * a + std::cos(theta);
-      const double u = fx * px / pz + cx, v = fx * b / pz + cy;
-      if (u < 0 || u > w - 1 || v < 0 || v > h - 1) continue;
-      sum += std::hypot(u - x, v - y);
-      ++count;
+// DROID-SLAM's frame_distance_kernel (src/droid_kernels.cu), written out per pixel in double: T_ij = T_j·T_i⁻¹; at
+// pixel (u, v) with inverse depth d, X = ((u − cx)/fx, (v − cy)/fy, 1, d); the full flow of R·X_xyz + t·d with
+// weight β and the translation-only flow of X_xyz + t·d with weight 1 − β, each counted where its Z > 0.25; the
+// weighted mean, or 1000 below 75 % of the total weight.
+struct Rigid {
+  double r[3][3];
+  double t[3];
+};
+
+Rigid rigid_of(const at::Tensor& pose) {  // [7] = (t, q_xyzw)
+  const at::Tensor p = pose.to(at::kDouble);
+  const double x = p[3].item<double>(), y = p[4].item<double>(), z = p[5].item<double>(), w = p[6].item<double>();
+  Rigid g{{{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)},
+           {2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)},
+           {2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)}},
+          {p[0].item<double>(), p[1].item<double>(), p[2].item<double>()}};
+  return g;
+}
+
+double droid_frame_distance(const Rigid& gi, const Rigid& gj, const at::Tensor& disp, double fx, double fy, double cx,
+                            double cy, double beta) {
+  Rigid ij{};  // R = Rj·Riᵀ, t = tj − R·ti
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      ij.r[a][b] = 0;
+      for (int c = 0; c < 3; ++c) ij.r[a][b] += gj.r[a][c] * gi.r[b][c];
     }
   }
-  EXPECT_NEAR(full, sum / count, 1e-4);
+  for (int a = 0; a < 3; ++a) {
+    ij.t[a] = gj.t[a];
+    for (int b = 0; b < 3; ++b) ij.t[a] -= ij.r[a][b] * gi.t[b];
+  }
+  const at::Tensor d = disp.to(at::kDouble);
+  double accum = 0, valid = 0, total = 0;
+  for (int64_t v = 0; v < d.size(0); ++v) {
+    for (int64_t u = 0; u < d.size(1); ++u) {
+      const double p[3] = {(u - cx) / fx, (v - cy) / fy, 1.0};
+      const double di = d[v][u].item<double>();
+      double full[3], translated[3];
+      for (int a = 0; a < 3; ++a) {
+        full[a] = ij.r[a][0] * p[0] + ij.r[a][1] * p[1] + ij.r[a][2] * p[2] + ij.t[a] * di;
+        translated[a] = p[a] + ij.t[a] * di;
+      }
+      for (const auto& [x, weight] : {std::pair<const double*, double>{full, beta}, {translated, 1 - beta}}) {
+        total += weight;
+        if (x[2] > 0.25) {
+          accum += weight * std::hypot(fx * x[0] / x[2] + cx - u, fy * x[1] / x[2] + cy - v);
+          valid += weight;
+        }
+      }
+    }
+  }
+  return valid / (total + 1e-8) < 0.75 ? 1000.0 : accum / valid;
+}
+
+TEST(FrameDistance, IsDroidSlamsKernelPerPixel) {
+  const int64_t h = 12, w = 16;
+  const double fx = 11, fy = 10, cx = 7.5, cy = 5.5, beta = 0.3;
+  at::manual_seed(3);
+  // Frame 1 rotated by 0.3 rad (yaw) and moved: much of its flow leaves the image and still counts; frame 2 moved
+  // 3 units forward through the scene at depth ≤ 2.5, so most points end behind it.
+  const at::Tensor poses = at::stack({pose(0.1, 0, 0.05), pose(-0.2, 0.05, -0.1, 0.3), pose(0, 0, -3.0)});
+  const at::Tensor disps = 0.4 + 0.6 * at::rand({3, h, w});
+  const at::Tensor intrinsics = at::tensor({fx, fy, cx, cy}, at::kFloat).repeat({3, 1});
+  const at::Tensor ii = at::tensor({0, 1, 0, 2}, at::kLong), jj = at::tensor({1, 0, 2, 0}, at::kLong);
+  const at::Tensor one_way = frame_distance(poses, disps, intrinsics, ii, jj, beta, false);
+  const at::Tensor both = frame_distance(poses, disps, intrinsics, ii, jj, beta, true);
+  std::vector<double> expected;
+  for (int64_t k = 0; k < 4; ++k) {
+    const int64_t i = ii[k].item<int64_t>(), j = jj[k].item<int64_t>();
+    expected.push_back(droid_frame_distance(rigid_of(poses[i]), rigid_of(poses[j]), disps[i], fx, fy, cx, cy, beta));
+    EXPECT_NEAR(one_way[k].item<double>(), expected.back(), 1e-4 * expected.back()) << "edge " << i << " -> " << j;
+  }
+  EXPECT_LT(expected[0], 1000.0);
+  EXPECT_EQ(expected[2], 1000.0) << "the scene should end behind frame 2";
+  EXPECT_NEAR(both[0].item<double>(), 0.5 * (expected[0] + expected[1]), 1e-4 * expected[0]);
+  EXPECT_NEAR(both[1].item<double>(), both[0].item<double>(), 1e-9);
+  // β weighs the full motion: at β = 0 only the translation-only flow counts, which a pure rotation does not have.
+  const at::Tensor rotation_only = at::stack({pose(0, 0, 0), pose(0, 0, 0, 0.05)});
+  const at::Tensor zero = at::tensor({0}, at::kLong), one = at::tensor({1}, at::kLong);
+  EXPECT_NEAR(frame_distance(rotation_only, disps.narrow(0, 0, 2), intrinsics.narrow(0, 0, 2), zero, one, 0.0, false)
+                  .item<double>(),
+              0.0, 1e-9);
+  EXPECT_GT(frame_distance(rotation_only, disps.narrow(0, 0, 2), intrinsics.narrow(0, 0, 2), zero, one, 1.0, false)
+                .item<double>(),
+            0.4);
 }
 
 TEST(FactorGraph, RemovingASlotDropsItsEdgesAndRenumbersLaterOnes) {
@@ -116,6 +179,140 @@ TEST(ProximityEdges, BandEdgesBothWaysThenNearbyPairsWithinTheBudget) {
   EXPECT_EQ(limited.size(), 10u);
 }
 
+// An edge state as a flow source leaves it: target and confidence [h, w, 2] marked with the edge's value.
+EdgeFlowState state_marked(double value) {
+  EdgeFlowState s;
+  s.target = at::full({6, 8, 2}, value, at::kFloat);
+  s.weight = at::full({6, 8, 2}, value / 100.0, at::kFloat);
+  return s;
+}
+
+// DROID-SLAM's inactive edges (factor_graph.py rm_factors(store=True), __filter_repeated_edges, rm_keyframe) over a
+// scripted sequence: which edges are active and inactive after each event, and the targets they keep.
+TEST(FactorGraph, RemovedEdgesStayInactiveWithTheirTargetsAndAreNotAddedAgain) {
+  FactorGraph graph;
+  for (const auto& [i, j] : std::vector<std::pair<int64_t, int64_t>>{{0, 1}, {1, 0}, {1, 2}, {2, 1}, {2, 3}}) {
+    graph.add(i, j);
+  }
+  for (GraphEdge& e : graph.edges()) {
+    if (!(e.i == 2 && e.j == 3)) e.state = state_marked(10.0 * e.i + e.j);  // (2, 3): never updated
+  }
+  for (int k = 0; k < 3; ++k) graph.age_all();
+  graph.add(3, 2);  // age 0
+  // The frontend's max_age rule: every edge older than 2 goes, stored when it carries a target and confidence.
+  graph.remove_if([](const GraphEdge& e) { return e.age > 2; }, /*store=*/true);
+  ASSERT_EQ(graph.size(), 1);
+  EXPECT_EQ(graph.edges()[0].i, 3);
+  ASSERT_EQ(graph.inactive().size(), 4u) << "(2, 3) had no state and is dropped";
+  for (const InactiveEdge& e : graph.inactive()) {
+    EXPECT_EQ(e.target[0][0][0].item<float>(), static_cast<float>(10.0 * e.i + e.j)) << e.i << "," << e.j;
+    EXPECT_FLOAT_EQ(e.weight[5][7][1].item<float>(), static_cast<float>((10.0 * e.i + e.j) / 100.0));
+  }
+  // An inactive pair is never re-added with a fresh state; the dropped one may come back.
+  EXPECT_TRUE(graph.contains(1, 2));
+  EXPECT_FALSE(graph.add(1, 2));
+  EXPECT_TRUE(graph.add(2, 3));
+  // Removing keyframe 1 drops the inactive edges touching it and renumbers the others (rm_keyframe).
+  graph.remove_slot(1);
+  ASSERT_EQ(graph.inactive().size(), 0u) << "every stored edge touched slot 1";
+  ASSERT_EQ(graph.size(), 2);
+  graph.edges()[1].state = state_marked(12.0);  // (2, 3) renumbered to (1, 2)
+  graph.keep_youngest(1);  // equal ages: the later one goes, stored
+  ASSERT_EQ(graph.inactive().size(), 1u);
+  EXPECT_EQ(graph.inactive()[0].i, 1);
+  EXPECT_EQ(graph.inactive()[0].j, 2);
+  EXPECT_EQ(graph.size(), 1);
+}
+
+// A flow source that records what an update hands it and changes nothing.
+class RecordingSource : public FlowSource {
+ public:
+  FrameEncoding encode(const data::Frame&, const at::Tensor&) override { return {}; }
+  void encode_keyframe(const data::Frame&, FrameEncoding&) override {}
+  double motion(const FrameEncoding&, const FrameEncoding&, const at::Tensor&) override { return 0; }
+  void update(GraphUpdate& update) override {
+    ++calls;
+    window = update.poses.size(1);
+    fixed = update.ba.fixed_poses;
+    inactive_ii = update.inactive_ii;
+    inactive_jj = update.inactive_jj;
+    inactive_target = update.inactive_target;
+  }
+  std::string name() const override { return "recording"; }
+  int calls = 0;
+  int64_t window = 0, fixed = 0;
+  at::Tensor inactive_ii, inactive_jj, inactive_target;
+};
+
+TEST(GraphUpdate, InactiveEdgesNearTheWindowJoinTheBaWithTheirStoredTargets) {
+  KeyframeBuffer buffer = line_of_keyframes(8, 0.1);
+  FactorGraph graph;
+  // Inactive: (1, 2) and (2, 4) end before first_free − 3 = 3; (3, 4) and (4, 3) are inside.
+  for (const auto& [i, j] : std::vector<std::pair<int64_t, int64_t>>{{1, 2}, {2, 4}, {3, 4}, {4, 3}}) {
+    graph.add(i, j);
+  }
+  for (GraphEdge& e : graph.edges()) e.state = state_marked(10.0 * e.i + e.j);
+  graph.remove_if([](const GraphEdge&) { return true; }, /*store=*/true);
+  for (const auto& [i, j] : std::vector<std::pair<int64_t, int64_t>>{{5, 6}, {6, 5}, {6, 7}, {7, 6}}) {
+    graph.add(i, j);
+  }
+  RecordingSource source;
+  GraphUpdateOptions options;
+  options.iterations = 2;
+  options.use_inactive = true;
+  update_graph(source, buffer, graph, options);
+  EXPECT_EQ(source.calls, 2);
+  // first_free = max(1, min i + 1) = 6; the window starts at slot 3, the oldest end of a used inactive edge.
+  EXPECT_EQ(source.window, 5);
+  EXPECT_EQ(source.fixed, 3);
+  ASSERT_TRUE(source.inactive_ii.defined());
+  EXPECT_TRUE(at::equal(source.inactive_ii, at::tensor({0, 1}, at::kLong)));
+  EXPECT_TRUE(at::equal(source.inactive_jj, at::tensor({1, 0}, at::kLong)));
+  EXPECT_EQ(source.inactive_target[0][0][2][3][0].item<float>(), 34.0f);
+  EXPECT_EQ(source.inactive_target[0][1][2][3][1].item<float>(), 43.0f);
+  // Without use_inactive (the backend's fresh graphs) none join.
+  options.use_inactive = false;
+  update_graph(source, buffer, graph, options);
+  EXPECT_EQ(source.window, 3);
+  EXPECT_FALSE(source.inactive_ii.defined());
+}
+
+// depth_video.py normalize: the mean inverse depth becomes 1, the translations scale with it, and every flow the
+// map induces (its frame distances) stays as it was.
+TEST(KeyframeBuffer, NormalizingTheScaleKeepsEveryInducedFlow) {
+  KeyframeBuffer buffer = line_of_keyframes(4, 0.1);
+  for (int64_t k = 0; k < 4; ++k) buffer.disps()[k].fill_(0.1 * (k + 1));
+  buffer.disps()[2][3][4] = 0.9;
+  const at::Tensor ii = at::tensor({0, 1, 3}, at::kLong), jj = at::tensor({2, 3, 0}, at::kLong);
+  const at::Tensor before = frame_distance(buffer.poses(), buffer.disps(), buffer.intrinsics(), ii, jj, 0.3, true);
+  const double mean = buffer.disps().mean().item<double>();
+  const at::Tensor translation = buffer.poses().narrow(1, 0, 3).clone();
+  EXPECT_NEAR(buffer.normalize_scale(), mean, 1e-6);
+  EXPECT_NEAR(buffer.disps().mean().item<double>(), 1.0, 1e-6);
+  EXPECT_TRUE(at::allclose(buffer.poses().narrow(1, 0, 3), translation * mean, 1e-6, 1e-6));
+  const at::Tensor after = frame_distance(buffer.poses(), buffer.disps(), buffer.intrinsics(), ii, jj, 0.3, true);
+  EXPECT_TRUE(at::allclose(after, before, 1e-5, 1e-6)) << before << after;
+}
+
+// droid_frontend.py _init_next_state on keyframes moving 0.1 along x with inverse depths 0.1, 0.2, 0.3, 0.4: the
+// median of slots [t1 − 3, t1 − 1) = {0.2, 0.3} is 0.25; with damping 0.5 the pose moves half a step further.
+TEST(NextKeyframe, IsDroidSlamsNextStateOfMedianDepthAndDampedVelocity) {
+  KeyframeBuffer buffer = line_of_keyframes(4, 0.1);
+  for (int64_t k = 0; k < 4; ++k) buffer.disps()[k].fill_(0.1 * (k + 1));
+  SlamOptions options;
+  KeyframeGuess guess = next_keyframe_guess(buffer, options);
+  EXPECT_NEAR(guess.disp[3][5].item<double>(), 0.25, 1e-6);
+  EXPECT_TRUE(at::equal(guess.pose, buffer.poses()[3])) << "damping 0 keeps the newest pose";
+  options.motion_damping = 0.5;
+  guess = next_keyframe_guess(buffer, options);
+  EXPECT_NEAR(guess.pose[0].item<double>(), -0.35, 1e-6);
+  EXPECT_NEAR(guess.pose.narrow(0, 1, 5).abs().max().item<double>(), 0.0, 1e-6);
+  EXPECT_NEAR(guess.pose[6].item<double>(), 1.0, 1e-6);
+  options.depth_window = 3;
+  options.depth_quantile = 0.0;
+  EXPECT_NEAR(next_keyframe_guess(buffer, options).disp[0][0].item<double>(), 0.1, 1e-6);
+}
+
 TEST(TrajectoryFiller, RemovedKeyframeKeepsItsAndItsFramesAbsolutePoses) {
   KeyframeBuffer buffer = line_of_keyframes(3, 0.2);
   TrajectoryFiller filler(FillerOptions{});
@@ -151,6 +348,21 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
     ADD_FAILURE() << "warmup 1 accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("slam.warmup"), std::string::npos) << e.what();
+  }
+  // The filler's keys: DROID-SLAM's defaults, overridable, and an unknown mode named.
+  io::Config filler(slam_config_defaults(), "defaults of 'slam'");
+  EXPECT_EQ(slam_options_from_config(filler).filler.mode, FillerMode::kAuto);
+  EXPECT_TRUE(slam_options_from_config(filler).filler.motion_only);
+  filler.apply_override("filler.motion_only=false");
+  filler.apply_override("filler.mode=final");
+  EXPECT_FALSE(slam_options_from_config(filler).filler.motion_only);
+  EXPECT_EQ(slam_options_from_config(filler).filler.mode, FillerMode::kFinal);
+  filler.apply_override("filler.mode=later");
+  try {
+    slam_options_from_config(filler);
+    ADD_FAILURE() << "filler.mode later accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("filler.mode"), std::string::npos) << e.what();
   }
 }
 

@@ -4,10 +4,13 @@
 
 #include <ATen/ATen.h>
 
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "fslam/data/readers.h"
 #include "fslam/net/hybrid_flow_net.h"
+#include "fslam/net/stage_profiler.h"
 #include "fslam/slam/network_flow_source.h"
 #include "oracle_run.h"
 #include "test_support.h"
@@ -92,16 +95,22 @@ TEST(SlamStatic, EurocMicroSequenceDoesNotDriftAndMakesFewKeyframes) {
   EXPECT_LT(drift, 0.01);
 }
 
-TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
+// The 8 frames of a small rendered loop at 64×64 (the network tests).
+std::vector<data::Frame> small_loop_frames() {
   LoopPathOptions path;
   path.loop_frames = 8;
   path.height = 64;
   path.width = 64;
-  data::SynthOptions s = testing::scene_options(path);
+  const data::SynthOptions s = testing::scene_options(path);
   const data::SynthScene scene(s, 0);
   const auto poses = testing::loop_path(scene, path);
   std::vector<data::Frame> frames;
   for (size_t f = 0; f < poses.size(); ++f) frames.push_back(testing::render_frame(scene, s, poses[f], f));
+  return frames;
+}
+
+TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
+  std::vector<data::Frame> frames = small_loop_frames();
   frames[2].image = at::zeros_like(frames[2].image);  // black
   frames[4].image = at::avg_pool2d(frames[4].image.to(at::kFloat).unsqueeze(0), 9, 1, 4)
                         .squeeze(0)
@@ -114,7 +123,7 @@ TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
   options.warmup = 3;
   options.motion_thresh = 1e-6;  // every frame a keyframe: exercise the frontend on every one
   options.backend.passes = {1};
-  SlamSystem system(options, std::make_shared<NetworkFlowSource>(network, true), path.height, path.width);
+  SlamSystem system(options, std::make_shared<NetworkFlowSource>(network, true), 64, 64);
   for (size_t f = 0; f < frames.size(); ++f) {
     frames[f].index = static_cast<int64_t>(f);
     ASSERT_TRUE(system.track(frames[f]));
@@ -124,6 +133,62 @@ TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
   EXPECT_TRUE(all_finite(r));
   EXPECT_GE(r.stats.keyframes, 2);
   EXPECT_EQ(r.stats.flow_source, "network");
+}
+
+// DROID-SLAM's motion filter (motion_filter.py) runs the correlation and the update operator and nothing else: no
+// BA, no reliability masks (seen through the stages the profiler observes); its value is the mean ‖ΔF‖ of the
+// prediction step() would start from.
+TEST(SlamNetwork, MotionFilterRunsCorrelationAndUpdateOnly) {
+  const std::vector<data::Frame> frames = small_loop_frames();
+  at::manual_seed(0);
+  net::HybridFlowNet network{net::HybridFlowNetOptions{}};
+  NetworkFlowSource source(network, false);
+  const data::Frame& a = frames[0];
+  const data::Frame& b = frames[3];
+  const at::Tensor grid_intrinsics = a.intrinsics.to(at::kFloat) / 8.0;
+  FrameEncoding ea = source.encode(a, grid_intrinsics);
+  source.encode_keyframe(a, ea);
+  const FrameEncoding eb = source.encode(b, grid_intrinsics);
+  double flow = 0;
+  std::map<std::string, double> stages;
+  {
+    const net::StageProfiler profiler{c10::Device(c10::kCPU)};
+    flow = source.motion(ea, eb, grid_intrinsics);
+    stages = profiler.stage_ms();
+  }
+  EXPECT_TRUE(stages.count("update operator") && stages.count("correlation lookup"));
+  EXPECT_FALSE(stages.count("BA")) << "the motion filter ran a BA";
+  EXPECT_FALSE(stages.count("reliability masks")) << "the motion filter computed masks";
+  EXPECT_GT(flow, 0.0);
+  EXPECT_TRUE(std::isfinite(flow));
+}
+
+// The context (GRU hidden state and input) is computed for keyframes only, the descriptor once per frame: with a
+// motion threshold no frame reaches, only the first frame becomes a keyframe; with one every frame reaches, all do
+// (the network's encoder stages counted by the profiler).
+TEST(SlamNetwork, ContextRunsForKeyframesOnlyAndTheDescriptorOncePerFrame) {
+  const std::vector<data::Frame> frames = small_loop_frames();
+  at::set_num_threads(1);
+  for (const double threshold : {1e9, 1e-9}) {
+    at::manual_seed(0);
+    net::HybridFlowNet network{net::HybridFlowNetOptions{}};
+    SlamOptions options = testing::small_grid_options();
+    options.warmup = 3;
+    options.motion_thresh = threshold;
+    options.backend.passes = {};
+    SlamSystem system(options, std::make_shared<NetworkFlowSource>(network, false), 64, 64);
+    std::map<std::string, int64_t> calls;
+    {
+      const net::StageProfiler profiler{c10::Device(c10::kCPU)};
+      for (size_t f = 0; f < frames.size(); ++f) ASSERT_TRUE(system.track(frames[f]));
+      calls = profiler.stage_calls();
+    }
+    // Every frame made a keyframe (some are removed again by the frontend), or only the first.
+    const int64_t keyframes_made = threshold > 1 ? 1 : static_cast<int64_t>(frames.size());
+    EXPECT_EQ(calls["adaptation encode"], static_cast<int64_t>(frames.size())) << "threshold " << threshold;
+    EXPECT_EQ(calls["context encode"], keyframes_made) << "threshold " << threshold;
+    system.finish();
+  }
 }
 
 }  // namespace

@@ -3,8 +3,10 @@ fslam_add_test(NAME fslam_train_tests
   SOURCES
     data_parallel_test.cpp
     export_checkpoint_test.cpp
+    gradient_scaler_test.cpp
     losses_test.cpp
     one_cycle_test.cpp
+    train_benchmark_test.cpp
     training_run_test.cpp
     trainer_test.cpp
     worker_launcher_test.cpp

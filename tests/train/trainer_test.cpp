@@ -154,6 +154,67 @@ TEST(TrainerCuda, MatchesTheCpuAndResumesAcrossDevices) {
   EXPECT_NEAR(on_gpu.train_step(batch).loss, cpu_second.loss, 1e-3 * cpu_second.loss);
 }
 
+// Mixed precision (device machine only): a bf16 and an fp16 step give the float32 step's loss to the precision of
+// their 8 and 11 mantissa bits (the first iteration's inputs are the same; the losses are float32 sums over
+// network outputs with relative errors of order 2^-8 and 2^-11), finite gradients, and an fp16 checkpoint keeps
+// the loss scale.
+TEST(TrainerCuda, MixedPrecisionStepsTrackFloat32AndCheckpointTheLossScale) {
+  FSLAM_REQUIRE_CUDA();
+  const TrainBatch batch = make_batch();
+  const c10::Device cuda(c10::kCUDA, 0);
+  TrainerOptions options = small_trainer_options();
+  options.restart_probability = 0.0;
+  auto first_loss = [&](MixedPrecision amp) {
+    net::HybridFlowNet model = seeded_model(5);
+    model->to(cuda);
+    TrainerOptions o = options;
+    o.amp = amp;
+    Trainer trainer(model, o);
+    const StepReport report = trainer.train_step(batch);
+    EXPECT_FALSE(report.skipped) << mixed_precision_name(amp);
+    return report.loss;
+  };
+  const double reference = first_loss(MixedPrecision::kNone);
+  EXPECT_NEAR(first_loss(MixedPrecision::kBf16), reference, 0.05 * reference);
+  EXPECT_NEAR(first_loss(MixedPrecision::kFp16), reference, 0.01 * reference);
+
+  options.amp = MixedPrecision::kFp16;
+  net::HybridFlowNet model = seeded_model(5);
+  model->to(cuda);
+  Trainer trainer(model, options);
+  trainer.train_step(batch);
+  const auto dir = testing::make_temp_dir("trainer_amp");
+  trainer.save_checkpoint(dir / "fp16.pt", "", 0);
+  const StepReport continued = trainer.train_step(batch);
+  net::HybridFlowNet other = seeded_model(6);
+  other->to(cuda);
+  Trainer resumed(other, options);
+  resumed.load_checkpoint(dir / "fp16.pt");
+  EXPECT_NEAR(resumed.train_step(batch).loss, continued.loss, 1e-5 * continued.loss);
+}
+
+TEST(Trainer, MixedPrecisionOnTheCpuIsRefusedNamingTheKey) {
+  for (const MixedPrecision amp : {MixedPrecision::kBf16, MixedPrecision::kFp16}) {
+    TrainerOptions options = small_trainer_options();
+    options.amp = amp;
+    try {
+      Trainer trainer(seeded_model(4), options);
+      ADD_FAILURE() << "train.amp " << mixed_precision_name(amp) << " accepted on the CPU";
+    } catch (const fslam::Error& error) {
+      EXPECT_NE(std::string(error.what()).find("train.amp"), std::string::npos) << error.what();
+    }
+  }
+  EXPECT_EQ(parse_mixed_precision("bf16"), MixedPrecision::kBf16);
+  EXPECT_EQ(parse_mixed_precision("fp16"), MixedPrecision::kFp16);
+  EXPECT_EQ(parse_mixed_precision("none"), MixedPrecision::kNone);
+  try {
+    parse_mixed_precision("fp8");
+    ADD_FAILURE() << "fp8 parsed";
+  } catch (const fslam::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("train.amp"), std::string::npos) << error.what();
+  }
+}
+
 TEST(Trainer, BadCheckpointsAreNamed) {
   const auto dir = testing::make_temp_dir("trainer");
   Trainer trainer(seeded_model(3), small_trainer_options());

@@ -95,7 +95,9 @@ PriorFeatures PriorBranch::features(const at::Tensor& image_half, TensorTaps* ta
   return out;
 }
 
-PriorOutput PriorBranch::forward(const at::Tensor& image) const {
+PriorOutput PriorBranch::forward(const at::Tensor& image) const { return forward_context(forward_features(image)); }
+
+PriorFeatureStage PriorBranch::forward_features(const at::Tensor& image) const {
   at::NoGradGuard no_grad;
   FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "PriorBranch: image must be [B, 3, H, W], got ",
               image.sizes());
@@ -107,12 +109,25 @@ PriorOutput PriorBranch::forward(const at::Tensor& image) const {
   check_inference_dtype();
   const CudaAutocastScope autocast(inference_dtype_);
   const auto dtype = feature_net().parameters()[0].scalar_type();
-  at::Tensor half = at::avg_pool2d(image.to(dtype), {2, 2}, {2, 2});
-  at::Tensor norm = normalize_image(half);
-  FeatureNetOutput f = feature_->forward(norm);
-  ContextNetOutput c = cnet_->forward(norm, f.vit_feat, /*levels=*/1);
+  const at::Tensor half = at::avg_pool2d(image.to(dtype), {2, 2}, {2, 2});
+  PriorFeatureStage stage;
+  stage.norm = normalize_image(half);
+  FeatureNetOutput f = feature_->forward(stage.norm);
+  stage.features = f.x4;
+  stage.vit_feat = f.vit_feat;
+  if (inference_dtype_ != at::kFloat) to_float(stage.features);
+  return stage;
+}
+
+PriorOutput PriorBranch::forward_context(const PriorFeatureStage& stage) const {
+  at::NoGradGuard no_grad;
+  FSLAM_CHECK(stage.norm.defined() && stage.vit_feat.defined() && stage.features.defined(),
+              "PriorBranch::forward_context: the stage lacks FeatureNet's outputs (use forward_features)");
+  check_inference_dtype();
+  const CudaAutocastScope autocast(inference_dtype_);
+  ContextNetOutput c = cnet_->forward(stage.norm, stage.vit_feat, /*levels=*/1);
   PriorOutput out;
-  out.features = f.x4;
+  out.features = stage.features;
   out.hidden = at::tanh(c.hidden[0]);
   out.context = at::relu(c.context[0]);
   if (attention_) {
@@ -120,7 +135,7 @@ PriorOutput PriorBranch::forward(const at::Tensor& image) const {
     out.spatial_attention = attention_->spatial(out.context);
   }
   if (inference_dtype_ != at::kFloat) {
-    for (at::Tensor* t : {&out.features, &out.hidden, &out.context, &out.spatial_attention}) to_float(*t);
+    for (at::Tensor* t : {&out.hidden, &out.context, &out.spatial_attention}) to_float(*t);
   }
   return out;
 }

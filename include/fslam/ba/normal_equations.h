@@ -53,9 +53,10 @@ struct SystemLayout {
 };
 
 // `geometry`: the E blocks of the geometry rows' frame-j terms are part of the system (for a symmetric graph they
-// coincide with those of the reverse edges).
+// coincide with those of the reverse edges). `motion_only`: no E blocks at all (the depths are constants), so
+// S = H and g = v (BaOptions::motion_only).
 SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num_frames, int64_t fixed_poses,
-                         bool geometry);
+                         bool geometry, bool motion_only = false);
 
 // The reduced camera system (before LM damping) and what back-substitution needs.
 struct ReducedSystem {

@@ -30,6 +30,9 @@ struct BaOptions {
   // The first `fixed_poses` poses are constants (gauge and scale: 2 in training, 1 in the backend). ≥ 0; a call
   // with every pose fixed optimises the depths only.
   int64_t fixed_poses = 2;
+  // Poses only: every inverse depth is a constant (DROID-SLAM's ba(..., motion_only=True), which its trajectory
+  // filler uses): the reduced system is H itself and the depths are returned unchanged.
+  bool motion_only = false;
   // Add the geometry consistency residual (Bi-Consistent BA). false gives DROID-SLAM's flow-only BA.
   bool use_geometry = true;
   // Geometry residual gate τ in grid pixels: only pixels with ‖r_geo‖ < τ at the linearisation point count. > 0.

@@ -43,7 +43,10 @@ struct ResidualTerms {
 };
 
 // Flow residual against target [B, E, h, w, 2] (pixel coordinates in frame j, u_i + F_ij). poses [B, N, 7]
-// world→camera, disps [B, N, h, w], intrinsics [B, N, 4] on the grid, ii/jj int64 [E] with ii != jj.
+// world→camera, disps [B, N, h, w], intrinsics [B, N, 4] on the grid, ii/jj int64 [E] with ii != jj. Valid where
+// the point is in front of camera j (Z > kMinDepth) and everything is finite, also when u_j leaves the image: as
+// DROID-SLAM's BA (src/droid_kernels.cu projective_transform_kernel), the correlation lookup then returns zeros
+// and the network's confidence decides.
 ResidualTerms flow_residual(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                             const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target);
 

@@ -9,8 +9,10 @@
 //   tartanair  every directory below ROOT (up to 3 levels: <scene>/<Easy|Hard>/<Pxxx>) holding pose_left.txt
 // Ground truth, in each dataset's own layout:
 //   tum, eth3d groundtruth.txt (TUM format)
-//   euroc      mav0/state_groundtruth_estimate0/data.csv (body frame), converted to the cam0 frame with T_BS of
-//              mav0/cam0/sensor.yaml (T_WC = T_WB·T_BS) when that file exists and euroc_cam0 is set
+//   euroc      mav0/state_groundtruth_estimate0/data.csv in the body frame, as DROID-SLAM's test_euroc.py and
+//              evo_ape compare it (the default, for numbers comparable with the literature); with euroc_cam0,
+//              converted to the cam0 frame with T_BS of mav0/cam0/sensor.yaml (T_WC = T_WB·T_BS, the
+//              geometrically exact comparison of a camera trajectory) when that file exists
 //   7scenes    frame-XXXXXX.pose.txt (4×4 camera→world), stamps k / frame_rate (read_7scenes_trajectory)
 //   tartanair  pose_left.txt (NED, axes reordered); stamps k / frame_rate when the estimate has stamps (both are the
 //              data layer's convention, ReaderOptions::fps), else paired by index
@@ -49,7 +51,7 @@ struct DatasetEvalOptions {
   TrajectoryEvalOptions trajectory;    // Sim(3) + evo association by default
   bool keyframes = false;              // evaluate keyframes.txt instead of trajectory.txt
   double frame_rate = 30.0;            // 7-Scenes / TartanAir ground-truth stamps: frame index / frame_rate
-  bool euroc_cam0 = true;              // EuRoC: evaluate in the cam0 frame (T_BS) when sensor.yaml exists
+  bool euroc_cam0 = false;             // EuRoC: evaluate in the cam0 frame (T_BS) when sensor.yaml exists
   bool map = false;                    // map metrics for every sequence (also on when any results hold cloud.ply)
   std::filesystem::path reference_cloud;  // relative to each sequence folder; empty: the dataset's default
   MapMetricsOptions map_metrics;

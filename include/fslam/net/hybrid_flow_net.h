@@ -19,6 +19,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/ba/options.h"
@@ -55,6 +56,12 @@ struct FrameFeatures {
   at::Tensor input;       // [B, N, 128, h, w] GRU input (relu of the context)
 };
 
+// encode()'s first half: the matching descriptor, and what the context needs of its computation.
+struct DescriptorEncoding {
+  at::Tensor descriptor;          // [B, N, 128, h, w]
+  prior::PriorFeatureStage prior;  // prior: foundationstereo (FeatureNet's outputs, flattened over B·N)
+};
+
 // The state of a frame graph carried across iterations.
 struct GraphState {
   at::Tensor poses;       // [B, N, 7] world→camera
@@ -76,20 +83,54 @@ struct StepOutput {
   ba::BaSummary ba_summary;
 };
 
+// The update operator's part of one iteration, without BA and masks.
+struct FlowPrediction {
+  at::Tensor coords;   // [B, E, h, w, 2] induced coordinates the update started from
+  at::Tensor target;   // [B, E, h, w, 2] coords + ΔF
+  at::Tensor weight;   // [B, E, h, w, 2]
+  at::Tensor eta;      // [B, N, h, w]
+  at::Tensor upmask;   // [B, N, 576, h, w]
+  at::Tensor hidden;   // [B, E, 128, h, w] the GRU's new state
+};
+
+// Edges that join a step's BA with given targets and confidences and no update (DROID-SLAM's inactive edges).
+struct BaOnlyEdges {
+  at::Tensor ii, jj;          // [F] int64 (undefined or empty: none)
+  at::Tensor target, weight;  // [B, F, h, w, 2]
+};
+
 class HybridFlowNetImpl : public torch::nn::Module {
  public:
   explicit HybridFlowNetImpl(HybridFlowNetOptions options = {});
 
   // images [B, N, 3, H, W] uint8 RGB (or float 0..255), H and W multiples of 8.
   FrameFeatures encode(const at::Tensor& images);
+  // encode() in two halves (the SLAM driver needs the context of keyframes only, as DROID-SLAM's motion filter):
+  // encode(images) == {d.descriptor, encode_context(images, d)} with d = encode_descriptor(images). The context is
+  // (hidden, input), each [B, N, 128, h, w].
+  DescriptorEncoding encode_descriptor(const at::Tensor& images);
+  std::pair<at::Tensor, at::Tensor> encode_context(const at::Tensor& images, const DescriptorEncoding& encoding);
 
   // One iteration; updates `state` (poses, disps, hidden, mask, target) in place and returns what the losses need.
   StepOutput step(GraphState& state, const corr::CorrBlock& correlation, const FrameFeatures& features);
   // The same iteration with any correlation lookup (coords [B, E, h, w, 2] → [B, E, levels·(2r+1)², h, w], e.g. an
-  // AltCorrBlock bound to the graph's edges) and the BA options of the call site (SLAM frontend / backend / filler).
+  // AltCorrBlock bound to the graph's edges) and the BA options of the call site (SLAM frontend / backend / filler);
+  // `ba_only` edges join the BA only (the masks and the outputs are those of the graph's edges).
   using CorrelationLookup = std::function<at::Tensor(const at::Tensor& coords)>;
   StepOutput step(GraphState& state, const CorrelationLookup& correlation, const FrameFeatures& features,
-                  const ba::BaOptions& ba_options);
+                  const ba::BaOptions& ba_options, const BaOnlyEdges& ba_only = {});
+
+  // Mixed precision of the trainable convolutions (adaptation and context encoders, descriptor fusion, update
+  // operator): CUDA autocast with `dtype` (kHalf or kBFloat16; kFloat: off, the default) around each of them, their
+  // outputs returned in float32, so the correlation volume, the BA, the masks and the losses see float32 as without
+  // it. CPU tensors are unaffected. The frozen prior's precision is its own (PriorBranch::set_inference_dtype).
+  void set_autocast_dtype(at::ScalarType dtype);
+  at::ScalarType autocast_dtype() const { return autocast_dtype_; }
+
+  // Correlation lookup and update operator of one iteration on `state` (unchanged): what step() feeds its BA. The
+  // SLAM motion filter needs only this (DROID-SLAM motion_filter.py: correlation and update, no BA).
+  FlowPrediction predict_flow(const GraphState& state, const CorrelationLookup& correlation,
+                              const FrameFeatures& features);
 
   const HybridFlowNetOptions& options() const { return options_; }
   // The frozen prior branch (prior: foundationstereo), or nullptr; load its weights with prior::load_prior_weights.
@@ -102,6 +143,7 @@ class HybridFlowNetImpl : public torch::nn::Module {
   std::shared_ptr<prior::PriorBranch> prior_;  // prior: foundationstereo
   DescriptorFusion fusion_{nullptr};           // prior: foundationstereo
   UpdateOperator update_{nullptr};
+  at::ScalarType autocast_dtype_ = at::kFloat;
 };
 TORCH_MODULE(HybridFlowNet);
 

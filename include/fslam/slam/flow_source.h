@@ -1,6 +1,8 @@
 // Where the SLAM driver's correspondences come from (`--flow-source network|oracle`).
 //
-// A flow source prepares every frame once (encode), measures the motion of a new frame against the last keyframe
+// A flow source prepares every frame once (encode: what matching needs), completes the frames that become keyframes
+// (encode_keyframe: what an edge's source frame needs, e.g. the network's context), measures the motion of a new
+// frame against the last keyframe
 // (motion filter: one update, mean flow magnitude in grid pixels), and performs one update iteration on a graph of
 // frames: new targets and confidences on its edges, then `ba.steps` steps of the Bi-Consistent BA on the graph's
 // poses and depths. The driver owns the frames' geometry; the source owns what it needs per frame (its encoding,
@@ -23,9 +25,10 @@ namespace fslam::slam {
 using FrameEncoding = std::vector<at::Tensor>;
 
 // What a flow source carries on one edge across iterations (network: GRU hidden state [128, h, w], reliability mask
-// [1, h, w], last target [h, w, 2]); undefined on a new edge.
+// [1, h, w]; every source: the last target and confidence [h, w, 2], which an edge removed from the graph keeps as
+// an inactive edge); undefined on a new edge.
 struct EdgeFlowState {
-  at::Tensor hidden, mask, target;
+  at::Tensor hidden, mask, target, weight;
 };
 
 // One update's graph: frames k = 0..n−1 of a window (the first fixed_poses poses fixed), edges ii[e] → jj[e].
@@ -36,6 +39,10 @@ struct GraphUpdate {
   at::Tensor ii, jj;      // [E] int64 in [0, n)
   std::vector<const FrameEncoding*> encodings;  // n
   std::vector<EdgeFlowState*> edge_states;      // E
+  // Edges that join the BA with stored targets and confidences and no update (DROID-SLAM's inactive edges,
+  // factor_graph.py update(use_inactive=True)): inactive_ii/jj [F] int64 in [0, n), inactive_target/weight
+  // [1, F, h, w, 2]; F = 0 (or undefined) for none.
+  at::Tensor inactive_ii, inactive_jj, inactive_target, inactive_weight;
   ba::BaOptions ba;                             // with fixed_poses
   bool memory_efficient = false;                // correlation without the stored volume (global BA)
 };
@@ -45,6 +52,9 @@ class FlowSource {
   virtual ~FlowSource() = default;
   // frame: image [3, H, W] uint8 at the working resolution; grid_intrinsics [4] float32 (working / 8).
   virtual FrameEncoding encode(const data::Frame& frame, const at::Tensor& grid_intrinsics) = 0;
+  // Called once when `frame` (just encoded into `encoding`) becomes a keyframe: adds what the frames edges start
+  // from need (DROID-SLAM motion_filter.py runs the context encoder only then). Only keyframes start edges.
+  virtual void encode_keyframe(const data::Frame& frame, FrameEncoding& encoding) = 0;
   // Mean flow magnitude (grid px) from the keyframe's pixels into the new frame after one update.
   virtual double motion(const FrameEncoding& keyframe, const FrameEncoding& frame,
                         const at::Tensor& grid_intrinsics) = 0;

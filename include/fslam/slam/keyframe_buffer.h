@@ -37,6 +37,10 @@ class KeyframeBuffer {
 
   // Appends a keyframe and returns its slot; throws fslam::Error when full (check full() first).
   int64_t append(KeyframeData keyframe);
+  // Rescales the map so that the mean inverse depth of the keyframes is 1: inverse depths / s, translations · s
+  // with s the mean before (DROID-SLAM depth_video.py normalize, run before every global BA of a monocular map;
+  // a change of gauge: every induced flow stays the same). Returns s; 1 for an empty buffer or zero depths.
+  double normalize_scale();
   // Removes slot `slot`, shifting the later slots down by one.
   void remove(int64_t slot);
 

@@ -1,7 +1,9 @@
 // The network flow source: the Hybrid Flow Network's encoder and its iteration HybridFlowNet::step, unchanged.
 //
-// encode() runs the network on one frame and keeps its descriptor and context (fp16 when the network is on a GPU
-// and half_features is set). motion() is one update of the new frame against the keyframe (a two-frame graph with
+// encode() runs the descriptor half of the network's encoder on one frame (HybridFlowNet::encode_descriptor: the
+// adaptation branch, FeatureNet, the fusion) and keeps the descriptor; encode_keyframe() adds the context (the
+// prior's ContextNet on the FeatureNet outputs encode() kept of that frame, or the context encoder), so ContextNet
+// runs for keyframes only (fp16 storage when the network is on a GPU and half_features is set). motion() is one update of the new frame against the keyframe (a two-frame graph with
 // both poses fixed at the identity and unit inverse depth: the induced flow is zero, so the update's ΔF is the
 // network's flow estimate). update() gathers the window's features, builds the correlation (the full volume, or
 // the memory-efficient AltCorrBlock for large graphs) and calls step() with the call site's BA options.
@@ -20,6 +22,7 @@ class NetworkFlowSource final : public FlowSource {
   // The network is put into eval mode; its device is that of its parameters.
   NetworkFlowSource(net::HybridFlowNet network, bool half_features);
   FrameEncoding encode(const data::Frame& frame, const at::Tensor& grid_intrinsics) override;
+  void encode_keyframe(const data::Frame& frame, FrameEncoding& encoding) override;
   double motion(const FrameEncoding& keyframe, const FrameEncoding& frame,
                 const at::Tensor& grid_intrinsics) override;
   void update(GraphUpdate& update) override;
@@ -28,9 +31,14 @@ class NetworkFlowSource final : public FlowSource {
  private:
   net::FrameFeatures gather(const std::vector<const FrameEncoding*>& encodings) const;
 
+  at::Tensor device_images(const data::Frame& frame) const;
+
   net::HybridFlowNet network_;
   at::Device device_;
   at::ScalarType storage_type_;
+  // The last encoded frame's encoder state, which encode_keyframe() needs when that frame becomes a keyframe.
+  int64_t last_index_ = -1;
+  net::DescriptorEncoding last_;
 };
 
 }  // namespace fslam::slam

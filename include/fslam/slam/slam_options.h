@@ -34,9 +34,9 @@ struct ProximityOptions {
 struct FrontendOptions {
   int64_t window = 25;        // keyframes the new keyframe may connect to (≥ 2)
   ProximityOptions proximity;
-  int64_t max_age = 25;       // edges older than this many updates are removed (≥ 1)
+  int64_t max_age = 20;       // edges older than this many updates become inactive (≥ 1; DROID-SLAM's 20)
   int64_t max_edges = 48;     // the oldest edges go when a new keyframe would exceed this (≥ 2)
-  int64_t iterations = 4;     // updates after adding a keyframe (DROID-SLAM's iters1)
+  int64_t iterations = 3;     // updates after adding a keyframe (DROID-SLAM's iters1)
   int64_t extra_iterations = 2;  // updates when the keyframe before the previous one is kept (iters2)
   int64_t init_iterations = 8;   // updates in each of the two passes of the initialisation
   ba::BaOptions ba = inference_ba_options(0.1, 1e-4, 0.2);  // fixed_poses is set per window
@@ -50,8 +50,19 @@ struct BackendOptions {
   ba::BaOptions ba = inference_ba_options(1e-2, 1e-5, 0.2);
 };
 
+// When the non-keyframes are posed. kFinal: after the global BA, each frame read again from the input (DROID-SLAM
+// trajectory_filler.py, run after the backend on the whole image stream); needs an input that can be read again.
+// kOnline: in batches during the run, against the map of the moment (live input). kAuto: run_slam picks kFinal for
+// a sequence and kOnline for a live stream; SlamSystem itself treats it as kOnline.
+enum class FillerMode { kAuto, kFinal, kOnline };
+FillerMode parse_filler_mode(const std::string& name);  // "auto" | "final" | "online"
+
 struct FillerOptions {
-  int64_t iterations = 6;     // motion-only updates per batch of non-keyframes
+  FillerMode mode = FillerMode::kAuto;
+  // DROID-SLAM's rule: the keyframes' depths are constants of the filler's BA. false: the filler's BA also adjusts
+  // them (locally; the map keeps its own), which fits the frames better where the map's depths are poor.
+  bool motion_only = true;
+  int64_t iterations = 6;     // updates per batch of non-keyframes
   int64_t max_pending = 64;   // non-keyframes held before they are posed against the last keyframe alone (≥ 1)
   ba::BaOptions ba = inference_ba_options(0.1, 1e-4, 0.2);
 };
@@ -61,9 +72,16 @@ struct SlamOptions {
   int64_t warmup = 8;            // keyframes collected before the initialisation (≥ 2)
   double motion_thresh = 2.4;    // mean flow magnitude against the last keyframe that makes a keyframe (> 0)
   double keyframe_thresh = 4.0;  // a keyframe whose neighbours are closer than 2× this is removed (≥ 0)
-  double beta = 0.3;             // weight of the translation-only flow in the frame distance ([0, 1])
-  int64_t depth_window = 3;      // keyframes whose inverse depth initialises the next one (≥ 1)
-  double depth_quantile = 0.7;   // the quantile of their inverse depths used ([0, 1])
+  double beta = 0.3;             // weight of the full-motion flow in the frame distance ([0, 1])
+  // The next keyframe's initial state (DROID-SLAM droid_frontend.py _init_next_state): inverse depth the
+  // `depth_quantile` of the `depth_window` keyframes before the newest one; pose exp(motion_damping·v)·T_newest with
+  // v = log(T_newest·T_previous⁻¹) (0: the newest keyframe's pose).
+  int64_t depth_window = 2;      // ≥ 1
+  double depth_quantile = 0.5;   // [0, 1]
+  double motion_damping = 0.0;   // [0, 1]
+  // Track every track_stride-th frame of a sequence and pose all of them (DROID-SLAM's EuRoC protocol: track [::2],
+  // fill and evaluate every frame); the others are posed by the final filler only (filler.mode final). ≥ 1.
+  int64_t track_stride = 1;
   FrontendOptions frontend;
   BackendOptions backend;
   FillerOptions filler;

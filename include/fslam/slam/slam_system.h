@@ -5,8 +5,10 @@
 // (SlamOptions::motion_thresh, grid px). A frame that moved enough becomes a keyframe: once `warmup` keyframes exist
 // the system initialises (band edges, updates, proximity edges, updates); after that every keyframe runs the
 // frontend (proximity edges within the window, local BA updates, removal of a redundant keyframe). Other frames
-// wait for the trajectory filler. finish(): initialises a short sequence, runs the global BA backend over all
-// keyframes (memory-efficient correlation), poses the remaining frames and returns everything.
+// wait for the trajectory filler (filler.mode online: posed in batches during the run; final: after the global BA,
+// each read again through finish()'s replay, as DROID-SLAM). finish(): initialises a short sequence, runs the
+// global BA backend over all keyframes (memory-efficient correlation), poses the remaining frames and returns
+// everything.
 //
 // Memory is bounded by the buffer: when a keyframe is needed and the buffer is full, the system stops (track
 // returns false, stopped() is true, message() says why) and finish() still returns everything so far.
@@ -53,7 +55,12 @@ class SlamSystem {
 
   // Returns false once the system has stopped (buffer full); later calls do nothing and return false.
   bool track(const data::Frame& frame);
-  SlamResult finish();
+  // A frame that is not tracked (slam.track_stride) but posed by the final filler like any non-keyframe: its index,
+  // stamp and intrinsics only (filler.mode final; the frame is read again in finish()).
+  void add_untracked(const data::Frame& frame);
+  // `replay` reads a frame again by its index (filler.mode final: the non-keyframes are posed after the global BA
+  // from the frames read again; without it that mode throws fslam::Error).
+  SlamResult finish(const TrajectoryFiller::FrameReplay& replay = {});
 
   bool stopped() const { return stopped_; }
   const std::string& message() const { return message_; }

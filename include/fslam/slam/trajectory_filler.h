@@ -1,9 +1,11 @@
 // Poses every non-keyframe (DROID-SLAM's trajectory filler, run online in batches so memory stays bounded).
 //
 // Non-keyframes wait (with their encodings) until the next keyframe, or until `max_pending` of them have
-// accumulated. Each batch is posed by motion-only updates: the graph holds the keyframe before the batch and the
-// one after it (when there is one) with fixed poses and depths, and the batch's frames with edges from each
-// keyframe to each frame (flow on the keyframes' pixels, whose depth is optimised; flow-only BA). A frame's pose is
+// accumulated. Each batch is posed by motion-only updates (DROID-SLAM trajectory_filler.py: BA with
+// motion_only=True): the graph holds the keyframe before the batch and the one after it (when there is one) with
+// fixed poses and depths, and the batch's frames with edges from each keyframe to each frame (flow on the
+// keyframes' pixels; flow-only BA over the frames' poses alone), each frame starting at the pose interpolated
+// between the two keyframes by its timestamp. A frame's pose is
 // then kept relative to the keyframe before it, T_rel = T_frame·T_anchor⁻¹, so later keyframe updates (frontend,
 // global BA) carry it along. The translation of T_rel is in the map's scale at filling time; it is rescaled by the
 // ratio of the current to the then distance between the two keyframes around the frame (monocular scale changes
@@ -13,6 +15,7 @@
 #include <ATen/core/Tensor.h>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "fslam/data/frame.h"
@@ -38,8 +41,11 @@ class TrajectoryFiller {
   int64_t pending() const { return static_cast<int64_t>(pending_.size()); }
   bool overflowing() const { return pending() >= options_.max_pending; }
 
-  // Poses all pending frames against the keyframes around them (see the header comment).
-  void fill(FlowSource& source, const KeyframeBuffer& buffer);
+  // Poses all pending frames against the keyframes around them (see the header comment). A pending frame added
+  // without an encoding (final mode) is read again through `replay` (frame index → frame) and encoded just before
+  // its batch, so at most one batch of encodings is held.
+  using FrameReplay = std::function<data::Frame(int64_t frame_index)>;
+  void fill(FlowSource& source, const KeyframeBuffer& buffer, const FrameReplay& replay = {});
   // Before buffer.remove(slot): the keyframe in `slot` becomes a frame anchored at slot − 1, and so do its frames.
   void on_keyframe_removed(const KeyframeBuffer& buffer, int64_t slot);
   // Every frame seen so far, in order, with its pose from the buffer's current keyframe poses (pending frames take
@@ -64,8 +70,8 @@ class TrajectoryFiller {
     FrameEncoding encoding;
     at::Tensor intrinsics;
   };
-  void fill_batch(FlowSource& source, const KeyframeBuffer& buffer, const std::vector<Pending>& batch,
-                  int64_t before_slot, int64_t after_slot);
+  void fill_batch(FlowSource& source, const KeyframeBuffer& buffer, std::vector<Pending> batch, int64_t before_slot,
+                  int64_t after_slot, const FrameReplay& replay);
 
   FillerOptions options_;
   std::vector<Record> records_;

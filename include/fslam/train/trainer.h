@@ -23,6 +23,7 @@
 #include <string>
 
 #include "fslam/net/hybrid_flow_net.h"
+#include "fslam/train/gradient_scaler.h"
 #include "fslam/train/one_cycle.h"
 
 namespace fslam::train {
@@ -44,6 +45,13 @@ const char* optimizer_name(OptimizerKind kind);
 enum class DdpGradients { kPerRank, kGlobalBatch };
 DdpGradients parse_ddp_gradients(const std::string& name);  // "per_rank" | "global_batch"
 
+// Mixed precision (CUDA only): the trainable convolutions and the frozen prior under CUDA autocast in bfloat16 or
+// float16 (HybridFlowNet::set_autocast_dtype, PriorBranch::set_inference_dtype); the correlation volume, the BA,
+// the pose algebra and the losses in float32 as without it. float16 scales the loss (GradientScaler).
+enum class MixedPrecision { kNone, kBf16, kFp16 };
+MixedPrecision parse_mixed_precision(const std::string& name);  // "none" | "bf16" | "fp16"
+const char* mixed_precision_name(MixedPrecision amp);
+
 struct TrainerOptions {
   int64_t iterations = 15;            // update iterations per run of a clip (≥ 1)
   double gamma = 0.9;                 // weight γ^(n−k−1) of iteration k of n, in (0, 1]
@@ -53,6 +61,7 @@ struct TrainerOptions {
   double weight_decay = 1e-5;         // ≥ 0; the learning rate comes from `schedule`
   OptimizerKind optimizer = OptimizerKind::kAdamW;
   DdpGradients ddp_gradients = DdpGradients::kPerRank;
+  MixedPrecision amp = MixedPrecision::kNone;  // not kNone: the model must be on a CUDA device
   OneCycleOptions schedule;
   uint64_t seed = 0;
   void Check() const;
@@ -102,7 +111,8 @@ class Trainer {
  public:
   // Trains on the device of the model's parameters (move the model first): each batch is copied there, losses and
   // optimiser state live there. With `parallel`, the model's parameters are first broadcast from rank 0 (identical
-  // initial weights).
+  // initial weights). options.amp sets the model's autocast and its prior's inference dtype; on the CPU anything but
+  // kNone throws fslam::Error naming train.amp.
   Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_ptr<DataParallel> parallel = nullptr);
   ~Trainer();
 
@@ -113,7 +123,7 @@ class Trainer {
   net::HybridFlowNet& model() { return model_; }
 
   // Atomic (temporary file + rename). Holds the model, the optimiser state, the step, the skipped-step count,
-  // `config_yaml` (the resolved config) and `loader_position`.
+  // the float16 loss scale, `config_yaml` (the resolved config) and `loader_position`.
   void save_checkpoint(const std::filesystem::path& path, const std::string& config_yaml,
                        int64_t loader_position) const;
   // Restores what save_checkpoint wrote, onto this trainer's device whatever device wrote it (CPU ↔ CUDA); returns
@@ -128,6 +138,7 @@ class Trainer {
   OneCycleSchedule schedule_;
   std::unique_ptr<Optimizer> optimizer_;
   std::shared_ptr<DataParallel> parallel_;
+  GradientScaler scaler_;  // used with MixedPrecision::kFp16 only
   c10::Device device_;
   int64_t step_ = 0;
   int64_t skipped_steps_ = 0;

@@ -30,6 +30,14 @@ struct PriorOutput {
   at::Tensor spatial_attention;  // [B, 1, H/8, W/8] sigmoid map of `sam` when enabled, else undefined
 };
 
+// forward()'s first half: FeatureNet's output and what ContextNet needs of it (the SLAM driver runs ContextNet for
+// keyframes only).
+struct PriorFeatureStage {
+  at::Tensor features;  // [B, 128, H/8, W/8] as PriorOutput::features
+  at::Tensor vit_feat;  // [B, 32, H/8, W/8] FeatureNet's DPT feature map (the inference dtype)
+  at::Tensor norm;      // [B, 3, H/2, W/2] the normalised half-resolution image
+};
+
 // Everything the branch computes on one half-resolution image (for inspection, e.g. `fslam prior-features`).
 struct PriorFeatures {
   FeatureNetOutput feature;
@@ -44,6 +52,9 @@ class PriorBranch : public torch::nn::Module {
   // 2×2 average pooling to half resolution, /255 and ImageNet normalisation, then FeatureNet and ContextNet (1/4
   // heads only). Outputs have the dtype of the weights (see to()).
   PriorOutput forward(const at::Tensor& image) const;
+  // forward() in two halves: forward_context(forward_features(image)) == forward(image).
+  PriorFeatureStage forward_features(const at::Tensor& image) const;
+  PriorOutput forward_context(const PriorFeatureStage& stage) const;
 
   // image_half: [B, 3, h, w] floating point in 0..255 (already at the prior's resolution; h, w multiples of 32):
   // all scales of FeatureNet and ContextNet (levels 1/4, 1/8, 1/16 of h×w), raw head outputs.

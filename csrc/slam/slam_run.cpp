@@ -1,0 +1,134 @@
+#include "fslam/slam/slam_run.h"
+
+#include <ATen/ATen.h>
+#include <Eigen/Geometry>
+
+#include <chrono>
+#include <vector>
+
+#include "fslam/eval/trajectory_metrics.h"
+#include "fslam/eval/trajectory_plot.h"
+#include "fslam/io/atomic_file.h"
+#include "fslam/util/check.h"
+
+namespace fslam::slam {
+namespace {
+
+namespace fs = std::filesystem;
+
+// World→camera poses [7] (t, q_xyzw) with their stamps, as an evaluation trajectory (camera→world).
+eval::Trajectory trajectory_of(const std::vector<double>& stamps, const std::vector<at::Tensor>& cam_from_world) {
+  eval::Trajectory t;
+  for (size_t k = 0; k < stamps.size(); ++k) {
+    const at::Tensor c = cam_from_world[k].to(at::kDouble).contiguous();
+    const double* v = c.data_ptr<double>();
+    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
+    const Eigen::Matrix3d world_from_cam = q.normalized().toRotationMatrix().transpose();
+    t.push_back(stamps[k], -(world_from_cam * Eigen::Vector3d(v[0], v[1], v[2])), Eigen::Quaterniond(world_from_cam));
+  }
+  return t;
+}
+
+}  // namespace
+
+FrameInput::FrameInput(std::unique_ptr<data::Sequence> sequence) : sequence_(std::move(sequence)) {
+  FSLAM_CHECK(sequence_ != nullptr, "FrameInput: no sequence");
+}
+
+FrameInput::FrameInput(std::unique_ptr<data::LiveStream> live) : live_(std::move(live)) {
+  FSLAM_CHECK(live_ != nullptr, "FrameInput: no live stream");
+}
+
+std::optional<data::Frame> FrameInput::next() {
+  if (live_) return live_->next();
+  if (next_ >= sequence_->size()) return std::nullopt;
+  return sequence_->read(next_++);
+}
+
+data::Frame FrameInput::read(int64_t index) {
+  FSLAM_CHECK(sequence_ != nullptr, name(), ": a live stream cannot be read again (use filler.mode=online)");
+  return sequence_->read(index);
+}
+
+int64_t FrameInput::size() const { return sequence_ ? sequence_->size() : -1; }
+std::string FrameInput::name() const { return live_ ? live_->name() : sequence_->name(); }
+int64_t FrameInput::height() const { return live_ ? live_->height() : sequence_->height(); }
+int64_t FrameInput::width() const { return live_ ? live_->width() : sequence_->width(); }
+
+SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::shared_ptr<FlowSource> source,
+                        const std::function<void(const SlamProgress&)>& on_progress, const std::atomic<bool>* stop) {
+  FSLAM_CHECK(!options.output.empty(), "slam: the output directory is empty");
+  fs::create_directories(options.output);
+  SlamRunSummary summary;
+  if (!options.config_yaml.empty()) {
+    io::write_file_atomic(options.output / "config.yaml", options.config_yaml);
+    summary.files.written.push_back(options.output / "config.yaml");
+  }
+  SlamOptions slam = options.slam;
+  if (slam.filler.mode == FillerMode::kAuto) {
+    slam.filler.mode = input.replayable() ? FillerMode::kFinal : FillerMode::kOnline;
+  }
+  FSLAM_CHECK(slam.filler.mode != FillerMode::kFinal || input.replayable(), input.name(),
+              ": filler.mode final reads the frames again after the global BA, which a live stream cannot; use "
+              "filler.mode=online (or auto)");
+  FSLAM_CHECK(slam.track_stride == 1 || slam.filler.mode == FillerMode::kFinal, input.name(),
+              ": slam.track_stride ", slam.track_stride, " poses the untracked frames with the final filler, which ",
+              input.replayable() ? "filler.mode online disables" : "a live stream cannot run (it cannot be read again)");
+  SlamSystem system(slam, std::move(source), input.height(), input.width());
+  std::vector<double> truth_stamps;
+  std::vector<at::Tensor> truth_poses;
+  const auto start = std::chrono::steady_clock::now();
+  int64_t frames = 0;
+  while (std::optional<data::Frame> frame = input.next()) {
+    if (frame->cam_from_world) {
+      truth_stamps.push_back(frame->timestamp);
+      truth_poses.push_back(*frame->cam_from_world);
+    }
+    ++frames;
+    const bool tracked = (frames - 1) % slam.track_stride == 0;
+    if (!tracked) system.add_untracked(*frame);
+    const bool more = !tracked || system.track(*frame);
+    if (on_progress) {
+      SlamProgress progress;
+      progress.frames = frames;
+      progress.total = input.size();
+      progress.keyframes = system.keyframes();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      progress.fps = seconds > 0 ? frames / seconds : 0;
+      progress.eta_seconds =
+          progress.total >= 0 && progress.fps > 0 ? (progress.total - frames) / progress.fps : 0;
+      on_progress(progress);
+    }
+    if (!more) break;
+    if (stop != nullptr && stop->load()) {
+      summary.interrupted = true;
+      break;
+    }
+  }
+  FSLAM_CHECK(frames > 0, input.name(), ": no frames");
+  const SlamResult result = system.finish([&input](int64_t index) { return input.read(index); });
+  const SlamOutputFiles outputs = write_slam_outputs(options.output, result);
+  summary.files.written.insert(summary.files.written.end(), outputs.written.begin(), outputs.written.end());
+  summary.files.cloud_points = outputs.cloud_points;
+  summary.stats = result.stats;
+  summary.complete = result.complete;
+  if (options.plot && truth_stamps.size() >= 3) {
+    std::vector<double> stamps;
+    std::vector<at::Tensor> poses;
+    for (const FramePose& p : result.frames) {
+      stamps.push_back(p.timestamp);
+      poses.push_back(p.cam_from_world);
+    }
+    eval::TrajectoryEvalOptions evaluation;
+    evaluation.alignment = eval::Alignment::kSim3;
+    const eval::AteResult ate =
+        eval::compute_ate(trajectory_of(truth_stamps, truth_poses), trajectory_of(stamps, poses), evaluation);
+    eval::write_trajectory_plot(ate, options.output / "trajectory.png");
+    summary.files.written.push_back(options.output / "trajectory.png");
+    summary.ate_rmse = ate.stats.rmse;
+    summary.ate_frames = static_cast<int64_t>(ate.est.size());
+  }
+  return summary;
+}
+
+}  // namespace fslam::slam

@@ -1,0 +1,51 @@
+// `fslam bench train` on a tiny clip: every stage of the step is timed, the stages add up to the observed step,
+// and the options are checked.
+#include "fslam/train/train_benchmark.h"
+
+#include <gtest/gtest.h>
+
+#include "fslam/util/check.h"
+
+namespace fslam::train {
+namespace {
+
+TEST(TrainBenchmark, TimesEveryStageOfAStep) {
+  TrainBenchOptions options;
+  options.height = 64;
+  options.width = 64;
+  options.frames = 3;
+  options.iterations = 2;
+  options.prior = "none";
+  options.repeats = 1;
+  const TrainBenchResult result = run_train_benchmark(options);
+  ASSERT_EQ(result.rows.size(), 1u);
+  EXPECT_EQ(result.edges, 6);
+  const TrainBenchRow& row = result.rows[0];
+  EXPECT_GT(row.step_ms, 0);
+  for (const char* stage : {"adaptation encode", "context encode", "correlation volume", "correlation lookup",
+                            "update operator", "BA", "reliability masks", "losses", "backward", "optimiser"}) {
+    ASSERT_TRUE(row.stage_ms.count(stage)) << stage;
+    EXPECT_GT(row.stage_ms.at(stage), 0) << stage;
+  }
+  EXPECT_EQ(row.stage_ms.at("prior encode"), 0) << "prior none has no prior encode";
+  double sum = 0;
+  for (const auto& [name, ms] : row.stage_ms) sum += ms;
+  EXPECT_NEAR(sum, row.profiled_step_ms, 1e-6 * row.profiled_step_ms + 1e-9);
+  const std::string table = train_benchmark_markdown(result, options);
+  EXPECT_NE(table.find("| update operator |"), std::string::npos) << table;
+}
+
+TEST(TrainBenchmark, RejectsBadOptions) {
+  TrainBenchOptions options;
+  options.height = 96;  // the prior needs multiples of 64
+  EXPECT_THROW(options.check(), fslam::Error);
+  options = TrainBenchOptions{};
+  options.precisions = {"bf16"};  // CUDA only
+  EXPECT_THROW(options.check(), fslam::Error);
+  options = TrainBenchOptions{};
+  options.prior = "dinov3";
+  EXPECT_THROW(options.check(), fslam::Error);
+}
+
+}  // namespace
+}  // namespace fslam::train
