@@ -16,9 +16,9 @@ void add_bench_train_command(CLI::App& bench) {
   auto threads = std::make_shared<int>(0);
   CLI::App* command = bench.add_subcommand(
       "train", "one training step (Trainer::train_step) split into stages: time and peak memory");
-  command->add_option("--height", options->height, "clip height (multiple of 64 with the prior, else of 8)")
+  command->add_option("--height", options->height, "clip height (multiple of 8)")
       ->capture_default_str();
-  command->add_option("--width", options->width, "clip width (multiple of 64 with the prior, else of 8)")
+  command->add_option("--width", options->width, "clip width (multiple of 8)")
       ->capture_default_str();
   command->add_option("--frames", options->frames, "frames per clip")->capture_default_str();
   command->add_option("--radius", options->radius, "edges |i - j| <= radius, both directions")->capture_default_str();

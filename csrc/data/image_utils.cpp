@@ -71,12 +71,15 @@ cv::Mat UndistortMaps::apply(const cv::Mat& image, int interpolation) const {
   return out;
 }
 
-UndistortMaps make_undistort_maps(const Camera& camera) {
+UndistortMaps make_undistort_maps(const Camera& camera, const PinholeTarget& target) {
   // For every pixel of the pinhole output, where the distorted raw image saw that ray (OpenCV's radial-tangential
-  // model: x_d = x·(1 + k1 r² + k2 r⁴ + k3 r⁶) + 2 p1 x y + p2 (r² + 2x²), y likewise with p1 and p2 swapped).
-  // Written here because cv::initUndistortRectifyMap lives in calib3d, which the project does not link.
+  // model: x_d = x·(1 + k1 r² + k2 r⁴ + k3 r⁶) + 2 p1 x y + p2 (r² + 2x²), y likewise with p1 and p2 swapped). The
+  // output pixel's ray is Rᵀ·K'⁻¹·(u, v, 1) in the raw camera. Written here because cv::initUndistortRectifyMap
+  // lives in calib3d, which the project does not link.
   const auto& k = camera.intrinsics;
   const auto& d = camera.distortion;
+  const auto& kt = target.intrinsics;
+  const auto& r = target.rotation;
   UndistortMaps maps;
   const int w = static_cast<int>(camera.width), h = static_cast<int>(camera.height);
   maps.map_x.create(h, w, CV_32FC1);
@@ -84,9 +87,16 @@ UndistortMaps make_undistort_maps(const Camera& camera) {
   for (int v = 0; v < h; ++v) {
     float* mx = maps.map_x.ptr<float>(v);
     float* my = maps.map_y.ptr<float>(v);
-    const double y = (v - k[3]) / k[1];
+    const double yt = (v - kt[3]) / kt[1];
     for (int u = 0; u < w; ++u) {
-      const double x = (u - k[2]) / k[0];
+      const double xt = (u - kt[2]) / kt[0];
+      const double rx = r[0] * xt + r[3] * yt + r[6], ry = r[1] * xt + r[4] * yt + r[7],
+                   rz = r[2] * xt + r[5] * yt + r[8];
+      if (rz <= 0) {  // behind the raw camera: nothing to sample
+        mx[u] = my[u] = -1.f;
+        continue;
+      }
+      const double x = rx / rz, y = ry / rz;
       const double r2 = x * x + y * y;
       const double radial = 1 + r2 * (d[0] + r2 * (d[1] + r2 * d[4]));
       const double xd = x * radial + 2 * d[2] * x * y + d[3] * (r2 + 2 * x * x);

@@ -18,12 +18,12 @@ cv::Mat load_color_image(const std::filesystem::path& path, int64_t width, int64
 // record.depth_invalid_value). Errors name the file as load_color_image.
 cv::Mat load_depth_metres(const FrameRecord& record, int64_t width, int64_t height);
 
-// Remap tables from the raw distorted image to the pinhole camera with the same intrinsics.
+// Remap tables from the raw distorted image to the pinhole camera `target` (native size).
 struct UndistortMaps {
   cv::Mat map_x, map_y;
   cv::Mat apply(const cv::Mat& image, int interpolation) const;
 };
-UndistortMaps make_undistort_maps(const Camera& camera);
+UndistortMaps make_undistort_maps(const Camera& camera, const PinholeTarget& target);
 
 // Resizes (cv::resize: area when shrinking, bilinear when enlarging, or `interpolation` when it is INTER_NEAREST)
 // and crops as `rc` says.

@@ -34,6 +34,7 @@ struct LiveStream::State {
   double fps = 30.0;
   Camera camera;
   ResizeCrop resize;
+  PinholeTarget pinhole;
   std::optional<UndistortMaps> undistort;
   std::optional<cv::Mat> pending;  // the first frame, read by the constructor
   int64_t raw_index = 0;           // frames taken from the source so far
@@ -77,7 +78,8 @@ LiveStream::LiveStream(const std::string& source, const std::filesystem::path& c
   s.start = std::chrono::steady_clock::now();
   s.camera = read_calibration_file(calibration, first.cols, first.rows);
   s.resize = make_resize_crop(s.camera.width, s.camera.height, options);
-  if (s.camera.distorted()) s.undistort = make_undistort_maps(s.camera);
+  s.pinhole = pinhole_target(s.camera, options);
+  if (s.pinhole.remap) s.undistort = make_undistort_maps(s.camera, s.pinhole);
 }
 
 LiveStream::~LiveStream() = default;
@@ -111,7 +113,7 @@ std::optional<Frame> LiveStream::next() {
 }
 
 std::string LiveStream::name() const { return "live/" + state_->source; }
-std::array<double, 4> LiveStream::intrinsics() const { return state_->resize.apply(state_->camera.intrinsics); }
+std::array<double, 4> LiveStream::intrinsics() const { return state_->resize.apply(state_->pinhole.intrinsics); }
 int64_t LiveStream::height() const { return state_->resize.height; }
 int64_t LiveStream::width() const { return state_->resize.width; }
 

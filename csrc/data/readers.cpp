@@ -512,12 +512,13 @@ class VideoSequence final : public Sequence {
     camera_ = read_calibration_file(calibration, static_cast<int64_t>(capture_.get(cv::CAP_PROP_FRAME_WIDTH)),
                                     static_cast<int64_t>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT)));
     resize_ = make_resize_crop(camera_.width, camera_.height, options_);
-    if (camera_.distorted()) undistort_ = make_undistort_maps(camera_);
+    pinhole_ = pinhole_target(camera_, options_);
+    if (pinhole_.remap) undistort_ = make_undistort_maps(camera_, pinhole_);
   }
 
   int64_t size() const override { return static_cast<int64_t>(source_.size()); }
   std::string name() const override { return "video/" + path_.stem().string(); }
-  std::array<double, 4> intrinsics() const override { return resize_.apply(camera_.intrinsics); }
+  std::array<double, 4> intrinsics() const override { return resize_.apply(pinhole_.intrinsics); }
   int64_t height() const override { return resize_.height; }
   int64_t width() const override { return resize_.width; }
 
@@ -563,6 +564,7 @@ class VideoSequence final : public Sequence {
   std::vector<int64_t> source_;
   Camera camera_;
   ResizeCrop resize_;
+  PinholeTarget pinhole_;
   std::optional<UndistortMaps> undistort_;
 };
 

@@ -22,6 +22,38 @@ void ReaderOptions::check() const {
   FSLAM_CHECK(max_frames == -1 || max_frames > 0, "ReaderOptions: max_frames must be -1 or > 0, got ", max_frames);
   FSLAM_CHECK(max_time_diff > 0, "ReaderOptions: max_time_diff must be > 0, got ", max_time_diff);
   FSLAM_CHECK(fps > 0, "ReaderOptions: fps must be > 0, got ", fps);
+  FSLAM_CHECK(crop_x >= 0 && crop_y >= 0, "ReaderOptions: crop must be >= 0, got ", crop_y, ", ", crop_x);
+  FSLAM_CHECK((crop_x == 0 && crop_y == 0) || height > 0, "ReaderOptions: a border crop needs a working size");
+  FSLAM_CHECK(resize != ResizeMode::kArea || (crop_x == 0 && crop_y == 0 && height > 0),
+              "ReaderOptions: resize area takes a target size (its area) and no border crop");
+  if (undistort_to) {
+    const auto& k = *undistort_to;
+    FSLAM_CHECK(k[0] > 0 && k[1] > 0 && std::isfinite(k[2]) && std::isfinite(k[3]),
+                "ReaderOptions: undistort_to needs fx, fy > 0 and finite cx, cy");
+  }
+  if (rectification) {
+    const auto& r = *rectification;
+    double worst = 0;  // R·Rᵀ = I and det R = 1 to 1e-6
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        double dot = 0;
+        for (int c = 0; c < 3; ++c) dot += r[3 * a + c] * r[3 * b + c];
+        worst = std::max(worst, std::abs(dot - (a == b ? 1.0 : 0.0)));
+      }
+    }
+    const double det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
+                       r[2] * (r[3] * r[7] - r[4] * r[6]);
+    FSLAM_CHECK(worst < 1e-6 && std::abs(det - 1) < 1e-6,
+                "ReaderOptions: rectification must be a rotation matrix (orthonormal, det 1)");
+  }
+}
+
+PinholeTarget pinhole_target(const Camera& camera, const ReaderOptions& options) {
+  PinholeTarget t;
+  t.intrinsics = options.undistort_to.value_or(camera.intrinsics);
+  if (options.rectification) t.rotation = *options.rectification;
+  t.remap = camera.distorted() || options.undistort_to.has_value() || options.rectification.has_value();
+  return t;
 }
 
 bool Camera::distorted() const {
@@ -40,21 +72,38 @@ ResizeCrop make_resize_crop(int64_t native_width, int64_t native_height, const R
   FSLAM_CHECK(native_width >= 8 && native_height >= 8, "image of ", native_width, "x", native_height,
               " is smaller than 8x8");
   ResizeCrop rc;
+  const int64_t target_width = options.width + 2 * options.crop_x;
+  const int64_t target_height = options.height + 2 * options.crop_y;
   if (options.width == 0) {
     rc.resized_width = native_width;
     rc.resized_height = native_height;
     rc.width = native_width / 8 * 8;
     rc.height = native_height / 8 * 8;
+  } else if (options.resize == ResizeMode::kArea) {
+    // test_eth3d.py: h1 = int(h0·√(A / (h0·w0))), likewise w1, then image[:h1 − h1 % 8, :w1 − w1 % 8].
+    const double s = std::sqrt(static_cast<double>(options.height * options.width) /
+                               static_cast<double>(native_height * native_width));
+    rc.resized_width = static_cast<int64_t>(native_width * s);
+    rc.resized_height = static_cast<int64_t>(native_height * s);
+    FSLAM_CHECK(rc.resized_width >= 8 && rc.resized_height >= 8, "resize area: ", native_width, "x", native_height,
+                " scaled to ", rc.resized_width, "x", rc.resized_height, " is smaller than 8x8");
+    rc.sx = static_cast<double>(rc.resized_width) / native_width;
+    rc.sy = static_cast<double>(rc.resized_height) / native_height;
+    rc.width = rc.resized_width / 8 * 8;
+    rc.height = rc.resized_height / 8 * 8;
+    return rc;  // the crop keeps the top-left corner
   } else if (options.resize == ResizeMode::kStretch) {
-    rc.sx = static_cast<double>(options.width) / native_width;
-    rc.sy = static_cast<double>(options.height) / native_height;
-    rc.resized_width = rc.width = options.width;
-    rc.resized_height = rc.height = options.height;
+    rc.sx = static_cast<double>(target_width) / native_width;
+    rc.sy = static_cast<double>(target_height) / native_height;
+    rc.resized_width = target_width;
+    rc.resized_height = target_height;
+    rc.width = options.width;
+    rc.height = options.height;
   } else {
-    const double s = std::max(static_cast<double>(options.width) / native_width,
-                              static_cast<double>(options.height) / native_height);
-    rc.resized_width = std::max<int64_t>(options.width, std::llround(native_width * s));
-    rc.resized_height = std::max<int64_t>(options.height, std::llround(native_height * s));
+    const double s = std::max(static_cast<double>(target_width) / native_width,
+                              static_cast<double>(target_height) / native_height);
+    rc.resized_width = std::max<int64_t>(target_width, std::llround(native_width * s));
+    rc.resized_height = std::max<int64_t>(target_height, std::llround(native_height * s));
     // The scale cv::resize actually applies to each axis.
     rc.sx = static_cast<double>(rc.resized_width) / native_width;
     rc.sy = static_cast<double>(rc.resized_height) / native_height;
@@ -84,12 +133,13 @@ class FileSequence final : public Sequence {
                 " stride=", options.stride, " (", records.size(), " in the list)");
     FSLAM_CHECK(camera_.width > 0 && camera_.height > 0, name_, ": camera size unknown");
     resize_ = make_resize_crop(camera_.width, camera_.height, options_);
-    if (camera_.distorted()) undistort_ = make_undistort_maps(camera_);
+    pinhole_ = pinhole_target(camera_, options_);
+    if (pinhole_.remap) undistort_ = make_undistort_maps(camera_, pinhole_);
   }
 
   int64_t size() const override { return static_cast<int64_t>(records_.size()); }
   std::string name() const override { return name_; }
-  std::array<double, 4> intrinsics() const override { return resize_.apply(camera_.intrinsics); }
+  std::array<double, 4> intrinsics() const override { return resize_.apply(pinhole_.intrinsics); }
   int64_t height() const override { return resize_.height; }
   int64_t width() const override { return resize_.width; }
 
@@ -125,6 +175,7 @@ class FileSequence final : public Sequence {
   std::vector<FrameRecord> records_;
   std::vector<int64_t> source_index_;
   ResizeCrop resize_;
+  PinholeTarget pinhole_;
   std::optional<UndistortMaps> undistort_;
 };
 

@@ -119,10 +119,8 @@ void TrainBenchOptions::check() const {
   const bool prior_on = prior == "foundationstereo";
   FSLAM_CHECK(prior_on || prior == "none", "train benchmark: prior must be none or foundationstereo, got '", prior,
               "'");
-  const int64_t multiple = prior_on ? 64 : 8;
-  FSLAM_CHECK(height > 0 && width > 0 && height % multiple == 0 && width % multiple == 0,
-              "train benchmark: height and width must be positive multiples of ", multiple, " with prior ", prior,
-              ", got ", height, "x", width);
+  FSLAM_CHECK(height > 0 && width > 0 && height % 8 == 0 && width % 8 == 0,
+              "train benchmark: height and width must be positive multiples of 8, got ", height, "x", width);
   FSLAM_CHECK(frames >= 2, "train benchmark: frames must be >= 2, got ", frames);
   FSLAM_CHECK(radius >= 1, "train benchmark: radius must be >= 1, got ", radius);
   FSLAM_CHECK(iterations >= 1, "train benchmark: iterations must be >= 1, got ", iterations);

@@ -135,16 +135,39 @@ TEST(EurocReader, UndistortionAndResizePutAPointWhereThePinholeIntrinsicsProject
     cv::imwrite((root / "mav0/cam0/data" / (std::to_string(ns) + ".png")).string(), raw);
   }
   csv.close();
-  for (const auto& [h, w] : std::vector<std::pair<int64_t, int64_t>>{{0, 0}, {384, 512}, {240, 320}}) {
-    ReaderOptions options;
-    options.height = h;
-    options.width = w;
+  // test_euroc.py's rectified camera P_l and rotation R_l (configs/slam/euroc.yaml).
+  const std::array<double, 4> p_l{435.2046959714599, 435.2046959714599, 367.4517211914062, 252.2008514404297};
+  const std::array<double, 9> r_l{0.999966347530033,     -0.001422739138722922, 0.008079580483432283,
+                                  0.001365741834644127,  0.9999741760894847,    0.007055629199258132,
+                                  -0.008089410156878961, -0.007044357138835809, 0.9999424675829176};
+  std::vector<ReaderOptions> cases(5);
+  cases[1].height = 384, cases[1].width = 512;
+  cases[2].height = 240, cases[2].width = 320;
+  cases[3].height = 320, cases[3].width = 512, cases[3].resize = ResizeMode::kStretch;
+  cases[3].undistort_to = p_l, cases[3].rectification = r_l;
+  cases[4].height = 240, cases[4].width = 320, cases[4].resize = ResizeMode::kStretch;
+  cases[4].crop_y = 8, cases[4].crop_x = 16, cases[4].undistort_to = p_l;
+  for (const ReaderOptions& options : cases) {
+    const int64_t h = options.height, w = options.width;
     auto seq = open_euroc(root, options);
     ASSERT_EQ(seq->size(), 3);
+    ASSERT_EQ(seq->height(), h == 0 ? 480 : h);
+    ASSERT_EQ(seq->width(), w == 0 ? 752 : w);
     for (size_t i = 0; i < points.size(); ++i) {
       const Frame f = seq->read(static_cast<int64_t>(i));
       const auto kk = as_vector(f.intrinsics);
-      const Eigen::Vector2d expected(kk[0] * points[i].x() + kk[2], kk[1] * points[i].y() + kk[3]);
+      if (options.undistort_to) {  // P_l stretched to the size plus its borders, then the border crop
+        const double sx = (w + 2.0 * options.crop_x) / 752.0, sy = (h + 2.0 * options.crop_y) / 480.0;
+        EXPECT_NEAR(kk[0], p_l[0] * sx, 1e-9);
+        EXPECT_NEAR(kk[1], p_l[1] * sy, 1e-9);
+        EXPECT_NEAR(kk[2], (p_l[2] + 0.5) * sx - 0.5 - options.crop_x, 1e-9);
+        EXPECT_NEAR(kk[3], (p_l[3] + 0.5) * sy - 0.5 - options.crop_y, 1e-9);
+      }
+      Eigen::Vector3d ray(points[i].x(), points[i].y(), 1.0);
+      if (options.rectification) {
+        ray = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(options.rectification->data()) * ray;
+      }
+      const Eigen::Vector2d expected(kk[0] * ray.x() / ray.z() + kk[2], kk[1] * ray.y() / ray.z() + kk[3]);
       const Eigen::Vector2d found = bright_centroid(f.image);
       // The disc has a 3 px radius: its centroid is located to a fraction of a pixel; 0.35 px is far below the
       // ~10 px the distortion moves the corner points.
@@ -422,6 +445,54 @@ TEST(ImageFolderAndVideo, ReadFramesWithIntrinsicsAtTheWorkingResolution) {
     EXPECT_NEAR(v.image[2].to(at::kFloat).mean().item<double>(), 40.0 * i, 6.0) << i;  // JPEG-compressed blue
   }
   fs::remove_all(root);
+}
+
+// test_eth3d.py and demo.py: h1 = int(h0·√(384·512 / (h0·w0))), likewise w1, then [:h1 − h1 % 8, :w1 − w1 % 8].
+TEST(ResizeCrop, AreaModeKeepsTheAspectRatioAndCropsTheBottomRightToMultiplesOf8) {
+  ReaderOptions options;
+  options.height = 384;
+  options.width = 512;
+  options.resize = ResizeMode::kArea;
+  const ResizeCrop eth3d = make_resize_crop(739, 458, options);  // ETH3D SLAM's camera
+  const double s = std::sqrt(384.0 * 512.0 / (739.0 * 458.0));
+  EXPECT_EQ(eth3d.resized_width, static_cast<int64_t>(739 * s));  // 563
+  EXPECT_EQ(eth3d.resized_height, static_cast<int64_t>(458 * s));  // 349
+  EXPECT_EQ(std::vector<int64_t>({eth3d.width, eth3d.height, eth3d.x0, eth3d.y0}),
+            std::vector<int64_t>({560, 344, 0, 0}));
+  EXPECT_DOUBLE_EQ(eth3d.sx, 563.0 / 739.0);
+  EXPECT_DOUBLE_EQ(eth3d.sy, 349.0 / 458.0);
+  const ResizeCrop vga = make_resize_crop(640, 480, options);
+  EXPECT_EQ(std::vector<int64_t>({vga.width, vga.height, vga.x0, vga.y0}), std::vector<int64_t>({512, 384, 0, 0}));
+
+  // TUM (test_tum.py): stretch to 352×256, then 16 columns and 8 rows off each side.
+  ReaderOptions tum;
+  tum.height = 240;
+  tum.width = 320;
+  tum.resize = ResizeMode::kStretch;
+  tum.crop_y = 8;
+  tum.crop_x = 16;
+  const ResizeCrop t = make_resize_crop(640, 480, tum);
+  EXPECT_EQ(std::vector<int64_t>({t.resized_width, t.resized_height, t.width, t.height, t.x0, t.y0}),
+            std::vector<int64_t>({352, 256, 320, 240, 16, 8}));
+  const auto k = t.apply({517.3, 516.5, 318.6, 255.3});
+  EXPECT_NEAR(k[0], 517.3 * 0.55, 1e-12);
+  EXPECT_NEAR(k[2], (318.6 + 0.5) * 0.55 - 0.5 - 16, 1e-12);
+  EXPECT_NEAR(k[3], (255.3 + 0.5) * (256.0 / 480.0) - 0.5 - 8, 1e-12);
+}
+
+TEST(ReaderErrors, BadResizeAndUndistortionOptionsAreNamed) {
+  ReaderOptions o;
+  o.height = 240, o.width = 320;
+  o.crop_x = -1;
+  expect_error([&] { o.check(); }, {"crop"});
+  o.crop_x = 16, o.resize = ResizeMode::kArea;
+  expect_error([&] { o.check(); }, {"area"});
+  o.resize = ResizeMode::kStretch;
+  o.rectification = std::array<double, 9>{1, 0, 0, 0, 1, 0, 0, 0, 2};
+  expect_error([&] { o.check(); }, {"rectification", "rotation"});
+  o.rectification.reset();
+  o.undistort_to = std::array<double, 4>{0, 400, 320, 240};
+  expect_error([&] { o.check(); }, {"undistort_to"});
 }
 
 // A TUM-layout sequence in a temp dir with `n` 64×48 images and a calibration.

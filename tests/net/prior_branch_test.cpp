@@ -59,6 +59,32 @@ TEST_F(PriorBranchTest, ShapesAt384x512AndAgreementWithTheHalfResolutionFeatures
   EXPECT_EQ(full.feature.vit_feat.sizes(), (std::vector<int64_t>{1, 32, 48, 64}));
 }
 
+// 248×328: half 124×164, padded to 128×192 (top 0, bottom 4, left 12, right 16); the reference pads by clamped
+// indices, runs the full-scale features and crops the 1/4 maps at (0, 3).
+TEST_F(PriorBranchTest, SizesNotDividingBy64ArePaddedByReplicationAndCroppedBack) {
+  const auto pad = net::prior::PriorPadding::for_half_size(124, 164);
+  EXPECT_EQ(std::vector<int64_t>({pad.top, pad.bottom, pad.left, pad.right}), std::vector<int64_t>({0, 4, 12, 16}));
+  const auto tum = net::prior::PriorPadding::for_half_size(120, 160);  // 240×320, DROID-SLAM's TUM size
+  EXPECT_EQ(std::vector<int64_t>({tum.top, tum.bottom, tum.left, tum.right}), std::vector<int64_t>({4, 4, 0, 0}));
+
+  const at::Tensor image = test_image(248, 328);
+  const auto out = branch_->forward(image);
+  EXPECT_EQ(out.features.sizes(), (std::vector<int64_t>{1, 128, 31, 41}));
+  EXPECT_EQ(out.context.sizes(), (std::vector<int64_t>{1, 128, 31, 41}));
+
+  const at::Tensor half = at::avg_pool2d(image.to(at::kFloat), {2, 2}, {2, 2});
+  const at::Tensor rows = at::clamp(at::arange(0, 128, at::kLong), 0, 123);
+  const at::Tensor cols = at::clamp(at::arange(-12, 180, at::kLong), 0, 163);
+  const at::Tensor padded = half.index_select(2, rows).index_select(3, cols);
+  const auto full = branch_->features(padded);
+  const auto crop = [](const at::Tensor& t) { return t.narrow(2, 0, 31).narrow(3, 3, 41); };
+  const double scale = out.features.abs().max().item<double>();
+  EXPECT_LT((crop(full.feature.x4) - out.features).abs().max().item<double>(), 1e-5 * scale);
+  EXPECT_LT((crop(at::tanh(full.cnet.hidden[0])) - out.hidden).abs().max().item<double>(), 1e-5);
+  const double context_scale = out.context.abs().max().item<double>();
+  EXPECT_LT((crop(at::relu(full.cnet.context[0])) - out.context).abs().max().item<double>(), 1e-5 * context_scale);
+}
+
 TEST_F(PriorBranchTest, FrozenNoGradientsNoGraph) {
   branch_->train(true);
   EXPECT_FALSE(branch_->is_training());

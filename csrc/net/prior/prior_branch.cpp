@@ -95,25 +95,43 @@ PriorFeatures PriorBranch::features(const at::Tensor& image_half, TensorTaps* ta
   return out;
 }
 
+PriorPadding PriorPadding::for_half_size(int64_t half_height, int64_t half_width) {
+  const auto split = [](int64_t size, int64_t& before, int64_t& after) {
+    const int64_t pad = (32 - size % 32) % 32;
+    before = pad / 8 * 4;
+    after = pad - before;
+  };
+  PriorPadding p;
+  split(half_height, p.top, p.bottom);
+  split(half_width, p.left, p.right);
+  return p;
+}
+
 PriorOutput PriorBranch::forward(const at::Tensor& image) const { return forward_context(forward_features(image)); }
 
 PriorFeatureStage PriorBranch::forward_features(const at::Tensor& image) const {
   at::NoGradGuard no_grad;
   FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "PriorBranch: image must be [B, 3, H, W], got ",
               image.sizes());
-  FSLAM_CHECK(image.size(2) % 64 == 0 && image.size(3) % 64 == 0 && image.size(2) > 0 && image.size(3) > 0,
-              "PriorBranch: image height and width must be positive multiples of 64, got ", image.size(2), "x",
+  FSLAM_CHECK(image.size(2) % 8 == 0 && image.size(3) % 8 == 0 && image.size(2) > 0 && image.size(3) > 0,
+              "PriorBranch: image height and width must be positive multiples of 8, got ", image.size(2), "x",
               image.size(3));
   FSLAM_CHECK(image.scalar_type() == at::kByte || at::isFloatingType(image.scalar_type()),
               "PriorBranch: image must be uint8 or floating point (0..255), got ", image.scalar_type());
   check_inference_dtype();
   const CudaAutocastScope autocast(inference_dtype_);
   const auto dtype = feature_net().parameters()[0].scalar_type();
-  const at::Tensor half = at::avg_pool2d(image.to(dtype), {2, 2}, {2, 2});
+  at::Tensor half = at::avg_pool2d(image.to(dtype), {2, 2}, {2, 2});
+  const PriorPadding pad = PriorPadding::for_half_size(half.size(2), half.size(3));
+  if (pad.top + pad.bottom + pad.left + pad.right > 0) {
+    half = at::replication_pad2d(half, {pad.left, pad.right, pad.top, pad.bottom});
+  }
   PriorFeatureStage stage;
   stage.norm = normalize_image(half);
+  stage.grid_top = pad.top / 4;
+  stage.grid_left = pad.left / 4;
   FeatureNetOutput f = feature_->forward(stage.norm);
-  stage.features = f.x4;
+  stage.features = f.x4.narrow(2, stage.grid_top, image.size(2) / 8).narrow(3, stage.grid_left, image.size(3) / 8);
   stage.vit_feat = f.vit_feat;
   if (inference_dtype_ != at::kFloat) to_float(stage.features);
   return stage;
@@ -128,12 +146,22 @@ PriorOutput PriorBranch::forward_context(const PriorFeatureStage& stage) const {
   ContextNetOutput c = cnet_->forward(stage.norm, stage.vit_feat, /*levels=*/1);
   PriorOutput out;
   out.features = stage.features;
-  out.hidden = at::tanh(c.hidden[0]);
-  out.context = at::relu(c.context[0]);
+  at::Tensor hidden = at::tanh(c.hidden[0]);
+  at::Tensor context = at::relu(c.context[0]);
+  at::Tensor spatial_attention;
+  // On the padded map, as FoundationStereo (its padder crops only the final disparity).
   if (attention_) {
-    out.context = attention_->channel(out.context) * out.context;
-    out.spatial_attention = attention_->spatial(out.context);
+    context = attention_->channel(context) * context;
+    spatial_attention = attention_->spatial(context);
   }
+  const auto to_grid = [&](const at::Tensor& t) {
+    return t.defined() ? t.narrow(2, stage.grid_top, stage.features.size(2))
+                             .narrow(3, stage.grid_left, stage.features.size(3))
+                       : t;
+  };
+  out.hidden = to_grid(hidden);
+  out.context = to_grid(context);
+  out.spatial_attention = to_grid(spatial_attention);
   if (inference_dtype_ != at::kFloat) {
     for (at::Tensor* t : {&out.hidden, &out.context, &out.spatial_attention}) to_float(*t);
   }

@@ -4,8 +4,17 @@
 // Working-resolution transform (ReaderOptions::height/width). With cv::resize's half-pixel convention, a pixel
 // x of the source lands at x' = (x + 0.5)·s − 0.5 after scaling by s, and at x' − x0 after cropping x0 columns.
 // Hence fx' = s·fx and cx' = (cx + 0.5)·s − 0.5 − x0 (likewise y). kCover scales by one factor so the image covers
-// the target and centre-crops the excess; kStretch scales x and y independently to exactly the target. Without a
-// target size the native image is centre-cropped down to multiples of 8.
+// the target and centre-crops the excess; kStretch scales x and y independently to exactly the target; kArea
+// (DROID-SLAM's test_eth3d.py) scales both sides by √(target area / native area), keeping the aspect ratio and the
+// field of view, truncates the scaled size to whole pixels and crops the bottom and right down to multiples of 8.
+// A border crop (crop_x, crop_y: DROID-SLAM's test_tum.py removes the undistortion's black border) is taken from
+// every side after the kCover/kStretch resize, which then targets the size plus both borders. Without a target size
+// the native image is centre-cropped down to multiples of 8.
+//
+// Undistortion (cameras with distortion, or with undistort_to set): every output pixel is the raw image's sample
+// where the pinhole camera `undistort_to` (default: the native intrinsics), rotated by `rectification` (OpenCV's R,
+// camera → rectified camera; default identity), sees its ray: cv::initUndistortRectifyMap's rule. The working
+// intrinsics are then those of that pinhole camera, resized and cropped.
 #pragma once
 
 #include <array>
@@ -20,12 +29,15 @@
 
 namespace fslam::data {
 
-enum class ResizeMode { kCover, kStretch };
+enum class ResizeMode { kCover, kStretch, kArea };
 
 struct ReaderOptions {
   int64_t height = 0;        // working height (multiple of 8); 0 with width 0: native size cropped to /8
   int64_t width = 0;         // working width (multiple of 8)
   ResizeMode resize = ResizeMode::kCover;
+  int64_t crop_x = 0, crop_y = 0;  // working-resolution pixels removed at each side after the resize (≥ 0)
+  std::optional<std::array<double, 4>> undistort_to;   // pinhole fx, fy, cx, cy (native pixels) to undistort to
+  std::optional<std::array<double, 9>> rectification;  // row-major rotation, camera → rectified camera
   int64_t stride = 1;        // every stride-th image of the dataset's list (≥ 1)
   int64_t start = 0;         // first image of the list (≥ 0)
   int64_t max_frames = -1;   // at most this many frames (−1: all)
@@ -42,6 +54,14 @@ struct Camera {
   std::array<double, 5> distortion{};  // all zero: no undistortion
   bool distorted() const;
 };
+
+// The pinhole camera a reader's images are remapped to (see the header comment), and whether a remap is needed.
+struct PinholeTarget {
+  std::array<double, 4> intrinsics{};  // native pixels
+  std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  bool remap = false;
+};
+PinholeTarget pinhole_target(const Camera& camera, const ReaderOptions& options);
 
 // One image of a dataset's list. Poses are world→camera [tx ty tz qx qy qz qw].
 struct FrameRecord {

@@ -2,7 +2,7 @@
 //
 // encode(): every frame once — the matching descriptor and the context split into the GRU's initial hidden state
 // (tanh) and its input (relu). With `prior: foundationstereo` the descriptor fuses the frozen FoundationStereo
-// FeatureNet with the adaptation branch and the context is ContextNet's (images: multiples of 64); with
+// FeatureNet with the adaptation branch and the context is ContextNet's (images: multiples of 8, the prior pads); with
 // `prior: none` the descriptor is the adaptation branch alone and a trainable encoder gives the context.
 // step(): one iteration of the graph, shared unchanged by training (with gradients) and SLAM (without):
 //   1. coords1 = π(T_ji·π⁻¹(u_i, d_i)) from the current poses and depths (DROID-SLAM's reading of F^t); poses, depths

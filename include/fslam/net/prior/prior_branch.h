@@ -31,11 +31,20 @@ struct PriorOutput {
 };
 
 // forward()'s first half: FeatureNet's output and what ContextNet needs of it (the SLAM driver runs ContextNet for
-// keyframes only).
+// keyframes only). norm and vit_feat cover the padded half-resolution image (see PriorBranch::forward).
 struct PriorFeatureStage {
-  at::Tensor features;  // [B, 128, H/8, W/8] as PriorOutput::features
-  at::Tensor vit_feat;  // [B, 32, H/8, W/8] FeatureNet's DPT feature map (the inference dtype)
-  at::Tensor norm;      // [B, 3, H/2, W/2] the normalised half-resolution image
+  at::Tensor features;  // [B, 128, H/8, W/8] as PriorOutput::features (cropped back to the grid)
+  at::Tensor vit_feat;  // [B, 32, Hp/8, Wp/8] FeatureNet's DPT feature map (the inference dtype)
+  at::Tensor norm;      // [B, 3, Hp/2, Wp/2] the normalised, padded half-resolution image
+  int64_t grid_top = 0, grid_left = 0;  // where the H/8 × W/8 grid starts in the padded 1/4-scale maps
+};
+
+// The replicate padding that brings the half-resolution image (h = H/2, w = W/2, multiples of 4) to multiples of
+// 32, FoundationStereo's InputPadder(divis_by=32) rule, except that the top/left share is rounded down to a multiple
+// of 4 so the 1/4-scale outputs crop back onto whole grid cells.
+struct PriorPadding {
+  int64_t top = 0, bottom = 0, left = 0, right = 0;  // half-resolution pixels
+  static PriorPadding for_half_size(int64_t half_height, int64_t half_width);
 };
 
 // Everything the branch computes on one half-resolution image (for inspection, e.g. `fslam prior-features`).
@@ -48,9 +57,10 @@ class PriorBranch : public torch::nn::Module {
  public:
   explicit PriorBranch(PriorBranchOptions options = {});
 
-  // image: [B, 3, H, W] RGB at the working resolution, uint8 or floating point in 0..255; H, W multiples of 64.
-  // 2×2 average pooling to half resolution, /255 and ImageNet normalisation, then FeatureNet and ContextNet (1/4
-  // heads only). Outputs have the dtype of the weights (see to()).
+  // image: [B, 3, H, W] RGB at the working resolution, uint8 or floating point in 0..255; H, W multiples of 8.
+  // 2×2 average pooling to half resolution, /255 and ImageNet normalisation, replicate padding to multiples of 32
+  // where H or W is not a multiple of 64 (PriorPadding), then FeatureNet and ContextNet (1/4 heads only), cropped
+  // back to the H/8 × W/8 grid. Outputs have the dtype of the weights (see to()).
   PriorOutput forward(const at::Tensor& image) const;
   // forward() in two halves: forward_context(forward_features(image)) == forward(image).
   PriorFeatureStage forward_features(const at::Tensor& image) const;
