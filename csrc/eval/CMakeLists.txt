@@ -8,6 +8,7 @@ add_library(fslam_eval STATIC
   statistics.cpp
   trajectory_metrics.cpp
   trajectory_plot.cpp
+  nice_ticks.cpp
   kd_tree.cpp
   map_metrics.cpp
   auc.cpp

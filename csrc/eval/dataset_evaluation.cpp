@@ -186,6 +186,16 @@ std::string fixed(double v, int digits) {
   return out.str();
 }
 
+// Distances in metres: millimetres and above with 3 decimals; below that 3 significant digits, so that a
+// sub-millimetre ATE (an oracle run's 4.97e-5 m) reads 0.0000497 instead of 0.000. Below a nanometre a value is the
+// alignment's floating-point noise (double precision on metre-scale scenes) and prints as 0.000.
+std::string metres(double v) {
+  const double magnitude = std::abs(v);
+  if (magnitude >= 0.0005 || magnitude < 1e-9) return fixed(magnitude < 1e-9 ? 0.0 : v, 3);
+  const int leading_digit_exponent = static_cast<int>(std::floor(std::log10(magnitude)));
+  return fixed(v, 2 - leading_digit_exponent);
+}
+
 }  // namespace
 
 void DatasetEvalOptions::check() const {
@@ -321,13 +331,13 @@ std::string to_markdown(const DatasetEvaluation& ev) {
   for (const SequenceResult& r : ev.sequences) {
     out << "| " << r.name << " | ";
     if (r.ok)
-      out << r.pairs << " | " << fixed(r.stats.rmse, 3) << " | " << fixed(r.scale, 3) << " |";
+      out << r.pairs << " | " << metres(r.stats.rmse) << " | " << fixed(r.scale, 3) << " |";
     else
       out << "- | - | - |";
     if (ev.has_map) {
       if (r.map)
-        out << " " << fixed(r.map->accuracy, 3) << " | " << fixed(r.map->completion, 3) << " | "
-            << fixed(r.map->chamfer, 3) << " |";
+        out << " " << metres(r.map->accuracy) << " | " << metres(r.map->completion) << " | "
+            << metres(r.map->chamfer) << " |";
       else
         out << " - | - | - |";
     }
@@ -335,11 +345,11 @@ std::string to_markdown(const DatasetEvaluation& ev) {
     out << "\n";
   }
   out << "| avg (" << ev.succeeded << "/" << ev.sequences.size() << ") | | "
-      << (ev.succeeded ? fixed(ev.mean_rmse, 3) : std::string("-")) << " | |";
+      << (ev.succeeded ? metres(ev.mean_rmse) : std::string("-")) << " | |";
   if (ev.has_map) {
     if (ev.map_succeeded)
-      out << " " << fixed(ev.mean_accuracy, 3) << " | " << fixed(ev.mean_completion, 3) << " | "
-          << fixed(ev.mean_chamfer, 3) << " |";
+      out << " " << metres(ev.mean_accuracy) << " | " << metres(ev.mean_completion) << " | "
+          << metres(ev.mean_chamfer) << " |";
     else
       out << " - | - | - |";
   }

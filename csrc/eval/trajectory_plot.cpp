@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "fslam/eval/nice_ticks.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -81,16 +82,20 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
   cv::Mat image(options.height, options.width, CV_8UC3, cv::Scalar(255, 255, 255));
   const cv::Scalar black(0, 0, 0), grey(150, 150, 150);
   cv::rectangle(image, cv::Point(left, top), cv::Point(left + area_w, top + area_h), black, 1);
-  // Ticks: 5 per axis, labelled in metres.
-  for (int i = 0; i <= 4; ++i) {
-    const double fx = left + area_w * i / 4.0;
-    const double vx = cx + (fx - left - 0.5 * area_w) / scale;
+  // Ticks at round numbers (1, 2, 5 × 10^k metres) over the visible range of each axis.
+  const double half_w = 0.5 * area_w / scale, half_h = 0.5 * area_h / scale;
+  const AxisTicks x_ticks = nice_ticks(cx - half_w, cx + half_w), y_ticks = nice_ticks(cy - half_h, cy + half_h);
+  for (const double vx : x_ticks.values) {
+    const double fx = left + 0.5 * area_w + (vx - cx) * scale;
+    const std::string label = format_tick(x_ticks, vx);
     cv::line(image, cv::Point2d(fx, top + area_h), cv::Point2d(fx, top + area_h + 6), black, 1);
-    cv::putText(image, format(vx, 3), cv::Point2d(fx - 20, top + area_h + 22), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
-    const double fy = top + area_h * i / 4.0;
-    const double vy = cy - (fy - top - 0.5 * area_h) / scale;
+    cv::putText(image, label, cv::Point2d(fx - 3.5 * label.size(), top + area_h + 22), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                black);
+  }
+  for (const double vy : y_ticks.values) {
+    const double fy = top + 0.5 * area_h - (vy - cy) * scale;
     cv::line(image, cv::Point2d(left - 6, fy), cv::Point2d(left, fy), black, 1);
-    cv::putText(image, format(vy, 3), cv::Point2d(5, fy + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
+    cv::putText(image, format_tick(y_ticks, vy), cv::Point2d(5, fy + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
   }
   const char* names[] = {"x [m]", "y [m]", "z [m]"};
   cv::putText(image, names[ax], cv::Point(left + area_w / 2 - 20, options.height - 15), cv::FONT_HERSHEY_SIMPLEX,

@@ -5,6 +5,7 @@ add_executable(fslam_eval_tests
   umeyama_test.cpp
   trajectory_metrics_test.cpp
   trajectory_plot_test.cpp
+  nice_ticks_test.cpp
   map_metrics_test.cpp
   dataset_evaluation_test.cpp
   depth_fusion_test.cpp

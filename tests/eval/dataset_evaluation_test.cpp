@@ -337,5 +337,27 @@ TEST(DatasetEvaluation, Eth3dDiscoversSequencesAndReportsAuc) {
   fs::remove_all(dir);
 }
 
+// The oracle demo's sub-millimetre ATE must not print as 0.000; millimetres and more keep 3 decimals.
+TEST(DatasetEvaluation, MarkdownShowsSubMillimetreDistancesWithSignificantDigits) {
+  DatasetEvaluation ev;
+  ev.dataset = "tartanair";
+  ev.alignment = "sim3";
+  for (const double rmse : {4.97e-5, 0.0123, 3e-13}) {
+    SequenceResult r;
+    r.name = "seq" + std::to_string(ev.sequences.size());
+    r.ok = true;
+    r.pairs = 150;
+    r.stats.rmse = rmse;
+    ev.sequences.push_back(r);
+  }
+  ev.succeeded = 3;
+  ev.mean_rmse = 0.000497;
+  const std::string md = to_markdown(ev);
+  EXPECT_NE(md.find("| seq0 | 150 | 0.0000497 | 1.000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| seq1 | 150 | 0.012 | 1.000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| seq2 | 150 | 0.000 | 1.000 |"), std::string::npos) << md;  // floating-point noise
+  EXPECT_NE(md.find("| avg (3/3) | | 0.000497 | |"), std::string::npos) << md;
+}
+
 }  // namespace
 }  // namespace fslam::eval
