@@ -23,3 +23,15 @@ if(FSLAM_SANITIZE)
   target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_SANITIZER_FLAGS}>)
   target_link_options(fslam_eval PUBLIC ${FSLAM_SANITIZER_FLAGS})
 endif()
+
+# fslam_results: a finished SLAM run read back from its directory and what is made of it (the map exports, the
+# viewer page). A library of its own because the depth maps are read through io/npy.h, i.e. with LibTorch, which
+# fslam_eval does without.
+fslam_add_library(NAME fslam_results
+  SOURCES
+    coloured_cloud.cpp
+    json_value.cpp
+    map_export.cpp
+    slam_results.cpp
+  DEPS fslam_eval fslam_io
+  PRIVATE_DEPS fslam::opencv)

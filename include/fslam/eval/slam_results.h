@@ -1,0 +1,56 @@
+// A finished SLAM run read back from its output directory (`fslam slam --output DIR`, slam/slam_outputs.h), for
+// the viewer page and the map exports:
+//   trajectory.txt          every frame, TUM, camera→world
+//   keyframes.txt           the keyframes, TUM, camera→world
+//   keyframes/cameras.txt   "frame_index fx fy cx cy width height" per keyframe (working resolution, keyframes.txt's
+//                           order; pixel centres at integer coordinates, DESIGN.md §3)
+//   keyframes/NNNNNN.png    the keyframe's colour image (on the SLAM grid)
+//   depth/NNNNNN.npy        the keyframe's inverse depth on the grid [h, w] float32
+//   cloud.ply               the filtered, coloured point cloud (absent when the run kept fewer than 2 keyframes)
+// Every missing or malformed file is an fslam::Error that names it.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+#include "fslam/eval/coloured_cloud.h"
+#include "fslam/eval/trajectory.h"
+
+namespace fslam::eval {
+
+// A pinhole camera: pixel (u, v) = (fx·x/z + cx, fy·y/z + cy), pixel centres at integer coordinates.
+struct PinholeCamera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int width = 0, height = 0;  // pixels
+};
+
+struct ResultKeyframe {
+  int64_t frame_index = 0;
+  double stamp = 0;                  // seconds
+  Eigen::Isometry3d world_from_cam;  // x_world = world_from_cam · x_cam
+  PinholeCamera camera;              // at the working resolution
+  std::filesystem::path image;       // keyframes/NNNNNN.png
+  std::filesystem::path depth;       // depth/NNNNNN.npy
+};
+
+struct SlamResults {
+  std::filesystem::path dir;
+  Trajectory trajectory;                 // every frame, camera→world
+  std::vector<ResultKeyframe> keyframes; // in keyframes.txt's order
+  ColouredCloud cloud;                   // empty without cloud.ply
+};
+
+SlamResults read_slam_results(const std::filesystem::path& dir);
+
+// An inverse-depth map [height, width] row-major (depth/NNNNNN.npy).
+struct InverseDepthMap {
+  int height = 0, width = 0;
+  std::vector<float> values;
+};
+InverseDepthMap read_inverse_depth(const std::filesystem::path& path);
+
+}  // namespace fslam::eval
