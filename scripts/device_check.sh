@@ -8,9 +8,10 @@
 #
 # With the `device` tool: run `scripts/device_check.sh` with carry [".device_deps"]. Results are printed and, when
 # $OUT is set, written there (corr_cuda_tests.log (every CUDA test), corr_bench_cuda*.md, net_bench_cuda.md,
-# ba_bench_cuda.md, ba_bench_cpu.md, summary.md).
-# Exit status: nonzero when the build fails (the corr, ba or net targets), a CUDA test fails, a benchmark fails, or a
-# CUDA test skips (on a GPU machine a skip means the device was not seen: that must not pass silently).
+# ba_bench_cuda.md, ba_bench_cpu.md, slam_bench_cuda_{float32,bfloat16}.md, summary.md).
+# Exit status: nonzero when the build fails (the corr, ba, net or slam-driver targets), a CUDA test fails, a
+# benchmark fails, or a CUDA test skips (on a GPU machine a skip means the device was not seen: that must not pass
+# silently).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 DEPS=${FSLAM_DEVICE_DEPS:-$ROOT/.device_deps}
@@ -68,12 +69,16 @@ cmake --build "$BUILD_DIR/fslam" -j "$JOBS" --target fslam_ba_tests fslam_ba_ben
 # The network's (its CUDA test: the prior in float16/bfloat16 against float32): a failure is reported, not fatal.
 net_built=1
 cmake --build "$BUILD_DIR/fslam" -j "$JOBS" --target fslam_net_prior_tests fslam_net_bench || net_built=0
+# The SLAM driver's benchmark (the driver's core part builds with FSLAM_CORE_ONLY).
+slam_built=1
+cmake --build "$BUILD_DIR/fslam" -j "$JOBS" --target fslam_slam_bench || slam_built=0
 cmake --build "$BUILD_DIR/fslam" -j "$JOBS" -- -k 0 || echo "warning: some other core targets did not build"
 
 echo "== CUDA tests"
 status=0
 [ $net_built = 1 ] || { echo "error: the net targets did not build"; status=1; }
 [ $ba_built = 1 ] || { echo "error: the ba targets did not build"; status=1; }
+[ $slam_built = 1 ] || { echo "error: fslam_slam_bench did not build"; status=1; }
 : >"$RESULTS/corr_cuda_tests.log"
 for binary in "$BUILD_DIR"/fslam/tests/*/fslam_*_tests; do
   [ -x "$binary" ] || continue
@@ -112,6 +117,16 @@ if [ $ba_built = 1 ]; then
     | tee "$RESULTS/ba_bench_cpu.md" || status=1
 fi
 
+echo "== benchmark (SLAM driver, CUDA: prior in float32 and bfloat16, 384x512)"
+for dtype in float32 bfloat16; do
+  : >"$RESULTS/slam_bench_cuda_$dtype.md"
+  if [ $slam_built = 1 ]; then
+    "$BUILD_DIR/fslam/csrc/slam/fslam_slam_bench" --device cuda --height 384 --width 512 --frames 100 \
+      --warmup-frames 16 --prior foundationstereo --prior-dtype "$dtype" | tee "$RESULTS/slam_bench_cuda_$dtype.md" \
+      || status=1
+  fi
+done
+
 {
   echo "## Device check"
   echo
@@ -137,5 +152,10 @@ fi
   echo
   echo "### Bundle adjustment, fused, this machine's CPU"
   cat "$RESULTS/ba_bench_cpu.md"
+  for dtype in float32 bfloat16; do
+    echo
+    echo "### SLAM driver, CUDA, prior in $dtype (target: >= 30 FPS end to end with bfloat16 on an H100)"
+    cat "$RESULTS/slam_bench_cuda_$dtype.md"
+  done
 } | tee "$RESULTS/summary.md"
 exit $status

@@ -1,9 +1,12 @@
-# Online SLAM layer (core + io + data + eval). One source per line.
-fslam_add_library(NAME fslam_slam
+# Online SLAM layer. One source per line.
+# The driver (fslam_slam_core) needs only LibTorch, the core layers and the header-only fslam/data/frame.h, so it
+# builds with FSLAM_CORE_ONLY (e.g. on a GPU machine with nothing but CUDA LibTorch) together with its benchmark.
+fslam_add_library(NAME fslam_slam_core
   SOURCES
     factor_graph.cpp
     frame_distance.cpp
     graph_update.cpp
+    host_sync.cpp
     keyframe_buffer.cpp
     network_flow_source.cpp
     next_keyframe.cpp
@@ -11,13 +14,26 @@ fslam_add_library(NAME fslam_slam
     point_cloud.cpp
     proximity_edges.cpp
     run_stats.cpp
-    slam_config.cpp
+    slam_benchmark.cpp
     slam_options.cpp
-    slam_outputs.cpp
-    slam_run.cpp
     slam_system.cpp
     trajectory_filler.cpp
-  DEPS fslam_torch fslam_geom fslam_corr fslam_ba fslam_net fslam_io fslam_data fslam_eval)
+  DEPS fslam_torch fslam_geom fslam_corr fslam_ba fslam_net)
 if(FSLAM_WITH_CUDA)
-  target_compile_definitions(fslam_slam PRIVATE FSLAM_SLAM_WITH_CUDA=1)
+  target_compile_definitions(fslam_slam_core PRIVATE FSLAM_SLAM_WITH_CUDA=1)
+endif()
+
+# Core-only benchmark program (no CLI11): `fslam_slam_bench [--device cpu|cuda] [--frames N] ...`.
+add_executable(fslam_slam_bench slam_bench_main.cpp)
+target_link_libraries(fslam_slam_bench PRIVATE fslam_slam_core)
+fslam_setup_target(fslam_slam_bench)
+
+# The application part: configs, output files and the run loop of `fslam slam` (io, data, eval).
+if(NOT FSLAM_CORE_ONLY)
+  fslam_add_library(NAME fslam_slam
+    SOURCES
+      slam_config.cpp
+      slam_outputs.cpp
+      slam_run.cpp
+    DEPS fslam_slam_core fslam_io fslam_data fslam_eval)
 endif()

@@ -6,6 +6,7 @@
 
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
+#include "fslam/slam/host_sync.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -65,15 +66,16 @@ at::Tensor frame_distance(const at::Tensor& poses, const at::Tensor& disps, cons
               disps.sizes());
   FSLAM_CHECK(ii.sizes() == jj.sizes() && ii.dim() == 1, "frame_distance: ii and jj must be [E]");
   const int64_t e = ii.size(0);
-  at::Tensor result = at::empty({e}, at::kDouble);
+  const at::Tensor ii_on_device = upload(ii, poses.device()), jj_on_device = upload(jj, poses.device());
+  at::Tensor result = at::empty({e}, poses.options().dtype(at::kDouble));
   for (int64_t start = 0; start < e; start += kChunk) {
     const int64_t n = std::min(kChunk, e - start);
-    const at::Tensor i = ii.narrow(0, start, n), j = jj.narrow(0, start, n);
+    const at::Tensor i = ii_on_device.narrow(0, start, n), j = jj_on_device.narrow(0, start, n);
     at::Tensor d = directed_distance(poses, disps, intrinsics, i, j, beta);
     if (bidirectional) d = 0.5 * (d + directed_distance(poses, disps, intrinsics, j, i, beta));
-    result.narrow(0, start, n).copy_(d.cpu());
+    result.narrow(0, start, n).copy_(d);
   }
-  return result;
+  return read_to_host(result, at::kDouble);
 }
 
 }  // namespace fslam::slam

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "fslam/slam/host_sync.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -62,7 +63,8 @@ void update_graph(FlowSource& source, KeyframeBuffer& buffer, FactorGraph& graph
     source.update(update);
     graph.age_all();
   }
-  FSLAM_CHECK(at::isfinite(update.poses).all().item<bool>() && at::isfinite(update.disps).all().item<bool>(),
+  // One read per call, after all its iterations (none inside an update).
+  FSLAM_CHECK(read_bool(at::isfinite(update.poses).all().logical_and(at::isfinite(update.disps).all())),
               "SLAM update produced non-finite poses or depths (window of ", n, " keyframes from slot ", s0, ")");
   buffer.poses().narrow(0, s0, n).copy_(update.poses[0]);
   buffer.disps().narrow(0, s0, n).copy_(update.disps[0]);

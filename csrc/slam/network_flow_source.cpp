@@ -7,6 +7,7 @@
 #include "fslam/corr/alt_corr_block.h"
 #include "fslam/corr/corr_block.h"
 #include "fslam/geom/projective.h"
+#include "fslam/slam/host_sync.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -29,8 +30,14 @@ NetworkFlowSource::NetworkFlowSource(net::HybridFlowNet network, bool half_featu
   network_->eval();
 }
 
-at::Tensor NetworkFlowSource::device_images(const data::Frame& frame) const {
-  return frame.image.to(device_).view({1, 1, 3, frame.height(), frame.width()});
+at::Tensor NetworkFlowSource::device_images(const data::Frame& frame) {
+  // encode_keyframe() follows encode() of the same frame (the same rule as last_): its image is on the device
+  // already.
+  if (frame.index != last_image_index_ || !last_images_.defined()) {
+    last_images_ = upload(frame.image, device_).view({1, 1, 3, frame.height(), frame.width()});
+    last_image_index_ = frame.index;
+  }
+  return last_images_;
 }
 
 FrameEncoding NetworkFlowSource::encode(const data::Frame& frame, const at::Tensor& grid_intrinsics) {
@@ -51,6 +58,8 @@ void NetworkFlowSource::encode_keyframe(const data::Frame& frame, FrameEncoding&
   encoding[kInput] = input[0][0].to(storage_type_).contiguous();
   last_index_ = -1;
   last_ = net::DescriptorEncoding{};
+  last_image_index_ = -1;
+  last_images_ = at::Tensor();
 }
 
 net::FrameFeatures NetworkFlowSource::gather(const std::vector<const FrameEncoding*>& encodings) const {
@@ -81,16 +90,16 @@ double NetworkFlowSource::motion(const FrameEncoding& keyframe, const FrameEncod
   state.poses.select(-1, 6).fill_(1.0);
   state.disps = at::ones({1, 2, h, w}, f32);
   state.intrinsics = grid_intrinsics.to(f32).view({1, 1, 4}).expand({1, 2, 4}).contiguous();
-  state.ii = at::zeros({1}, at::kLong);
-  state.jj = at::ones({1}, at::kLong);
+  state.ii = at::zeros({1}, f32.dtype(at::kLong));
+  state.jj = at::ones({1}, f32.dtype(at::kLong));
   const net::FrameFeatures features = gather({&keyframe, &frame});
-  const corr::CorrBlock correlation(features.descriptor, state.ii.to(device_), state.jj.to(device_),
-                                    network_->options().corr);
+  const corr::CorrBlock correlation(features.descriptor, state.ii, state.jj, network_->options().corr);
   // Identity poses and unit depth: the induced flow is 0 and ΔF is the flow estimate. Correlation and update only,
   // as DROID-SLAM's motion_filter.py (no BA, no masks).
   const net::FlowPrediction out = network_->predict_flow(
       state, [&correlation](const at::Tensor& coords) { return correlation(coords); }, features);
-  return (out.target - out.coords).norm(2, -1).mean().item<double>();
+  // The one read of a frame that does not become a keyframe: the keyframe decision is the host's.
+  return read_double((out.target - out.coords).norm(2, -1).mean());
 }
 
 void NetworkFlowSource::update(GraphUpdate& update) {
@@ -104,15 +113,18 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   state.poses = update.poses.to(f32);
   state.disps = update.disps.to(f32);
   state.intrinsics = update.intrinsics.to(f32);
-  state.ii = update.ii;
-  state.jj = update.jj;
+  FSLAM_CHECK(update.ii.device().is_cpu() && update.jj.device().is_cpu(),
+              "network flow source: the update's edges ii, jj must be host tensors, got ", update.ii.device().str());
+  // The graph's indices go to the device once per update, without waiting for it.
+  state.ii = upload(update.ii.to(at::kLong), device_);
+  state.jj = upload(update.jj.to(at::kLong), device_);
   const int64_t h = state.disps.size(2), w = state.disps.size(3);
   // Edges without a state start from their frame's context, a full mask and the induced coordinates (what step()
   // does for a graph that is new as a whole).
   const at::Tensor coords = geom::project_edges(state.poses, state.disps, state.intrinsics, state.ii, state.jj, false)
                                 .coords[0];
-  const at::Tensor ii_cpu = update.ii.to(at::kCPU, at::kLong).contiguous();
-  const int64_t* source_frame = ii_cpu.data_ptr<int64_t>();
+  const at::Tensor ii_host = update.ii.to(at::kLong).contiguous();
+  const int64_t* source_frame = ii_host.data_ptr<int64_t>();
   std::vector<at::Tensor> hidden, mask, target;
   for (int64_t k = 0; k < e; ++k) {
     const FrameEncoding* source = update.encodings.at(source_frame[k]);
@@ -128,15 +140,16 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   state.mask = at::stack(mask).unsqueeze(0);
   state.target = at::stack(target).unsqueeze(0);
 
-  const at::Tensor ii_dev = state.ii.to(device_), jj_dev = state.jj.to(device_);
+  const at::Tensor& ii_dev = state.ii;
+  const at::Tensor& jj_dev = state.jj;
   ba::BaOptions ba = update.ba;
   // The fused BA runs on CPU and (in a build with its kernels) CUDA tensors; elsewhere the LibTorch-op
   // implementation solves the same problem.
   if (!ba::fused_supports(device_)) ba.implementation = ba::Implementation::kTorch;
   net::BaOnlyEdges inactive;
   if (update.inactive_ii.defined() && update.inactive_ii.numel() > 0) {
-    inactive.ii = update.inactive_ii.to(device_);
-    inactive.jj = update.inactive_jj.to(device_);
+    inactive.ii = upload(update.inactive_ii.to(at::kLong), device_);
+    inactive.jj = upload(update.inactive_jj.to(at::kLong), device_);
     inactive.target = update.inactive_target.to(f32);
     inactive.weight = update.inactive_weight.to(f32);
   }

@@ -4,6 +4,7 @@
 
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/geom/projective.h"
+#include "fslam/slam/host_sync.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -72,10 +73,13 @@ double OracleFlowSource::motion(const FrameEncoding& keyframe, const FrameEncodi
   const at::Tensor ii = at::zeros({1}, at::kLong), jj = at::ones({1}, at::kLong);
   const Correspondences c = induce({&keyframe, &frame}, intrinsics, ii, jj);
   const at::Tensor valid = c.weight.select(-1, 0);
-  const double count = valid.sum().item<double>();
-  if (count == 0) return 0.0;  // no ground truth: no measurable motion
   const at::Tensor coords0 = geom::pixel_grid(valid.size(2), valid.size(3), c.target.options());
-  return ((c.target - coords0).norm(2, -1) * valid).sum().item<double>() / count;
+  // One read for both sums.
+  const at::Tensor sums =
+      read_to_host(at::stack({valid.sum(), ((c.target - coords0).norm(2, -1) * valid).sum()}), at::kDouble);
+  const double count = sums[0].item<double>(), flow = sums[1].item<double>();  // host tensors
+  if (count == 0) return 0.0;  // no ground truth: no measurable motion
+  return flow / count;
 }
 
 void OracleFlowSource::update(GraphUpdate& update) {

@@ -51,6 +51,7 @@ std::string SlamStats::to_json() const {
   out << "  },\n"
       << "  \"peak_rss_bytes\": " << peak_rss_bytes << ",\n"
       << "  \"peak_cuda_bytes\": " << peak_cuda_bytes << ",\n"
+      << "  \"host_syncs\": " << host_syncs << ",\n"
       << "  \"message\": " << json_string(message) << "\n"
       << "}\n";
   return out.str();

@@ -6,6 +6,7 @@
 
 #include "fslam/slam/frame_distance.h"
 #include "fslam/slam/graph_update.h"
+#include "fslam/slam/host_sync.h"
 #include "fslam/slam/next_keyframe.h"
 #include "fslam/slam/proximity_edges.h"
 #include "fslam/util/check.h"
@@ -38,10 +39,14 @@ constexpr int64_t kFrontendNewest = 5;
 constexpr int64_t kRemovalOffset = 3;
 constexpr double kRemovalFactor = 2.0;
 
-at::Tensor identity_pose() {
-  at::Tensor pose = at::zeros({7}, at::kFloat);
-  pose[6] = 1.0;
+at::Tensor identity_pose(const c10::Device& device) {
+  at::Tensor pose = at::zeros({7}, at::TensorOptions().dtype(at::kFloat).device(device));
+  pose[6].fill_(1.0);
   return pose;
+}
+
+c10::Device device_of(const std::shared_ptr<FlowSource>& source) {
+  return source != nullptr ? source->device() : c10::Device(c10::kCPU);
 }
 
 // [3, H, W] uint8 → [3, H/8, W/8] uint8 by 8×8 averaging (the grid's colours).
@@ -56,7 +61,7 @@ SlamSystem::SlamSystem(SlamOptions options, std::shared_ptr<FlowSource> source, 
       source_(std::move(source)),
       height_(height),
       width_(width),
-      buffer_(options_.buffer, height / 8, width / 8),
+      buffer_(options_.buffer, height / 8, width / 8, device_of(source_)),
       filler_(options_.filler) {
   options_.Check();
   FSLAM_CHECK(source_ != nullptr, "SlamSystem needs a flow source");
@@ -69,6 +74,7 @@ bool SlamSystem::track(const data::Frame& frame) {
   if (stopped_) return false;
   if (!started_) {
     start_ = Clock::now();
+    syncs_at_start_ = host_syncs();
     started_ = true;
   }
   FSLAM_CHECK(frame.image.dim() == 3 && frame.height() == height_ && frame.width() == width_,
@@ -76,7 +82,7 @@ bool SlamSystem::track(const data::Frame& frame) {
               width_);
   FSLAM_CHECK(frame.intrinsics.defined() && frame.intrinsics.numel() == 4, "frame ", frame.index,
               " has no intrinsics");
-  const at::Tensor grid_intrinsics = frame.intrinsics.to(at::kFloat).view({4}) / 8.0;
+  const at::Tensor grid_intrinsics = upload(frame.intrinsics.to(at::kFloat).view({4}) / 8.0, buffer_.device());
 
   FrameEncoding encoding;
   double flow = 0;
@@ -136,7 +142,8 @@ void SlamSystem::add_untracked(const data::Frame& frame) {
               " is not tracked (slam.track_stride), which needs filler.mode final to pose it");
   FSLAM_CHECK(buffer_.size() > 0, "frame ", frame.index, " comes before the first tracked frame");
   FSLAM_CHECK(frame.intrinsics.defined() && frame.intrinsics.numel() == 4, "frame ", frame.index, " has no intrinsics");
-  filler_.add_pending(frame.index, frame.timestamp, FrameEncoding{}, frame.intrinsics.to(at::kFloat).view({4}) / 8.0);
+  filler_.add_pending(frame.index, frame.timestamp, FrameEncoding{},
+                      upload(frame.intrinsics.to(at::kFloat).view({4}) / 8.0, buffer_.device()));
 }
 
 void SlamSystem::add_keyframe(const data::Frame& frame, FrameEncoding encoding, const at::Tensor& grid_intrinsics) {
@@ -150,16 +157,17 @@ void SlamSystem::add_keyframe(const data::Frame& frame, FrameEncoding encoding, 
   keyframe.timestamp = frame.timestamp;
   // Once initialised, DROID-SLAM's next state (next_keyframe.h). Before: the newest pose (identity, nothing is
   // optimised yet) and unit inverse depth.
-  keyframe.pose = n == 0 ? identity_pose() : buffer_.poses()[n - 1].clone();
+  keyframe.pose = n == 0 ? identity_pose(buffer_.device()) : buffer_.poses()[n - 1].clone();
   if (initialized_) {
     KeyframeGuess guess = next_keyframe_guess(buffer_, options_);
     keyframe.pose = guess.pose;
     keyframe.disp = guess.disp;
   } else {
-    keyframe.disp = at::ones({buffer_.grid_height(), buffer_.grid_width()}, at::kFloat);
+    keyframe.disp = at::ones({buffer_.grid_height(), buffer_.grid_width()},
+                             at::TensorOptions().dtype(at::kFloat).device(buffer_.device()));
   }
   keyframe.intrinsics = grid_intrinsics;
-  keyframe.colour = grid_colour(frame.image);
+  keyframe.colour = upload(grid_colour(frame.image), buffer_.device());
   keyframe.encoding = std::move(encoding);
   buffer_.append(std::move(keyframe));
   filler_.add_keyframe(frame.index, frame.timestamp);
@@ -207,7 +215,7 @@ void SlamSystem::frontend_update() {
   update_graph(*source_, buffer_, graph_, update);
 
   if (t > kRemovalOffset) {
-    const at::Tensor distance =
+    const at::Tensor distance =  // on the host
         frame_distance(buffer_.poses(), buffer_.disps(), buffer_.intrinsics(), at::tensor({t - 4}, at::kLong),
                        at::tensor({t - 2}, at::kLong), options_.beta, true);
     if (distance.item<double>() < kRemovalFactor * options_.keyframe_thresh) {
@@ -245,7 +253,10 @@ void SlamSystem::backend_pass(int64_t iterations) {
 SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
   FSLAM_CHECK(!finished_, "SlamSystem::finish called twice");
   finished_ = true;
-  if (!started_) start_ = Clock::now();
+  if (!started_) {
+    start_ = Clock::now();
+    syncs_at_start_ = host_syncs();
+  }
   if (!initialized_ && buffer_.size() >= 2) {
     StageTimer timer(times_.frontend);
     initialize();
@@ -260,14 +271,19 @@ SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
   }
   SlamResult result;
   result.frames = filler_.resolve(buffer_);
+  // The map on the host, one read per tensor (copies: the buffer's own storage is never handed out).
+  const at::Tensor poses = read_to_host(buffer_.poses(), at::kDouble).clone();
+  const at::Tensor disps = read_to_host(buffer_.disps(), at::kFloat).clone();
+  const at::Tensor intrinsics = read_to_host(buffer_.intrinsics(), at::kFloat).clone();
+  const at::Tensor colours = read_to_host(buffer_.colours(), at::kByte).clone();
   for (int64_t s = 0; s < buffer_.size(); ++s) {
     SlamKeyframe keyframe;
     keyframe.frame_index = buffer_.frame_index(s);
     keyframe.timestamp = buffer_.timestamp(s);
-    keyframe.cam_from_world = buffer_.poses()[s].to(at::kDouble).clone();
-    keyframe.disp = buffer_.disps()[s].clone();
-    keyframe.intrinsics = buffer_.intrinsics()[s].clone();
-    keyframe.colour = buffer_.colour(s);
+    keyframe.cam_from_world = poses[s];
+    keyframe.disp = disps[s];
+    keyframe.intrinsics = intrinsics[s];
+    keyframe.colour = colours[s];
     result.keyframes.push_back(std::move(keyframe));
   }
   SlamStats& stats = result.stats;
@@ -279,6 +295,7 @@ SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
   stats.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
   stats.peak_rss_bytes = peak_rss_bytes();
   stats.peak_cuda_bytes = peak_cuda_bytes();
+  stats.host_syncs = host_syncs() - syncs_at_start_;
   stats.flow_source = source_->name();
   stats.message = message_;
   result.complete = !stopped_;

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "fslam/geom/se3.h"
+#include "fslam/slam/host_sync.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -37,13 +38,18 @@ int64_t slot_of(const KeyframeBuffer& buffer, int64_t frame_index) {
 // Below this baseline (map units) the scale of a relative pose is not measurable (e.g. a pure rotation).
 constexpr double kMinBaseline = 1e-6;
 
-// Distance between the camera centres of two keyframes given by frame index (0 when either is missing).
-double baseline_between(const KeyframeBuffer& buffer, int64_t a, int64_t b) {
+// The keyframes' poses [size, 7] float64 on the host, in one read: the filler's bookkeeping (relative poses,
+// baselines) is host-side.
+at::Tensor host_poses(const KeyframeBuffer& buffer) { return read_to_host(buffer.poses(), at::kDouble); }
+
+// Distance between the camera centres of two keyframes given by frame index (0 when either is missing);
+// `poses` = host_poses(buffer).
+double baseline_between(const at::Tensor& poses, const KeyframeBuffer& buffer, int64_t a, int64_t b) {
   const int64_t sa = slot_of(buffer, a), sb = slot_of(buffer, b);
   if (sa < 0 || sb < 0) return 0;
-  const at::Tensor ca = geom::se3::inv(buffer.poses()[sa].to(at::kDouble)).narrow(0, 0, 3);
-  const at::Tensor cb = geom::se3::inv(buffer.poses()[sb].to(at::kDouble)).narrow(0, 0, 3);
-  return (ca - cb).norm().item<double>();
+  const at::Tensor ca = geom::se3::inv(poses[sa]).narrow(0, 0, 3);
+  const at::Tensor cb = geom::se3::inv(poses[sb]).narrow(0, 0, 3);
+  return (ca - cb).norm().item<double>();  // a host tensor: no device read
 }
 
 }  // namespace
@@ -93,7 +99,7 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   if (after_slot >= 0) keyframes.push_back(after_slot);
   const int64_t k = static_cast<int64_t>(keyframes.size()), m = static_cast<int64_t>(batch.size());
   const int64_t h = buffer.grid_height(), w = buffer.grid_width();
-  const at::Tensor slots = at::tensor(keyframes, at::kLong);
+  const at::Tensor slots = upload(at::tensor(keyframes, at::kLong), buffer.device());
   const at::Tensor anchor_pose = buffer.poses()[before_slot];
 
   // Each frame starts between its keyframes, interpolated by time on SE(3) (DROID-SLAM trajectory_filler.py
@@ -118,7 +124,8 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   std::vector<at::Tensor> intrinsics{buffer.intrinsics().index_select(0, slots)};
   for (const Pending& p : batch) intrinsics.push_back(p.intrinsics.to(at::kFloat).view({1, 4}));
   update.poses = at::cat(initial).unsqueeze(0);
-  update.disps = at::cat({buffer.disps().index_select(0, slots), at::ones({m, h, w}, at::kFloat)}).unsqueeze(0);
+  update.disps = at::cat({buffer.disps().index_select(0, slots), at::ones({m, h, w}, buffer.disps().options())})
+                     .unsqueeze(0);
   update.intrinsics = at::cat(intrinsics).unsqueeze(0);
   std::vector<int64_t> ii, jj;
   for (int64_t f = 0; f < m; ++f) {
@@ -140,28 +147,32 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   update.memory_efficient = true;
   for (int64_t iteration = 0; iteration < options_.iterations; ++iteration) source.update(update);
 
-  const at::Tensor poses = update.poses[0].to(at::kDouble);
+  // Two reads per batch: its solved poses and the keyframes' poses.
+  const at::Tensor poses = read_to_host(update.poses[0], at::kDouble);
   FSLAM_CHECK(at::isfinite(poses).all().item<bool>(), "trajectory filler produced non-finite poses");
-  const at::Tensor anchor_inverse = geom::se3::inv(anchor_pose.to(at::kDouble));
+  const at::Tensor keyframe_poses = host_poses(buffer);
+  const at::Tensor anchor_inverse = geom::se3::inv(keyframe_poses[before_slot]);
+  const int64_t anchor = buffer.frame_index(before_slot), after = after_slot >= 0 ? buffer.frame_index(after_slot) : -1;
+  const double baseline = after >= 0 ? baseline_between(keyframe_poses, buffer, anchor, after) : 0;
   for (int64_t f = 0; f < m; ++f) {
     Record& record = records_[batch[f].record];
-    record.anchor = buffer.frame_index(before_slot);
+    record.anchor = anchor;
     record.relative = geom::se3::mul(poses[k + f], anchor_inverse);
-    record.after = after_slot >= 0 ? buffer.frame_index(after_slot) : -1;
-    record.baseline = record.after >= 0 ? baseline_between(buffer, record.anchor, record.after) : 0;
+    record.after = after;
+    record.baseline = baseline;
   }
 }
 
 void TrajectoryFiller::on_keyframe_removed(const KeyframeBuffer& buffer, int64_t slot) {
   FSLAM_CHECK(slot >= 1 && slot < buffer.size(), "trajectory filler: cannot remove keyframe slot ", slot);
   const int64_t removed = buffer.frame_index(slot), anchor = buffer.frame_index(slot - 1);
+  const at::Tensor keyframe_poses = host_poses(buffer);
   // T_removed·T_anchor⁻¹: carries poses relative to the removed keyframe over to the one before it.
-  const at::Tensor offset = geom::se3::mul(buffer.poses()[slot].to(at::kDouble),
-                                           geom::se3::inv(buffer.poses()[slot - 1].to(at::kDouble)));
+  const at::Tensor offset = geom::se3::mul(keyframe_poses[slot], geom::se3::inv(keyframe_poses[slot - 1]));
   const int64_t next = slot + 1 < buffer.size() ? buffer.frame_index(slot + 1) : -1;
   for (Record& record : records_) {
     if (record.anchor != removed && record.after != removed) continue;
-    record.relative = scaled_relative(record, buffer);
+    record.relative = scaled_relative(record, keyframe_poses, buffer);
     if (record.anchor == removed) {
       record.relative = geom::se3::mul(record.relative, offset);
       record.keyframe = false;
@@ -169,13 +180,14 @@ void TrajectoryFiller::on_keyframe_removed(const KeyframeBuffer& buffer, int64_t
       if (record.after < 0) record.after = next;
     }
     if (record.after == removed) record.after = next;
-    record.baseline = record.after >= 0 ? baseline_between(buffer, record.anchor, record.after) : 0;
+    record.baseline = record.after >= 0 ? baseline_between(keyframe_poses, buffer, record.anchor, record.after) : 0;
   }
 }
 
-at::Tensor TrajectoryFiller::scaled_relative(const Record& record, const KeyframeBuffer& buffer) const {
+at::Tensor TrajectoryFiller::scaled_relative(const Record& record, const at::Tensor& keyframe_poses,
+                                             const KeyframeBuffer& buffer) const {
   if (record.after < 0 || record.baseline < kMinBaseline) return record.relative;
-  const double now = baseline_between(buffer, record.anchor, record.after);
+  const double now = baseline_between(keyframe_poses, buffer, record.anchor, record.after);
   if (now < kMinBaseline) return record.relative;
   at::Tensor relative = record.relative.clone();
   relative.narrow(0, 0, 3).mul_(now / record.baseline);
@@ -185,6 +197,7 @@ at::Tensor TrajectoryFiller::scaled_relative(const Record& record, const Keyfram
 std::vector<FramePose> TrajectoryFiller::resolve(const KeyframeBuffer& buffer) const {
   std::vector<FramePose> poses;
   poses.reserve(records_.size());
+  const at::Tensor keyframe_poses = host_poses(buffer);  // the one read of resolve()
   int64_t last_keyframe_slot = -1;
   for (const Record& record : records_) {
     FramePose pose;
@@ -194,12 +207,12 @@ std::vector<FramePose> TrajectoryFiller::resolve(const KeyframeBuffer& buffer) c
     if (record.anchor >= 0) {
       const int64_t slot = slot_of(buffer, record.anchor);
       FSLAM_CHECK(slot >= 0, "trajectory filler: anchor keyframe ", record.anchor, " is not in the buffer");
-      pose.cam_from_world = geom::se3::mul(scaled_relative(record, buffer), buffer.poses()[slot].to(at::kDouble));
+      pose.cam_from_world = geom::se3::mul(scaled_relative(record, keyframe_poses, buffer), keyframe_poses[slot]);
       if (record.keyframe) last_keyframe_slot = slot;
     } else {
       // Not yet posed: the keyframe before it (or the identity before the first keyframe).
       const int64_t slot = last_keyframe_slot >= 0 ? last_keyframe_slot : slot_before(buffer, record.frame_index);
-      pose.cam_from_world = slot >= 0 ? buffer.poses()[slot].to(at::kDouble) : identity_pose();
+      pose.cam_from_world = slot >= 0 ? keyframe_poses[slot].clone() : identity_pose();
     }
     poses.push_back(std::move(pose));
   }

@@ -164,6 +164,33 @@ case "$CASE" in
   bad_log_level)
     expect_failure "loud" "$FSLAM" --log-level loud version
     ;;
+  bench_slam)
+    # The whole driver at a tiny size without the prior: a table with every section, the frames and the keyframes
+    # of the interval rule (1 + (12 - 1) / 3 = 4).
+    out=$("$FSLAM" bench slam --height 64 --width 64 --frames 12 --warmup-frames 0 --keyframe-interval 3 \
+      --prior none --threads 1 --output "$TMP/bench.md" 2>&1) || { echo "$out"; exit 1; }
+    grep -qF "| 12 | 4 |" <<<"$out" || { echo "expected 12 frames and 4 keyframes made in: $out"; exit 1; }
+    # 8 frames are not keyframes, each with exactly one read (the motion filter's flow).
+    for section in "end-to-end FPS" "Driver stages" "Network stages" "Host syncs" \
+      "| not a keyframe | 8 | 1.00 | 1 |"; do
+      grep -qF "$section" <<<"$out" || { echo "missing '$section' in: $out"; exit 1; }
+    done
+    cmp -s <(grep -F "end-to-end FPS" "$TMP/bench.md") <(grep -F "end-to-end FPS" <<<"$out") || exit 1
+    echo "ok: bench slam at 64x64"
+    ;;
+  bench_slam_bad_options)
+    expect_failure "multiples of 64 with the prior" "$FSLAM" bench slam --height 100
+    expect_failure "keyframe interval must be >= 1" "$FSLAM" bench slam --keyframe-interval 0 --prior none
+    expect_failure "device must be cpu, cuda or cuda:N" "$FSLAM" bench slam --device tpu
+    expect_failure "--prior must be foundationstereo or none" "$FSLAM" bench slam --prior midas
+    expect_failure "--frames" "$FSLAM" bench slam --frames many
+    # Reduced precision is CUDA autocast: refused on the CPU at once, naming the option.
+    expect_failure "prior dtype bf16 needs a CUDA device" "$FSLAM" bench slam --device cpu --prior-dtype bf16
+    expect_failure "float8" "$FSLAM" bench slam --network-dtype float8
+    if "$FSLAM" version | grep -q "CUDA device present: no"; then
+      expect_failure "no CUDA device is present" "$FSLAM" bench slam --device cuda
+    fi
+    ;;
   *)
     echo "unknown case $CASE"; exit 2
     ;;

@@ -1,7 +1,10 @@
 # SLAM layer tests. One source per line.
 fslam_add_test(NAME fslam_slam_tests
   SOURCES
+    host_sync_test.cpp
+    keyframe_buffer_test.cpp
     point_cloud_test.cpp
+    slam_benchmark_test.cpp
     slam_outputs_test.cpp
     slam_parts_test.cpp
     slam_run_test.cpp

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <ATen/core/Tensor.h>
+#include <c10/core/Device.h>
 
 #include <cstdint>
 #include <string>
@@ -36,12 +37,12 @@ struct GraphUpdate {
   at::Tensor poses;       // [1, n, 7] float32 world→camera (updated in place by update())
   at::Tensor disps;       // [1, n, h, w] float32 inverse depth (updated)
   at::Tensor intrinsics;  // [1, n, 4] grid intrinsics
-  at::Tensor ii, jj;      // [E] int64 in [0, n)
+  at::Tensor ii, jj;      // [E] int64 in [0, n), on the host (the graph's bookkeeping is host-side)
   std::vector<const FrameEncoding*> encodings;  // n
   std::vector<EdgeFlowState*> edge_states;      // E
   // Edges that join the BA with stored targets and confidences and no update (DROID-SLAM's inactive edges,
-  // factor_graph.py update(use_inactive=True)): inactive_ii/jj [F] int64 in [0, n), inactive_target/weight
-  // [1, F, h, w, 2]; F = 0 (or undefined) for none.
+  // factor_graph.py update(use_inactive=True)): inactive_ii/jj [F] int64 in [0, n) on the host,
+  // inactive_target/weight [1, F, h, w, 2]; F = 0 (or undefined) for none.
   at::Tensor inactive_ii, inactive_jj, inactive_target, inactive_weight;
   ba::BaOptions ba;                             // with fixed_poses
   bool memory_efficient = false;                // correlation without the stored volume (global BA)
@@ -61,6 +62,8 @@ class FlowSource {
   // One iteration: targets and confidences on every edge, then BA on update.poses / update.disps.
   virtual void update(GraphUpdate& update) = 0;
   virtual std::string name() const = 0;
+  // Where the source computes: the driver keeps its keyframe buffer and per-frame state there (docs/slam_gpu.md).
+  virtual c10::Device device() const { return c10::Device(c10::kCPU); }
 };
 
 }  // namespace fslam::slam

@@ -6,6 +6,8 @@
 //   MIN_DEPTH), inside the image or not;
 //   d(i, j) = Σ_counted w·‖F‖ / Σ_counted w, or 1000 when Σ_counted w < 0.75·Σ_all w.
 // Bidirectional (DepthVideo.distance): (d(i, j) + d(j, i)) / 2. Grid pixels.
+// Computed on the device of `poses` (ii, jj may be host tensors); the result [E] float64 comes back to the host in
+// one read (the callers branch on it).
 #pragma once
 
 #include <ATen/core/Tensor.h>

@@ -27,11 +27,13 @@ class NetworkFlowSource final : public FlowSource {
                 const at::Tensor& grid_intrinsics) override;
   void update(GraphUpdate& update) override;
   std::string name() const override { return "network"; }
+  c10::Device device() const override { return device_; }
 
  private:
   net::FrameFeatures gather(const std::vector<const FrameEncoding*>& encodings) const;
 
-  at::Tensor device_images(const data::Frame& frame) const;
+  // The frame's image [1, 1, 3, H, W] uint8 on the device, uploaded once per frame.
+  at::Tensor device_images(const data::Frame& frame);
 
   net::HybridFlowNet network_;
   at::Device device_;
@@ -39,6 +41,8 @@ class NetworkFlowSource final : public FlowSource {
   // The last encoded frame's encoder state, which encode_keyframe() needs when that frame becomes a keyframe.
   int64_t last_index_ = -1;
   net::DescriptorEncoding last_;
+  int64_t last_image_index_ = -1;
+  at::Tensor last_images_;
 };
 
 }  // namespace fslam::slam

@@ -23,6 +23,7 @@ struct SlamStats {
   StageTimes times;
   int64_t peak_rss_bytes = 0;     // resident set high-water mark of the process
   int64_t peak_cuda_bytes = -1;   // CUDA max allocated (−1 without a device)
+  int64_t host_syncs = 0;         // device→host reads of the driver during the run (host_sync.h)
   std::string flow_source;
   std::string message;            // why the run stopped early ("" when it ran to the end)
 

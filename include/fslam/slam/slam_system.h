@@ -88,6 +88,7 @@ class SlamSystem {
   int64_t removed_keyframes_ = 0;
   StageTimes times_;
   std::chrono::steady_clock::time_point start_;
+  int64_t syncs_at_start_ = 0;  // host_syncs() at the start of the run
   bool started_ = false;
 };
 

@@ -58,13 +58,15 @@ class TrajectoryFiller {
     int64_t frame_index = 0;
     double timestamp = 0;
     int64_t anchor = -1;      // frame index of the anchor keyframe (itself for a keyframe)
-    at::Tensor relative;      // [7] T_frame·T_anchor⁻¹ (identity for a keyframe)
+    at::Tensor relative;      // [7] float64 on the host, T_frame·T_anchor⁻¹ (identity for a keyframe)
     bool keyframe = false;
     int64_t after = -1;       // frame index of the keyframe after the frame (−1: none)
     double baseline = 0;      // distance between the anchor's and `after`'s centres when `relative` was set
   };
-  // `relative` in the current scale of the map (see the header comment).
-  at::Tensor scaled_relative(const Record& record, const KeyframeBuffer& buffer) const;
+  // `relative` in the current scale of the map (see the header comment); keyframe_poses: the buffer's poses
+  // [size, 7] float64 on the host.
+  at::Tensor scaled_relative(const Record& record, const at::Tensor& keyframe_poses,
+                             const KeyframeBuffer& buffer) const;
   struct Pending {
     int64_t record = 0;
     FrameEncoding encoding;

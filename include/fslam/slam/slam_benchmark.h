@@ -1,0 +1,81 @@
+// The SLAM driver's benchmark behind `fslam bench slam` and the core-only program fslam_slam_bench: the whole
+// online system (SlamSystem with the network flow source) over a sequence generated in memory, end to end.
+//
+// Sequence: a camera moving sideways and forwards with a gentle yaw in front of a textured plane, rendered with
+// LibTorch ops (no image files, no OpenCV; deterministic in `seed`). Network: HybridFlowNet with random weights
+// (the trainable parts as initialised, the frozen FoundationStereo-shaped prior N(0, 1/fan_in)); the cost does not
+// depend on the weights, but the motion filter's decision does, so the benchmark fixes the keyframe rate: the
+// network's motion-filter update runs for every frame (its cost is counted) and its value is replaced so that every
+// `keyframe_interval`-th frame becomes a keyframe. Everything else is the driver as `fslam slam` runs it with the
+// default SlamOptions: initialisation after 8 keyframes, frontend, keyframe removal, and in finish() the global BA
+// passes and the final trajectory filler (each non-keyframe read again from memory).
+//
+// Protocol: one warm-up run over the first `warmup_frames` frames (allocator, oneDNN / cuDNN plans, every stage
+// once), then the timed run over `frames` frames and finish(). Per-stage times come from the driver's own stage
+// timers (run_stats.h) and from the network's stages (net::StageProfiler, exclusive). On CUDA the profiler waits for
+// the device at every stage boundary, so there the stages come from a second, observed run and the FPS from the
+// unobserved one; on the CPU one observed run gives both. Host syncs: the driver's device→host reads
+// (host_sync.h) per tracked frame, by kind of frame, and in finish().
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace fslam::slam {
+
+struct SlamBenchOptions {
+  std::string device = "cpu";        // cpu | cuda | cuda:N
+  int64_t height = 384, width = 512;  // multiples of 64 with the prior, of 8 without
+  int64_t frames = 120;               // frames of the timed run (≥ 2)
+  int64_t warmup_frames = 16;         // frames of the untimed warm-up run (0: none)
+  // Every K-th frame becomes a keyframe (≥ 1). 4: DROID-SLAM's demo thresholds made one keyframe every 3.75 frames
+  // on the project's 384×512 synthetic demo sequence (docs/slam.md: 40 made, 23 of them removed, over 150 frames);
+  // a made keyframe costs its frontend updates whether it is removed afterwards or not.
+  int64_t keyframe_interval = 4;
+  bool prior = true;                  // the FoundationStereo-shaped prior (random weights), else prior none
+  // The prior's inference dtype and the trainable convolutions' autocast dtype: float32 | bfloat16 | float16 (also
+  // fp32 | bf16 | fp16); the reduced ones need a CUDA device.
+  std::string prior_dtype = "float32";
+  std::string network_dtype = "float32";
+  bool half_features = true;          // keyframe features stored in fp16 on CUDA (network.half_features)
+  uint64_t seed = 0;
+  void check() const;                 // throws fslam::Error naming the option
+};
+
+// Device→host reads of the driver over the tracked frames of one kind.
+struct SyncCount {
+  int64_t frames = 0;
+  int64_t total = 0;
+  int64_t max = 0;
+  double mean() const { return frames > 0 ? static_cast<double>(total) / frames : 0; }
+};
+
+struct SlamBenchResult {
+  std::string device_name;
+  int threads = 0;
+  int64_t frames = 0;            // frames the driver counted (SlamStats::frames)
+  int64_t keyframes_made = 0;    // keyframes the interval rule made
+  int64_t keyframes = 0;         // kept at the end
+  int64_t removed_keyframes = 0;
+  double track_seconds = 0;      // the track() calls of the unobserved run
+  double finish_seconds = 0;     // its finish(): global BA, filler, results on the host
+  double total_seconds() const { return track_seconds + finish_seconds; }
+  double fps() const { return total_seconds() > 0 ? frames / total_seconds() : 0; }
+  double tracking_fps() const { return track_seconds > 0 ? frames / track_seconds : 0; }
+  // The driver's stages (SlamStats::times, s) and the network's (StageProfiler, exclusive ms; "other" is the
+  // observed run's time outside every network stage) with their call counts.
+  std::map<std::string, double> driver_seconds;
+  std::map<std::string, double> network_ms;
+  std::map<std::string, int64_t> network_calls;
+  double observed_seconds = 0;   // track + finish of the run the profiler observed
+  double peak_mib = 0;           // net::PeakMemory over the unobserved run (negative: not measurable)
+  SyncCount syncs_non_keyframe, syncs_keyframe_before_init, syncs_keyframe_init, syncs_keyframe_frontend;
+  int64_t syncs_finish = 0;
+  int64_t syncs_total = 0;       // SlamStats::host_syncs of the unobserved run
+};
+
+SlamBenchResult run_slam_benchmark(const SlamBenchOptions& options);
+std::string slam_benchmark_markdown(const SlamBenchResult& result, const SlamBenchOptions& options);
+
+}  // namespace fslam::slam
