@@ -42,6 +42,22 @@ endif()
 message(STATUS "fslam: LibTorch ${Torch_VERSION}, LibTorch CUDA ${FSLAM_TORCH_HAS_CUDA}, nvcc ${FSLAM_HAVE_NVCC}, "
                "CUDA kernels linked ${FSLAM_WITH_CUDA}")
 
+# The Python packages the tools and tests use (scripts/setup.sh pins them), recorded for `fslam version`.
+set(FSLAM_NUMPY_VERSION "not found")
+set(FSLAM_EVO_VERSION "not found")
+if(FSLAM_PYTHON)
+  execute_process(COMMAND ${FSLAM_PYTHON} -c "import numpy; print(numpy.__version__)"
+                  OUTPUT_VARIABLE _numpy OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _numpy_status ERROR_QUIET)
+  execute_process(COMMAND ${FSLAM_PYTHON} -c "import evo; print(evo.__version__.lstrip('v'))"
+                  OUTPUT_VARIABLE _evo OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _evo_status ERROR_QUIET)
+  if(_numpy_status EQUAL 0)
+    set(FSLAM_NUMPY_VERSION ${_numpy})
+  endif()
+  if(_evo_status EQUAL 0)
+    set(FSLAM_EVO_VERSION ${_evo})
+  endif()
+endif()
+
 if(NOT FSLAM_CORE_ONLY)
   # Debian ships OpenCVConfig.cmake only in the large libopencv-dev meta-package; without it, find the component
   # libraries directly (cmake/FslamOpenCV.cmake).

@@ -36,27 +36,41 @@ if [ ! -x "$FSLAM_VENV/bin/python" ]; then
 fi
 VPY="$FSLAM_VENV/bin/python"
 # Pinned: LibTorch's C++ headers move between releases (2.16 moved ProcessGroupNCCL into c10d::nccl2), so an
-# unpinned wheel can break a clean build overnight. FSLAM_TORCH_VERSION overrides the pin (docs/development.md).
+# unpinned wheel can break a clean build overnight; numpy and evo are pinned to the versions the suite (evo's
+# reference numbers, the .npy tests) was last verified with. FSLAM_{TORCH,NUMPY,EVO}_VERSION override the pins
+# (docs/development.md says what to re-verify).
 FSLAM_TORCH_VERSION=${FSLAM_TORCH_VERSION:-2.15.0}
-PIP_PACKAGES=(numpy evo)
+FSLAM_NUMPY_VERSION=${FSLAM_NUMPY_VERSION:-2.4.6}
+FSLAM_EVO_VERSION=${FSLAM_EVO_VERSION:-1.38.1}
+PIP_PACKAGES=("numpy==$FSLAM_NUMPY_VERSION" "evo==$FSLAM_EVO_VERSION")
 [ "$FSLAM_TORCH" = pypi ] && PIP_PACKAGES=("torch==$FSLAM_TORCH_VERSION" "${PIP_PACKAGES[@]}")
-if ! "$VPY" - "$FSLAM_TORCH" "$FSLAM_TORCH_VERSION" 2>/dev/null <<'PY'
-import importlib, sys
-kind, version = sys.argv[1], sys.argv[2]
-for name in ("numpy", "evo"):
-    importlib.import_module(name)
+if ! "$VPY" - "$FSLAM_TORCH" "$FSLAM_TORCH_VERSION" "$FSLAM_NUMPY_VERSION" "$FSLAM_EVO_VERSION" 2>/dev/null <<'PY'
+import sys
+kind, torch_version, numpy_version, evo_version = sys.argv[1:5]
+import numpy, evo
+ok = numpy.__version__ == numpy_version and evo.__version__.lstrip("v") == evo_version
 if kind == "pypi":
     import torch
-    sys.exit(0 if torch.__version__.split("+")[0] == version else 1)
+    ok = ok and torch.__version__.split("+")[0] == torch_version
+sys.exit(0 if ok else 1)
 PY
 then
   echo "[setup] pip: installing ${PIP_PACKAGES[*]} (torch is a few GB on a fresh machine)"
   "$VPY" -m pip install -q --upgrade pip
   "$VPY" -m pip install -q "${PIP_PACKAGES[@]}"
 else
-  echo "[setup] pip: torch $FSLAM_TORCH_VERSION, numpy, evo present in $FSLAM_VENV"
+  echo "[setup] pip: torch $FSLAM_TORCH_VERSION, numpy $FSLAM_NUMPY_VERSION, evo $FSLAM_EVO_VERSION present in $FSLAM_VENV"
 fi
-"$VPY" - <<'PY'
-import torch, numpy
-print(f"[setup] torch {torch.__version__} (CUDA {torch.version.cuda}), numpy {numpy.__version__}")
+# The versions installed, recorded beside the environment (a configured build also prints them: fslam version).
+"$VPY" - "$FSLAM_VENV/fslam-toolchain.txt" <<'PY'
+import platform, sys
+import numpy, evo
+lines = [f"python {platform.python_version()}", f"numpy {numpy.__version__}", f"evo {evo.__version__.lstrip('v')}"]
+try:
+    import torch
+    lines.insert(0, f"torch {torch.__version__} (CUDA {torch.version.cuda})")
+except ImportError:
+    lines.insert(0, "torch none (FSLAM_TORCH=debian)")
+open(sys.argv[1], "w").write("\n".join(lines) + "\n")
+print("[setup] " + ", ".join(lines) + f" -> {sys.argv[1]}")
 PY

@@ -2,6 +2,7 @@ fslam_add_test(NAME fslam_io_tests
   SOURCES config_test.cpp atomic_file_test.cpp npy_test.cpp model_config_test.cpp model_file_test.cpp ply_test.cpp
           cpu_block_cache_test.cpp
           depth_image_test.cpp
+          torch_runtime_test.cpp
   DEPS fslam_io fslam_geom fslam::opencv)
 # eval's PLY reader (the map metrics' input) must read what io writes: a test-only link of the layer above.
 target_link_libraries(fslam_io_tests PRIVATE fslam_eval)
