@@ -1,23 +1,27 @@
-# fslam slam: TUM RGB-D (DROID-SLAM's test_tum.py settings; 256x320 is near its 240x320 and divides by 64 for the prior)
-# Thresholds are in pixels of the 1/8 grid at this resolution (DROID-SLAM's values for the dataset).
+# fslam slam: TUM RGB-D, DROID-SLAM's evaluation_scripts/test_tum.py (HEAD): every key below is its value.
+# Thresholds are in pixels of the 1/8 grid at this resolution.
 input:
-  stride: 2                 # test_tum.py: rgb images[::2], tracked, filled and evaluated
-  height: 256
-  width: 320
+  stride: 2                 # images_list[::2]: tracked, filled and evaluated
+  height: 240               # image_size [240, 320]: cv2.resize to 352x256, then image[:, 8:-8, 16:-16]
+  width: 320                #   (the prior pads 240 rows to 256 at its input, docs/prior.md)
+  resize: stretch           # cv2.resize(image, (320+32, 240+16)) ignores the aspect ratio
+  crop: [8, 16]             # the undistortion's black border: 8 rows, 16 columns at each side
+                            # undistortion: cv2.undistort(image, K_l, d_l) to the same K (the reader's default;
+                            #   ours takes the freiburg1/2/3 calibration of the sequence, test_tum.py fr1's)
 slam:
-  buffer: 512
-  warmup: 12
-  keyframe_thresh: 2.0
-  beta: 0.3
-  motion_damping: 0.5       # test_tum.py --motion_damping 0.5
+  buffer: 512               # --buffer 512
+  warmup: 12                # --warmup 12
+  keyframe_thresh: 2.0      # --keyframe_thresh 2.0
+  beta: 0.3                 # --beta 0.3
+  motion_damping: 0.5       # --motion_damping 0.5
 motion_filter:
-  thresh: 1.5
+  thresh: 1.5               # --filter_thresh 1.5
 frontend:
-  window: 25
-  radius: 2
-  nms: 1
-  thresh: 12.0
+  window: 25                # --frontend_window 25
+  radius: 2                 # --frontend_radius 2
+  nms: 1                    # --frontend_nms 1
+  thresh: 12.0              # --frontend_thresh 12.0
 backend:
-  radius: 2
-  nms: 3
-  thresh: 20.0
+  radius: 2                 # --backend_radius 2
+  nms: 3                    # --backend_nms 3
+  thresh: 20.0              # --backend_thresh 20.0

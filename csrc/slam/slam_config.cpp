@@ -6,9 +6,12 @@ namespace fslam::slam {
 namespace {
 
 const char* kSlamDefaults = R"(input:
-  height: 384               # working resolution (multiples of 8; 64 with the FoundationStereo prior)
+  height: 384               # working resolution (multiples of 8; with resize: area, the target area's sides)
   width: 512
-  resize: cover             # cover (scale and centre-crop) | stretch
+  resize: cover             # cover (scale and centre-crop) | stretch | area (keep the aspect ratio and the area)
+  crop: [0, 0]              # rows, columns removed at each border after the resize (test_tum.py: [8, 16])
+  undistort_to: []          # [fx, fy, cx, cy] native px: the pinhole camera to undistort to ([] = the native one)
+  rectification: []         # 9 values, row-major rotation camera -> rectified camera ([] = identity)
   stride: 1                 # every stride-th image
   start: 0                  # first image
   max_frames: -1            # -1: all
@@ -123,8 +126,27 @@ data::ReaderOptions reader_options_from_config(const io::Config& c) {
   o.height = c.get_int("input.height");
   o.width = c.get_int("input.width");
   const std::string resize = c.get_string("input.resize");
-  FSLAM_CHECK(resize == "cover" || resize == "stretch", "input.resize must be cover or stretch, got '", resize, "'");
-  o.resize = resize == "cover" ? data::ResizeMode::kCover : data::ResizeMode::kStretch;
+  FSLAM_CHECK(resize == "cover" || resize == "stretch" || resize == "area",
+              "input.resize must be cover, stretch or area, got '", resize, "'");
+  o.resize = resize == "cover" ? data::ResizeMode::kCover
+             : resize == "stretch" ? data::ResizeMode::kStretch
+                                   : data::ResizeMode::kArea;
+  const std::vector<int64_t> crop = c.get_ints("input.crop");
+  FSLAM_CHECK(crop.size() == 2, "input.crop must be [rows, columns], got ", crop.size(), " values");
+  o.crop_y = crop[0];
+  o.crop_x = crop[1];
+  const std::vector<double> pinhole = c.get_doubles("input.undistort_to");
+  FSLAM_CHECK(pinhole.empty() || pinhole.size() == 4, "input.undistort_to must be [] or [fx, fy, cx, cy], got ",
+              pinhole.size(), " values");
+  if (!pinhole.empty()) o.undistort_to = std::array<double, 4>{pinhole[0], pinhole[1], pinhole[2], pinhole[3]};
+  const std::vector<double> rotation = c.get_doubles("input.rectification");
+  FSLAM_CHECK(rotation.empty() || rotation.size() == 9, "input.rectification must be [] or 9 values, got ",
+              rotation.size());
+  if (!rotation.empty()) {
+    std::array<double, 9> r{};
+    std::copy(rotation.begin(), rotation.end(), r.begin());
+    o.rectification = r;
+  }
   o.stride = c.get_int("input.stride");
   o.start = c.get_int("input.start");
   o.max_frames = c.get_int("input.max_frames");

@@ -341,6 +341,34 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
     ++found;
   }
   EXPECT_EQ(found, 6);
+  // The benchmarks' image rules (DROID-SLAM's test scripts): TUM's stretch and border crop, EuRoC's rectified P_l,
+  // ETH3D's area-preserving resize.
+  const auto reader = [&](const char* name) {
+    io::Config config(slam_config_defaults(), "defaults of 'slam'");
+    config.merge_file(dir / (std::string(name) + ".yaml"));
+    return reader_options_from_config(config);
+  };
+  const data::ReaderOptions tum = reader("tum");
+  EXPECT_EQ(std::vector<int64_t>({tum.height, tum.width, tum.crop_y, tum.crop_x, tum.stride}),
+            std::vector<int64_t>({240, 320, 8, 16, 2}));
+  EXPECT_EQ(tum.resize, data::ResizeMode::kStretch);
+  const data::ReaderOptions euroc = reader("euroc");
+  ASSERT_TRUE(euroc.undistort_to && euroc.rectification);
+  EXPECT_DOUBLE_EQ((*euroc.undistort_to)[0], 435.2046959714599);
+  EXPECT_DOUBLE_EQ((*euroc.rectification)[8], 0.9999424675829176);
+  EXPECT_EQ(euroc.resize, data::ResizeMode::kStretch);
+  EXPECT_EQ(reader("eth3d").resize, data::ResizeMode::kArea);
+  for (const char* override_text : {"input.crop=[8]", "input.undistort_to=[1, 2]", "input.resize=fit"}) {
+    io::Config config(slam_config_defaults(), "defaults of 'slam'");
+    config.apply_override(override_text);
+    const std::string key = std::string(override_text).substr(0, std::string(override_text).find('='));
+    try {
+      reader_options_from_config(config);
+      ADD_FAILURE() << override_text << " accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
   io::Config bad(slam_config_defaults(), "defaults of 'slam'");
   bad.apply_override("slam.warmup=1");
   try {

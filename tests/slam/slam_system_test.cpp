@@ -55,6 +55,47 @@ TEST(SlamOracle, LoopWithPureRotationIsAccurateAndEveryFramePosed) {
                                               << " m path, " << r.stats.keyframes << " keyframes";
 }
 
+// Camera-0 → camera-f rotation of a world→camera pose [7] (independent of the world's gauge and scale).
+Eigen::Matrix3d rotation_of(const at::Tensor& pose) {
+  const at::Tensor p = pose.to(at::kDouble).contiguous();
+  const double* v = p.data_ptr<double>();
+  return Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
+}
+Eigen::Matrix3d rotation_of(const std::array<double, 7>& v) {
+  return Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
+}
+
+// A short circle to build the map, then a fast yaw swing in place (up to 12° per frame, ±46°): no baseline, so only
+// the rotation is observable; every frame's orientation relative to frame 0 must come out right.
+TEST(SlamOracle, FastPureRotationKeepsEveryFramesOrientation) {
+  LoopPathOptions path;
+  path.loop_frames = 32;
+  path.rotation_frames = 24;
+  path.rotation_amplitude = 0.8;
+  const testing::OracleRun run = testing::run_oracle(path, testing::small_grid_options());
+  const SlamResult& r = run.result;
+  ASSERT_TRUE(r.complete) << r.stats.message;
+  ASSERT_EQ(r.frames.size(), run.truth.size());
+  EXPECT_TRUE(all_finite(r));
+  const Eigen::Matrix3d est0 = rotation_of(r.frames[0].cam_from_world), ref0 = rotation_of(run.truth[0]);
+  double worst_rotating = 0, worst_circle = 0;  // degrees
+  for (const FramePose& p : r.frames) {
+    const Eigen::Matrix3d est = rotation_of(p.cam_from_world) * est0.transpose();
+    const Eigen::Matrix3d ref = rotation_of(run.truth.at(p.frame_index)) * ref0.transpose();
+    double& worst = p.frame_index >= path.loop_frames ? worst_rotating : worst_circle;
+    worst = std::max(worst, Eigen::AngleAxisd(est.transpose() * ref).angle() * 180 / M_PI);
+  }
+  const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
+  std::printf("fast rotation: worst orientation error %.4f deg rotating, %.4f deg on the circle; ATE %.5f m over "
+              "%.3f m, %lld keyframes\n", worst_rotating, worst_circle, ate.rmse, ate.path_length,
+              static_cast<long long>(r.stats.keyframes));
+  EXPECT_LT(worst_rotating, 0.02);
+  // On the circle the motion-only filler's frames far from both keyframes are off by up to ~0.8° (keyframe depths
+  // the keyframe graph leaves unconstrained, which the oracle still weighs fully: docs/slam.md, the filler).
+  EXPECT_LT(worst_circle, 2.0);
+  EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
+}
+
 TEST(SlamOracle, FullBufferStopsWithAMessageAndKeepsEverythingSoFar) {
   LoopPathOptions path;
   path.loop_frames = 48;

@@ -11,7 +11,7 @@ namespace fslam::slam {
 const char* slam_config_defaults();
 // Throws fslam::Error (via SlamOptions::Check) naming a bad value.
 SlamOptions slam_options_from_config(const io::Config& config);
-// input.height, input.width, input.stride, input.start, input.max_frames.
+// input.{height,width,resize,crop,undistort_to,rectification,stride,start,max_frames}.
 data::ReaderOptions reader_options_from_config(const io::Config& config);
 
 }  // namespace fslam::slam
