@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -21,6 +22,11 @@
 #include "fslam/slam/network_flow_source.h"
 #include "fslam/slam/slam_system.h"
 #include "fslam/util/check.h"
+
+#if defined(FSLAM_SLAM_WITH_CUDA)
+#include <c10/cuda/CUDAFunctions.h>
+#include <c10/util/Exception.h>
+#endif
 
 namespace fslam::slam {
 namespace {
@@ -119,6 +125,31 @@ class IntervalKeyframes final : public FlowSource {
   int64_t keyframes_made_ = 0;
 };
 
+#if defined(FSLAM_SLAM_WITH_CUDA)
+// While alive, counts every CUDA synchronisation of the calling thread: LibTorch's sync debug mode warns at each
+// one (a device→host copy, .item(), a blocking host→device copy, a stream or device synchronisation), and this
+// handler counts the warnings instead of printing them.
+class CudaSyncCounter final : public c10::WarningHandler {
+ public:
+  CudaSyncCounter() : previous_(c10::cuda::warning_state().get_sync_debug_mode()), guard_(this) {
+    c10::cuda::warning_state().set_sync_debug_mode(c10::cuda::SyncDebugMode::L_WARN);
+  }
+  ~CudaSyncCounter() override { c10::cuda::warning_state().set_sync_debug_mode(previous_); }
+  CudaSyncCounter(const CudaSyncCounter&) = delete;
+  CudaSyncCounter& operator=(const CudaSyncCounter&) = delete;
+
+  void process(const c10::Warning& warning) override {
+    if (warning.msg().find("synchronizing CUDA operation") != std::string::npos) ++count_;
+  }
+  int64_t count() const { return count_; }
+
+ private:
+  c10::cuda::SyncDebugMode previous_;
+  c10::WarningUtils::WarningHandlerGuard guard_;
+  int64_t count_ = 0;
+};
+#endif
+
 void add_sample(SyncCount& count, int64_t syncs) {
   ++count.frames;
   count.total += syncs;
@@ -129,13 +160,14 @@ struct DriverRun {
   SlamStats stats;
   double track_seconds = 0, finish_seconds = 0;
   int64_t keyframes_made = 0;
-  SyncCount non_keyframe, keyframe_before_init, keyframe_init, keyframe_frontend;
-  int64_t syncs_finish = 0;
+  SyncProfile syncs;
 };
 
-// One run of the driver over the first `count` frames, then finish().
+// One run of the driver over the first `count` frames, then finish(); `syncs` counts synchronisations so far
+// (host_syncs, or a CUDA counter).
 DriverRun run_driver(const std::vector<data::Frame>& frames, int64_t count, const SlamBenchOptions& o,
-                     const net::HybridFlowNet& model, const c10::Device& device) {
+                     const net::HybridFlowNet& model, const c10::Device& device,
+                     const std::function<int64_t()>& syncs_so_far = host_syncs) {
   auto source = std::make_shared<IntervalKeyframes>(std::make_shared<NetworkFlowSource>(model, o.half_features),
                                                     o.keyframe_interval);
   SlamOptions options;
@@ -145,26 +177,26 @@ DriverRun run_driver(const std::vector<data::Frame>& frames, int64_t count, cons
   DriverRun run;
   const Clock::time_point start = Clock::now();
   for (int64_t f = 0; f < count; ++f) {
-    const int64_t syncs = host_syncs(), made = source->keyframes_made();
+    const int64_t syncs = syncs_so_far(), made = source->keyframes_made();
     const bool was_initialized = system.initialized();
     FSLAM_CHECK(system.track(frames[f]), "slam benchmark: the driver stopped at frame ", f, ": ", system.message());
-    const int64_t used = host_syncs() - syncs;
+    const int64_t used = syncs_so_far() - syncs;
     if (source->keyframes_made() == made) {
-      add_sample(run.non_keyframe, used);
+      add_sample(run.syncs.non_keyframe, used);
     } else if (was_initialized) {
-      add_sample(run.keyframe_frontend, used);
+      add_sample(run.syncs.keyframe_frontend, used);
     } else {
-      add_sample(system.initialized() ? run.keyframe_init : run.keyframe_before_init, used);
+      add_sample(system.initialized() ? run.syncs.keyframe_init : run.syncs.keyframe_before_init, used);
     }
   }
   net::synchronize_device(device);
   run.track_seconds = seconds_since(start);
   const Clock::time_point finish_start = Clock::now();
-  const int64_t syncs = host_syncs();
+  const int64_t syncs = syncs_so_far();
   const SlamResult result = system.finish([&frames](int64_t index) { return frames.at(index); });
+  run.syncs.finish = syncs_so_far() - syncs;
   net::synchronize_device(device);
   run.finish_seconds = seconds_since(finish_start);
-  run.syncs_finish = host_syncs() - syncs;
   run.stats = result.stats;
   run.keyframes_made = source->keyframes_made();
   return run;
@@ -277,12 +309,17 @@ SlamBenchResult run_slam_benchmark(const SlamBenchOptions& o) {
   network_ms["other"] = std::max(0.0, 1000.0 * result.observed_seconds - inside);
   result.network_ms = network_ms;
   result.network_calls = network_calls;
-  result.syncs_non_keyframe = timed.non_keyframe;
-  result.syncs_keyframe_before_init = timed.keyframe_before_init;
-  result.syncs_keyframe_init = timed.keyframe_init;
-  result.syncs_keyframe_frontend = timed.keyframe_frontend;
-  result.syncs_finish = timed.syncs_finish;
-  result.syncs_total = timed.stats.host_syncs;
+  result.host_syncs = timed.syncs;
+  result.stats_host_syncs = timed.stats.host_syncs;
+#if defined(FSLAM_SLAM_WITH_CUDA)
+  if (device.is_cuda() && o.count_cuda_syncs) {
+    std::fprintf(stderr, "slam benchmark: run counting CUDA synchronisations over %lld frames\n",
+                 static_cast<long long>(o.frames));
+    const CudaSyncCounter counter;
+    result.cuda_syncs = run_driver(frames, o.frames, o, model, device, [&counter] { return counter.count(); }).syncs;
+    result.cuda_syncs_counted = true;
+  }
+#endif
   return result;
 }
 
@@ -331,22 +368,41 @@ std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOpt
     out << line;
   }
 
-  out << "\nHost syncs (the driver's device→host reads, host_sync.h; the core's own are not counted, "
-         "docs/slam_gpu.md):\n\n| tracked frame | frames | mean | max |\n|---|---:|---:|---:|\n";
-  const std::pair<const char*, const SyncCount*> kinds[] = {
-      {"not a keyframe", &r.syncs_non_keyframe},
-      {"keyframe before the initialisation", &r.syncs_keyframe_before_init},
-      {"keyframe that initialises", &r.syncs_keyframe_init},
-      {"keyframe with the frontend", &r.syncs_keyframe_frontend}};
-  for (const auto& [kind, count] : kinds) {
-    std::snprintf(line, sizeof(line), "| %s | %lld | %.2f | %lld |\n", kind, static_cast<long long>(count->frames),
-                  count->mean(), static_cast<long long>(count->max));
+  out << "\nHost syncs: the driver's device→host reads (host_sync.h)";
+  if (r.cuda_syncs_counted) out << ", and every CUDA synchronisation (LibTorch's sync debug mode; the core's too)";
+  out << ", per tracked frame (docs/slam_gpu.md):\n\n| tracked frame | frames | driver mean | driver max |";
+  if (r.cuda_syncs_counted) out << " CUDA mean | CUDA max |";
+  out << "\n|---|---:|---:|---:|" << (r.cuda_syncs_counted ? "---:|---:|" : "") << "\n";
+  using Kind = SyncCount SyncProfile::*;
+  const std::pair<const char*, Kind> kinds[] = {
+      {"not a keyframe", &SyncProfile::non_keyframe},
+      {"keyframe before the initialisation", &SyncProfile::keyframe_before_init},
+      {"keyframe that initialises", &SyncProfile::keyframe_init},
+      {"keyframe with the frontend", &SyncProfile::keyframe_frontend}};
+  for (const auto& [kind, member] : kinds) {
+    const SyncCount& driver = r.host_syncs.*member;
+    std::snprintf(line, sizeof(line), "| %s | %lld | %.2f | %lld |", kind, static_cast<long long>(driver.frames),
+                  driver.mean(), static_cast<long long>(driver.max));
+    out << line;
+    if (r.cuda_syncs_counted) {
+      const SyncCount& cuda = r.cuda_syncs.*member;
+      std::snprintf(line, sizeof(line), " %.1f | %lld |", cuda.mean(), static_cast<long long>(cuda.max));
+      out << line;
+    }
+    out << "\n";
+  }
+  const auto per_frame = [&r](int64_t total) { return r.frames > 0 ? static_cast<double>(total) / r.frames : 0.0; };
+  std::snprintf(line, sizeof(line), "\nDriver: finish() %lld, the whole run %lld (%.2f per frame).",
+                static_cast<long long>(r.host_syncs.finish), static_cast<long long>(r.host_syncs.total()),
+                per_frame(r.host_syncs.total()));
+  out << line;
+  if (r.cuda_syncs_counted) {
+    std::snprintf(line, sizeof(line), " CUDA: finish() %lld, the whole run %lld (%.1f per frame).",
+                  static_cast<long long>(r.cuda_syncs.finish), static_cast<long long>(r.cuda_syncs.total()),
+                  per_frame(r.cuda_syncs.total()));
     out << line;
   }
-  std::snprintf(line, sizeof(line), "\nfinish(): %lld syncs; the whole run: %lld (%.2f per frame).\n",
-                static_cast<long long>(r.syncs_finish), static_cast<long long>(r.syncs_total),
-                r.frames > 0 ? static_cast<double>(r.syncs_total) / r.frames : 0.0);
-  out << line;
+  out << "\n";
   return out.str();
 }
 

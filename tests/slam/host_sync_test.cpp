@@ -80,20 +80,20 @@ TEST(HostSyncs, TheDriverReadsOncePerNonKeyframeAndAFewTimesPerKeyframe) {
   options.keyframe_interval = 2;
   const SlamBenchResult r = run_slam_benchmark(options);
   ASSERT_EQ(r.keyframes_made, 11);
-  EXPECT_EQ(r.syncs_non_keyframe.frames, 11);
-  EXPECT_EQ(r.syncs_non_keyframe.max, 1);
-  EXPECT_EQ(r.syncs_non_keyframe.total, 11);
-  EXPECT_EQ(r.syncs_keyframe_before_init.frames, 7);
-  EXPECT_LE(r.syncs_keyframe_before_init.max, 1);
-  EXPECT_EQ(r.syncs_keyframe_init.frames, 1);
-  EXPECT_LE(r.syncs_keyframe_init.max, 4);
-  EXPECT_EQ(r.syncs_keyframe_frontend.frames, 3);
-  EXPECT_LE(r.syncs_keyframe_frontend.max, 5);
-  EXPECT_GE(r.syncs_keyframe_frontend.max, 3);
+  const SyncProfile& syncs = r.host_syncs;
+  EXPECT_EQ(syncs.non_keyframe.frames, 11);
+  EXPECT_EQ(syncs.non_keyframe.max, 1);
+  EXPECT_EQ(syncs.non_keyframe.total, 11);
+  EXPECT_EQ(syncs.keyframe_before_init.frames, 7);
+  EXPECT_LE(syncs.keyframe_before_init.max, 1);
+  EXPECT_EQ(syncs.keyframe_init.frames, 1);
+  EXPECT_LE(syncs.keyframe_init.max, 4);
+  EXPECT_EQ(syncs.keyframe_frontend.frames, 3);
+  EXPECT_LE(syncs.keyframe_frontend.max, 5);
+  EXPECT_GE(syncs.keyframe_frontend.max, 3);
   // finish(): 3 per global pass (2 passes), 2 per filler batch (one batch per keyframe gap), 5 for the results.
-  EXPECT_LE(r.syncs_finish, 3 * 2 + 2 * r.keyframes + 5);
-  EXPECT_EQ(r.syncs_total, r.syncs_non_keyframe.total + r.syncs_keyframe_before_init.total +
-                               r.syncs_keyframe_init.total + r.syncs_keyframe_frontend.total + r.syncs_finish);
+  EXPECT_LE(syncs.finish, 3 * 2 + 2 * r.keyframes + 5);
+  EXPECT_EQ(r.stats_host_syncs, syncs.total()) << "SlamStats counts the same reads";
 }
 
 }  // namespace

@@ -15,7 +15,8 @@
 // timers (run_stats.h) and from the network's stages (net::StageProfiler, exclusive). On CUDA the profiler waits for
 // the device at every stage boundary, so there the stages come from a second, observed run and the FPS from the
 // unobserved one; on the CPU one observed run gives both. Host syncs: the driver's device→host reads
-// (host_sync.h) per tracked frame, by kind of frame, and in finish().
+// (host_sync.h) per tracked frame, by kind of frame, and in finish(); on CUDA also every synchronisation LibTorch
+// makes (the core's included: its sync debug mode, counted in a third, unobserved run).
 #pragma once
 
 #include <cstdint>
@@ -39,16 +40,26 @@ struct SlamBenchOptions {
   std::string prior_dtype = "float32";
   std::string network_dtype = "float32";
   bool half_features = true;          // keyframe features stored in fp16 on CUDA (network.half_features)
+  bool count_cuda_syncs = true;       // on CUDA: a third run counting every CUDA synchronisation
   uint64_t seed = 0;
   void check() const;                 // throws fslam::Error naming the option
 };
 
-// Device→host reads of the driver over the tracked frames of one kind.
+// Synchronisations over the tracked frames of one kind.
 struct SyncCount {
   int64_t frames = 0;
   int64_t total = 0;
   int64_t max = 0;
   double mean() const { return frames > 0 ? static_cast<double>(total) / frames : 0; }
+};
+
+// Synchronisations of one run by kind of tracked frame, and in finish().
+struct SyncProfile {
+  SyncCount non_keyframe, keyframe_before_init, keyframe_init, keyframe_frontend;
+  int64_t finish = 0;
+  int64_t total() const {
+    return non_keyframe.total + keyframe_before_init.total + keyframe_init.total + keyframe_frontend.total + finish;
+  }
 };
 
 struct SlamBenchResult {
@@ -70,9 +81,10 @@ struct SlamBenchResult {
   std::map<std::string, int64_t> network_calls;
   double observed_seconds = 0;   // track + finish of the run the profiler observed
   double peak_mib = 0;           // net::PeakMemory over the unobserved run (negative: not measurable)
-  SyncCount syncs_non_keyframe, syncs_keyframe_before_init, syncs_keyframe_init, syncs_keyframe_frontend;
-  int64_t syncs_finish = 0;
-  int64_t syncs_total = 0;       // SlamStats::host_syncs of the unobserved run
+  SyncProfile host_syncs;        // the driver's reads (host_sync.h) in the unobserved run
+  int64_t stats_host_syncs = 0;  // SlamStats::host_syncs of that run (the same total)
+  bool cuda_syncs_counted = false;
+  SyncProfile cuda_syncs;        // every CUDA synchronisation (LibTorch's sync debug mode), CUDA only
 };
 
 SlamBenchResult run_slam_benchmark(const SlamBenchOptions& options);
