@@ -28,6 +28,7 @@ include(FslamDependencies)
 include(FslamTargets)
 
 add_subdirectory(csrc)
+include(FslamInstall)
 if(FSLAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,5 @@
+# The installed package: `cmake --install` into a prefix outside the source and build trees, then examples/ built
+# against it with find_package(fslam) and run (package_test.sh).
+add_test(NAME package.install_and_examples
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package.install_and_examples PROPERTIES LABELS unit TIMEOUT 900)
