@@ -26,6 +26,8 @@ void add_slam_command(CLI::App& app);
 void add_plot_training_command(CLI::App& app);
 void add_prior_features_command(CLI::App& app);
 void add_export_command(CLI::App& app);
+void add_view_command(CLI::App& app);
+void add_export_map_command(CLI::App& app);
 
 // Options shared by commands that take a config: `--config FILE` and trailing `key.sub=value` overrides.
 struct ConfigOptions {

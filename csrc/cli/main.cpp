@@ -3,9 +3,33 @@
 
 #include <exception>
 #include <iostream>
+#include <optional>
+#include <string>
 
 #include "command.h"
 #include "fslam/io/runtime.h"
+
+namespace {
+
+// The first positional argument when it names no subcommand. CLI11 answers `fslam no-such-command --help` with the
+// root help and exit status 0 (the help flag wins before the positional is checked), so a mistyped subcommand
+// looked like a success; without --help it said only "A subcommand is required".
+std::optional<std::string> unknown_subcommand(const CLI::App& app, int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--log-level") {
+      ++i;  // its value
+      continue;
+    }
+    if (arg.rfind('-', 0) == 0) continue;
+    for (const CLI::App* command : app.get_subcommands({}))
+      if (command->check_name(arg)) return std::nullopt;
+    return arg;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fslam: learned monocular dense SLAM with foundation-model priors (FoundationSLAM)", "fslam"};
@@ -27,7 +51,12 @@ int main(int argc, char** argv) {
   fslam::cli::add_plot_training_command(app);
   fslam::cli::add_prior_features_command(app);
   fslam::cli::add_export_command(app);
+  fslam::cli::add_view_command(app);
+  fslam::cli::add_export_map_command(app);
 
+  if (const std::optional<std::string> name = unknown_subcommand(app, argc, argv))
+    return app.exit(CLI::ExtrasError("unknown subcommand '" + *name + "' (`fslam --help` lists them)",
+                                     CLI::ExitCodes::ExtrasError));
   try {
     fslam::io::configure_threads(0);  // fixed from the start, even for commands without runtime.threads
     app.parse(argc, argv);

@@ -1,8 +1,9 @@
 // `fslam slam --config configs/slam/X.yaml --input PATH|camera:N|URL [--dataset D] [--weights W]
-// --flow-source network|oracle --output DIR [--plot] [key=value ...]`: online SLAM over a sequence or a live
-// stream (the run: fslam/slam/slam_run.h), progress on the terminal; Ctrl-C ends the input and the run finishes.
-// Outputs are written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml and with --plot
-// trajectory.png). A run that outgrows its keyframe buffer writes everything so far and exits nonzero.
+// --flow-source network|oracle --output DIR [--plot] [--view] [key=value ...]`: online SLAM over a sequence or a
+// live stream (the run: fslam/slam/slam_run.h), progress on the terminal; Ctrl-C ends the input and the run
+// finishes. Outputs are written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml, with --plot
+// trajectory.png and with --view viewer.html, fslam/eval/viewer_page.h). A run that outgrows its keyframe buffer
+// writes everything so far and exits nonzero.
 #include <spdlog/spdlog.h>
 #include <torch/cuda.h>
 
@@ -13,6 +14,7 @@
 #include "stop_on_signal.h"
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
+#include "fslam/eval/viewer_page.h"
 #include "fslam/io/model_file.h"
 #include "fslam/slam/network_flow_source.h"
 #include "fslam/slam/oracle_flow_source.h"
@@ -29,6 +31,7 @@ struct SlamCommandOptions {
   ConfigOptions config;
   std::string input, dataset, weights, flow_source = "network", output;
   bool plot = false;
+  bool view = false;
 };
 
 std::unique_ptr<data::Sequence> open_input(const std::string& dataset, const fs::path& input,
@@ -121,6 +124,11 @@ void run_slam_command(const SlamCommandOptions& o) {
     spdlog::warn("slam: --plot needs ground-truth poses (the plot shows the aligned estimate against them); none");
   }
   spdlog::info("slam: wrote {} files into {}", summary.files.written.size(), o.output);
+  if (o.view) {
+    const fs::path page = fs::path(o.output) / "viewer.html";
+    const eval::ViewerPageInfo info = eval::write_viewer_page(page, eval::read_slam_results(o.output));
+    spdlog::info("slam: viewer {} ({} of {} points)", page.string(), info.points_shown, info.points_total);
+  }
   if (!summary.complete) throw Error(s.message);
 }
 
@@ -142,6 +150,7 @@ void add_slam_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--output", o->output, "output directory")->required();
   command->add_flag("--plot", o->plot, "also write trajectory.png (estimate aligned to the ground truth)");
+  command->add_flag("--view", o->view, "also write viewer.html (fslam view: cloud, trajectory, keyframes in 3-D)");
   command->callback([o] { run_slam_command(*o); });
 }
 

@@ -33,5 +33,6 @@ fslam_add_library(NAME fslam_results
     json_value.cpp
     map_export.cpp
     slam_results.cpp
+    viewer_page.cpp
   DEPS fslam_eval fslam_io
   PRIVATE_DEPS fslam::opencv)

@@ -2,6 +2,10 @@
 
 #include <ATen/ATen.h>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <cstdio>
 #include <sstream>
 
@@ -24,11 +28,39 @@ std::string format_tum_line(double timestamp, const at::Tensor& cam_from_world) 
   return line;
 }
 
+namespace {
+
+// colour [3, h, w] uint8 RGB → an RGB PNG.
+void write_colour_png(const fs::path& path, const at::Tensor& colour) {
+  const at::Tensor hwc = colour.to(at::kCPU, at::kByte).permute({1, 2, 0}).contiguous();
+  const cv::Mat rgb(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), CV_8UC3, hwc.data_ptr<uint8_t>());
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uchar> png;
+  FSLAM_CHECK(cv::imencode(".png", bgr, png), "cannot encode the keyframe image ", path.string(), " as PNG");
+  io::write_file_atomic(path, std::string(png.begin(), png.end()));
+}
+
+// "frame_index fx fy cx cy width height" at the working resolution: the grid's intrinsics and size times 8.
+std::string format_camera_line(const SlamKeyframe& k) {
+  const at::Tensor grid = k.intrinsics.to(at::kCPU, at::kDouble).contiguous();
+  const double* g = grid.data_ptr<double>();
+  char line[256];
+  std::snprintf(line, sizeof(line), "%lld %.9g %.9g %.9g %.9g %lld %lld\n", static_cast<long long>(k.frame_index),
+                8 * g[0], 8 * g[1], 8 * g[2], 8 * g[3], static_cast<long long>(8 * k.disp.size(1)),
+                static_cast<long long>(8 * k.disp.size(0)));
+  return line;
+}
+
+}  // namespace
+
 SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result, const PointCloudOptions& cloud) {
   SlamOutputFiles files;
-  std::error_code error;
-  fs::create_directories(dir / "depth", error);
-  FSLAM_CHECK(!error, "cannot create the output directory ", (dir / "depth").string(), ": ", error.message());
+  for (const char* sub : {"depth", "keyframes"}) {
+    std::error_code error;
+    fs::create_directories(dir / sub, error);
+    FSLAM_CHECK(!error, "cannot create the output directory ", (dir / sub).string(), ": ", error.message());
+  }
   auto write_text = [&](const fs::path& path, const std::string& text) {
     io::write_file_atomic(path, text);
     files.written.push_back(path);
@@ -47,7 +79,13 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     io::write_inverse_depth_png(png, k.disp);
     files.written.push_back(npy);
     files.written.push_back(png);
+    const fs::path image = dir / "keyframes" / (std::string(stem) + ".png");
+    write_colour_png(image, k.colour);
+    files.written.push_back(image);
   }
+  std::string cameras;
+  for (const SlamKeyframe& k : result.keyframes) cameras += format_camera_line(k);
+  write_text(dir / "keyframes" / "cameras.txt", cameras);
   if (result.keyframes.size() >= 2) {
     std::vector<at::Tensor> poses, disps, intrinsics, colours;
     for (const SlamKeyframe& k : result.keyframes) {

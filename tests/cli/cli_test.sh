@@ -23,6 +23,12 @@ case "$CASE" in
   help)
     "$FSLAM" --help | grep -q "Subcommands:" || exit 1
     ;;
+  unknown_subcommand)
+    # A mistyped subcommand fails and is named, with or without --help (CLI11 printed the root help, exit 0).
+    expect_failure "unknown subcommand 'no-such-command'" "$FSLAM" no-such-command --help
+    expect_failure "unknown subcommand 'no-such-command'" "$FSLAM" --log-level warn no-such-command
+    "$FSLAM" --log-level warn version --help | grep -q "Usage: fslam version" || exit 1
+    ;;
   version)
     out=$("$FSLAM" version) || exit 1
     for field in "fslam " "LibTorch " "CUDA kernels compiled in:" "CUDA device present:" "intra-op threads:"; do

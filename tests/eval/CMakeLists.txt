@@ -38,6 +38,6 @@ endif()
 
 # fslam_results_tests: the results reader, the map exports and the viewer page (LibTorch through io/npy.h).
 fslam_add_test(NAME fslam_results_tests
-  SOURCES map_export_test.cpp json_value_test.cpp
+  SOURCES map_export_test.cpp json_value_test.cpp viewer_page_test.cpp
   DEPS fslam_results fslam::opencv)
 target_include_directories(fslam_results_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,6 +3,9 @@
 //   keyframes.txt    the keyframes, TUM, camera→world
 //   depth/NNNNNN.npy keyframe inverse depth on the grid [h, w] float32 (NNNNNN: the keyframe's frame index)
 //   depth/NNNNNN.png the same, colourised (io/depth_image.h)
+//   keyframes/NNNNNN.png  the keyframe's colour on the grid [h, w], RGB (what the viewer and the map exports show)
+//   keyframes/cameras.txt "frame_index fx fy cx cy width height" per keyframe, in keyframes.txt's order: the pinhole
+//                         intrinsics at the working resolution (the grid's times 8; pixel centres at integers)
 //   cloud.ply        keyframe points that agree across neighbouring keyframes, coloured (point_cloud.h)
 //   stats.json       SlamStats::to_json()
 #pragma once
