@@ -29,6 +29,63 @@ case "$CASE" in
     expect_failure "unknown subcommand 'no-such-command'" "$FSLAM" --log-level warn no-such-command
     "$FSLAM" --log-level warn version --help | grep -q "Usage: fslam version" || exit 1
     ;;
+  view_and_export_map)
+    # An oracle run of a small synthetic scene, its viewer page and its exports: the exported camera centres are the
+    # keyframes' (COLMAP: c = -R(q)^T t of images.txt; nerfstudio: the translation column of transform_matrix).
+    "$FSLAM" --log-level warn synth --output "$TMP/data" --scenes 1 --frames 40 --width 128 --height 96 --seed 7 || exit 1
+    seq=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
+    "$FSLAM" --log-level warn slam --config "$(dirname "$0")/../../configs/slam/demo.yaml" --dataset tartanair \
+      --input "$seq" --flow-source oracle --output "$TMP/run" --view input.height=96 input.width=128 \
+      motion_filter.thresh=0.6 slam.keyframe_thresh=1.0 || exit 1
+    grep -q 'id="viewer_data"' "$TMP/run/viewer.html" || { echo "no viewer.html from slam --view"; exit 1; }
+    out=$("$FSLAM" view "$TMP/run" --max-points 100 --ground-truth "$seq/pose_left.txt" --output "$TMP/v.html" 2>&1)
+    grep -q "100 of [0-9]* points.*ground truth Sim(3)-aligned" <<<"$out" || { echo "$out"; exit 1; }
+    keyframes=$(wc -l <"$TMP/run/keyframes.txt")
+    [ "$keyframes" -ge 3 ] || { echo "only $keyframes keyframes"; exit 1; }
+    "$FSLAM" --log-level warn export-map "$TMP/run" --format colmap --output "$TMP/colmap" || exit 1
+    "$FSLAM" --log-level warn export-map "$TMP/run" --format nerfstudio --output "$TMP/ns" || exit 1
+    [ "$(ls "$TMP/colmap/images" | wc -l)" -eq "$keyframes" ] || { ls "$TMP/colmap/images"; exit 1; }
+    grep -q "^1 PINHOLE 128 96 " "$TMP/colmap/sparse/0/cameras.txt" || { cat "$TMP/colmap/sparse/0/cameras.txt"; exit 1; }
+    python3 - "$TMP" "$seq/pose_left.txt" <<'PY' || exit 1
+import json, sys
+tmp = sys.argv[1]
+stamps = [line.split()[0] for line in open(tmp + "/run/keyframes.txt")]
+def quaternion_matrix(w, x, y, z):
+    return [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+lines = [l for l in open(tmp + "/colmap/sparse/0/images.txt") if l.strip() and not l.startswith("#")]
+with open(tmp + "/colmap.tum", "w") as out:
+    for stamp, line in zip(stamps, lines):
+        f = [float(v) for v in line.split()[1:8]]
+        r, t = quaternion_matrix(*f[:4]), f[4:7]
+        centre = [-sum(r[k][i] * t[k] for k in range(3)) for i in range(3)]
+        out.write("%s %.17g %.17g %.17g 0 0 0 1\n" % (stamp, *centre))
+frames = json.load(open(tmp + "/ns/transforms.json"))["frames"]
+with open(tmp + "/ns.tum", "w") as out:
+    for stamp, frame in zip(stamps, frames):
+        out.write("%s %.17g %.17g %.17g 0 0 0 1\n" % (stamp, *[frame["transform_matrix"][i][3] for i in range(3)]))
+assert len(lines) == len(frames) == len(stamps), (len(lines), len(frames), len(stamps))
+# The ground truth of the keyframes (NED axes: a rotation, which the Sim(3) alignment absorbs).
+truth = [l.split()[:3] for l in open(sys.argv[2])]
+with open(tmp + "/truth.tum", "w") as out:
+    for stamp, line in zip(stamps, lines):
+        out.write("%s %s 0 0 0 1\n" % (stamp, " ".join(truth[int(line.split()[9].split(".")[0])])))
+PY
+    for exported in colmap ns; do
+      rmse=$("$FSLAM" evaluate-traj "$TMP/run/keyframes.txt" "$TMP/$exported.tum" --align none | sed -n 's/^rmse //p')
+      python3 -c "import sys; sys.exit(0 if float('$rmse') < 1e-6 else 1)" || { echo "$exported: rmse $rmse"; exit 1; }
+      echo "ok: $exported camera centres = keyframes (rmse $rmse m, $keyframes keyframes)"
+    done
+    # The Checks of issue 19: the exported poses hold the ground truth to the oracle's accuracy after Sim(3).
+    rmse=$("$FSLAM" evaluate-traj "$TMP/truth.tum" "$TMP/colmap.tum" --align sim3 | sed -n 's/^rmse //p')
+    python3 -c "import sys; sys.exit(0 if float('$rmse') < 1e-3 else 1)" || { echo "colmap vs truth: rmse $rmse"; exit 1; }
+    echo "ok: exported keyframes vs ground truth, Sim(3) ATE rmse $rmse m"
+    expect_failure "unknown --format 'gltf'" "$FSLAM" export-map "$TMP/run" --format gltf --output "$TMP/x"
+    expect_failure "is not a directory" "$FSLAM" view "$TMP/none"
+    rm "$TMP/run/keyframes/cameras.txt"
+    expect_failure "cameras.txt" "$FSLAM" export-map "$TMP/run" --format colmap --output "$TMP/x"
+    ;;
   version)
     out=$("$FSLAM" version) || exit 1
     for field in "fslam " "LibTorch " "CUDA kernels compiled in:" "CUDA device present:" "intra-op threads:"; do
