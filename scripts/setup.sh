@@ -15,6 +15,8 @@ APT_PACKAGES=(cmake g++ ninja-build ccache pkg-config libeigen3-dev libopencv-co
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev googletest
   libgtest-dev python3-venv libgloo-dev)
 [ "$FSLAM_TORCH" = debian ] && APT_PACKAGES+=(libtorch-dev)
+# Headless Chromium (with its own ANGLE and SwiftShader: software WebGL) for the viewer page's browser test.
+APT_PACKAGES+=(chromium)
 
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
