@@ -11,7 +11,9 @@
 #include "fslam/data/readers.h"
 #include "fslam/net/hybrid_flow_net.h"
 #include "fslam/net/stage_profiler.h"
+#include "fslam/slam/keyframe_buffer.h"
 #include "fslam/slam/network_flow_source.h"
+#include "fslam/slam/proximity_edges.h"
 #include "oracle_run.h"
 #include "test_support.h"
 
@@ -93,6 +95,34 @@ TEST(SlamOracle, FastPureRotationKeepsEveryFramesOrientation) {
   // On the circle the motion-only filler's frames far from both keyframes are off by up to ~0.8° (keyframe depths
   // the keyframe graph leaves unconstrained, which the oracle still weighs fully: docs/slam.md, the filler).
   EXPECT_LT(worst_circle, 2.0);
+  EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
+}
+
+// The loop's end comes back to its start: on the final map, the backend's rule (proximity edges over all keyframes,
+// backend thresholds) joins keyframes further apart than the frontend's window can reach, i.e. it closes the loop.
+TEST(SlamOracle, TheBackendConnectsTheLoopsEndToItsStart) {
+  LoopPathOptions path;
+  path.loop_frames = 48;
+  path.rotation_frames = 16;
+  const SlamOptions options = testing::small_grid_options();
+  const testing::OracleRun run = testing::run_oracle(path, options);
+  const SlamResult& r = run.result;
+  ASSERT_TRUE(r.complete) << r.stats.message;
+  const int64_t n = static_cast<int64_t>(r.keyframes.size());
+  ASSERT_GT(n, options.frontend.window);
+  const auto& first = r.keyframes.front();
+  KeyframeBuffer map(n, first.disp.size(0), first.disp.size(1));
+  for (const SlamKeyframe& k : r.keyframes) {
+    map.append({k.frame_index, k.timestamp, k.cam_from_world.to(at::kFloat), k.disp, k.intrinsics, k.colour, {}});
+  }
+  const auto edges = proximity_edges(map, FactorGraph(), 0, 0, options.backend.proximity, options.beta,
+                                     options.backend.edges_per_keyframe * n);
+  int64_t widest = 0;
+  for (const auto& [i, j] : edges) widest = std::max(widest, std::abs(i - j));
+  std::printf("backend graph on the final map: %zu edges over %lld keyframes, widest span %lld slots\n",
+              edges.size(), static_cast<long long>(n), static_cast<long long>(widest));
+  EXPECT_GT(widest, options.frontend.window);
+  const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
   EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
 }
 
