@@ -8,6 +8,7 @@
 
 #include "command.h"
 #include "fslam/io/runtime.h"
+#include "fslam/io/torch_runtime.h"
 
 namespace {
 
@@ -58,6 +59,7 @@ int main(int argc, char** argv) {
     return app.exit(CLI::ExtrasError("unknown subcommand '" + *name + "' (`fslam --help` lists them)",
                                      CLI::ExitCodes::ExtrasError));
   try {
+    fslam::io::check_torch_runtime();  // a mismatched LibTorch is named before any command uses it
     fslam::io::configure_threads(0);  // fixed from the start, even for commands without runtime.threads
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
@@ -129,7 +130,9 @@ void plot_training(const fs::path& run_dir, const fs::path& output) {
   draw_panel(image, {0, panel_h, panel_w, panel_h}, "translation error", panel_series("translation_error"));
   draw_panel(image, {panel_w, panel_h, panel_w, panel_h}, "flow end-point error (px)", panel_series("flow_epe"));
   if (output.has_parent_path()) fs::create_directories(output.parent_path());
-  FSLAM_CHECK(cv::imwrite(output.string(), image), "plot-training: cannot write '", output.string(), "'");
+  std::vector<uchar> png;
+  FSLAM_CHECK(cv::imencode(".png", image, png), "plot-training: cannot encode '", output.string(), "' as PNG");
+  io::write_file_atomic(output, std::string(png.begin(), png.end()));
 }
 
 }  // namespace

@@ -16,7 +16,7 @@ add_library(fslam_eval STATIC
   depth_fusion.cpp
   run_stats.cpp
   point_cloud_io.cpp)
-target_link_libraries(fslam_eval PUBLIC Eigen3::Eigen PRIVATE fslam::opencv)
+target_link_libraries(fslam_eval PUBLIC Eigen3::Eigen PRIVATE fslam::opencv fslam_atomic_file)
 target_include_directories(fslam_eval PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
 target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
 if(FSLAM_SANITIZE)

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -176,8 +177,7 @@ std::vector<Eigen::Vector3d> read_ply_points(const std::filesystem::path& path) 
 }
 
 void write_ply_points(const std::filesystem::path& path, const std::vector<Eigen::Vector3d>& points, bool ascii) {
-  std::ofstream out(path, std::ios::binary);
-  FSLAM_CHECK(out.good(), "cannot write point cloud ", path.string());
+  std::ostringstream out(std::ios::binary);
   out << "ply\nformat " << (ascii ? "ascii" : little_endian_host() ? "binary_little_endian" : "binary_big_endian")
       << " 1.0\nelement vertex " << points.size() << "\n";
   const char* type = ascii ? "double" : "float";
@@ -191,8 +191,7 @@ void write_ply_points(const std::filesystem::path& path, const std::vector<Eigen
       out.write(reinterpret_cast<const char*>(xyz), sizeof(xyz));
     }
   }
-  out.flush();
-  FSLAM_CHECK(out.good(), "error writing point cloud ", path.string());
+  io::write_file_atomic(path, out.str());
 }
 
 }  // namespace fslam::eval

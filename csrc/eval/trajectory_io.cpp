@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -341,8 +342,7 @@ Trajectory read_trajectory(const std::filesystem::path& path, const TrajectoryRe
 void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
   FSLAM_CHECK(trajectory.has_stamps() && trajectory.stamps.size() == trajectory.size(),
               "write_tum_trajectory: ", path.string(), ": the TUM format needs one stamp per pose");
-  std::ofstream out(path);
-  FSLAM_CHECK(out.good(), "cannot write trajectory file ", path.string());
+  std::ostringstream out;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const Eigen::Vector3d& p = trajectory.positions[i];
     const Eigen::Quaterniond& q = trajectory.orientations[i];
@@ -350,8 +350,7 @@ void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& t
     out << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' '
         << q.w() << '\n';
   }
-  out.flush();
-  FSLAM_CHECK(out.good(), "error writing trajectory file ", path.string());
+  io::write_file_atomic(path, out.str());
 }
 
 }  // namespace fslam::eval

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "fslam/eval/nice_ticks.h"
+#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -132,13 +133,11 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
   cv::putText(image, "reference", cv::Point(left + 45, top + 19), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
   cv::line(image, cv::Point(left + 10, top + 32), cv::Point(left + 40, top + 32), jet(0.8), 2);
   cv::putText(image, "estimate (aligned)", cv::Point(left + 45, top + 36), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
-  bool written = false;
-  try {
-    written = cv::imwrite(path.string(), image);
-  } catch (const cv::Exception& e) {
-    throw Error("cannot write plot " + path.string() + ": " + e.what());
-  }
-  FSLAM_CHECK(written, "cannot write plot ", path.string());
+  std::vector<uchar> png;
+  FSLAM_CHECK(cv::imencode(".png", image, png), "cannot encode the plot ", path.string(), " as PNG");
+  FSLAM_CHECK(path.parent_path().empty() || std::filesystem::is_directory(path.parent_path()), "cannot write plot ",
+              path.string(), ": no directory ", path.parent_path().string());
+  io::write_file_atomic(path, std::string(png.begin(), png.end()));
   return info;
 }
 

@@ -1,8 +1,10 @@
 #include "fslam/io/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
-#include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <system_error>
 
@@ -16,11 +18,15 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& path) {
          (std::string(".") + path.filename().string() + ".tmp." + std::to_string(::getpid()));
 }
 
+// The data on disk before the rename: a full disk or an I/O error that the buffered writes did not report (delayed
+// allocation) surfaces here, while the previous file is still in place.
 void fsync_file(const std::filesystem::path& path) {
-  FILE* file = std::fopen(path.c_str(), "rb+");
-  if (file == nullptr) return;
-  ::fsync(::fileno(file));
-  std::fclose(file);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  FSLAM_CHECK(fd >= 0, "cannot reopen '", path.string(), "' to flush it: ", std::strerror(errno));
+  const int synced = ::fsync(fd);
+  const int sync_errno = errno;
+  ::close(fd);
+  FSLAM_CHECK(synced == 0, "cannot flush '", path.string(), "' to disk: ", std::strerror(sync_errno));
 }
 
 }  // namespace
@@ -46,10 +52,13 @@ void write_atomic_with(const std::filesystem::path& path,
 void write_file_atomic(const std::filesystem::path& path, const std::string& contents) {
   write_atomic_with(path, [&](const std::filesystem::path& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    FSLAM_CHECK(out.good(), "cannot open '", tmp.string(), "' for writing");
+    FSLAM_CHECK(out.good(), "cannot open '", tmp.string(), "' for writing: ", std::strerror(errno));
+    errno = 0;
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.flush();
-    FSLAM_CHECK(out.good(), "write to '", tmp.string(), "' failed (disk full?)");
+    FSLAM_CHECK(out.good(), "writing ", contents.size(), " bytes to '", tmp.string(), "' failed: ",
+                errno != 0 ? std::strerror(errno) : "stream error", " (disk full?); '", path.string(),
+                "' is unchanged");
   });
 }
 

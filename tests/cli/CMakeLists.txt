@@ -1,6 +1,6 @@
 # End-to-end checks of the fslam program (exit codes and messages), one CTest entry per case.
 foreach(case help unknown_subcommand view_and_export_map version config_unknown_key config_malformed config_missing_file config_resolved train_bad_config train_nproc train_worker_killed train_sigkill_resume export_errors
-             slam_live_and_signal bad_log_level bench_slam bench_slam_bad_options)
+             slam_live_and_signal write_fails_when_the_disk_is_full bad_log_level bench_slam bench_slam_bad_options)
   add_test(NAME cli.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:fslam> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS unit)
 endforeach()

@@ -88,9 +88,15 @@ PY
     ;;
   version)
     out=$("$FSLAM" version) || exit 1
-    for field in "fslam " "LibTorch " "CUDA kernels compiled in:" "CUDA device present:" "intra-op threads:"; do
+    for field in "fslam " "LibTorch " "LibTorch at run time: " "numpy " "evo " "CUDA kernels compiled in:" \
+                 "CUDA device present:" "intra-op threads:"; do
       grep -qF "$field" <<<"$out" || { echo "missing '$field' in: $out"; exit 1; }
     done
+    # The wheel's LibTorch: the one at run time is the one compiled against (setup.sh's pin).
+    compiled=$(sed -n 's/^LibTorch \([0-9.]*\) (compiled against)$/\1/p' <<<"$out")
+    [ -n "$compiled" ] || { echo "no compiled-against LibTorch version in: $out"; exit 1; }
+    grep -q "^LibTorch at run time: $compiled" <<<"$out" || grep -q "^LibTorch at run time: unknown" <<<"$out" \
+      || { echo "run-time LibTorch differs from $compiled: $out"; exit 1; }
     ;;
   config_unknown_key)
     printf 'runtime:\n  thread: 2\n' >"$TMP/bad.yaml"
@@ -223,6 +229,23 @@ PY
     poses=$(grep -vc '^#' "$TMP/run/trajectory.txt")
     [ "$poses" -gt 0 ] && [ "$poses" -lt 400 ] || { echo "trajectory.txt has $poses poses"; exit 1; }
     echo "ok: interrupted after $poses of 400 frames, outputs written"
+    ;;
+  write_fails_when_the_disk_is_full)
+    # A result write that runs out of space (here the file-size limit, ulimit -f 8 KiB, with SIGXFSZ ignored so that
+    # the write returns EFBIG as it would ENOSPC) is an error naming the file; the previous file stays and no
+    # temporary is left. The ATE plot is a PNG of tens of KiB.
+    root=$(cd "$(dirname "$0")/../.." && pwd)
+    pairs=${FSLAM_SHARED_DIR:-$root/../shared}/data/trajectories
+    [ -d "$pairs" ] || { echo "no shared trajectories in $pairs"; exit 1; }
+    echo "old plot" >"$TMP/ate.png"
+    out=$( (trap '' XFSZ; ulimit -f 8; "$FSLAM" evaluate-traj "$pairs/freiburg1_xyz-groundtruth.txt" \
+      "$pairs/freiburg1_xyz-ORB_kf_mono.txt" --plot "$TMP/ate.png") 2>&1) && { echo "plot past the limit: $out"; exit 1; }
+    grep -q "ate.png" <<<"$out" && grep -qi "file too large\|no space" <<<"$out" || { echo "unclear: $out"; exit 1; }
+    [ "$(cat "$TMP/ate.png")" = "old plot" ] || { echo "the previous plot changed: $out"; exit 1; }
+    [ "$(find "$TMP" -name '.ate.png.tmp.*' | wc -l)" -eq 0 ] || { echo "a temporary file was left"; exit 1; }
+    "$FSLAM" evaluate-traj "$pairs/freiburg1_xyz-groundtruth.txt" "$pairs/freiburg1_xyz-ORB_kf_mono.txt" \
+      --plot "$TMP/ate.png" >/dev/null && [ "$(head -c 4 "$TMP/ate.png" | tail -c 3)" = "PNG" ] || exit 1
+    echo "ok: $(tail -n 1 <<<"$out")"
     ;;
   bad_log_level)
     expect_failure "loud" "$FSLAM" --log-level loud version
