@@ -216,6 +216,7 @@ function keyframe_drawable() {
 let keyframes = keyframe_drawable();
 
 $('title').textContent = data.title;
+document.title = 'fslam viewer: ' + data.title;
 $('counts').textContent = points.length / 3 + ' of ' + data.points_total + ' points shown, ' + frame_count +
     ' frames, ' + data.keyframes.length + ' keyframes' + (ground_truth.length ? ', ground truth (Sim(3)-aligned)' : '');
 const frame_slider = $('frame');

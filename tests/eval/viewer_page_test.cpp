@@ -159,6 +159,7 @@ TEST(ViewerPage, RendersTheKnownSceneInHeadlessChromium) {
   EXPECT_NE(dom.find("data-status=\"rendered\""), std::string::npos) << dom.substr(0, 2000);
   EXPECT_NE(dom.find("<pre id=\"errors\"></pre>"), std::string::npos) << dom.substr(dom.find("id=\"errors\""), 500);
   EXPECT_NE(dom.find("1331 of 1331 points shown, 2 frames, 2 keyframes"), std::string::npos);
+  EXPECT_NE(dom.find("<title>fslam viewer: run</title>"), std::string::npos);  // the directory's name
   ASSERT_EQ(std::system((browser + "--screenshot=" + (dir / "shot.png").string() + " " + url + " >" +
                          (dir / "shot.log").string() + " 2>&1")
                             .c_str()),
