@@ -3,6 +3,8 @@
 #include <ATen/ATen.h>
 #include <c10/core/GradMode.h>
 
+#include <algorithm>
+
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/corr/alt_corr_block.h"
 #include "fslam/corr/corr_block.h"
@@ -120,9 +122,13 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   state.jj = upload(update.jj.to(at::kLong), device_);
   const int64_t h = state.disps.size(2), w = state.disps.size(3);
   // Edges without a state start from their frame's context, a full mask and the induced coordinates (what step()
-  // does for a graph that is new as a whole).
-  const at::Tensor coords = geom::project_edges(state.poses, state.disps, state.intrinsics, state.ii, state.jj, false)
-                                .coords[0];
+  // does for a graph that is new as a whole). The projection is made only when an edge needs it: its argument
+  // checks read the indices back from the device.
+  const bool any_fresh = std::any_of(update.edge_states.begin(), update.edge_states.end(),
+                                     [](const EdgeFlowState* s) { return s == nullptr || !s->hidden.defined(); });
+  const at::Tensor coords =
+      any_fresh ? geom::project_edges(state.poses, state.disps, state.intrinsics, state.ii, state.jj, false).coords[0]
+                : at::Tensor();
   const at::Tensor ii_host = update.ii.to(at::kLong).contiguous();
   const int64_t* source_frame = ii_host.data_ptr<int64_t>();
   std::vector<at::Tensor> hidden, mask, target;
