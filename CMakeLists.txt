@@ -16,6 +16,7 @@ option(FSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FSLAM_CORE_ONLY "Build only the core layers (geom, corr, ba, net) and their tests: LibTorch + Eigen" OFF)
 option(FSLAM_USE_PCH "Use precompiled headers" ON)
 set(FSLAM_CUDA_ARCHITECTURES "80;90" CACHE STRING "CUDA architectures of the kernels")
+option(FSLAM_PYTHON_BINDINGS "Build the Python module fslam when FSLAM_PYTHON and its headers are found" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -27,9 +28,18 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(FslamDependencies)
 include(FslamTargets)
 
+# The Python module links the static layer libraries into a shared object, which needs position-independent code
+# (-fPIE, Debian's default, rejects e.g. thread_local variables there); every target gets it so the PCH stays shared,
+# without symbol interposition so that the code is inlined as under -fPIE.
+if(FSLAM_PYTHON_BINDINGS AND NOT FSLAM_CORE_ONLY)
+  add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:-fPIC;-fno-semantic-interposition>")
+endif()
 add_subdirectory(csrc)
 include(FslamInstall)
 if(FSLAM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(FSLAM_PYTHON_BINDINGS AND NOT FSLAM_CORE_ONLY)
+  add_subdirectory(python)
 endif()

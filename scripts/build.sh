@@ -27,3 +27,12 @@ elif [ $# -gt 0 ]; then
   cmake "$BUILD_DIR" "$@"
 fi
 cmake --build "$BUILD_DIR" -j "$JOBS"
+
+# `import fslam` in the venv imports the default build's module (python/CMakeLists.txt): a .pth file in its
+# site-packages names the package's directory. Other build directories: PYTHONPATH=BUILD_DIR/python (docs/python.md).
+BUILD_ABS=$(cd "$BUILD_DIR" && pwd)
+if [ "$BUILD_ABS" = "$ROOT/build" ] && [ -f "$BUILD_ABS/python/fslam/__init__.py" ] && [ -x "$FSLAM_VENV/bin/python" ]
+then
+  SITE=$("$FSLAM_VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')
+  echo "$BUILD_ABS/python" >"$SITE/fslam-build.pth"
+fi

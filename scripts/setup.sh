@@ -13,7 +13,7 @@ mkdir -p "$STAMP_DIR"
 
 APT_PACKAGES=(cmake g++ ninja-build ccache pkg-config libeigen3-dev libopencv-core-dev libopencv-imgproc-dev
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev googletest
-  libgtest-dev python3-venv libgloo-dev)
+  libgtest-dev python3-venv python3-dev libgloo-dev)
 [ "$FSLAM_TORCH" = debian ] && APT_PACKAGES+=(libtorch-dev)
 # Headless Chromium (with its own ANGLE and SwiftShader: software WebGL) for the viewer page's browser test.
 APT_PACKAGES+=(chromium)
@@ -44,13 +44,16 @@ VPY="$FSLAM_VENV/bin/python"
 FSLAM_TORCH_VERSION=${FSLAM_TORCH_VERSION:-2.15.0}
 FSLAM_NUMPY_VERSION=${FSLAM_NUMPY_VERSION:-2.4.6}
 FSLAM_EVO_VERSION=${FSLAM_EVO_VERSION:-1.38.1}
-PIP_PACKAGES=("numpy==$FSLAM_NUMPY_VERSION" "evo==$FSLAM_EVO_VERSION")
+FSLAM_PYTEST_VERSION=${FSLAM_PYTEST_VERSION:-9.2.0}  # runs the Python module's tests (python/tests)
+PIP_PACKAGES=("numpy==$FSLAM_NUMPY_VERSION" "evo==$FSLAM_EVO_VERSION" "pytest==$FSLAM_PYTEST_VERSION")
 [ "$FSLAM_TORCH" = pypi ] && PIP_PACKAGES=("torch==$FSLAM_TORCH_VERSION" "${PIP_PACKAGES[@]}")
-if ! "$VPY" - "$FSLAM_TORCH" "$FSLAM_TORCH_VERSION" "$FSLAM_NUMPY_VERSION" "$FSLAM_EVO_VERSION" 2>/dev/null <<'PY'
+if ! "$VPY" - "$FSLAM_TORCH" "$FSLAM_TORCH_VERSION" "$FSLAM_NUMPY_VERSION" "$FSLAM_EVO_VERSION" \
+    "$FSLAM_PYTEST_VERSION" 2>/dev/null <<'PY'
 import sys
-kind, torch_version, numpy_version, evo_version = sys.argv[1:5]
-import numpy, evo
+kind, torch_version, numpy_version, evo_version, pytest_version = sys.argv[1:6]
+import numpy, evo, pytest
 ok = numpy.__version__ == numpy_version and evo.__version__.lstrip("v") == evo_version
+ok = ok and pytest.__version__ == pytest_version
 if kind == "pypi":
     import torch
     ok = ok and torch.__version__.split("+")[0] == torch_version
@@ -61,7 +64,8 @@ then
   "$VPY" -m pip install -q --upgrade pip
   "$VPY" -m pip install -q "${PIP_PACKAGES[@]}"
 else
-  echo "[setup] pip: torch $FSLAM_TORCH_VERSION, numpy $FSLAM_NUMPY_VERSION, evo $FSLAM_EVO_VERSION present in $FSLAM_VENV"
+  echo "[setup] pip: torch $FSLAM_TORCH_VERSION, numpy $FSLAM_NUMPY_VERSION, evo $FSLAM_EVO_VERSION," \
+    "pytest $FSLAM_PYTEST_VERSION present in $FSLAM_VENV"
 fi
 # The versions installed, recorded beside the environment (a configured build also prints them: fslam version).
 "$VPY" - "$FSLAM_VENV/fslam-toolchain.txt" <<'PY'

@@ -32,6 +32,7 @@ fslam_setup_target(fslam_slam_bench)
 if(NOT FSLAM_CORE_ONLY)
   fslam_add_library(NAME fslam_slam
     SOURCES
+      flow_source_factory.cpp
       slam_config.cpp
       slam_outputs.cpp
       slam_run.cpp
