@@ -3,6 +3,8 @@
 #include <ATen/ATen.h>
 #include <ATen/CPUGeneratorImpl.h>
 #include <ATen/Parallel.h>
+#include <ATen/detail/CUDAHooksInterface.h>
+#include <c10/core/DeviceGuard.h>
 
 #include <algorithm>
 #include <chrono>
@@ -225,6 +227,9 @@ void SlamBenchOptions::check() const {
   const c10::Device parsed(device);
   if (parsed.is_cuda()) {
     FSLAM_CHECK(at::hasCUDA(), "slam benchmark: device ", device, " asked for, but no CUDA device is present");
+    const int count = at::detail::getCUDAHooks().getNumGPUs();
+    FSLAM_CHECK(!parsed.has_index() || parsed.index() < count, "slam benchmark: device ", device, " asked for, but ",
+                count, " CUDA devices are present");
   }
   const int64_t multiple = prior ? 64 : 8;
   FSLAM_CHECK(height > 0 && width > 0 && height % multiple == 0 && width % multiple == 0,
@@ -245,6 +250,8 @@ void SlamBenchOptions::check() const {
 SlamBenchResult run_slam_benchmark(const SlamBenchOptions& o) {
   o.check();
   const c10::Device device(o.device);
+  // cuda:N: kernels that take the current device's stream run on N too.
+  const c10::DeviceGuard device_guard(device);
   SlamBenchResult result;
   result.device_name = device.str();
   result.threads = at::get_num_threads();
