@@ -54,7 +54,8 @@ std::string format_camera_line(const SlamKeyframe& k) {
 
 }  // namespace
 
-SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result, const PointCloudOptions& cloud) {
+SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result, const PointCloudOptions& cloud,
+                                   const KeyframeImageSource& keyframe_image) {
   SlamOutputFiles files;
   for (const char* sub : {"depth", "keyframes"}) {
     std::error_code error;
@@ -80,7 +81,7 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     files.written.push_back(npy);
     files.written.push_back(png);
     const fs::path image = dir / "keyframes" / (std::string(stem) + ".png");
-    write_colour_png(image, k.colour);
+    write_colour_png(image, keyframe_image ? keyframe_image(k.frame_index) : k.colour);
     files.written.push_back(image);
   }
   std::string cameras;

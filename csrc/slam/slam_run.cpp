@@ -107,7 +107,10 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
   }
   FSLAM_CHECK(frames > 0, input.name(), ": no frames");
   const SlamResult result = system.finish([&input](int64_t index) { return input.read(index); });
-  const SlamOutputFiles outputs = write_slam_outputs(options.output, result);
+  // The keyframes' images at the working resolution where the input can be read again (a live stream keeps none).
+  KeyframeImageSource keyframe_image;
+  if (input.replayable()) keyframe_image = [&input](int64_t index) { return input.read(index).image; };
+  const SlamOutputFiles outputs = write_slam_outputs(options.output, result, {}, keyframe_image);
   summary.files.written.insert(summary.files.written.end(), outputs.written.begin(), outputs.written.end());
   summary.files.cloud_points = outputs.cloud_points;
   summary.stats = result.stats;

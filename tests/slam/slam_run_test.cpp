@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "fslam/slam/oracle_flow_source.h"
 #include "fslam/util/check.h"
@@ -70,6 +71,22 @@ TEST(SlamRun, RunsALoopReportingEveryFrameAndWritesItsOutputs) {
   for (const char* name : {"config.yaml", "trajectory.txt", "keyframes.txt", "stats.json", "trajectory.png"}) {
     EXPECT_TRUE(std::filesystem::exists(options.output / name)) << name;
   }
+  // The keyframe images are the frames read again at the working resolution, not the 1/8 grid's colours.
+  int64_t images = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(options.output / "keyframes")) {
+    if (entry.path().extension() != ".png") continue;
+    const cv::Mat image = cv::imread(entry.path().string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << entry.path();
+    EXPECT_EQ(image.rows, short_loop().height) << entry.path();
+    EXPECT_EQ(image.cols, short_loop().width) << entry.path();
+    const int64_t index = std::stoll(entry.path().stem().string());
+    const data::Frame frame = RenderedLoop(short_loop(), 48).read(index);
+    const at::Tensor expected = frame.image.permute({1, 2, 0}).flip({2}).contiguous();  // RGB → BGR
+    const at::Tensor found = at::from_blob(image.data, {image.rows, image.cols, 3}, at::kByte);
+    EXPECT_TRUE(found.equal(expected)) << entry.path();
+    ++images;
+  }
+  EXPECT_EQ(images, summary.stats.keyframes);
 }
 
 TEST(SlamRun, TheStopFlagEndsTheInputAndTheRunFinishesWithTheFramesSoFar) {

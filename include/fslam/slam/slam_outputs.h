@@ -3,7 +3,8 @@
 //   keyframes.txt    the keyframes, TUM, camera→world
 //   depth/NNNNNN.npy keyframe inverse depth on the grid [h, w] float32 (NNNNNN: the keyframe's frame index)
 //   depth/NNNNNN.png the same, colourised (io/depth_image.h)
-//   keyframes/NNNNNN.png  the keyframe's colour on the grid [h, w], RGB (what the viewer and the map exports show)
+//   keyframes/NNNNNN.png  the keyframe's image, RGB (what the viewer and the map exports show): at the working
+//                         resolution when the frames can be read again (keyframe_image), else its grid colour
 //   keyframes/cameras.txt "frame_index fx fy cx cy width height" per keyframe, in keyframes.txt's order: the pinhole
 //                         intrinsics at the working resolution (the grid's times 8; pixel centres at integers)
 //   cloud.ply        keyframe points that agree across neighbouring keyframes, coloured (point_cloud.h)
@@ -11,6 +12,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -27,7 +29,11 @@ struct SlamOutputFiles {
   int64_t cloud_points = 0;
 };
 
+// A keyframe's image [3, H, W] uint8 at the working resolution, by its frame index (a dataset sequence read again).
+using KeyframeImageSource = std::function<at::Tensor(int64_t frame_index)>;
+
 SlamOutputFiles write_slam_outputs(const std::filesystem::path& dir, const SlamResult& result,
-                                   const PointCloudOptions& cloud = {});
+                                   const PointCloudOptions& cloud = {},
+                                   const KeyframeImageSource& keyframe_image = {});
 
 }  // namespace fslam::slam
