@@ -73,8 +73,7 @@ Array vector_array(const std::vector<double>& values) {
 }  // namespace
 
 void bind_eval(py::module_& m) {
-  py::class_<eval::Trajectory>(m, "Trajectory",
-                               "Stamped camera→world poses in float64 (the TUM file convention).")
+  py::class_<eval::Trajectory>(m, "Trajectory", "Stamped camera→world poses in float64 (the TUM file convention).")
       .def(py::init(&trajectory_from_arrays), py::arg("timestamps"), py::arg("poses"),
            "timestamps [N] seconds (empty: none, paired by index), poses [N, 7] camera→world "
            "tx ty tz qx qy qz qw (quaternions are normalised).")
@@ -112,19 +111,28 @@ void bind_eval(py::module_& m) {
       .def_property_readonly("pairs", [](const eval::AteResult& r) { return r.pairs.size(); })
       .def_property_readonly("alignment", [](const eval::AteResult& r) { return eval::to_string(r.alignment); })
       .def_property_readonly("association", [](const eval::AteResult& r) { return eval::to_string(r.association); })
-      .def_property_readonly("scale", [](const eval::AteResult& r) { return r.transform.scale; },
-                             "Sim(3)/scale alignment's scale (1 otherwise)")
-      .def_property_readonly("rotation", [](const eval::AteResult& r) {
-        Array out({py::ssize_t{3}, py::ssize_t{3}});
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) out.mutable_at(i, j) = r.transform.rotation(i, j);
-        return out;
-      }, "[3, 3] rotation of the alignment (estimate → reference)")
-      .def_property_readonly("translation", [](const eval::AteResult& r) {
-        return vector_array({r.transform.translation.x(), r.transform.translation.y(), r.transform.translation.z()});
-      }, "[3] translation of the alignment")
-      .def_property_readonly("errors", [](const eval::AteResult& r) { return vector_array(r.errors); },
-                             "[pairs] translation error per pair, metres")
+      .def_property_readonly(
+          "scale", [](const eval::AteResult& r) { return r.transform.scale; },
+          "Sim(3)/scale alignment's scale (1 otherwise)")
+      .def_property_readonly(
+          "rotation",
+          [](const eval::AteResult& r) {
+            Array out({py::ssize_t{3}, py::ssize_t{3}});
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 3; ++j) out.mutable_at(i, j) = r.transform.rotation(i, j);
+            return out;
+          },
+          "[3, 3] rotation of the alignment (estimate → reference)")
+      .def_property_readonly(
+          "translation",
+          [](const eval::AteResult& r) {
+            return vector_array(
+                {r.transform.translation.x(), r.transform.translation.y(), r.transform.translation.z()});
+          },
+          "[3] translation of the alignment")
+      .def_property_readonly(
+          "errors", [](const eval::AteResult& r) { return vector_array(r.errors); },
+          "[pairs] translation error per pair, metres")
       .def_property_readonly("ref_indices", [](const eval::AteResult& r) { return r.pairs.ref_indices; })
       .def_property_readonly("est_indices", [](const eval::AteResult& r) { return r.pairs.est_indices; })
       .def_property_readonly("rmse", [](const eval::AteResult& r) { return r.stats.rmse; })
@@ -134,11 +142,14 @@ void bind_eval(py::module_& m) {
       .def_property_readonly("min", [](const eval::AteResult& r) { return r.stats.min; })
       .def_property_readonly("max", [](const eval::AteResult& r) { return r.stats.max; })
       .def_property_readonly("sse", [](const eval::AteResult& r) { return r.stats.sse; })
-      .def_property_readonly("stats", [](const eval::AteResult& r) {
-        py::dict stats;
-        for (const auto& [name, value] : r.stats.named()) stats[py::str(name)] = value;
-        return stats;
-      }, "{'rmse', 'mean', 'median', 'std', 'min', 'max', 'sse'} in metres")
+      .def_property_readonly(
+          "stats",
+          [](const eval::AteResult& r) {
+            py::dict stats;
+            for (const auto& [name, value] : r.stats.named()) stats[py::str(name)] = value;
+            return stats;
+          },
+          "{'rmse', 'mean', 'median', 'std', 'min', 'max', 'sse'} in metres")
       .def("report", &eval::format_ate_report, "the text `fslam evaluate-traj` prints")
       .def("json", &eval::format_ate_json, "the JSON `fslam evaluate-traj --json` prints")
       .def("__repr__", [](const eval::AteResult& r) {

@@ -35,8 +35,8 @@ class PriorBranch {
     options.attention = attention;
     branch_ = std::make_shared<net::prior::PriorBranch>(options);
     if (weights && !weights->is_none()) {
-      net::prior::load_prior_weights(*branch_, py::str(py::module_::import("os").attr("fspath")(*weights))
-                                                    .cast<std::string>());
+      net::prior::load_prior_weights(*branch_,
+                                     py::str(py::module_::import("os").attr("fspath")(*weights)).cast<std::string>());
     }
     branch_->to(slam::inference_device(device));
   }

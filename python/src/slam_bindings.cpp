@@ -108,10 +108,9 @@ struct RunResult {
     if (!cloud) {
       FSLAM_CHECK(result.keyframes.size() >= 2, "a point cloud needs two keyframes, the run has ",
                   result.keyframes.size());
-      cloud = slam::filtered_point_cloud(keyframe_stack(&slam::SlamKeyframe::cam_from_world).to(at::kFloat),
-                                         keyframe_stack(&slam::SlamKeyframe::disp),
-                                         keyframe_stack(&slam::SlamKeyframe::intrinsics),
-                                         keyframe_stack(&slam::SlamKeyframe::colour));
+      cloud = slam::filtered_point_cloud(
+          keyframe_stack(&slam::SlamKeyframe::cam_from_world).to(at::kFloat), keyframe_stack(&slam::SlamKeyframe::disp),
+          keyframe_stack(&slam::SlamKeyframe::intrinsics), keyframe_stack(&slam::SlamKeyframe::colour));
     }
     return *cloud;
   }
@@ -133,12 +132,11 @@ class Slam {
        const std::vector<std::string>& overrides)
       : config_(resolve_slam_config(config_file, device ? with_device(overrides, *device) : overrides)),
         options_(slam::slam_options_from_config(config_)),
-        source_(slam::make_flow_source(flow_source,
-                                       weights && !weights->is_none() ? path_string(*weights) : std::string(),
-                                       config_)) {
+        source_(slam::make_flow_source(
+            flow_source, weights && !weights->is_none() ? path_string(*weights) : std::string(), config_)) {
     if (options_.filler.mode == slam::FillerMode::kAuto) options_.filler.mode = slam::FillerMode::kFinal;
-    FSLAM_CHECK(options_.track_stride == 1 || options_.filler.mode == slam::FillerMode::kFinal,
-                "slam.track_stride ", options_.track_stride,
+    FSLAM_CHECK(options_.track_stride == 1 || options_.filler.mode == slam::FillerMode::kFinal, "slam.track_stride ",
+                options_.track_stride,
                 " poses the untracked frames with the final filler, which filler.mode online disables");
   }
 
@@ -152,9 +150,9 @@ class Slam {
     frame.intrinsics = intrinsics_argument(intrinsics);
     if (!depth.is_none()) {
       frame.depth = as_tensor(depth, "depth").to(at::kCPU, at::kFloat).clone(at::MemoryFormat::Contiguous);
-      FSLAM_CHECK(frame.depth->dim() == 2 && frame.depth->size(0) == frame.height() &&
-                      frame.depth->size(1) == frame.width(),
-                  "depth must be [H, W] = [", frame.height(), ", ", frame.width(), "], got ", frame.depth->sizes());
+      FSLAM_CHECK(
+          frame.depth->dim() == 2 && frame.depth->size(0) == frame.height() && frame.depth->size(1) == frame.width(),
+          "depth must be [H, W] = [", frame.height(), ", ", frame.width(), "], got ", frame.depth->sizes());
     }
     if (!pose.is_none()) {
       frame.cam_from_world = as_tensor(pose, "pose").to(at::kCPU, at::kDouble).clone(at::MemoryFormat::Contiguous);
@@ -167,8 +165,8 @@ class Slam {
       height_ = frame.height();
       width_ = frame.width();
     }
-    FSLAM_CHECK(frame.height() == height_ && frame.width() == width_, "image is ", frame.height(), "x",
-                frame.width(), " but the run's first frame was ", height_, "x", width_);
+    FSLAM_CHECK(frame.height() == height_ && frame.width() == width_, "image is ", frame.height(), "x", frame.width(),
+                " but the run's first frame was ", height_, "x", width_);
     ++tracked_;
     if (options_.filler.mode == slam::FillerMode::kFinal) kept_.push_back(frame);
     if ((tracked_ - 1) % options_.track_stride != 0) {
@@ -243,42 +241,57 @@ void bind_slam(py::module_& m) {
   py::class_<RunResult, std::shared_ptr<RunResult>>(m, "SlamResult", "What fslam.Slam.finish() returns.")
       .def_property_readonly("trajectory", &RunResult::trajectory,
                              "every frame's pose as a fslam.Trajectory (camera→world, as trajectory.txt)")
-      .def_property_readonly("timestamps", [](const RunResult& r) {
-        std::vector<double> stamps;
-        for (const slam::FramePose& p : r.result.frames) stamps.push_back(p.timestamp);
-        return at::tensor(stamps, at::kDouble);
-      }, "[N] float64 every frame's timestamp")
-      .def_property_readonly("poses", [](const RunResult& r) {
-        std::vector<at::Tensor> poses;
-        for (const slam::FramePose& p : r.result.frames) poses.push_back(p.cam_from_world.to(at::kCPU));
-        FSLAM_CHECK(!poses.empty(), "the run posed no frame");
-        return at::stack(poses);
-      }, "[N, 7] float64 every frame's world→camera pose (the library's convention)")
-      .def_property_readonly("is_keyframe", [](const RunResult& r) {
-        std::vector<uint8_t> flags;
-        for (const slam::FramePose& p : r.result.frames) flags.push_back(p.keyframe ? 1 : 0);
-        return at::tensor(flags, at::kByte).to(at::kBool);
-      }, "[N] bool")
-      .def_property_readonly("keyframes", [](const RunResult& r) { return r.result.keyframes; },
-                             "list of fslam.Keyframe (tensors shared with the result, not copied)")
-      .def_property_readonly("keyframe_poses", [](const RunResult& r) {
-        return r.keyframe_stack(&slam::SlamKeyframe::cam_from_world);
-      }, "[K, 7] float64 world→camera")
-      .def_property_readonly("keyframe_disps", [](const RunResult& r) {
-        return r.keyframe_stack(&slam::SlamKeyframe::disp);
-      }, "[K, h, w] float32 inverse depth on the grid")
-      .def_property_readonly("keyframe_intrinsics", [](const RunResult& r) {
-        return r.keyframe_stack(&slam::SlamKeyframe::intrinsics);
-      }, "[K, 4] float32 grid intrinsics (the working resolution's / 8)")
-      .def_property_readonly("point_cloud", [](RunResult& r) {
-        const slam::PointCloud& cloud = r.point_cloud();
-        return py::make_tuple(cloud.points, cloud.colors);
-      }, "(points [P, 3] float32 world, colours [P, 3] uint8): the points of cloud.ply")
-      .def_property_readonly("stats", [](const RunResult& r) {
-        return py::module_::import("json").attr("loads")(r.result.stats.to_json());
-      }, "the run statistics of stats.json, as a dict")
-      .def_property_readonly("complete", [](const RunResult& r) { return r.result.complete; },
-                             "False when the keyframe buffer filled up (stats['message'] says why)")
+      .def_property_readonly(
+          "timestamps",
+          [](const RunResult& r) {
+            std::vector<double> stamps;
+            for (const slam::FramePose& p : r.result.frames) stamps.push_back(p.timestamp);
+            return at::tensor(stamps, at::kDouble);
+          },
+          "[N] float64 every frame's timestamp")
+      .def_property_readonly(
+          "poses",
+          [](const RunResult& r) {
+            std::vector<at::Tensor> poses;
+            for (const slam::FramePose& p : r.result.frames) poses.push_back(p.cam_from_world.to(at::kCPU));
+            FSLAM_CHECK(!poses.empty(), "the run posed no frame");
+            return at::stack(poses);
+          },
+          "[N, 7] float64 every frame's world→camera pose (the library's convention)")
+      .def_property_readonly(
+          "is_keyframe",
+          [](const RunResult& r) {
+            std::vector<uint8_t> flags;
+            for (const slam::FramePose& p : r.result.frames) flags.push_back(p.keyframe ? 1 : 0);
+            return at::tensor(flags, at::kByte).to(at::kBool);
+          },
+          "[N] bool")
+      .def_property_readonly(
+          "keyframes", [](const RunResult& r) { return r.result.keyframes; },
+          "list of fslam.Keyframe (tensors shared with the result, not copied)")
+      .def_property_readonly(
+          "keyframe_poses", [](const RunResult& r) { return r.keyframe_stack(&slam::SlamKeyframe::cam_from_world); },
+          "[K, 7] float64 world→camera")
+      .def_property_readonly(
+          "keyframe_disps", [](const RunResult& r) { return r.keyframe_stack(&slam::SlamKeyframe::disp); },
+          "[K, h, w] float32 inverse depth on the grid")
+      .def_property_readonly(
+          "keyframe_intrinsics", [](const RunResult& r) { return r.keyframe_stack(&slam::SlamKeyframe::intrinsics); },
+          "[K, 4] float32 grid intrinsics (the working resolution's / 8)")
+      .def_property_readonly(
+          "point_cloud",
+          [](RunResult& r) {
+            const slam::PointCloud& cloud = r.point_cloud();
+            return py::make_tuple(cloud.points, cloud.colors);
+          },
+          "(points [P, 3] float32 world, colours [P, 3] uint8): the points of cloud.ply")
+      .def_property_readonly(
+          "stats",
+          [](const RunResult& r) { return py::module_::import("json").attr("loads")(r.result.stats.to_json()); },
+          "the run statistics of stats.json, as a dict")
+      .def_property_readonly(
+          "complete", [](const RunResult& r) { return r.result.complete; },
+          "False when the keyframe buffer filled up (stats['message'] says why)")
       .def("save", &RunResult::save, py::arg("dir"),
            "Writes config.yaml and the files of `fslam slam` (trajectory.txt, keyframes.txt, depth/, keyframes/, "
            "cloud.ply, stats.json) into dir; returns their paths.")
@@ -313,12 +326,15 @@ tx ty tz qx qy qz qw (the oracle's ground truth). Inputs are copied.)")
   py::class_<data::Sequence, std::shared_ptr<data::Sequence>>(m, "Sequence",
                                                               "A dataset sequence read frame by frame (lazily).")
       .def("__len__", &data::Sequence::size)
-      .def("__getitem__", [](data::Sequence& s, int64_t index) {
-        if (index < 0) index += s.size();
-        if (index < 0 || index >= s.size()) throw py::index_error("frame index out of range");
-        return frame_dict(s.read(index));
-      }, "dict(image [3, H, W] uint8, timestamp, intrinsics [4] float64, depth [H, W] float32 | None, "
-         "pose [7] float64 world→camera | None): the arguments of Slam.track")
+      .def(
+          "__getitem__",
+          [](data::Sequence& s, int64_t index) {
+            if (index < 0) index += s.size();
+            if (index < 0 || index >= s.size()) throw py::index_error("frame index out of range");
+            return frame_dict(s.read(index));
+          },
+          "dict(image [3, H, W] uint8, timestamp, intrinsics [4] float64, depth [H, W] float32 | None, "
+          "pose [7] float64 world→camera | None): the arguments of Slam.track")
       .def_property_readonly("name", &data::Sequence::name)
       .def_property_readonly("height", &data::Sequence::height)
       .def_property_readonly("width", &data::Sequence::width);
