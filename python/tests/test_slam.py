@@ -105,3 +105,14 @@ def test_sequence_frames(synth_sequence):
     assert frame["intrinsics"].tolist() == pytest.approx([64.0, 64.0, 64.0, 48.0])
     with pytest.raises(IndexError):
         frames[len(frames)]
+
+
+@pytest.mark.parametrize("extra", [["filler.mode=online"], ["slam.track_stride=2"]])
+def test_filler_modes_and_stride_equal_cli(tmp_path, fslam_cli, synth_sequence, extra):
+    overrides = SLAM_OVERRIDES + extra
+    fslam_cli("slam", "--config", SLAM_CONFIG, "--dataset", "tartanair", "--input", synth_sequence, "--flow-source",
+              "oracle", "--output", tmp_path / "cli", *overrides)
+    slam, result = run_module(synth_sequence, overrides=overrides)
+    slam.save(tmp_path / "module")
+    assert_same_outputs(tmp_path / "cli", tmp_path / "module")
+    assert len(result) == 30
