@@ -7,6 +7,7 @@
 // finish() reads the non-keyframes again; filler.mode=online keeps none.
 #include <ATen/ATen.h>
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -85,6 +86,9 @@ struct RunResult {
   slam::SlamResult result;
   std::string config_yaml;
   std::optional<slam::PointCloud> cloud;
+  // The keyframes' working-resolution images by frame index, for keyframes/NNNNNN.png as the CLI writes them from a
+  // sequence; empty with filler.mode online (no frame is kept), when the grid colours are written instead.
+  std::map<int64_t, at::Tensor> keyframe_images;
 
   eval::Trajectory trajectory() const {
     eval::Trajectory t;
@@ -120,7 +124,11 @@ struct RunResult {
     fs::create_directories(output);
     io::write_file_atomic(output / "config.yaml", config_yaml);
     std::vector<std::string> written{(output / "config.yaml").string()};
-    for (const fs::path& p : slam::write_slam_outputs(output, result).written) written.push_back(p.string());
+    slam::KeyframeImageSource keyframe_image;
+    if (!keyframe_images.empty()) keyframe_image = [this](int64_t index) { return keyframe_images.at(index); };
+    for (const fs::path& p : slam::write_slam_outputs(output, result, {}, keyframe_image).written) {
+      written.push_back(p.string());
+    }
     return written;
   }
 };
@@ -188,6 +196,10 @@ class Slam {
       });
     }
     run->config_yaml = config_.dump();
+    if (!kept_.empty()) {
+      for (const slam::SlamKeyframe& k : run->result.keyframes)
+        run->keyframe_images[k.frame_index] = kept_[k.frame_index].image;
+    }
     kept_.clear();
     finished_ = true;
     result_ = run;

@@ -25,9 +25,13 @@ def run_module(sequence_dir, flow_source="oracle", weights=None, numpy_images=Fa
     return slam, slam.finish()
 
 
-def assert_same_outputs(cli_dir, module_dir):
+def assert_same_outputs(cli_dir, module_dir, keyframe_images=True):
     for name in OUTPUT_FILES:
         assert filecmp.cmp(cli_dir / name, module_dir / name, shallow=False), name
+    images = sorted(p.name for p in (cli_dir / "keyframes").glob("*.png"))
+    assert images == sorted(p.name for p in (module_dir / "keyframes").glob("*.png"))
+    for name in images if keyframe_images else []:
+        assert filecmp.cmp(cli_dir / "keyframes" / name, module_dir / "keyframes" / name, shallow=False), name
     depths = sorted(p.name for p in (cli_dir / "depth").glob("*.npy"))
     assert depths and depths == sorted(p.name for p in (module_dir / "depth").glob("*.npy"))
     for name in depths:
@@ -114,5 +118,6 @@ def test_filler_modes_and_stride_equal_cli(tmp_path, fslam_cli, synth_sequence, 
               "oracle", "--output", tmp_path / "cli", *overrides)
     slam, result = run_module(synth_sequence, overrides=overrides)
     slam.save(tmp_path / "module")
-    assert_same_outputs(tmp_path / "cli", tmp_path / "module")
+    # filler.mode online keeps no frame, so the module writes the keyframes' grid colours, not their images.
+    assert_same_outputs(tmp_path / "cli", tmp_path / "module", keyframe_images="filler.mode=online" not in extra)
     assert len(result) == 30
