@@ -5,7 +5,6 @@
 // trajectory.png and with --view viewer.html, fslam/eval/viewer_page.h). A run that outgrows its keyframe buffer
 // writes everything so far and exits nonzero.
 #include <spdlog/spdlog.h>
-#include <torch/cuda.h>
 
 #include <chrono>
 #include <memory>
@@ -15,9 +14,7 @@
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
 #include "fslam/eval/viewer_page.h"
-#include "fslam/io/model_file.h"
-#include "fslam/slam/network_flow_source.h"
-#include "fslam/slam/oracle_flow_source.h"
+#include "fslam/slam/flow_source_factory.h"
 #include "fslam/slam/slam_config.h"
 #include "fslam/slam/slam_run.h"
 #include "fslam/util/check.h"
@@ -47,29 +44,6 @@ std::unique_ptr<data::Sequence> open_input(const std::string& dataset, const fs:
   throw Error("--dataset must be tum, euroc, eth3d, 7scenes, tartanair, folder or video, got '" + dataset + "'");
 }
 
-c10::Device inference_device(const std::string& name) {
-  if (name == "auto") return torch::cuda::is_available() ? c10::Device(c10::kCUDA, 0) : c10::Device(c10::kCPU);
-  const c10::Device device(name);
-  FSLAM_CHECK(!device.is_cuda() || torch::cuda::is_available(), "runtime.device is ", name,
-              " but no CUDA device is present");
-  return device;
-}
-
-std::shared_ptr<slam::FlowSource> make_flow_source(const SlamCommandOptions& o, const io::Config& config) {
-  if (o.flow_source == "oracle") {
-    slam::OracleFlowOptions oracle;
-    oracle.fallback_depth = config.get_double("oracle.fallback_depth");
-    return std::make_shared<slam::OracleFlowSource>(oracle);
-  }
-  FSLAM_CHECK(o.flow_source == "network", "--flow-source must be network or oracle, got '", o.flow_source, "'");
-  FSLAM_CHECK(!o.weights.empty(), "--flow-source network needs --weights (a training checkpoint or a .fslam file)");
-  const c10::Device device = inference_device(config.get_string("runtime.device"));
-  io::LoadedModel loaded = io::load_inference_model(o.weights, device);
-  spdlog::info("slam: network from {} (step {}, {} parameters) on {}", o.weights, loaded.metadata.step,
-               loaded.parameter_count, device.str());
-  return std::make_shared<slam::NetworkFlowSource>(loaded.model, config.get_bool("network.half_features"));
-}
-
 // A dataset sequence, or a live stream (camera:N, a stream URL) when no --dataset is given.
 slam::FrameInput open_frames(const SlamCommandOptions& o, const data::ReaderOptions& reader,
                              const fs::path& calibration) {
@@ -90,7 +64,8 @@ void run_slam_command(const SlamCommandOptions& o) {
   data::ReaderOptions reader = slam::reader_options_from_config(config);
   reader.load_depth = o.flow_source == "oracle";
   slam::FrameInput input = open_frames(o, reader, config.get_string("input.calibration"));
-  std::shared_ptr<slam::FlowSource> source = make_flow_source(o, config);
+  std::shared_ptr<slam::FlowSource> source = slam::make_flow_source(o.flow_source, o.weights, config);
+  if (o.flow_source == "network") spdlog::info("slam: network from {} on {}", o.weights, source->device().str());
   const int64_t n = input.size();
   spdlog::info("slam: {} ({}, {}x{}), flow source {}, output {}", input.name(),
                n >= 0 ? std::to_string(n) + " frames" : std::string("live: Ctrl-C ends the run"), input.width(),

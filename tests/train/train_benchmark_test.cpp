@@ -37,8 +37,10 @@ TEST(TrainBenchmark, TimesEveryStageOfAStep) {
 
 TEST(TrainBenchmark, RejectsBadOptions) {
   TrainBenchOptions options;
-  options.height = 96;  // the prior needs multiples of 64
+  options.height = 100;  // the grid needs multiples of 8 (the prior pads other multiples of 8)
   EXPECT_THROW(options.check(), fslam::Error);
+  options.height = 96;
+  EXPECT_NO_THROW(options.check());
   options = TrainBenchOptions{};
   options.precisions = {"bf16"};  // CUDA only
   EXPECT_THROW(options.check(), fslam::Error);
