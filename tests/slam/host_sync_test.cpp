@@ -18,21 +18,9 @@
 namespace fslam::slam {
 namespace {
 
-std::vector<data::Frame> small_frames(int64_t count) {
-  testing::LoopPathOptions path;
-  path.loop_frames = count;
-  path.height = 64;
-  path.width = 64;
-  const data::SynthOptions s = testing::scene_options(path);
-  const data::SynthScene scene(s, 0);
-  const auto poses = testing::loop_path(scene, path);
-  std::vector<data::Frame> frames;
-  for (size_t f = 0; f < poses.size(); ++f) frames.push_back(testing::render_frame(scene, s, poses[f], f));
-  return frames;
-}
 
 TEST(HostSyncs, ANetworkUpdateReadsNothingAndTheMotionFilterReadsOnce) {
-  const std::vector<data::Frame> frames = small_frames(3);
+  const std::vector<data::Frame> frames = testing::small_loop_frames(3);
   at::manual_seed(0);
   at::set_num_threads(1);
   net::HybridFlowNet network{net::HybridFlowNetOptions{}};

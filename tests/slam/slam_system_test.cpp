@@ -33,11 +33,20 @@ bool all_finite(const SlamResult& result) {
   return true;
 }
 
+// The 64-frame oracle run (a 48-frame circle closing on itself, then 16 frames of pure rotation), made once for the
+// tests that read it.
+const testing::OracleRun& loop_with_rotation() {
+  static const testing::OracleRun run = [] {
+    LoopPathOptions path;
+    path.loop_frames = 48;
+    path.rotation_frames = 16;
+    return testing::run_oracle(path, testing::small_grid_options());
+  }();
+  return run;
+}
+
 TEST(SlamOracle, LoopWithPureRotationIsAccurateAndEveryFramePosed) {
-  LoopPathOptions path;
-  path.loop_frames = 48;
-  path.rotation_frames = 16;
-  const testing::OracleRun run = testing::run_oracle(path, testing::small_grid_options());
+  const testing::OracleRun& run = loop_with_rotation();
   const SlamResult& r = run.result;
   ASSERT_TRUE(r.complete) << r.stats.message;
   ASSERT_EQ(r.frames.size(), run.truth.size());
@@ -98,14 +107,11 @@ TEST(SlamOracle, FastPureRotationKeepsEveryFramesOrientation) {
   EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
 }
 
-// The loop's end comes back to its start: on the final map, the backend's rule (proximity edges over all keyframes,
+// The circle's end comes back to its start: on the final map, the backend's rule (proximity edges over all keyframes,
 // backend thresholds) joins keyframes further apart than the frontend's window can reach, i.e. it closes the loop.
 TEST(SlamOracle, TheBackendConnectsTheLoopsEndToItsStart) {
-  LoopPathOptions path;
-  path.loop_frames = 48;
-  path.rotation_frames = 16;
-  const SlamOptions options = testing::small_grid_options();
-  const testing::OracleRun run = testing::run_oracle(path, options);
+  const SlamOptions options = testing::small_grid_options();  // loop_with_rotation()'s
+  const testing::OracleRun& run = loop_with_rotation();
   const SlamResult& r = run.result;
   ASSERT_TRUE(r.complete) << r.stats.message;
   const int64_t n = static_cast<int64_t>(r.keyframes.size());
@@ -166,22 +172,9 @@ TEST(SlamStatic, EurocMicroSequenceDoesNotDriftAndMakesFewKeyframes) {
   EXPECT_LT(drift, 0.01);
 }
 
-// The 8 frames of a small rendered loop at 64×64 (the network tests).
-std::vector<data::Frame> small_loop_frames() {
-  LoopPathOptions path;
-  path.loop_frames = 8;
-  path.height = 64;
-  path.width = 64;
-  const data::SynthOptions s = testing::scene_options(path);
-  const data::SynthScene scene(s, 0);
-  const auto poses = testing::loop_path(scene, path);
-  std::vector<data::Frame> frames;
-  for (size_t f = 0; f < poses.size(); ++f) frames.push_back(testing::render_frame(scene, s, poses[f], f));
-  return frames;
-}
 
 TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
-  std::vector<data::Frame> frames = small_loop_frames();
+  std::vector<data::Frame> frames = testing::small_loop_frames(8);
   frames[2].image = at::zeros_like(frames[2].image);  // black
   frames[4].image = at::avg_pool2d(frames[4].image.to(at::kFloat).unsqueeze(0), 9, 1, 4)
                         .squeeze(0)
@@ -210,7 +203,7 @@ TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
 // BA, no reliability masks (seen through the stages the profiler observes); its value is the mean ‖ΔF‖ of the
 // prediction step() would start from.
 TEST(SlamNetwork, MotionFilterRunsCorrelationAndUpdateOnly) {
-  const std::vector<data::Frame> frames = small_loop_frames();
+  const std::vector<data::Frame> frames = testing::small_loop_frames(8);
   at::manual_seed(0);
   net::HybridFlowNet network{net::HybridFlowNetOptions{}};
   NetworkFlowSource source(network, false);
@@ -238,7 +231,7 @@ TEST(SlamNetwork, MotionFilterRunsCorrelationAndUpdateOnly) {
 // motion threshold no frame reaches, only the first frame becomes a keyframe; with one every frame reaches, all do
 // (the network's encoder stages counted by the profiler).
 TEST(SlamNetwork, ContextRunsForKeyframesOnlyAndTheDescriptorOncePerFrame) {
-  const std::vector<data::Frame> frames = small_loop_frames();
+  const std::vector<data::Frame> frames = testing::small_loop_frames(8);
   at::set_num_threads(1);
   for (const double threshold : {1e9, 1e-9}) {
     at::manual_seed(0);

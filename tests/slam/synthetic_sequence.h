@@ -78,6 +78,20 @@ inline data::Frame render_frame(const data::SynthScene& scene, const data::Synth
   return frame;
 }
 
+// The first `count` frames of a small rendered loop at 64×64 (the network-source tests).
+inline std::vector<data::Frame> small_loop_frames(int64_t count) {
+  LoopPathOptions path;
+  path.loop_frames = count;
+  path.height = 64;
+  path.width = 64;
+  const data::SynthOptions s = scene_options(path);
+  const data::SynthScene scene(s, 0);
+  const auto poses = loop_path(scene, path);
+  std::vector<data::Frame> frames;
+  for (size_t f = 0; f < poses.size(); ++f) frames.push_back(render_frame(scene, s, poses[f], f));
+  return frames;
+}
+
 // Camera centres (world) of world→camera poses [7].
 inline Eigen::Vector3d centre_of(const at::Tensor& cam_from_world) {
   const at::Tensor p = cam_from_world.to(at::kDouble).contiguous();
