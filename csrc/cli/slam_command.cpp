@@ -87,6 +87,7 @@ void run_slam_command(const SlamCommandOptions& o) {
       },
       stop.flag());
   const slam::SlamStats& s = summary.stats;
+  for (const std::string& reason : summary.skipped) spdlog::warn("slam: frame skipped: {}", reason);
   if (summary.interrupted) spdlog::warn("slam: stopped by a signal after {} frames; finished with those", s.frames);
   spdlog::info("slam: {} frames, {} keyframes ({} removed), {:.2f} FPS (motion filter {:.1f}, frontend {:.1f}, "
                "backend {:.1f}, filler {:.1f} s), peak RSS {:.0f} MiB",

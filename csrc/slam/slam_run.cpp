@@ -41,8 +41,14 @@ FrameInput::FrameInput(std::unique_ptr<data::LiveStream> live) : live_(std::move
 
 std::optional<data::Frame> FrameInput::next() {
   if (live_) return live_->next();
-  if (next_ >= sequence_->size()) return std::nullopt;
-  return sequence_->read(next_++);
+  while (next_ < sequence_->size()) {
+    try {
+      return sequence_->read(next_++);
+    } catch (const Error& error) {
+      skipped_.emplace_back(error.what());
+    }
+  }
+  return std::nullopt;
 }
 
 data::Frame FrameInput::read(int64_t index) {
@@ -105,7 +111,11 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
       break;
     }
   }
-  FSLAM_CHECK(frames > 0, input.name(), ": no frames");
+  summary.skipped = input.skipped();
+  FSLAM_CHECK(frames > 0, input.name(), ": no frames",
+              summary.skipped.empty() ? std::string() : " (" + std::to_string(summary.skipped.size()) +
+                                                            " could not be read, the first: " + summary.skipped[0] +
+                                                            ")");
   const SlamResult result = system.finish([&input](int64_t index) { return input.read(index); });
   // The keyframes' images at the working resolution where the input can be read again (a live stream keeps none).
   KeyframeImageSource keyframe_image;

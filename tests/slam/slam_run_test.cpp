@@ -4,9 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "fslam/slam/oracle_flow_source.h"
@@ -151,6 +153,50 @@ TEST(SlamRun, TheFinalFillerNeedsTheFramesAgain) {
   } catch (const fslam::Error& error) {
     EXPECT_NE(std::string(error.what()).find("final mode"), std::string::npos) << error.what();
   }
+}
+
+// The rendered loop with unreadable frames, as a reader reports a corrupt image: fslam::Error naming the file.
+class LoopWithBadFrames : public RenderedLoop {
+ public:
+  LoopWithBadFrames(int64_t frames, std::vector<int64_t> bad) : RenderedLoop(short_loop(), frames), bad_(bad) {}
+  data::Frame read(int64_t index) override {
+    FSLAM_CHECK(std::find(bad_.begin(), bad_.end(), index) == bad_.end(), "rgb/", index, ".png: cannot decode");
+    return RenderedLoop::read(index);
+  }
+
+ private:
+  std::vector<int64_t> bad_;
+};
+
+// A frame that cannot be read is skipped with its error kept, and the run goes on; all frames bad is an error that
+// names the first.
+TEST(SlamRun, AnUnreadableFrameIsSkippedAndNamed) {
+  at::set_num_threads(1);
+  const auto dir = fslam::testing::make_temp_dir("slam_run_bad_frame");
+  SlamRunOptions options;
+  options.slam = testing::small_grid_options();
+  options.output = dir / "run";
+  FrameInput input(std::make_unique<LoopWithBadFrames>(48, std::vector<int64_t>{20}));
+  const SlamRunSummary summary = run_slam(options, input, std::make_shared<OracleFlowSource>());
+  EXPECT_TRUE(summary.complete);
+  ASSERT_EQ(summary.skipped.size(), 1u);
+  EXPECT_NE(summary.skipped[0].find("rgb/20.png: cannot decode"), std::string::npos) << summary.skipped[0];
+  EXPECT_EQ(summary.stats.frames, 47);
+  std::ifstream trajectory(options.output / "trajectory.txt");
+  int64_t lines = 0;
+  for (std::string line; std::getline(trajectory, line);) lines += !line.empty() && line[0] != '#';
+  EXPECT_EQ(lines, 47);
+
+  FrameInput none(std::make_unique<LoopWithBadFrames>(3, std::vector<int64_t>{0, 1, 2}));
+  try {
+    run_slam(options, none, std::make_shared<OracleFlowSource>());
+    ADD_FAILURE() << "a run without one readable frame passed";
+  } catch (const fslam::Error& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("no frames (3 could not be read, the first: rgb/0.png: cannot decode"), std::string::npos)
+        << what;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(SlamRun, AnInputWithoutFramesIsAnErrorNamingIt) {

@@ -16,6 +16,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "fslam/data/live_stream.h"
 #include "fslam/data/sequence.h"
@@ -31,7 +32,10 @@ class FrameInput {
   explicit FrameInput(std::unique_ptr<data::Sequence> sequence);
   explicit FrameInput(std::unique_ptr<data::LiveStream> live);
 
+  // The next frame. A sequence frame that cannot be read (a missing, corrupt or wrongly sized image: the reader's
+  // error names the file) is skipped and its error kept in skipped(): one bad file does not end an hour-long run.
   std::optional<data::Frame> next();
+  const std::vector<std::string>& skipped() const { return skipped_; }
   // Frame `index` again (a sequence only: throws fslam::Error for a live stream).
   data::Frame read(int64_t index);
   bool replayable() const { return sequence_ != nullptr; }
@@ -44,6 +48,7 @@ class FrameInput {
   std::unique_ptr<data::Sequence> sequence_;
   std::unique_ptr<data::LiveStream> live_;
   int64_t next_ = 0;
+  std::vector<std::string> skipped_;
 };
 
 struct SlamRunOptions {
@@ -65,6 +70,7 @@ struct SlamRunSummary {
   SlamStats stats;
   bool complete = true;      // false: the keyframe buffer filled up (stats.message says why); outputs are written
   bool interrupted = false;  // the stop flag ended the input early
+  std::vector<std::string> skipped;  // the reader's error for each frame that could not be read (FrameInput::next)
   SlamOutputFiles files;     // config.yaml and trajectory.png included
   // options.plot with ≥ 3 ground-truth poses: the Sim(3) ATE RMSE (m) and the frames it aligned.
   std::optional<double> ate_rmse;
