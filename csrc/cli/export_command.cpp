@@ -1,5 +1,7 @@
 // `fslam export --weights CKPT --output model.fslam [--half]`: the deployment file (fslam/io/model_file.h,
 // docs/deployment.md) from a training checkpoint (or an exported file, e.g. to re-export it in fp16).
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -7,6 +9,7 @@
 #include <string>
 
 #include "command.h"
+#include "fslam/io/atomic_file.h"
 #include "fslam/io/model_file.h"
 #include "fslam/version.h"
 
@@ -35,6 +38,11 @@ void add_export_command(CLI::App& app) {
   command->add_flag("--half", o->half, "store the weights as float16 (half the size; loaded back as float32)");
   command->callback([o] {
     const auto start = std::chrono::steady_clock::now();
+    // An export killed while writing left its temporary file beside the output (nothing else would remove it).
+    const std::filesystem::path output(o->output);
+    const std::filesystem::path dir = output.has_parent_path() ? output.parent_path() : ".";
+    if (const int64_t removed = io::remove_abandoned_temporaries(dir, output.filename().string()); removed > 0)
+      spdlog::info("export: removed {} temporary file(s) of a killed export of {}", removed, o->output);
     const io::ExportSummary summary = io::export_model(o->weights, o->output, o->half, kVersion);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     char elapsed[32];

@@ -183,6 +183,10 @@ void add_train_command(CLI::App& app) {
         });
     spdlog::info("train: steps {} → {} in {}, {} skipped, checkpoint {}", summary.start_step, summary.end_step,
                  format_duration(summary.seconds), summary.skipped_steps, summary.last_checkpoint.string());
+    if (summary.removed_temporaries > 0) {
+      spdlog::info("train: removed {} temporary file(s) of writes that a killed run left in {}",
+                   summary.removed_temporaries, run.output_dir.string());
+    }
     if (summary.interrupted) throw Error("training interrupted by a signal; resume with --resume");
   });
 }

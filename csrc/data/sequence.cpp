@@ -28,8 +28,11 @@ void ReaderOptions::check() const {
               "ReaderOptions: resize area takes a target size (its area) and no border crop");
   if (undistort_to) {
     const auto& k = *undistort_to;
-    FSLAM_CHECK(k[0] > 0 && k[1] > 0 && std::isfinite(k[2]) && std::isfinite(k[3]),
-                "ReaderOptions: undistort_to needs fx, fy > 0 and finite cx, cy");
+    // `> 0` alone lets an infinite focal length through.
+    FSLAM_CHECK(std::isfinite(k[0]) && std::isfinite(k[1]) && std::isfinite(k[2]) && std::isfinite(k[3]) && k[0] > 0 &&
+                    k[1] > 0,
+                "ReaderOptions: undistort_to (input.undistort_to) needs finite fx, fy > 0 and finite cx, cy, got [",
+                k[0], ", ", k[1], ", ", k[2], ", ", k[3], "]");
   }
   if (rectification) {
     const auto& r = *rectification;

@@ -62,6 +62,8 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     fs::create_directories(dir / sub, error);
     FSLAM_CHECK(!error, "cannot create the output directory ", (dir / sub).string(), ": ", error.message());
   }
+  // A run killed while writing left its temporary files (a partial cloud.ply can be large); they are not outputs.
+  for (const fs::path& subdir : {dir, dir / "depth", dir / "keyframes"}) io::remove_abandoned_temporaries(subdir);
   auto write_text = [&](const fs::path& path, const std::string& text) {
     io::write_file_atomic(path, text);
     files.written.push_back(path);

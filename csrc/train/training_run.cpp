@@ -144,9 +144,16 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   options.Check();
   const auto start_time = std::chrono::steady_clock::now();
   const bool writer = options.parallel == nullptr || options.parallel->rank() == 0;
+  TrainingRunSummary summary;
   if (writer) {
-    fs::create_directories(options.output_dir / "checkpoints");
+    const fs::path checkpoints = options.output_dir / "checkpoints";
+    std::error_code error;
+    fs::create_directories(checkpoints, error);
+    FSLAM_CHECK(!error, "train: cannot create the checkpoint directory '", checkpoints.string(),
+                "' (train.output): ", error.message());
     io::write_file_atomic(options.output_dir / "config.yaml", options.config_yaml);
+    for (const fs::path& dir : {options.output_dir, checkpoints})
+      summary.removed_temporaries += io::remove_abandoned_temporaries(dir);
   }
 
   // The initial weights follow runtime.seed, so that two runs of one config train identically.
@@ -157,7 +164,6 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   Trainer trainer(model, options.trainer, options.parallel);
   data::LoaderOptions loader_options = options.loader;
   if (options.parallel != nullptr) loader_options.rank = options.parallel->rank();
-  TrainingRunSummary summary;
   if (options.resume) {
     const fs::path checkpoint = latest_checkpoint(options.output_dir);
     FSLAM_CHECK(!checkpoint.empty(), "train: --resume given but '", (options.output_dir / "checkpoints").string(),

@@ -247,6 +247,157 @@ PY
       --plot "$TMP/ate.png" >/dev/null && [ "$(head -c 4 "$TMP/ate.png" | tail -c 3)" = "PNG" ] || exit 1
     echo "ok: $(tail -n 1 <<<"$out")"
     ;;
+  output_not_writable)
+    # An output that cannot be written fails at once with a message naming the path: below a regular file (which
+    # stops root too), and in a read-only directory where chmod binds (not as root: skipped visibly).
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 16 --width 128 --height 96 >/dev/null || exit 1
+    seq=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
+    root=$(cd "$(dirname "$0")/../.." && pwd)
+    tiny=(train.data_root="$TMP/data" train.steps=3 train.iterations=1 train.pct_start=0.5 data.frames=3 data.height=64 data.width=64
+      data.min_flow=0.5 data.max_flow=40 data.workers=1 runtime.threads=1)
+    slam=(slam --config "$root/configs/slam/demo.yaml" --dataset tartanair --input "$seq" --flow-source oracle
+      input.height=96 input.width=128)
+    "$FSLAM" train "${tiny[@]}" train.output="$TMP/run" >/dev/null 2>&1 || { echo "the tiny run failed"; exit 1; }
+    checkpoint="$TMP/run/checkpoints/step_00000003.pt"
+    echo "a regular file" >"$TMP/file"
+    expect_failure "$TMP/file/run/checkpoints" "$FSLAM" train "${tiny[@]}" train.output="$TMP/file/run"
+    expect_failure "$TMP/file/run" "$FSLAM" "${slam[@]}" --output "$TMP/file/run"
+    expect_failure "$TMP/file/model.fslam" "$FSLAM" export --weights "$checkpoint" --output "$TMP/file/model.fslam"
+    mkdir "$TMP/readonly" && chmod 555 "$TMP/readonly"
+    if touch "$TMP/readonly/probe" 2>/dev/null; then
+      echo "skip: chmod 555 does not stop $(id -un) from writing; the read-only directory was not tested"
+    else
+      expect_failure "$TMP/readonly/run" "$FSLAM" train "${tiny[@]}" train.output="$TMP/readonly/run"
+      expect_failure "$TMP/readonly/config.yaml" "$FSLAM" "${slam[@]}" --output "$TMP/readonly"
+      expect_failure "$TMP/readonly/model.fslam" "$FSLAM" export --weights "$checkpoint" --output "$TMP/readonly/model.fslam"
+    fi
+    chmod 755 "$TMP/readonly"
+    ;;
+  missing_inputs_named)
+    # A missing dataset root, or a missing ../shared checkout that a command line points into, is named.
+    expect_failure "$TMP/none" "$FSLAM" train train.data_root="$TMP/none" train.output="$TMP/run" runtime.threads=1
+    shared="$TMP/shared"
+    for dataset in "" tum; do
+      expect_failure "$shared/data/sequences/tum_fr1_xyz_lists" "$FSLAM" slam ${dataset:+--dataset $dataset} \
+        --input "$shared/data/sequences/tum_fr1_xyz_lists" --flow-source oracle --output "$TMP/run"
+    done
+    expect_failure "$shared/data/trajectories/freiburg1_xyz-groundtruth.txt" "$FSLAM" evaluate-traj \
+      "$shared/data/trajectories/freiburg1_xyz-groundtruth.txt" "$shared/data/trajectories/freiburg1_xyz-ORB_kf_mono.txt"
+    # The tests that read the shared files say where they looked.
+    expect_failure "no shared trajectories in $shared" env FSLAM_SHARED_DIR="$shared" bash "$0" "$FSLAM" \
+      write_fails_when_the_disk_is_full
+    ;;
+  nan_intrinsics)
+    # Non-finite intrinsics are refused before any frame is read, naming the file and line or the key.
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 4 --width 128 --height 96 >/dev/null || exit 1
+    mkdir "$TMP/folder" && cp "$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")"/image_left/*.png "$TMP/folder"
+    folder=(slam --dataset folder --input "$TMP/folder" --flow-source network --weights "$TMP/none.pt"
+      --output "$TMP/run" input.height=96 input.width=128)
+    for bad in "nan 100 64 48" "100 inf 64 48" "100 100 nan 48"; do
+      echo "$bad" >"$TMP/folder/calibration.txt"
+      expect_failure "$TMP/folder/calibration.txt:1" "$FSLAM" "${folder[@]}"
+    done
+    echo "100 100 64 48" >"$TMP/folder/calibration.txt"
+    for bad in "[.nan, 100, 64, 48]" "[100, .inf, 64, 48]" "[100, 100, 64, .nan]"; do
+      expect_failure "undistort_to" "$FSLAM" "${folder[@]}" "input.undistort_to=$bad"
+    done
+    ;;
+  disk_full_keeps_previous_outputs)
+    # A full disk (the file-size limit, as in write_fails_when_the_disk_is_full) while `fslam train` writes a
+    # checkpoint or `fslam slam` its outputs is an error naming the file, no temporary file is left, and the previous
+    # slam outputs stay as they were, loadable.
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 100 --width 128 --height 96 --seed 5 >/dev/null || exit 1
+    # 8 MiB: config.yaml and log.csv fit, a checkpoint (48 MB) does not.
+    out=$( (trap '' XFSZ; ulimit -f 8192; "$FSLAM" train train.data_root="$TMP/data" train.output="$TMP/train" \
+      train.steps=3 train.iterations=1 train.pct_start=0.5 train.checkpoint_every=1 data.frames=3 data.height=64 \
+      data.width=64 data.min_flow=0.5 data.max_flow=40 data.workers=1 runtime.threads=1) 2>&1) \
+      && { echo "train past the limit: $out"; exit 1; }
+    grep -q "step_00000001.pt" <<<"$out" && grep -qi "file too large\|no space" <<<"$out" || { echo "unclear: $out"; exit 1; }
+    [ ! -e "$TMP/train/checkpoints/step_00000001.pt" ] || { echo "a checkpoint past the limit"; exit 1; }
+    echo "ok: train: $(tail -n 1 <<<"$out")"
+    seq=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
+    root=$(cd "$(dirname "$0")/../.." && pwd)
+    slam=(slam --config "$root/configs/slam/demo.yaml" --dataset tartanair --input "$seq" --flow-source oracle
+      --output "$TMP/run" input.height=96 input.width=128 motion_filter.thresh=0.6)
+    "$FSLAM" "${slam[@]}" >/dev/null 2>&1 || { echo "the slam run failed"; exit 1; }
+    cp -r "$TMP/run" "$TMP/run_before"
+    # 8 KiB: config.yaml fits, trajectory.txt (100 poses) does not.
+    out=$( (trap '' XFSZ; ulimit -f 8; "$FSLAM" "${slam[@]}") 2>&1) && { echo "slam past the limit: $out"; exit 1; }
+    grep -q "trajectory.txt" <<<"$out" && grep -qi "file too large\|no space" <<<"$out" || { echo "unclear: $out"; exit 1; }
+    diff -r "$TMP/run" "$TMP/run_before" || { echo "the previous slam outputs changed"; exit 1; }
+    "$FSLAM" view "$TMP/run" --output "$TMP/view.html" >/dev/null || { echo "the previous outputs do not load"; exit 1; }
+    [ "$(find "$TMP" -name '.*.tmp.*' | wc -l)" -eq 0 ] || { find "$TMP" -name '.*.tmp.*'; exit 1; }
+    echo "ok: slam: $(tail -n 1 <<<"$out")"
+    ;;
+  export_disk_full_keeps_previous_model)
+    # The same for `fslam export` over a previous model.fslam: an error naming it, the previous file unchanged and
+    # loadable, no temporary file left.
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 16 --width 128 --height 96 >/dev/null || exit 1
+    "$FSLAM" train train.data_root="$TMP/data" train.output="$TMP/train" train.steps=3 train.iterations=1 \
+      train.pct_start=0.5 data.frames=3 data.height=64 data.width=64 data.min_flow=0.5 data.max_flow=40 \
+      data.workers=1 runtime.threads=1 >/dev/null 2>&1 || { echo "the tiny run failed"; exit 1; }
+    checkpoint="$TMP/train/checkpoints/step_00000003.pt"
+    "$FSLAM" export --weights "$checkpoint" --output "$TMP/model.fslam" >/dev/null || exit 1
+    cp "$TMP/model.fslam" "$TMP/before.fslam"
+    limit=$(($(stat -c %s "$TMP/model.fslam") / 2048))  # KiB: half the model file
+    out=$( (trap '' XFSZ; ulimit -f "$limit"; "$FSLAM" export --weights "$checkpoint" --output "$TMP/model.fslam") 2>&1) \
+      && { echo "export past the limit: $out"; exit 1; }
+    grep -q "model.fslam" <<<"$out" && grep -qi "file too large\|no space" <<<"$out" || { echo "unclear: $out"; exit 1; }
+    cmp -s "$TMP/model.fslam" "$TMP/before.fslam" || { echo "the previous model.fslam changed"; exit 1; }
+    "$FSLAM" export --weights "$TMP/model.fslam" --output "$TMP/reloaded.fslam" >/dev/null || exit 1
+    [ "$(find "$TMP" -name '.*.tmp.*' | wc -l)" -eq 0 ] || { find "$TMP" -name '.*.tmp.*'; exit 1; }
+    echo "ok: export: $(tail -n 1 <<<"$out")"
+    ;;
+  reruns_clear_abandoned_temporaries)
+    # The temporary files that killed writers left (their process gone) are removed by the next run over the same
+    # output: slam in its output folders, export only those of its output file; a live writer's stay.
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 16 --width 128 --height 96 >/dev/null || exit 1
+    (exit 0) &
+    dead=$!
+    wait "$dead"
+    mkdir -p "$TMP/run/depth" "$TMP/out"
+    touch "$TMP/run/.cloud.ply.tmp.$dead" "$TMP/run/depth/.000003.npy.tmp.$dead" "$TMP/run/.stats.json.tmp.$$" \
+      "$TMP/out/.model.fslam.tmp.$dead" "$TMP/out/.notes.txt.tmp.$dead"
+    seq=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
+    "$FSLAM" slam --config "$(dirname "$0")/../../configs/slam/demo.yaml" --dataset tartanair --input "$seq" \
+      --flow-source oracle --output "$TMP/run" input.height=96 input.width=128 >/dev/null 2>&1 || exit 1
+    [ "$(find "$TMP/run" -name '.*.tmp.*')" = "$TMP/run/.stats.json.tmp.$$" ] || { find "$TMP/run" -name '.*.tmp.*'; exit 1; }
+    "$FSLAM" train train.data_root="$TMP/data" train.output="$TMP/train" train.steps=3 train.iterations=1 \
+      train.pct_start=0.5 data.frames=3 data.height=64 data.width=64 data.min_flow=0.5 data.max_flow=40 \
+      data.workers=1 runtime.threads=1 >/dev/null 2>&1 || { echo "the tiny run failed"; exit 1; }
+    out=$("$FSLAM" export --weights "$TMP/train/checkpoints/step_00000003.pt" --output "$TMP/out/model.fslam" 2>&1) \
+      || { echo "$out"; exit 1; }
+    grep -qF "removed 1 temporary file(s) of a killed export" <<<"$out" || { echo "$out"; exit 1; }
+    [ "$(find "$TMP/out" -name '.*.tmp.*')" = "$TMP/out/.notes.txt.tmp.$dead" ] || { find "$TMP/out" -name '.*.tmp.*'; exit 1; }
+    ;;
+  train_kill_inside_checkpoint_write)
+    # SIGKILL while a checkpoint is half written (the test hook FSLAM_TEST_SLOW_WRITE_MS pauses every write with its
+    # temporary file on disk): the partial file is no checkpoint, the previous one loads, and --resume continues
+    # from it, removes the partial file and finishes.
+    "$FSLAM" synth --output "$TMP/data" --scenes 1 --frames 16 --width 128 --height 96 >/dev/null || exit 1
+    tiny=(train.data_root="$TMP/data" train.output="$TMP/run" train.steps=3 train.iterations=1 train.pct_start=0.5
+      train.log_every=1 train.checkpoint_every=1 data.frames=3 data.height=64 data.width=64 data.min_flow=0.5
+      data.max_flow=40 data.workers=1 runtime.threads=1)
+    FSLAM_TEST_SLOW_WRITE_MS=2000 "$FSLAM" train "${tiny[@]}" >"$TMP/killed.log" 2>&1 &
+    pid=$!
+    partial="$TMP/run/checkpoints/.step_00000002.pt.tmp.$pid"
+    for _ in $(seq 1200); do [ -f "$partial" ] && break; sleep 0.05; done
+    kill -9 "$pid"
+    wait "$pid" 2>/dev/null
+    [ -f "$partial" ] || { echo "the kill missed the write of step 2"; cat "$TMP/killed.log"; exit 1; }
+    [ ! -e "$TMP/run/checkpoints/step_00000002.pt" ] || { echo "step 2 was renamed before the kill"; exit 1; }
+    [ "$(stat -c %s "$partial")" -lt "$(stat -c %s "$TMP/run/checkpoints/step_00000001.pt")" ] \
+      || { echo "the temporary file is not partial"; exit 1; }
+    expect_failure "$partial" "$FSLAM" export --weights "$partial" --output "$TMP/partial.fslam"
+    "$FSLAM" export --weights "$TMP/run/checkpoints/step_00000001.pt" --output "$TMP/model.fslam" >/dev/null || exit 1
+    out=$("$FSLAM" train "${tiny[@]}" --resume 2>&1) || { echo "resume failed: $out"; exit 1; }
+    grep -qF "steps 1 → 3" <<<"$out" || { echo "did not resume from step 1: $out"; exit 1; }
+    grep -qF "removed 1 temporary file(s)" <<<"$out" || { echo "the partial checkpoint was not removed: $out"; exit 1; }
+    [ ! -e "$partial" ] && [ -f "$TMP/run/checkpoints/step_00000003.pt" ] || { ls -a "$TMP/run/checkpoints"; exit 1; }
+    [ "$(awk -F, 'NR > 1 { print $1 }' "$TMP/run/log.csv" | sort -un | tr '\n' ' ')" = "1 2 3 " ] \
+      || { cat "$TMP/run/log.csv"; exit 1; }
+    echo "ok: killed inside the write of step 2, resumed from step 1 and finished"
+    ;;
   bad_log_level)
     expect_failure "loud" "$FSLAM" --log-level loud version
     ;;

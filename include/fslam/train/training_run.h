@@ -70,6 +70,7 @@ struct TrainingRunSummary {
   int64_t skipped_steps = 0;
   bool interrupted = false;              // stopped by `stop` before total_steps
   std::filesystem::path last_checkpoint;
+  int64_t removed_temporaries = 0;  // of writes that a killed run left (partial checkpoints, config.yaml)
   double seconds = 0;
 };
 
