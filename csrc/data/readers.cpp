@@ -99,9 +99,15 @@ std::map<std::string, double> read_orbslam_yaml(const fs::path& path) {
   std::map<std::string, double> values;
   std::string line;
   const std::regex pattern(R"(^\s*Camera\.(\w+)\s*:\s*([-+0-9.eE]+))");
-  while (std::getline(in, line)) {
+  for (int number = 1; std::getline(in, line); ++number) {
     std::smatch m;
-    if (std::regex_search(line, m, pattern)) values[m[1]] = std::stod(m[2]);
+    if (!std::regex_search(line, m, pattern)) continue;
+    const std::string text = m[2];
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    FSLAM_CHECK(end != text.c_str() && std::isfinite(value), path.string(), ":", number, ": Camera.", m[1].str(),
+                " is not a finite number: '", text, "'");
+    values[m[1]] = value;
   }
   return values;
 }
@@ -210,7 +216,12 @@ std::vector<double> yaml_numbers(const YAML::Node& node, const fs::path& path, c
   FSLAM_CHECK(node && node.IsSequence(), path.string(), ": key '", key, "' missing or not a list");
   FSLAM_CHECK(node.size() == n, path.string(), ": key '", key, "' has ", node.size(), " entries, expected ", n);
   std::vector<double> values;
-  for (const auto& v : node) values.push_back(v.as<double>());
+  for (const auto& v : node) {
+    double value = 0;
+    FSLAM_CHECK(v.IsScalar() && YAML::convert<double>::decode(v, value) && std::isfinite(value), path.string(),
+                ": key '", key, "': entry ", values.size() + 1, " is not a finite number");
+    values.push_back(value);
+  }
   return values;
 }
 
@@ -291,20 +302,34 @@ std::unique_ptr<Sequence> open_euroc(const fs::path& root, const ReaderOptions& 
   const fs::path csv = cam0 / "data.csv", yaml = cam0 / "sensor.yaml";
   FSLAM_CHECK(fs::is_regular_file(csv), root.string(), ": no mav0/cam0/data.csv (not a EuRoC sequence)");
   const YAML::Node sensor = load_opencv_yaml(yaml);
+  FSLAM_CHECK(sensor.IsMap(), yaml.string(), ": not a YAML map of sensor keys");
   const auto resolution = yaml_numbers(sensor["resolution"], yaml, "resolution", 2);
   const auto intrinsics = yaml_numbers(sensor["intrinsics"], yaml, "intrinsics", 4);
+  // The undistortion maps are allocated at this size when the sequence is opened: bounded (8K UHD fits), so that a
+  // bad file is an error rather than an allocation of gigabytes.
+  constexpr double kMaxSide = 16384, kMaxPixels = 1 << 25;
+  for (const double side : resolution) {
+    FSLAM_CHECK(side >= 1 && side <= kMaxSide && side == std::floor(side), yaml.string(), ": resolution [",
+                resolution[0], ", ", resolution[1], "] is not two whole numbers of pixels in [1, ", kMaxSide, "]");
+  }
+  FSLAM_CHECK(resolution[0] * resolution[1] <= kMaxPixels, yaml.string(), ": resolution [", resolution[0], ", ",
+              resolution[1], "] has more than ", kMaxPixels, " pixels");
   Camera camera;
   camera.width = static_cast<int64_t>(resolution[0]);
   camera.height = static_cast<int64_t>(resolution[1]);
   std::copy(intrinsics.begin(), intrinsics.end(), camera.intrinsics.begin());
-  const std::string model = sensor["distortion_model"] ? sensor["distortion_model"].as<std::string>() : "none";
+  const YAML::Node model_node = sensor["distortion_model"];
+  FSLAM_CHECK(!model_node || model_node.IsScalar(), yaml.string(), ": distortion_model is not a name");
+  const std::string model = model_node ? model_node.Scalar() : "none";
   if (model == "radial-tangential" || model == "radtan") {
     const auto d = yaml_numbers(sensor["distortion_coefficients"], yaml, "distortion_coefficients", 4);
     std::copy(d.begin(), d.end(), camera.distortion.begin());
   } else {
     FSLAM_CHECK(model == "none", yaml.string(), ": unsupported distortion_model '", model, "'");
   }
-  const auto t_bs = yaml_numbers(sensor["T_BS"]["data"], yaml, "T_BS.data", 16);
+  const YAML::Node t_bs_node = sensor["T_BS"];
+  FSLAM_CHECK(t_bs_node.IsMap(), yaml.string(), ": key 'T_BS' missing or not a map with 'data'");
+  const auto t_bs = yaml_numbers(t_bs_node["data"], yaml, "T_BS.data", 16);
   const Pose7 body_from_cam = pose_from_matrix(t_bs.data(), yaml, 0);
 
   std::vector<FrameRecord> records;

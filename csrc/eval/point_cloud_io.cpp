@@ -107,14 +107,15 @@ std::vector<Eigen::Vector3d> read_ply_points(const std::filesystem::path& path) 
                   number, ": unknown PLY format '", format, "'");
     } else if (key == "element") {
       std::string name;
-      std::size_t count = 0;
-      FSLAM_CHECK(static_cast<bool>(words >> name >> count), file, ":", number, ": malformed element line");
+      long long count = 0;  // signed: a size_t would read "-1" as 2^64 - 1
+      FSLAM_CHECK(static_cast<bool>(words >> name >> count) && count >= 0, file, ":", number,
+                  ": malformed element line");
       in_vertex = name == "vertex";
       if (in_vertex) {
         FSLAM_CHECK(!seen_vertex, file, ":", number, ": two vertex elements");
         FSLAM_CHECK(props.empty(), file, ":", number, ": the vertex element must come first");
         seen_vertex = true;
-        vertices = count;
+        vertices = static_cast<std::size_t>(count);
       }
     } else if (key == "property") {
       if (!in_vertex) continue;
@@ -138,10 +139,21 @@ std::vector<Eigen::Vector3d> read_ply_points(const std::filesystem::path& path) 
     if (props[i].name == "z") iz = static_cast<int>(i);
   }
   FSLAM_CHECK(ix >= 0 && iy >= 0 && iz >= 0, file, ": the vertex element lacks an x, y or z property");
+  // The announced count is checked against the bytes left before anything is allocated for it: every vertex takes
+  // `stride` bytes in a binary file, and at least two per value (a digit and a separator, none after the last
+  // value of the file) in an ASCII one.
+  std::size_t stride = 0;
+  for (const Property& p : props) stride += static_cast<std::size_t>(p.size);
+  const bool ascii = format == "ascii";
+  const auto remaining = static_cast<std::size_t>(static_cast<std::streamoff>(std::filesystem::file_size(path)) -
+                                                  static_cast<std::streamoff>(in.tellg()));
+  const std::size_t capacity = (remaining + (ascii ? 1 : 0)) / (ascii ? 2 * props.size() : stride);
+  FSLAM_CHECK(vertices <= capacity, file, ": ", vertices, " vertices announced, the ", remaining,
+              " bytes after the header hold at most ", capacity);
   std::vector<Eigen::Vector3d> points;
   points.reserve(vertices);
   std::vector<double> values(props.size());
-  if (format == "ascii") {
+  if (ascii) {
     for (std::size_t v = 0; v < vertices; ++v) {
       FSLAM_CHECK(static_cast<bool>(std::getline(in, line)), file, ": ", vertices, " vertices announced, ", v,
                   " found");
@@ -155,8 +167,6 @@ std::vector<Eigen::Vector3d> read_ply_points(const std::filesystem::path& path) 
     }
   } else {
     const bool swap = (format == "binary_little_endian") != little_endian_host();
-    std::size_t stride = 0;
-    for (const Property& p : props) stride += static_cast<std::size_t>(p.size);
     std::vector<char> record(stride);
     for (std::size_t v = 0; v < vertices; ++v) {
       in.read(record.data(), static_cast<std::streamsize>(stride));

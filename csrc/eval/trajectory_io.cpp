@@ -105,6 +105,7 @@ Eigen::Quaterniond checked_quaternion(double w, double x, double y, double z, co
   Eigen::Quaterniond q(w, x, y, z);
   const double norm = q.norm();
   FSLAM_CHECK(norm > 1e-6, path.string(), ":", line, ": quaternion has zero norm");
+  FSLAM_CHECK(std::isfinite(norm), path.string(), ":", line, ": quaternion norm overflows (components too large)");
   q.coeffs() /= norm;
   return q;
 }

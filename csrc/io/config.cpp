@@ -180,8 +180,13 @@ void Config::merge_yaml(const std::string& yaml_text, const std::string& origin)
   const YAML::Node document = parse_yaml(yaml_text, origin);
   if (document.IsNull()) return;  // an empty file changes nothing
   FSLAM_CHECK(document.IsMap(), origin, " must hold a YAML map of keys at its top level");
-  check_against_schema(impl_->schema, document, "", origin);
-  overlay(impl_->values, document);
+  try {
+    check_against_schema(impl_->schema, document, "", origin);
+    overlay(impl_->values, document);
+  } catch (const YAML::Exception& error) {  // a key that is itself a map or a list
+    throw Error("config in " + origin + " at line " + std::to_string(error.mark.line + 1) +
+                ": a key that is not a plain name (" + error.msg + ")");
+  }
 }
 
 void Config::apply_override(const std::string& assignment) {

@@ -70,9 +70,16 @@ net::HybridFlowNetOptions model_options_from_config(const Config& c) {
   }
   o.corr.radius = c.get_int("model.corr_radius");
   o.corr.levels = c.get_int("model.corr_levels");
+  // The network is built from these before any weight is read (a model.fslam's config): bounded, so that a bad
+  // file is an error rather than an allocation of (2r + 1)^2 channels per level or thousands of blocks.
+  constexpr int64_t kMaxCorrRadius = 16, kMaxFusionBlocks = 64;
+  FSLAM_CHECK(o.corr.radius >= 0 && o.corr.radius <= kMaxCorrRadius, "config key 'model.corr_radius' must be in [0, ",
+              kMaxCorrRadius, "], got ", o.corr.radius);
   o.corr.scale = parse_corr_scale(c.get_string("model.corr_scale"));
   o.motion_clamp = c.get_double("model.motion_clamp");
   o.fusion_blocks = c.get_int("model.fusion_blocks");
+  FSLAM_CHECK(o.fusion_blocks >= 0 && o.fusion_blocks <= kMaxFusionBlocks,
+              "config key 'model.fusion_blocks' must be in [0, ", kMaxFusionBlocks, "], got ", o.fusion_blocks);
   o.reliability.tau_edge = c.get_double("model.tau_edge");
   o.reliability.tau_node = c.get_double("model.tau_node");
   o.ba.steps = c.get_int("model.ba_steps");

@@ -228,8 +228,19 @@ at::Tensor read_npy(const std::filesystem::path& path) {
   const NpyHeader header = parse_header(in, path);
   bool big_endian = false;
   const DtypeInfo info = parse_descr(header.descr, path, big_endian);
-  int64_t count = 1;
-  for (const int64_t d : header.shape) count *= d;
+  // The shape must fit in the data the file holds before anything is allocated for it: each dimension is bounded
+  // by the header parser, but their product may overflow or ask for more memory than the machine has.
+  const auto file_bytes = static_cast<int64_t>(std::filesystem::file_size(path));
+  const int64_t data_bytes = std::max<int64_t>(0, file_bytes - header.data_offset);
+  const bool empty = std::find(header.shape.begin(), header.shape.end(), 0) != header.shape.end();
+  int64_t count = empty ? 0 : 1;
+  for (const int64_t d : header.shape) {
+    if (empty) break;
+    FSLAM_CHECK(count <= data_bytes / info.item_size / d, path.string(), ": truncated .npy file: shape ",
+                at::IntArrayRef(header.shape), " of ", header.descr, " needs more data than the ", data_bytes,
+                " bytes the file holds");
+    count *= d;
+  }
   const int64_t bytes = count * info.item_size;
 
   // Fortran order: the data is the C-order array of the reversed shape; transpose back afterwards.

@@ -100,7 +100,11 @@ NetBenchResult run_net_benchmark(const NetBenchOptions& options) {
   NetBenchResult result;
   result.device_name = options.device;
   result.threads = at::get_num_threads();
-  const auto [ii, jj] = band_graph(N, device);
+  // Not a structured binding: the lambdas below capture ii and jj, which clang before 16 (the fuzz tree's
+  // clang-14, docs/fuzzing.md) does not allow for bindings.
+  const std::pair<at::Tensor, at::Tensor> band = band_graph(N, device);
+  const at::Tensor& ii = band.first;
+  const at::Tensor& jj = band.second;
   result.edges = ii.size(0);
   const std::string graph = std::to_string(N) + " frames, " + std::to_string(result.edges) + " edges, " +
                             std::to_string(H / 8) + "×" + std::to_string(W / 8) + " grid";

@@ -563,5 +563,33 @@ TEST(ReaderErrors, BadInputNamesTheFileAndLine) {
   }
 }
 
+// Found by tests/fuzz (euroc_sequence, tum_sequence targets): sensor.yaml values that are not numbers, or a
+// resolution beyond any camera (cast to int64 unchecked, then the size of the undistortion maps), and ORB-SLAM yaml
+// numbers like '-' (std::stod's unnamed std::invalid_argument) are errors naming the file.
+TEST(ReaderErrors, BadSensorYamlAndCameraYamlValuesNameTheFile) {
+  const fs::path root = testing::make_temp_dir("euroc_bad_yaml");
+  fs::create_directories(root / "mav0/cam0");
+  std::ofstream(root / "mav0/cam0/data.csv") << "1000000000,1.png\n";
+  const std::string t_bs = "T_BS:\n  data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n";
+  const std::string intrinsics = "intrinsics: [458.6, 457.3, 367.2, 248.4]\n";
+  const fs::path yaml = root / "mav0/cam0/sensor.yaml";
+  for (const std::string& resolution :
+       {"[1e30, 480]", "[.nan, 480]", "[752.5, 480]", "[0, 480]", "[abc, 480]", "[16000, 16000]"}) {
+    std::ofstream(yaml) << t_bs << intrinsics << "resolution: " << resolution << "\n";
+    expect_error([&] { open_euroc(root); }, {yaml.string(), "resolution"});
+  }
+  std::ofstream(yaml) << "T_BS: 3\n" << intrinsics << "resolution: [752, 480]\n";
+  expect_error([&] { open_euroc(root); }, {yaml.string(), "T_BS"});
+  std::ofstream(yaml) << "- a list\n";
+  expect_error([&] { open_euroc(root); }, {yaml.string(), "not a YAML map"});
+  fs::remove_all(root);
+
+  const fs::path tum = make_small_tum("tum_bad_camera_yaml", 1);
+  fs::remove(tum / "calibration.txt");
+  std::ofstream(tum / "camera.yaml") << "%YAML:1.0\nCamera.fx: 500\nCamera.fy: -\n";
+  expect_error([&] { open_tum(tum); }, {(tum / "camera.yaml").string() + ":3", "Camera.fy", "'-'"});
+  fs::remove_all(tum);
+}
+
 }  // namespace
 }  // namespace fslam::data

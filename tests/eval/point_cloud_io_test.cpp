@@ -81,5 +81,23 @@ TEST(PointCloudIo, BadFilesAreErrorsNamingTheFile) {
   std::filesystem::remove_all(dir);
 }
 
+// Found by tests/fuzz (ply target): a vertex count the file cannot hold ("-1" read as 2^64 - 1, or just large) was
+// reserved before the data was read, which asks for more memory than the machine has.
+TEST(PointCloudIo, AVertexCountBeyondTheFileIsAnErrorBeforeAnyAllocation) {
+  const auto dir = make_temp_dir("ply_huge_count");
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\nend_header\n";
+  write_file(dir / "negative.ply", "ply\nformat ascii 1.0\nelement vertex -1\n" + xyz + "1 2 3\n");
+  write_file(dir / "huge_binary.ply",
+             "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n" + xyz + std::string(12, '\0'));
+  write_file(dir / "huge_ascii.ply", "ply\nformat ascii 1.0\nelement vertex 3\n" + xyz + "1 2 3\n");
+  for (const char* name : {"negative.ply", "huge_binary.ply", "huge_ascii.ply"}) {
+    EXPECT_THROW(read_ply_points(dir / name), Error) << name;
+  }
+  // A last vertex without a newline still fits.
+  write_file(dir / "no_newline.ply", "ply\nformat ascii 1.0\nelement vertex 2\n" + xyz + "1 2 3\n4 5 6");
+  EXPECT_EQ(read_ply_points(dir / "no_newline.ply").size(), 2u);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace fslam::eval

@@ -147,6 +147,9 @@ TEST(TrajectoryIo, BadFilesNameFileAndLine) {
   expect_error([&] { read_trajectory(zero_q); }, {"zero_q.txt:1:", "quaternion"});
   const auto nan = write_file(dir / "nan.txt", "1 nan 0 0 0 0 0 1\n");
   expect_error([&] { read_trajectory(nan); }, {"nan.txt:1:", "not finite"});
+  // Finite components whose norm overflows gave a NaN orientation (tests/fuzz, tum_trajectory target).
+  const auto huge_q = write_file(dir / "huge_q.txt", "1 0 0 0 1e200 1e200 0 1\n");
+  expect_error([&] { read_trajectory(huge_q); }, {"huge_q.txt:1:", "quaternion norm overflows"});
   expect_error([] { parse_trajectory_format("ply"); }, {"'ply'"});
 }
 

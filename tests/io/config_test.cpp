@@ -99,6 +99,14 @@ TEST(Config, MalformedYamlNamesFileAndLine) {
   EXPECT_NE(message.find("line"), std::string::npos) << message;
 }
 
+// A key that is a map or a list ("? [a]: 1") threw yaml-cpp's bare "bad conversion" (tests/fuzz, config target).
+TEST(Config, AKeyThatIsNotANameIsRejectedWithTheOrigin) {
+  Config config(kDefaults, "test defaults");
+  const std::string message = error_of([&] { config.merge_yaml("model:\n  ? [a, b]\n  : 3\n", "text 'complex'"); });
+  EXPECT_NE(message.find("text 'complex'"), std::string::npos) << message;
+  EXPECT_NE(message.find("line 2"), std::string::npos) << message;
+}
+
 TEST(Config, MissingFileIsNamed) {
   Config config(kDefaults, "test defaults");
   const std::string message = error_of([&] { config.merge_file("/nonexistent/x.yaml"); });

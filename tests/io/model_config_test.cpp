@@ -87,6 +87,11 @@ TEST(ModelConfig, BadKeysAndValuesNameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model: [1\n", "broken.yaml"); }).find("broken.yaml"),
             std::string::npos);
+  // A model.fslam's config builds the network before its weights are read: sizes beyond any network are errors.
+  const std::string radius = error_of([] { model_options_from_yaml("model:\n  corr_radius: 100000\n", "x"); });
+  EXPECT_NE(radius.find("'model.corr_radius' must be in [0, 16]"), std::string::npos) << radius;
+  const std::string blocks = error_of([] { model_options_from_yaml("model:\n  fusion_blocks: 100000\n", "x"); });
+  EXPECT_NE(blocks.find("'model.fusion_blocks' must be in [0, 64]"), std::string::npos) << blocks;
 }
 
 }  // namespace

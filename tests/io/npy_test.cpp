@@ -206,5 +206,30 @@ TEST(Npy, ErrorsNameTheFile) {
   fs::remove_all(dir);
 }
 
+// Found by tests/fuzz (npy target): a shape whose product overflows int64, or that needs more memory than the
+// machine has, was allocated before the data was checked.
+TEST(Npy, AShapeBeyondTheFileIsAnErrorBeforeAnyAllocation) {
+  const fs::path dir = testing::make_temp_dir("npy_huge_shape");
+  const fs::path good = dir / "good.npy";
+  write_npy(good, at::ones({10, 10}, at::kFloat));
+  for (const std::string shape : {"(281474976710656, 281474976710656)", "(70368744177664, 4)"}) {
+    std::string bytes = read_bytes(good);
+    const size_t at = bytes.find("(10, 10)");
+    bytes.replace(at, 8, shape);
+    bytes.erase(bytes.find('\n', at) - (shape.size() - 8), shape.size() - 8);  // keep the header length
+    const fs::path path = dir / "huge.npy";
+    std::ofstream(path, std::ios::binary) << bytes;
+    try {
+      read_npy(path);
+      ADD_FAILURE() << "no error for shape " << shape;
+    } catch (const Error& error) {
+      const std::string what = error.what();
+      EXPECT_NE(what.find(path.string()), std::string::npos) << what;
+      EXPECT_NE(what.find("needs more data than the 400 bytes the file holds"), std::string::npos) << what;
+    }
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace fslam::io
