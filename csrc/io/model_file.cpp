@@ -11,7 +11,7 @@
 #include <map>
 #include <set>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/io/archive_file.h"
 #include "fslam/io/model_config.h"
 #include "fslam/util/check.h"
 
@@ -263,7 +263,7 @@ int64_t write_model_file(const std::filesystem::path& path, const net::HybridFlo
   archive.write("project_version", c10::IValue(options.project_version));
   archive.write("created_utc", c10::IValue(utc_now()));
   archive.write("storage_dtype", c10::IValue(std::string(dtype_name(options.half))));
-  write_atomic_with(path, [&](const std::filesystem::path& tmp) { archive.save_to(tmp.string()); });
+  write_archive_atomic(archive, path);
   return static_cast<int64_t>(std::filesystem::file_size(path));
 }
 

@@ -8,12 +8,11 @@
 #include <torch/serialize/archive.h>
 
 #include <cmath>
-#include <exception>
 #include <random>
 
 #include "fslam/corr/corr_block.h"
 #include "fslam/geom/projective.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/io/archive_file.h"
 #include "fslam/net/convex_upsample.h"
 #include "fslam/train/distributed.h"
 #include "fslam/train/losses.h"
@@ -54,26 +53,6 @@ bool all_finite(const std::vector<at::Tensor>& tensors) {
     if (t.grad().defined() && !at::isfinite(t.grad()).all().item<bool>()) return false;
   }
   return true;
-}
-
-// The archive streamed into the atomic writer (no copy of the checkpoint in memory). A write error must not reach
-// torch's writer: a short write makes it throw, and throw again from its destructor (which finishes the zip) while
-// unwinding: std::terminate. So the first error is kept, the rest of the archive swallowed, and the kept error, which
-// names the file and the cause, thrown once save_to has returned.
-void save_archive_atomic(torch::serialize::OutputArchive& archive, const std::filesystem::path& path) {
-  io::write_atomic_streamed(path, [&](const io::ChunkSink& sink) {
-    std::exception_ptr failure;
-    archive.save_to([&](const void* data, size_t size) -> size_t {
-      if (failure) return size;
-      try {
-        sink(data, size);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-      return size;
-    });
-    if (failure) std::rethrow_exception(failure);
-  });
 }
 
 }  // namespace
@@ -339,7 +318,7 @@ void Trainer::save_checkpoint(const std::filesystem::path& path, const std::stri
   optimizer_->optimizer->save(optimizer_archive);
   archive.write("model", model_archive);
   archive.write("optimizer", optimizer_archive);
-  save_archive_atomic(archive, path);
+  io::write_archive_atomic(archive, path);
 }
 
 namespace {

@@ -2,16 +2,10 @@
 foreach(case help unknown_subcommand view_and_export_map version config_unknown_key config_malformed config_missing_file config_resolved train_bad_config train_nproc train_worker_killed train_sigkill_resume export_errors
              slam_live_and_signal write_fails_when_the_disk_is_full bad_log_level bench_slam bench_slam_bad_options
              output_not_writable missing_inputs_named nan_intrinsics disk_full_keeps_previous_outputs
-             reruns_clear_abandoned_temporaries train_kill_inside_checkpoint_write)
+             reruns_clear_abandoned_temporaries train_kill_inside_checkpoint_write export_disk_full_keeps_previous_model)
   add_test(NAME cli.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:fslam> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS unit)
 endforeach()
-# Disabled until io::write_model_file streams into the atomic writer as Trainer::save_checkpoint does: a write that
-# fails inside torch's own file writer (save_to(path)) throws again from its destructor, and std::terminate aborts
-# the export (the previous model.fslam stays intact, its temporary file is left). docs/fault_injection.md.
-add_test(NAME cli.export_disk_full_keeps_previous_model
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:fslam> export_disk_full_keeps_previous_model)
-set_tests_properties(cli.export_disk_full_keeps_previous_model PROPERTIES LABELS unit DISABLED TRUE)
 
 # `fslam prior-features` end to end (parity with the reference through the program, other sizes, errors).
 fslam_add_test(NAME fslam_cli_prior_features_tests
