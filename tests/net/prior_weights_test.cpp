@@ -7,6 +7,7 @@
 #include "test_support.h"
 
 #include <gtest/gtest.h>
+#include <torch/serialize.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -212,6 +213,30 @@ TEST_F(PriorConverterErrors, NameTheKeyOrFile) {
   EXPECT_NE(log.find("truncated"), std::string::npos) << log;
   EXPECT_NE(convert("does_not_exist", &log), 0);
   EXPECT_NE(log.find("does_not_exist.pth' does not exist"), std::string::npos) << log;
+}
+
+// Found by tests/fuzz (prior_weights): torch::jit::pickle_load's in-memory reader did not bound its reads, so an
+// archive whose central directory lies beyond the data overflowed the buffer; the file is now read through
+// LibTorch's file reader, and the archive is an error naming it.
+TEST(PriorWeightsFile, AnArchiveWhoseDirectoryLiesBeyondTheDataIsAnError) {
+  c10::impl::GenericDict entries(c10::StringType::get(), c10::AnyType::get());
+  entries.insert("__format__", std::string(net::prior::kPriorWeightFormat));
+  entries.insert("feature.stem.weight", at::ones({64}));
+  std::vector<char> bytes = torch::pickle_save(c10::IValue(entries));
+  const fs::path dir = testing::make_temp_dir("prior_cut_archive");
+  const fs::path whole = dir / "whole.pt";
+  std::ofstream(whole, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  EXPECT_EQ(net::prior::read_prior_weights(whole).size(), 1u);
+  bytes.erase(bytes.begin() + 64, bytes.begin() + 264);  // the directory's recorded offset now reaches past the end
+  const fs::path cut = dir / "cut.pt";
+  std::ofstream(cut, std::ios::binary).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  try {
+    net::prior::read_prior_weights(cut);
+    ADD_FAILURE() << "no error for " << cut;
+  } catch (const Error& error) {
+    EXPECT_NE(std::string(error.what()).find(cut.string()), std::string::npos) << error.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

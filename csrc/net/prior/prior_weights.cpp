@@ -3,22 +3,23 @@
 #include "fslam/net/prior/prior_branch.h"
 #include "fslam/util/check.h"
 
-#include <torch/csrc/jit/serialization/pickle.h>
+#include <caffe2/serialize/inline_container.h>
+#include <torch/csrc/jit/serialization/import_read.h>
 
 #include <fstream>
-#include <iterator>
 #include <set>
-#include <vector>
 
 namespace fslam::net::prior {
 
 std::map<std::string, at::Tensor> read_prior_weights(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  FSLAM_CHECK(in.good(), "prior weights: cannot open '", path.string(), "'");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  FSLAM_CHECK(std::ifstream(path, std::ios::binary).good(), "prior weights: cannot open '", path.string(), "'");
   c10::IValue value;
   try {
-    value = torch::jit::pickle_load(bytes);
+    // What torch::jit::pickle_load does, but reading the zip from the file: pickle_load's in-memory reader does not
+    // bound its reads, and a central directory placed beyond the data overflows the buffer (found by tests/fuzz,
+    // prior_weights); the file reader returns short reads, which miniz rejects.
+    caffe2::serialize::PyTorchStreamReader reader(path.string());
+    value = torch::jit::readArchiveAndTensors("data", "", "", std::nullopt, std::nullopt, std::nullopt, reader);
   } catch (const std::exception& e) {
     throw Error(detail::concat("prior weights: '", path.string(),
                                "' is not a readable torch.save archive (truncated or wrong file?): ",
