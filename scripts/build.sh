@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Configure and build fslam: scripts/build.sh [BUILD_DIR] [extra cmake args...]
+# FSLAM_TARGETS="a b": build only these targets (default: all).
 # Finds LibTorch in the virtual environment made by scripts/setup.sh (FSLAM_VENV), or in Debian's libtorch-dev.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -26,7 +27,7 @@ if [ ! -f "$BUILD_DIR/build.ninja" ]; then
 elif [ $# -gt 0 ]; then
   cmake "$BUILD_DIR" "$@"
 fi
-cmake --build "$BUILD_DIR" -j "$JOBS"
+cmake --build "$BUILD_DIR" -j "$JOBS" ${FSLAM_TARGETS:+--target $FSLAM_TARGETS}
 
 # `import fslam` in the venv imports the default build's module (python/CMakeLists.txt): a .pth file in its
 # site-packages names the package's directory. Other build directories: PYTHONPATH=BUILD_DIR/python (docs/python.md).

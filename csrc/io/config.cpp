@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -214,14 +215,24 @@ void Config::apply_overrides(const std::vector<std::string>& assignments) {
 bool Config::has(const std::string& dotted_key) const { return impl_->find(dotted_key).IsDefined(); }
 bool Config::get_bool(const std::string& key) const { return impl_->as<bool>(key, "a boolean"); }
 int64_t Config::get_int(const std::string& key) const { return impl_->as<int64_t>(key, "an integer"); }
-double Config::get_double(const std::string& key) const { return impl_->as<double>(key, "a number"); }
+// YAML reads `.nan` and `.inf` as numbers; no option means them, and range checks written as `x > 0` let `.inf`
+// through (motion_filter.thresh=.inf ran to the end with one keyframe), so they are refused here, by key.
+double Config::get_double(const std::string& key) const {
+  const double value = impl_->as<double>(key, "a number");
+  FSLAM_CHECK(std::isfinite(value), "config key '", key, "' must be a finite number, got ", value);
+  return value;
+}
 std::string Config::get_string(const std::string& key) const {
   const YAML::Node node = impl_->require(key);
   if (node.IsNull()) return "";
   return impl_->as<std::string>(key, "a string");
 }
 std::vector<double> Config::get_doubles(const std::string& key) const {
-  return impl_->as<std::vector<double>>(key, "a list of numbers");
+  std::vector<double> values = impl_->as<std::vector<double>>(key, "a list of numbers");
+  for (const double value : values) {
+    FSLAM_CHECK(std::isfinite(value), "config key '", key, "' must hold finite numbers, got ", value);
+  }
+  return values;
 }
 std::vector<int64_t> Config::get_ints(const std::string& key) const {
   return impl_->as<std::vector<int64_t>>(key, "a list of integers");

@@ -90,6 +90,17 @@ TEST(Config, WrongTypesAreRejectedWithTheKey) {
   EXPECT_THROW(config.apply_override("model.levels=[1, x]"), fslam::Error);
 }
 
+TEST(Config, NonFiniteNumbersAreRejectedWithTheKey) {
+  for (const std::string value : {".inf", "-.inf", ".nan"}) {
+    Config config(kDefaults, "test defaults");
+    config.apply_override("model.lr=" + value);
+    const std::string message = error_of([&] { config.get_double("model.lr"); });
+    EXPECT_NE(message.find("'model.lr' must be a finite number"), std::string::npos) << value << ": " << message;
+  }
+  Config config(kDefaults, "test defaults");
+  EXPECT_THROW(config.apply_override("model.lr=1e400"), fslam::Error);  // out of range as a double
+}
+
 TEST(Config, MalformedYamlNamesFileAndLine) {
   const auto dir = testing::make_temp_dir("config");
   Config config(kDefaults, "test defaults");
