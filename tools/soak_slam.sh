@@ -15,8 +15,8 @@ FRAMES=${1:-5000}
 BUFFER=${2:-512}
 OUT=${3:-/tmp/fslam_soak}
 OVERRIDES=("${@:4}")
-rm -rf "$OUT"
-mkdir -p "$OUT"
+source "$ROOT/tools/soak_support.sh"
+prepare_output "$OUT"
 
 echo "== rendering $FRAMES frames at 128x96"
 start=$(date +%s)
@@ -29,16 +29,9 @@ echo "== fslam slam (oracle, slam.buffer $BUFFER), RSS sampled every second"
   --output "$OUT/run" input.height=96 input.width=128 motion_filter.thresh=0.6 slam.keyframe_thresh=1.0 \
   slam.buffer="$BUFFER" runtime.threads=1 ${OVERRIDES[@]+"${OVERRIDES[@]}"} >"$OUT/slam.log" 2>&1 &
 pid=$!
-echo "seconds,frames,rss_mib" >"$OUT/rss.csv"
-t0=$(date +%s)
-while kill -0 "$pid" 2>/dev/null; do
-  rss_kb=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
-  frame=$(grep -o 'frame [0-9]*/' "$OUT/slam.log" | tail -n 1 | tr -dc '0-9' || true)
-  [ -n "$rss_kb" ] && echo "$(( $(date +%s) - t0 )),${frame:-0},$(( rss_kb / 1024 ))" >>"$OUT/rss.csv"
-  sleep 1
-done
+last_frame() { grep -o 'frame [0-9]*/' "$OUT/slam.log" | tail -n 1; }
 status=0
-wait "$pid" || status=$?
+sample_rss "$pid" "$OUT/rss.csv" frames last_frame || status=$?
 
 echo "== result (exit status $status)"
 grep -E "slam: [0-9]+ frames|keyframe buffer full|error" "$OUT/slam.log" | tail -n 3 || true

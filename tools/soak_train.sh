@@ -14,8 +14,8 @@ FSLAM=${FSLAM:-$ROOT/build/csrc/cli/fslam}
 STEPS=${1:-1000}
 OUT=${2:-/tmp/fslam_soak_train}
 OVERRIDES=("${@:3}")
-rm -rf "$OUT"
-mkdir -p "$OUT"
+source "$ROOT/tools/soak_support.sh"
+prepare_output "$OUT"
 
 echo "== rendering the synth_demo data (2 scenes x 60 frames at 320x240)"
 "$FSLAM" synth --output "$OUT/data" --scenes 2 --frames 60 --width 320 --height 240 >"$OUT/synth.log"
@@ -25,16 +25,10 @@ echo "== fslam train (synth_demo settings, $STEPS steps), RSS sampled every seco
   train.steps="$STEPS" train.checkpoint_every=100 train.log_every=1 ${OVERRIDES[@]+"${OVERRIDES[@]}"} \
   >"$OUT/train.log" 2>&1 &
 pid=$!
-echo "seconds,steps,rss_mib" >"$OUT/rss.csv"
+last_step() { tail -n 1 "$OUT/run/log.csv" | cut -d, -f1; }
 t0=$(date +%s)
-while kill -0 "$pid" 2>/dev/null; do
-  rss_kb=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
-  step=$(tail -n 1 "$OUT/run/log.csv" 2>/dev/null | cut -d, -f1 | tr -dc '0-9' || true)
-  [ -n "$rss_kb" ] && echo "$(( $(date +%s) - t0 )),${step:-0},$(( rss_kb / 1024 ))" >>"$OUT/rss.csv"
-  sleep 1
-done
 status=0
-wait "$pid" || status=$?
+sample_rss "$pid" "$OUT/rss.csv" steps last_step || status=$?
 
 echo "== result (exit status $status, $(( $(date +%s) - t0 )) s)"
 tail -n 2 "$OUT/train.log" || true
