@@ -50,6 +50,7 @@ def main():
     fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(args.output_png)), suffix=".png")
     os.close(fd)
     fig.savefig(tmp, dpi=100)
+    os.chmod(tmp, 0o644)  # mkstemp's 0600 is not what a plot in docs/ should have
     os.replace(tmp, args.output_png)
 
 
