@@ -70,7 +70,7 @@ if(NOT FSLAM_CORE_ONLY)
 endif()
 if(FSLAM_BUILD_TESTS)
   find_package(GTest REQUIRED)
-  include(GoogleTest)
+  include(FslamTestSuites)
 endif()
 
 # spdlog (Debian) is built against Debian's fmt 9, but LibTorch's include directory carries fmt 12 headers that

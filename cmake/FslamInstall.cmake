@@ -34,7 +34,9 @@ install(TARGETS ${FSLAM_INSTALL_TARGETS} EXPORT fslamTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT fslamTargets NAMESPACE fslam:: DESTINATION ${FSLAM_INSTALL_CMAKEDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/fslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The benchmarks' headers stay out: their libraries (fslam_<layer>_benchmark) serve `fslam bench` and are not exported.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/fslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "*benchmark*" EXCLUDE PATTERN "stage_profiler.h" EXCLUDE)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs ${PROJECT_SOURCE_DIR}/tools DESTINATION ${CMAKE_INSTALL_DATADIR}/fslam)
 if(TARGET fslam)
   # The installed program finds LibTorch and the wheel's CUDA libraries where the build found them.

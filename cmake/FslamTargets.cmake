@@ -25,20 +25,17 @@ function(fslam_add_library)
   fslam_setup_target(${ARG_NAME})
 endfunction()
 
-# fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, tests discovered.
+# fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, a CTest entry per suite.
 function(fslam_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
-  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads>)
-  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} fslam_test_support GTest::gtest GTest::gtest_main)
+  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads> $<TARGET_OBJECTS:fslam_test_main>)
+  target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} fslam_test_support GTest::gtest)
   fslam_setup_target(${ARG_NAME})
   set(labels ${ARG_LABELS})
   if(NOT labels)
     set(labels unit)
   endif()
-  gtest_discover_tests(${ARG_NAME}
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-    PROPERTIES LABELS "${labels}" ENVIRONMENT "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-    DISCOVERY_TIMEOUT 60)
+  fslam_add_test_suites(TARGET ${ARG_NAME} LABELS ${labels} ENVIRONMENT "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
 # fslam_add_cuda_kernels(LIBRARY lib DEFINE NAME SOURCES a.cu ...): a layer's CUDA kernels (plain .cu files, no

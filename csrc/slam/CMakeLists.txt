@@ -14,7 +14,6 @@ fslam_add_library(NAME fslam_slam_core
     point_cloud.cpp
     proximity_edges.cpp
     run_stats.cpp
-    slam_benchmark.cpp
     slam_options.cpp
     slam_system.cpp
     trajectory_filler.cpp
@@ -23,9 +22,15 @@ if(FSLAM_WITH_CUDA)
   target_compile_definitions(fslam_slam_core PRIVATE FSLAM_SLAM_WITH_CUDA=1)
 endif()
 
+# The driver's benchmark (`fslam bench slam`, fslam_slam_bench): its own library, outside the production one.
+fslam_add_library(NAME fslam_slam_benchmark SOURCES slam_benchmark.cpp DEPS fslam_slam_core fslam_net_benchmark)
+if(FSLAM_WITH_CUDA)
+  target_compile_definitions(fslam_slam_benchmark PRIVATE FSLAM_SLAM_WITH_CUDA=1)
+endif()
+
 # Core-only benchmark program (no CLI11): `fslam_slam_bench [--device cpu|cuda] [--frames N] ...`.
 add_executable(fslam_slam_bench slam_bench_main.cpp)
-target_link_libraries(fslam_slam_bench PRIVATE fslam_slam_core)
+target_link_libraries(fslam_slam_bench PRIVATE fslam_slam_benchmark)
 fslam_setup_target(fslam_slam_bench)
 
 # The application part: configs, output files and the run loop of `fslam slam` (io, data, eval).

@@ -5,12 +5,14 @@ fslam_add_library(NAME fslam_train
     gradient_scaler.cpp
     losses.cpp
     one_cycle.cpp
-    train_benchmark.cpp
     trainer.cpp
     training_run.cpp
     validation.cpp
     worker_launcher.cpp
   DEPS fslam_torch fslam_geom fslam_net fslam_io fslam_data)
+
+# The training-step benchmark (`fslam bench train`): its own library, outside the production one.
+fslam_add_library(NAME fslam_train_benchmark SOURCES train_benchmark.cpp DEPS fslam_train fslam_net_benchmark)
 
 # c10d backends: the wheel's libtorch_cpu has Gloo compiled in but ships no Gloo headers (Debian's libgloo-dev
 # provides them); NCCL comes with a CUDA LibTorch (header from the wheel's nvidia/nccl or the CUDA toolkit). The

@@ -1,5 +1,6 @@
 # fslam_eval_tests: without LibTorch (and so without fslam_test_support and the shared PCH), like fslam_eval.
 add_executable(fslam_eval_tests
+  $<TARGET_OBJECTS:fslam_test_main>
   trajectory_io_test.cpp
   association_test.cpp
   umeyama_test.cpp
@@ -11,7 +12,7 @@ add_executable(fslam_eval_tests
   depth_fusion_test.cpp
   point_cloud_io_test.cpp
   evo_crosscheck_test.cpp)
-target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest GTest::gtest_main)
+target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest)
 target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(fslam_eval_tests PRIVATE ${FSLAM_WARNINGS})
 if(FSLAM_SANITIZE)
@@ -21,10 +22,7 @@ set(fslam_eval_test_env "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 if(FSLAM_PYTHON)
   list(APPEND fslam_eval_test_env "FSLAM_PYTHON=${FSLAM_PYTHON}")
 endif()
-gtest_discover_tests(fslam_eval_tests
-  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  PROPERTIES LABELS unit ENVIRONMENT "${fslam_eval_test_env}"
-  DISCOVERY_TIMEOUT 60)
+fslam_add_test_suites(TARGET fslam_eval_tests LABELS unit ENVIRONMENT "${fslam_eval_test_env}")
 
 # End-to-end checks of the two subcommands, when the fslam program is part of this build.
 if(TARGET fslam)

@@ -5,7 +5,7 @@ fslam_add_test(NAME fslam_net_tests
     hybrid_flow_net_test.cpp
     stage_profiler_test.cpp
     update_operator_test.cpp
-  DEPS fslam_net)
+  DEPS fslam_net_benchmark)
 
 # The frozen prior branch (FoundationStereo FeatureNet / ContextNet): its own binary.
 fslam_add_test(NAME fslam_net_prior_tests

@@ -9,7 +9,7 @@ fslam_add_test(NAME fslam_slam_tests
     slam_parts_test.cpp
     slam_run_test.cpp
     slam_system_test.cpp
-  DEPS fslam_slam fslam_data)
+  DEPS fslam_slam fslam_slam_benchmark fslam_data)
 # The issue's 300-frame oracle check (a few minutes on 2 cores).
 fslam_add_test(NAME fslam_slam_long_tests
   SOURCES

@@ -10,4 +10,4 @@ fslam_add_test(NAME fslam_train_tests
     training_run_test.cpp
     trainer_test.cpp
     worker_launcher_test.cpp
-  DEPS fslam_train fslam_geom)
+  DEPS fslam_train_benchmark fslam_geom)
