@@ -2,8 +2,8 @@
 # The suite under AddressSanitizer + UndefinedBehaviorSanitizer (FSLAM_SANITIZE=ON, CPU paths only):
 #   scripts/sanitize.sh [--all] [BUILD_DIR]     default BUILD_DIR: build-asan
 # Without --all it builds and runs the test programs that CI can afford under the sanitizers (SANITIZED_TESTS:
-# the torch-free evaluation layer, whose readers take outside files, and geom and corr, whose CPU kernels do the
-# index arithmetic); --all builds and runs every non-CUDA test program. What is left out by default and why:
+# the torch-free evaluation layer, whose readers take outside files, and corr, whose CPU kernels do their own index
+# arithmetic); --all builds and runs every non-CUDA test program. What is left out by default and why:
 # docs/development.md, "Sanitizers". Any sanitizer report fails the run.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -11,7 +11,7 @@ ALL=0
 if [ "${1:-}" = --all ]; then ALL=1; shift; fi
 BUILD_DIR=${1:-$ROOT/build-asan}
 
-SANITIZED_TESTS=(fslam_eval_tests fslam_geom_tests fslam_corr_tests)
+SANITIZED_TESTS=(fslam_eval_tests fslam_corr_tests)
 
 start=$(date +%s)
 targets=""
@@ -26,6 +26,9 @@ echo "[sanitize] build took $(( $(date +%s) - start )) s"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$ROOT/tests/fuzz/lsan.supp:print_suppressions=0}
+# OpenCV's search for a video backend tries gphoto2, whose USB camera probe (libgphoto2 → libusb) leaks ~45 KB per
+# failed open from a plugin it unloads, so no suppression can name it (docs/development.md, "Sanitizers").
+export OPENCV_VIDEOIO_PRIORITY_GPHOTO2=${OPENCV_VIDEOIO_PRIORITY_GPHOTO2:-0}
 cd "$BUILD_DIR"
 # Test programs not built (default set) register a failing `<target>_NOT_BUILT` entry; the script-driven checks
 # run the fslam program, which the default set does not build.

@@ -9,8 +9,7 @@ endforeach()
 
 # `fslam prior-features` end to end (parity with the reference through the program, other sizes, errors).
 fslam_add_test(NAME fslam_cli_prior_features_tests
-  SOURCES prior_features_test.cpp ${PROJECT_SOURCE_DIR}/tests/net/prior_test_support.cpp
-  DEPS fslam_net fslam_io fslam::opencv)
-target_include_directories(fslam_cli_prior_features_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/net)
+  SOURCES prior_features_test.cpp
+  DEPS fslam_prior_test_support fslam_io fslam::opencv)
 target_compile_definitions(fslam_cli_prior_features_tests PRIVATE FSLAM_BINARY="$<TARGET_FILE:fslam>")
 add_dependencies(fslam_cli_prior_features_tests fslam)
