@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <sstream>
 
-#include "fused_cuda.h"
-#include "fslam/ba/normal_equations.h"
-#include "fslam/ba/residuals.h"
+#include "ba_dispatch.h"
+#include "residuals.h"
+#include "step_solve.h"
+#include "system_assembly.h"
+#include "system_layout.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
 
@@ -71,8 +73,6 @@ bool any_requires_grad(const BaProblem& p) {
 }
 
 }  // namespace
-
-bool fused_supports(const at::Device& device) { return device.is_cpu() || (device.is_cuda() && fused_cuda_compiled()); }
 
 std::string BaSummary::BriefReport() const {
   std::ostringstream out;

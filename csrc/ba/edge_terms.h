@@ -1,11 +1,14 @@
-// The per-edge terms of the normal equations (normal_equations.h) before they are summed into the reduced camera
+// The per-edge terms of the normal equations (system_assembly.h) before they are summed into the reduced camera
 // system: computed by ATen ops (the torch implementation) or by our CUDA kernels (the fused implementation on a
 // GPU), then reduced by the same ATen ops.
 #pragma once
 
 #include <ATen/core/Tensor.h>
 
-#include "fslam/ba/normal_equations.h"
+#include "residuals.h"
+#include "system_assembly.h"
+#include "system_layout.h"
+#include "fslam/ba/options.h"
 
 namespace fslam::ba {
 

@@ -1,8 +1,8 @@
-// The fused assembly of the reduced camera system (normal_equations.h). On the CPU: one pass over each edge's
-// pixels accumulates every block of that edge (fused_pixel.h), then the per-frame depth terms, the E blocks, the
-// Schur fill and S are summed in a fixed order. All sums are float64 and every output element is reduced by one
-// thread in a fixed order, so the result does not depend on the thread count. On a GPU: our kernels build the
-// per-edge blocks (fused_cuda.h) and ATen ops sum them (reduce_edge_terms).
+// The fused assembly of the reduced camera system (system_assembly.h): the per-edge terms of our kernels
+// (edge_terms_fused: one pass over each edge's pixels accumulates every block of that edge, fused_pixel.h; CPU or
+// CUDA by ba_dispatch.h) and, on the CPU, their reduction: the per-frame depth terms, the E blocks, the Schur fill
+// and S are summed in a fixed order. All sums are float64 and every output element is reduced by one thread in a
+// fixed order, so the result does not depend on the thread count. On a GPU ATen ops sum them (reduce_edge_terms).
 #include <ATen/ATen.h>
 #include <ATen/Dispatch.h>
 #include <ATen/Parallel.h>
@@ -10,36 +10,15 @@
 #include <array>
 #include <vector>
 
+#include "ba_dispatch.h"
 #include "edge_terms.h"
-#include "fused_cuda.h"
 #include "fused_pixel.h"
-#include "fslam/ba/normal_equations.h"
+#include "system_assembly.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {
 namespace {
-
 constexpr int kDim = fused::kDim;
-
-// Per-edge sums over its pixels (fused_pixel.h): h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], and the
-// per-pixel terms of `data`.
-template <typename scalar_t>
-void accumulate_edges(const fused::PixelTermData<scalar_t>& data, int64_t num_edges, int64_t hw, int64_t rows,
-                      double* h_out, double* v_out) {
-  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t e = begin; e < end; ++e) {
-      std::array<double, 3 * kDim * kDim> h{};
-      std::array<double, 2 * kDim> v{};
-      for (int64_t p = 0; p < hw; ++p) {
-        fused::accumulate_hessian(e, p, hw, rows, data, h.data(), v.data());
-        fused::pixel_terms(e, p, hw, rows, data);
-      }
-      std::copy(h.begin(), h.end(), h_out + e * 3 * kDim * kDim);
-      std::copy(v.begin(), v.end(), v_out + e * 2 * kDim);
-    }
-  });
-}
-
 }  // namespace
 
 EdgeTerms PackedEdgeTerms::unpack() const {
@@ -78,9 +57,9 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
     out.c_sample = at::empty({b, num_edges, hw}, dopts);
     out.w_sample = at::empty({b, num_edges, hw}, dopts);
   }
-  const bool cuda = lin.residual.is_cuda();
-  FSLAM_CHECK(cuda || lin.residual.device().is_cpu(), "the fused BA assembly runs on CPU or CUDA tensors (got ",
-              lin.residual.device(), "); use implementation=torch on other devices");
+  FSLAM_CHECK(lin.residual.is_cuda() || lin.residual.device().is_cpu(),
+              "the fused BA assembly runs on CPU or CUDA tensors (got ", lin.residual.device(),
+              "); use implementation=torch on other devices");
   const at::Tensor r = lin.residual.contiguous(), w = lin.weight.contiguous();
   const at::Tensor ji = lin.jac_pose_i.contiguous(), jj = lin.jac_pose_j.contiguous();
   const at::Tensor jd = lin.jac_disp.contiguous();
@@ -101,22 +80,13 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
       data.c_sample = out.c_sample.data_ptr<double>();
       data.w_sample = out.w_sample.data_ptr<double>();
     }
-    if (cuda) {
-      edge_terms_cuda(r, data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
-    } else {
-      accumulate_edges<scalar_t>(data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
-    }
+    edge_terms(r, data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
   });
   return out;
 }
 
-ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
-                             const BaOptions& options) {
-  const PackedEdgeTerms terms = edge_terms_fused(lin);
-  if (lin.residual.is_cuda()) {
-    // ATen's index_add sums the kernel's blocks on the GPU (atomics: not bit-reproducible run to run).
-    return reduce_edge_terms(terms.unpack(), lin.corner_index, lin.corner_weight, eta, layout, options);
-  }
+ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Linearization& lin, const at::Tensor& eta,
+                                    const SystemLayout& layout, const BaOptions& options) {
   const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
   const int64_t n = layout.num_frames, p = layout.num_poses;
   const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
@@ -125,7 +95,7 @@ ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, co
   const at::TensorOptions dopts = lin.residual.options().dtype(at::kDouble);
   const at::Tensor &h_e = terms.h, &v_e = terms.v, &e_e = terms.e, &c_e = terms.c, &wz_e = terms.w;
   const at::Tensor &es_e = terms.e_sample, &cs_e = terms.c_sample, &ws_e = terms.w_sample;
-  // The geometry rows' terms at the corners of their samples in frame jj[e] (normal_equations.h).
+  // The geometry rows' terms at the corners of their samples in frame jj[e] (system_assembly.h).
   const bool geometry = lin.jac_sample.defined();
   at::Tensor corner_index, corner_weight;
   if (geometry) {

@@ -1,17 +1,18 @@
 // The fused linearisation (residuals.h, linearize_fused): the same residuals, weights and Jacobians as the ATen
 // composite `linearize`, computed per (edge, pixel) by fused_pixel.h with float64 arithmetic, on the CPU
-// (at::parallel_for over edges) or by our CUDA kernels. Two passes: the flow rows of every edge (which also mark
-// the pixels with a valid flow row of weight > 0), then the geometry rows, which need that support map of frame j.
+// (at::parallel_for over edges) or by our CUDA kernels (ba_dispatch.h). Two passes: the flow rows of every edge
+// (which also mark the pixels with a valid flow row of weight > 0), then the geometry rows, which need that support
+// map of frame j.
 #include <ATen/ATen.h>
 #include <ATen/Dispatch.h>
-#include <ATen/Parallel.h>
 
 #include <cstring>
 #include <vector>
 
-#include "fused_cuda.h"
+#include "ba_dispatch.h"
 #include "fused_pixel.h"
-#include "fslam/ba/residuals.h"
+#include "residuals.h"
+#include "fslam/ba/bundle_adjustment.h"
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
@@ -84,33 +85,13 @@ std::vector<EdgeGeometry> edge_geometry(const at::Tensor& poses, const at::Tenso
   return out;
 }
 
-// One pass (flow or geometry rows) over every (batch, edge) and pixel on the CPU. Like a CUDA thread, the geometry
-// pass recomputes each pixel's projection: storing it (~230 bytes per pixel-edge) costs more in fresh pages.
-template <typename scalar_t, bool kGeometryRows>
-void linearize_cpu(const std::vector<EdgeGeometry>& geo, const fused::PixelConstants& c,
-                   const fused::LinearizationData<scalar_t>& data) {
-  const int64_t hw = c.h * c.w, num_edges = static_cast<int64_t>(geo.size());
-  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t idx = begin * hw; idx < end * hw; ++idx) {
-      const EdgeGeometry& g = geo[idx / hw];
-      const fused::FlowPixel f = fused::project_pixel_at(g, idx, c, data);
-      if constexpr (kGeometryRows) {
-        fused::linearize_geometry_pixel(g, f, idx, c, data);
-      } else {
-        fused::linearize_flow_pixel(g, f, idx, c, data);
-      }
-    }
-  });
-}
-
 }  // namespace
 
 Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                               const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
                               const at::Tensor& weight, const BaOptions& options) {
   options.Check();
-  const bool cuda = disps.is_cuda();
-  FSLAM_CHECK(disps.device().is_cpu() || (cuda && fused_cuda_compiled()),
+  FSLAM_CHECK(fused_supports(disps.device()),
               "the fused BA linearisation runs on CPU tensors", fused_cuda_compiled() ? " or CUDA tensors" : "",
               " (got ", disps.device(), ")");
   FSLAM_CHECK(poses.dim() == 3 && disps.dim() == 4 && target.dim() == 5 && weight.sizes() == target.sizes() &&
@@ -151,6 +132,11 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
   fused::PixelConstants c{e, n, h, w, rows, options.weight_scale, options.geometry_tau * options.geometry_tau,
                           geom::kMinDepth};
   const at::Tensor d = disps.contiguous(), t = target.contiguous(), wt = weight.contiguous();
+  // The edges' geometry on the device of the kernels (on the CPU a view of `geo`: no copy).
+  const at::Tensor geo_device = at::from_blob(const_cast<EdgeGeometry*>(geo.data()),
+                                              {static_cast<int64_t>(geo.size() * sizeof(EdgeGeometry))},
+                                              at::TensorOptions().dtype(at::kByte))
+                                    .to(disps.device());
   AT_DISPATCH_FLOATING_TYPES(d.scalar_type(), "ba_linearize_fused", [&] {
     fused::LinearizationData<scalar_t> data{};
     data.disps = d.data_ptr<scalar_t>();
@@ -163,17 +149,7 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     data.jac_disp = out.jac_disp.data_ptr<scalar_t>();
     data.flow_valid = out.flow_valid.data_ptr<bool>();
     data.row_support = row_support.data_ptr<unsigned char>();
-    const at::Tensor geo_device =
-        cuda ? at::from_blob(const_cast<EdgeGeometry*>(geo.data()),
-                             {static_cast<int64_t>(geo.size() * sizeof(EdgeGeometry))},
-                             at::TensorOptions().dtype(at::kByte))
-                   .to(disps.device())
-             : at::Tensor();
-    if (cuda) {
-      linearize_flow_cuda(geo_device, c, data, b * e * hw);
-    } else {
-      linearize_cpu<scalar_t, false>(geo, c, data);
-    }
+    linearize_flow(geo_device, c, data, b * e * hw);
     if (!options.use_geometry) return;
     // Support of every frame's depth: OR over the edges leaving it, as a sum of 0/1 values (exact in float32, so
     // independent of the summation order).
@@ -187,11 +163,7 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     data.jac_sample = out.jac_sample.data_ptr<scalar_t>();
     data.corner_index = out.corner_index.data_ptr<int64_t>();
     data.corner_weight = out.corner_weight.data_ptr<scalar_t>();
-    if (cuda) {
-      linearize_geometry_cuda(geo_device, c, data, b * e * hw);
-    } else {
-      linearize_cpu<scalar_t, true>(geo, c, data);
-    }
+    linearize_geometry(geo_device, c, data, b * e * hw);
   });
   return out;
 }

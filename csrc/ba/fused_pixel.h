@@ -1,10 +1,10 @@
-// The per-(edge, pixel) work of the fused BA implementation, shared by the CPU loops (fused_linearize_cpu.cpp,
-// fused_cpu.cpp) and the CUDA kernels (ba_cuda_kernels.cu): plain C++ on raw pointers (no LibTorch), float64
-// arithmetic, compiled for the host and, by nvcc, for the device. The drivers only map threads to indices, so the
-// CUDA kernels compute what the CPU tests check, expression for expression.
+// The per-(edge, pixel) work of the fused BA implementation, shared by the CPU loops (ba_dispatch.cpp) and the CUDA
+// kernels (ba_cuda_kernels.cu): plain C++ on raw pointers (no LibTorch), float64 arithmetic, compiled for the host
+// and, by nvcc, for the device. The drivers only map threads to indices, so the CUDA kernels compute what the CPU
+// tests check, expression for expression.
 //
 // The residuals, Jacobians and weights are those of the ATen composite `linearize` (residuals.h); the per-pixel
-// terms of the normal equations those of `assemble_torch` (normal_equations.h).
+// terms of the normal equations those of `assemble_torch` (system_assembly.h).
 #pragma once
 
 #include <cmath>
@@ -282,7 +282,7 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, const FlowPixel
   }
 }
 
-// Pointers of the per-pixel terms of the normal equations ([B·E] edges × hw pixels, float64; normal_equations.h).
+// Pointers of the per-pixel terms of the normal equations ([B·E] edges × hw pixels, float64; system_assembly.h).
 // The geometry pointers are null without the geometry term.
 template <typename T>
 struct PixelTermData {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "fslam/ba/residuals.h"
+#include "residuals.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {

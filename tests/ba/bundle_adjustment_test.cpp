@@ -9,8 +9,10 @@
 #include <string>
 
 #include "ba_scene.h"
-#include "fslam/ba/normal_equations.h"
-#include "fslam/ba/residuals.h"
+#include "residuals.h"
+#include "step_solve.h"
+#include "system_assembly.h"
+#include "system_layout.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
 #include "test_support.h"

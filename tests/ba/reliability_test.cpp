@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "ba_scene.h"
-#include "fslam/ba/residuals.h"
+#include "residuals.h"
 #include "fslam/geom/projective.h"
 #include "fslam/util/check.h"
 

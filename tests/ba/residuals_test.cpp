@@ -1,4 +1,4 @@
-#include "fslam/ba/residuals.h"
+#include "residuals.h"
 
 #include <gtest/gtest.h>
 

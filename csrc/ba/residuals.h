@@ -17,7 +17,7 @@
 // with A = ∂π_i/∂Y (2×3) and G = ∂Y/∂u_j = R_ij·[[1/fx_j, 0], [0, 1/fy_j], [0, 0]] + t_ij·∇D_j(u_j)ᵀ (3×2).
 // The dependence on frame j's grid values is ∂u_back/∂D_j(c_k) = b_k·∂u_back/∂s with ∂u_back/∂s = A·t_ij and b_k
 // the bilinear weights of the four corners c_k of u_j: the normal equations keep it in the gradient and in the
-// diagonal of the depth block (normal_equations.h), so that their fixed point is a stationary point of the
+// diagonal of the depth block (system_assembly.h), so that their fixed point is a stationary point of the
 // objective.
 #pragma once
 

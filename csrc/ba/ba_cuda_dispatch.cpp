@@ -1,7 +1,8 @@
-#include "fused_cuda.h"
-
+// The CUDA half of the dispatch (ba_dispatch.h): runs the kernels of ba_cuda_kernels.cu on CUDA pointers, on the
+// current stream of the tensors' device.
 #include <ATen/ATen.h>
 
+#include "ba_dispatch.h"
 #include "fslam/util/check.h"
 
 #if defined(FSLAM_BA_WITH_CUDA)

@@ -1,0 +1,107 @@
+#include "ba_dispatch.h"
+
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+#include <array>
+
+#include "fslam/ba/bundle_adjustment.h"
+#include "fslam/util/check.h"
+
+namespace fslam::ba {
+namespace {
+
+constexpr int kDim = fused::kDim;
+
+// One pass (flow or geometry rows) over every (batch, edge) and pixel on the CPU. Like a CUDA thread, the geometry
+// pass recomputes each pixel's projection: storing it (~230 bytes per pixel-edge) costs more in fresh pages.
+template <typename scalar_t, bool kGeometryRows>
+void linearize_cpu(const at::Tensor& geometry, const fused::PixelConstants& c,
+                   const fused::LinearizationData<scalar_t>& data) {
+  const auto* geo = reinterpret_cast<const fused::EdgeGeometry*>(geometry.data_ptr<uint8_t>());
+  const int64_t hw = c.h * c.w, num_edges = geometry.numel() / static_cast<int64_t>(sizeof(fused::EdgeGeometry));
+  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t idx = begin * hw; idx < end * hw; ++idx) {
+      const fused::EdgeGeometry& g = geo[idx / hw];
+      const fused::FlowPixel f = fused::project_pixel_at(g, idx, c, data);
+      if constexpr (kGeometryRows) {
+        fused::linearize_geometry_pixel(g, f, idx, c, data);
+      } else {
+        fused::linearize_flow_pixel(g, f, idx, c, data);
+      }
+    }
+  });
+}
+
+// Per-edge sums over its pixels (fused_pixel.h): h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], and the
+// per-pixel terms of `data`.
+template <typename scalar_t>
+void accumulate_edges(const fused::PixelTermData<scalar_t>& data, int64_t num_edges, int64_t hw, int64_t rows,
+                      double* h_out, double* v_out) {
+  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t e = begin; e < end; ++e) {
+      std::array<double, 3 * kDim * kDim> h{};
+      std::array<double, 2 * kDim> v{};
+      for (int64_t p = 0; p < hw; ++p) {
+        fused::accumulate_hessian(e, p, hw, rows, data, h.data(), v.data());
+        fused::pixel_terms(e, p, hw, rows, data);
+      }
+      std::copy(h.begin(), h.end(), h_out + e * 3 * kDim * kDim);
+      std::copy(v.begin(), v.end(), v_out + e * 2 * kDim);
+    }
+  });
+}
+
+}  // namespace
+
+bool fused_supports(const at::Device& device) { return device.is_cpu() || (device.is_cuda() && fused_cuda_compiled()); }
+
+template <typename T>
+void linearize_flow(const at::Tensor& geometry, const fused::PixelConstants& constants,
+                    const fused::LinearizationData<T>& data, int64_t pixels) {
+  if (geometry.is_cuda()) return linearize_flow_cuda(geometry, constants, data, pixels);
+  FSLAM_CHECK(geometry.is_cpu(), "fused BA linearisation: unsupported device ", geometry.device());
+  linearize_cpu<T, false>(geometry, constants, data);
+}
+
+template <typename T>
+void linearize_geometry(const at::Tensor& geometry, const fused::PixelConstants& constants,
+                        const fused::LinearizationData<T>& data, int64_t pixels) {
+  if (geometry.is_cuda()) return linearize_geometry_cuda(geometry, constants, data, pixels);
+  FSLAM_CHECK(geometry.is_cpu(), "fused BA linearisation: unsupported device ", geometry.device());
+  linearize_cpu<T, true>(geometry, constants, data);
+}
+
+template <typename T>
+void edge_terms(const at::Tensor& like, const fused::PixelTermData<T>& data, int64_t edges, int64_t hw, int64_t rows,
+                double* h_out, double* v_out) {
+  if (like.is_cuda()) return edge_terms_cuda(like, data, edges, hw, rows, h_out, v_out);
+  FSLAM_CHECK(like.is_cpu(), "fused BA assembly: unsupported device ", like.device());
+  accumulate_edges<T>(data, edges, hw, rows, h_out, v_out);
+}
+
+ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
+                             const BaOptions& options) {
+  const PackedEdgeTerms terms = edge_terms_fused(lin);
+  if (lin.residual.is_cuda()) {
+    // ATen's index_add sums the kernel's blocks on the GPU (atomics: not bit-reproducible run to run).
+    return reduce_edge_terms(terms.unpack(), lin.corner_index, lin.corner_weight, eta, layout, options);
+  }
+  return reduce_edge_terms_cpu(terms, lin, eta, layout, options);
+}
+
+template void linearize_flow<float>(const at::Tensor&, const fused::PixelConstants&,
+                                    const fused::LinearizationData<float>&, int64_t);
+template void linearize_flow<double>(const at::Tensor&, const fused::PixelConstants&,
+                                     const fused::LinearizationData<double>&, int64_t);
+template void linearize_geometry<float>(const at::Tensor&, const fused::PixelConstants&,
+                                        const fused::LinearizationData<float>&, int64_t);
+template void linearize_geometry<double>(const at::Tensor&, const fused::PixelConstants&,
+                                         const fused::LinearizationData<double>&, int64_t);
+template void edge_terms<float>(const at::Tensor&, const fused::PixelTermData<float>&, int64_t, int64_t, int64_t,
+                                double*, double*);
+template void edge_terms<double>(const at::Tensor&, const fused::PixelTermData<double>&, int64_t, int64_t, int64_t,
+                                 double*, double*);
+
+}  // namespace fslam::ba
