@@ -52,5 +52,7 @@ if(FSLAM_BUILD_TESTS)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set(environment PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR} FSLAM_BINARY=$<TARGET_FILE:fslam>
                   FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR})
-  set_tests_properties(python.pytest PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "${environment}")
+  # COST: the longest entries start first on a clean clone (CTest has no timings of an earlier run there, and a
+  # 75 s entry started last leaves one core idle at the end).
+  set_tests_properties(python.pytest PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT "${environment}" COST 100)
 endif()
