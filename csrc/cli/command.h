@@ -36,6 +36,9 @@ struct ConfigOptions {
 };
 void add_config_options(CLI::App& command, ConfigOptions& options);
 
+// The schema of defaults of `fslam train` (train_command.cpp); `fslam config` validates against it too.
+const std::string& train_config_defaults();
+
 // Builds the resolved config of a command: its defaults, then --config, then the overrides; then applies the
 // `runtime` section (threads, logging already set by main).
 io::Config resolve_config(const std::string& defaults_yaml, const std::string& command_name,

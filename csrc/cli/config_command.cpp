@@ -1,20 +1,93 @@
-// `fslam config`: resolve and validate a config (defaults + file + overrides) and print or write it.
+// `fslam config [--for train|slam] [--config F] [overrides]`: resolve and validate a config (defaults + file +
+// overrides) against the schema of the command it is for, and print or write it.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
 #include <iostream>
 #include <memory>
+#include <set>
+#include <vector>
 
 #include "command.h"
+#include "fslam/slam/slam_config.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
+namespace {
+
+struct CommandSchema {
+  std::string name;
+  std::string defaults_yaml;  // without the runtime section, which every command has
+};
+
+std::vector<CommandSchema> command_schemas() {
+  return {{"train", train_config_defaults()}, {"slam", slam::slam_config_defaults()}};
+}
+
+std::set<std::string> top_level_sections(const io::Config& config) {
+  const std::vector<std::string> keys = config.keys();
+  return {keys.begin(), keys.end()};
+}
+
+// The sections the user's file and overrides set, runtime aside. A file that does not parse sets none here:
+// Config::merge_file then reports it with its line.
+std::set<std::string> user_sections(const ConfigOptions& options) {
+  std::set<std::string> sections;
+  if (!options.config_path.empty()) {
+    try {
+      const YAML::Node root = YAML::LoadFile(options.config_path);
+      if (root.IsMap()) {
+        for (const auto& entry : root) sections.insert(entry.first.Scalar());
+      }
+    } catch (const YAML::Exception&) {
+    }
+  }
+  for (const std::string& assignment : options.overrides) sections.insert(assignment.substr(0, assignment.find('.')));
+  sections.erase("runtime");
+  return sections;
+}
+
+// `for_command` empty: the command whose schema has every section the user sets (only runtime: none). No schema
+// with all of them: the one with the most, so that the error names the key that is wrong in it.
+std::string choose_command(const std::string& for_command, const ConfigOptions& options) {
+  const std::vector<CommandSchema> schemas = command_schemas();
+  if (!for_command.empty()) {
+    for (const CommandSchema& schema : schemas) {
+      if (schema.name == for_command) return schema.defaults_yaml;
+    }
+    throw Error("fslam config: --for '" + for_command + "': use train or slam");
+  }
+  const std::set<std::string> wanted = user_sections(options);
+  if (wanted.empty()) return "";
+  std::vector<std::string> complete;
+  const CommandSchema* best = nullptr;
+  size_t best_shared = 0;
+  for (const CommandSchema& schema : schemas) {
+    const std::set<std::string> has = top_level_sections(io::Config(schema.defaults_yaml, "defaults"));
+    const size_t shared = std::count_if(wanted.begin(), wanted.end(), [&](const std::string& s) { return has.count(s); });
+    if (shared == wanted.size()) complete.push_back(schema.name);
+    if (shared > best_shared) best_shared = shared, best = &schema;
+  }
+  FSLAM_CHECK(complete.size() <= 1, "fslam config: the config's sections fit the schemas of " + complete[0] + " and " +
+                                        complete[1] + ": say which with --for");
+  return best ? best->defaults_yaml : "";
+}
+
+}  // namespace
 
 void add_config_command(CLI::App& app) {
-  CLI::App* command = app.add_subcommand("config", "validate a config and print the resolved YAML");
+  CLI::App* command = app.add_subcommand(
+      "config", "validate a config against its command's schema (train, slam, or runtime only) and print it resolved");
   auto options = std::make_shared<ConfigOptions>();
   auto output = std::make_shared<std::string>();
+  auto for_command = std::make_shared<std::string>();
   add_config_options(*command, *options);
   command->add_option("--output", *output, "write the resolved config here (atomically) instead of printing it");
-  command->callback([options, output] {
-    const io::Config config = resolve_config("", "config", *options);
+  command->add_option("--for", *for_command,
+                      "the command whose schema applies: train or slam (default: the one whose sections the config "
+                      "uses; runtime only when it sets nothing else)");
+  command->callback([options, output, for_command] {
+    const io::Config config = resolve_config(choose_command(*for_command, *options), "config", *options);
     if (output->empty()) {
       std::cout << config.dump();
     } else {

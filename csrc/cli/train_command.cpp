@@ -132,6 +132,8 @@ std::string format_duration(double seconds) {
 
 }  // namespace
 
+const std::string& train_config_defaults() { return kTrainDefaults; }
+
 void add_train_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand("train", "train the Hybrid Flow Network + Bi-Consistent BA on TartanAir clips");
   auto options = std::make_shared<ConfigOptions>();
@@ -146,7 +148,7 @@ void add_train_command(CLI::App& app) {
                        "gets train.batch clips. Without a value: one per visible GPU")
           ->expected(0, 1);
   command->callback([options, resume, nproc_text, nproc_option] {
-    const io::Config config = resolve_config(kTrainDefaults, "train", *options);
+    const io::Config config = resolve_config(train_config_defaults(), "train", *options);
     train::TrainingRunOptions run = to_run_options(config, *resume);
     const std::optional<train::DistributedEnvironment> environment = train::distributed_environment_from_env();
     run.device = train::training_device(config.get_string("runtime.device"), environment ? environment->local_rank : 0);

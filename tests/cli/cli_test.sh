@@ -118,6 +118,19 @@ PY
     # The resolved file is itself a valid config.
     "$FSLAM" config --config "$TMP/resolved.yaml" | grep -q "seed: 7" || exit 1
     ;;
+  config_of_every_command)
+    # `fslam config` validates a command's config against that command's schema, chosen by the sections it sets.
+    root="$(dirname "$0")/../.."
+    for f in "$root"/configs/train/*.yaml "$root"/configs/slam/*.yaml; do
+      "$FSLAM" config --config "$f" >"$TMP/out.yaml" || { echo "fslam config rejected $f"; exit 1; }
+    done
+    "$FSLAM" config --config "$root/configs/train/synth_demo.yaml" | grep -q "checkpoint_every: 10" || exit 1
+    "$FSLAM" config --for slam slam.buffer=64 | grep -q "buffer: 64" || exit 1
+    expect_failure "train.stepz" "$FSLAM" config --config "$root/configs/train/synth_demo.yaml" train.stepz=3
+    expect_failure "frontend.nonsense" "$FSLAM" config --config "$root/configs/slam/demo.yaml" frontend.nonsense=1
+    expect_failure "--for 'evaluate'" "$FSLAM" config --for evaluate
+    expect_failure "unknown config key 'bogus'" "$FSLAM" config bogus.key=1
+    ;;
   train_bad_config)
     expect_failure "train.stepz" "$FSLAM" train train.stepz=3
     expect_failure "data_root" "$FSLAM" train
