@@ -1,6 +1,7 @@
 // The per-edge terms of the normal equations (system_assembly.h) before they are summed into the reduced camera
-// system: computed by ATen ops (the torch implementation) or by our CUDA kernels (the fused implementation on a
-// GPU), then reduced by the same ATen ops.
+// system: computed by ATen ops (the torch implementation) or by our kernels (the fused implementation, CPU or CUDA:
+// edge_terms_fused), then summed by ATen ops (reduce_edge_terms) or, for the fused implementation on the CPU, by
+// its fixed-order float64 reduction (reduce_edge_terms_cpu, fused_cpu.cpp).
 #pragma once
 
 #include <ATen/core/Tensor.h>

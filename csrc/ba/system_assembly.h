@@ -39,7 +39,9 @@ struct ReducedSystem {
 // eta: [B, N, h, w] or undefined (0). ATen ops, differentiable; the dtype of the linearisation.
 ReducedSystem assemble_torch(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
                              const BaOptions& options);
-// Our CPU kernel: same blocks, float64 (fixed-order reductions, bit-identical across thread counts). No autograd.
+// The fused kernels' per-edge terms summed into the same blocks (ba_dispatch.cpp picks the device's way): on the
+// CPU our fixed-order float64 reduction (bit-identical across thread counts), on a GPU ATen's (reduce_edge_terms).
+// No autograd.
 ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, const SystemLayout& layout,
                              const BaOptions& options);
 
