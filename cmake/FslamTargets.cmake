@@ -5,6 +5,8 @@ set(FSLAM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer)
 
 # One precompiled header for every target that includes LibTorch: ATen and the autograd Function API.
 # It is built once (target fslam_pch) and reused by all others (REUSE_FROM needs identical flags).
+# fslam_setup_target(target [WITHOUT_TORCH]): WITHOUT_TORCH for a target that includes no LibTorch header (base,
+# eval and their tests): no precompiled header, whose reuse would give it LibTorch's flags.
 function(fslam_setup_target target)
   target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
@@ -12,17 +14,21 @@ function(fslam_setup_target target)
     target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_SANITIZER_FLAGS}>)
     target_link_options(${target} PUBLIC ${FSLAM_SANITIZER_FLAGS})
   endif()
-  if(FSLAM_USE_PCH AND NOT target STREQUAL fslam_pch)
+  if(FSLAM_USE_PCH AND NOT target STREQUAL fslam_pch AND NOT "WITHOUT_TORCH" IN_LIST ARGN)
     target_precompile_headers(${target} REUSE_FROM fslam_pch)
   endif()
 endfunction()
 
-# fslam_add_library(NAME name SOURCES ... DEPS ...): a layer library.
+# fslam_add_library(NAME name SOURCES ... DEPS ... [PRIVATE_DEPS ...] [WITHOUT_TORCH]): a layer library.
 function(fslam_add_library)
-  cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "WITHOUT_TORCH" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
-  fslam_setup_target(${ARG_NAME})
+  if(ARG_WITHOUT_TORCH)
+    fslam_setup_target(${ARG_NAME} WITHOUT_TORCH)
+  else()
+    fslam_setup_target(${ARG_NAME})
+  endif()
 endfunction()
 
 # fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, a CTest entry per suite.

@@ -2,7 +2,7 @@
 # The suite under AddressSanitizer + UndefinedBehaviorSanitizer (FSLAM_SANITIZE=ON, CPU paths only):
 #   scripts/sanitize.sh [--all] [BUILD_DIR]     default BUILD_DIR: build-asan
 # Without --all it builds and runs the test programs that CI can afford under the sanitizers (SANITIZED_TESTS:
-# the torch-free evaluation layer, whose readers take outside files, and corr, whose CPU kernels do their own index
+# the torch-free foundation and evaluation layers, whose readers take outside files, and corr, whose CPU kernels do their own index
 # arithmetic); --all builds and runs every non-CUDA test program. What is left out by default and why:
 # docs/development.md, "Sanitizers". Any sanitizer report fails the run.
 set -euo pipefail
@@ -11,7 +11,7 @@ ALL=0
 if [ "${1:-}" = --all ]; then ALL=1; shift; fi
 BUILD_DIR=${1:-$ROOT/build-asan}
 
-SANITIZED_TESTS=(fslam_eval_tests fslam_corr_tests)
+SANITIZED_TESTS=(fslam_base_tests fslam_eval_tests fslam_corr_tests)
 
 start=$(date +%s)
 targets=""

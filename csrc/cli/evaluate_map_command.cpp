@@ -6,9 +6,9 @@
 #include <string>
 
 #include "command.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/map_metrics.h"
 #include "fslam/eval/point_cloud_io.h"
-#include "fslam/eval/trajectory_io.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/util/check.h"
 
@@ -31,8 +31,8 @@ void run(const EvaluateMapOptions& o) {
   if (!o.traj_ref.empty()) {
     eval::TrajectoryEvalOptions options;
     options.alignment = eval::parse_alignment(o.align);
-    est_to_gt = eval::compute_ate(eval::read_trajectory(o.traj_ref), eval::read_trajectory(o.traj_est), options)
-                    .transform;
+    est_to_gt =
+        eval::compute_ate(base::read_trajectory(o.traj_ref), base::read_trajectory(o.traj_est), options).transform;
   }
   eval::MapMetricsOptions options;
   options.max_distance = o.max_distance;

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "command.h"
-#include "fslam/eval/trajectory_io.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/trajectory_plot.h"
 #include "fslam/util/check.h"
@@ -30,12 +30,12 @@ struct EvaluateTrajOptions {
 
 void run(const EvaluateTrajOptions& o) {
   FSLAM_CHECK(!(o.json && o.rpe_delta > 0), "evaluate-traj: --rpe-delta prints text; it cannot be combined with --json");
-  eval::TrajectoryReadOptions read;
+  base::TrajectoryReadOptions read;
   read.strict_tum = o.strict;
-  read.format = eval::parse_trajectory_format(o.ref_format.empty() ? o.format : o.ref_format);
-  const eval::Trajectory ref = eval::read_trajectory(o.ref, read);
-  read.format = eval::parse_trajectory_format(o.est_format.empty() ? o.format : o.est_format);
-  const eval::Trajectory est = eval::read_trajectory(o.est, read);
+  read.format = base::parse_trajectory_format(o.ref_format.empty() ? o.format : o.ref_format);
+  const base::Trajectory ref = base::read_trajectory(o.ref, read);
+  read.format = base::parse_trajectory_format(o.est_format.empty() ? o.format : o.est_format);
+  const base::Trajectory est = base::read_trajectory(o.est, read);
   eval::TrajectoryEvalOptions options;
   options.alignment = eval::parse_alignment(o.align);
   options.association = eval::parse_association_rule(o.assoc);

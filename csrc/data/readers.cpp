@@ -1,7 +1,6 @@
 #include "fslam/data/readers.h"
 
 #include <ATen/ATen.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,12 +12,15 @@
 #include <regex>
 #include <sstream>
 
+#include "fslam/base/euroc_sensor.h"
+#include "fslam/base/text_table.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 #include "image_utils.h"
-#include "text_table.h"
 
 namespace fslam::data {
 namespace fs = std::filesystem;
+using base::TableRow;
 
 namespace {
 
@@ -40,28 +42,17 @@ struct Stamped {
 // Rows "stamp path" of a TUM-style list (rgb.txt, depth.txt).
 std::vector<Stamped> read_stamped_list(const fs::path& path) {
   std::vector<Stamped> list;
-  for (const TableRow& row : read_table(path, 2)) {
+  for (const TableRow& row : base::read_table(path, 2)) {
     if (list.empty() && is_header(row)) continue;
-    list.push_back({parse_double(path, row, 0), row.line, row.fields[1]});
+    list.push_back({base::parse_number(path, row, 0), row.line, row.fields[1]});
   }
   return list;
 }
 
-struct StampedPose {
-  double stamp;
-  Pose7 pose;  // as in the file (camera→world)
-};
-
-// TUM trajectory rows "t tx ty tz qx qy qz qw" (tab or space separated).
-std::vector<StampedPose> read_tum_trajectory(const fs::path& path) {
-  std::vector<StampedPose> poses;
-  for (const TableRow& row : read_table(path, 8)) {
-    if (poses.empty() && is_header(row)) continue;
-    Pose7 p;
-    for (int k = 0; k < 7; ++k) p[k] = parse_double(path, row, k + 1);
-    poses.push_back({parse_double(path, row, 0), checked_pose(p, path, row.line)});
-  }
-  return poses;
+// A ground-truth trajectory as `fslam evaluate` reads it (the TUM tools' tolerant rules); stamps in seconds as the
+// image lists have them.
+base::Trajectory read_ground_truth(const fs::path& path) {
+  return base::read_tum_trajectory(path, /*strict=*/false, base::StampUnit::kSeconds);
 }
 
 // Index of the element of sorted `stamps` nearest to t, or -1 when farther than tol.
@@ -159,20 +150,22 @@ std::vector<FrameRecord> tum_records(const fs::path& root, const ReaderOptions& 
   const fs::path gt = root / "groundtruth.txt";
   const fs::path per_image = root / "truth_cam_poses.txt";
   if (fs::is_regular_file(gt)) {
-    std::vector<StampedPose> poses = read_tum_trajectory(gt);
-    sort_by(poses, [](const StampedPose& p) { return p.stamp; });
+    const base::Trajectory poses = read_ground_truth(gt);
+    std::vector<size_t> order(poses.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    sort_by(order, [&](size_t i) { return poses.stamps[i]; });
     for (FrameRecord& r : records) {
-      const int64_t k =
-          nearest(poses, [](const StampedPose& p) { return p.stamp; }, r.timestamp, options.max_time_diff);
-      if (k >= 0) r.cam_from_world = invert_pose(poses[static_cast<size_t>(k)].pose);
+      const int64_t k = nearest(
+          order, [&](size_t i) { return poses.stamps[i]; }, r.timestamp, options.max_time_diff);
+      if (k >= 0) r.cam_from_world = poses.world_from_cam(order[static_cast<size_t>(k)]).inverse().to_array();
     }
   } else if (fs::is_regular_file(per_image)) {
-    const std::vector<StampedPose> poses = read_tum_trajectory(per_image);
+    const base::Trajectory poses = read_ground_truth(per_image);
     FSLAM_CHECK(poses.size() == records.size(), per_image.string(), ": ", poses.size(), " poses for ",
                 records.size(), " images in ", rgb_list.string(), " (one row per image expected)");
     for (size_t i = 0; i < records.size(); ++i) {
-      records[i].cam_from_world = invert_pose(poses[i].pose);
-      records[i].timestamp = poses[i].stamp;
+      records[i].cam_from_world = poses.world_from_cam(i).inverse().to_array();
+      records[i].timestamp = poses.stamps[i];
     }
   }
   return records;
@@ -212,35 +205,6 @@ std::string sequence_name(const fs::path& root) {
   return p.filename().empty() ? p.parent_path().filename().string() : p.filename().string();
 }
 
-std::vector<double> yaml_numbers(const YAML::Node& node, const fs::path& path, const std::string& key, size_t n) {
-  FSLAM_CHECK(node && node.IsSequence(), path.string(), ": key '", key, "' missing or not a list");
-  FSLAM_CHECK(node.size() == n, path.string(), ": key '", key, "' has ", node.size(), " entries, expected ", n);
-  std::vector<double> values;
-  for (const auto& v : node) {
-    double value = 0;
-    FSLAM_CHECK(v.IsScalar() && YAML::convert<double>::decode(v, value) && std::isfinite(value), path.string(),
-                ": key '", key, "': entry ", values.size() + 1, " is not a finite number");
-    values.push_back(value);
-  }
-  return values;
-}
-
-YAML::Node load_opencv_yaml(const fs::path& path) {
-  std::ifstream in(path);
-  FSLAM_CHECK(in.good(), path.string(), ": cannot open file");
-  std::stringstream text;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("%YAML", 0) == 0) continue;  // OpenCV's "%YAML:1.0" directive is not YAML 1.2
-    text << line << "\n";
-  }
-  try {
-    return YAML::Load(text.str());
-  } catch (const YAML::Exception& error) {
-    throw Error(detail::concat(path.string(), ": invalid YAML: ", error.what()));
-  }
-}
-
 std::vector<fs::path> list_images(const fs::path& dir, const std::string& suffix = "") {
   FSLAM_CHECK(fs::is_directory(dir), dir.string(), ": not a directory");
   std::vector<fs::path> files;
@@ -265,7 +229,7 @@ std::vector<fs::path> list_images(const fs::path& dir, const std::string& suffix
 }  // namespace
 
 Camera read_calibration_file(const fs::path& path, int64_t width, int64_t height) {
-  const std::vector<TableRow> rows = read_table(path, 4);
+  const std::vector<TableRow> rows = base::read_table(path, 4);
   FSLAM_CHECK(!rows.empty(), path.string(), ": no calibration line (expected 'fx fy cx cy [k1 k2 p1 p2 [k3]]')");
   const TableRow& row = rows.front();
   FSLAM_CHECK(row.fields.size() == 4 || row.fields.size() == 8 || row.fields.size() == 9, path.string(), ":",
@@ -273,8 +237,8 @@ Camera read_calibration_file(const fs::path& path, int64_t width, int64_t height
   Camera c;
   c.width = width;
   c.height = height;
-  for (int k = 0; k < 4; ++k) c.intrinsics[k] = parse_double(path, row, k);
-  for (size_t k = 4; k < row.fields.size(); ++k) c.distortion[k - 4] = parse_double(path, row, k);
+  for (int k = 0; k < 4; ++k) c.intrinsics[k] = base::parse_number(path, row, k);
+  for (size_t k = 4; k < row.fields.size(); ++k) c.distortion[k - 4] = base::parse_number(path, row, k);
   FSLAM_CHECK(c.intrinsics[0] != 0 && c.intrinsics[1] != 0, path.string(), ":", row.line, ": zero focal length");
   return c;
 }
@@ -301,40 +265,16 @@ std::unique_ptr<Sequence> open_euroc(const fs::path& root, const ReaderOptions& 
   const fs::path cam0 = mav0 / "cam0";
   const fs::path csv = cam0 / "data.csv", yaml = cam0 / "sensor.yaml";
   FSLAM_CHECK(fs::is_regular_file(csv), root.string(), ": no mav0/cam0/data.csv (not a EuRoC sequence)");
-  const YAML::Node sensor = load_opencv_yaml(yaml);
-  FSLAM_CHECK(sensor.IsMap(), yaml.string(), ": not a YAML map of sensor keys");
-  const auto resolution = yaml_numbers(sensor["resolution"], yaml, "resolution", 2);
-  const auto intrinsics = yaml_numbers(sensor["intrinsics"], yaml, "intrinsics", 4);
-  // The undistortion maps are allocated at this size when the sequence is opened: bounded (8K UHD fits), so that a
-  // bad file is an error rather than an allocation of gigabytes.
-  constexpr double kMaxSide = 16384, kMaxPixels = 1 << 25;
-  for (const double side : resolution) {
-    FSLAM_CHECK(side >= 1 && side <= kMaxSide && side == std::floor(side), yaml.string(), ": resolution [",
-                resolution[0], ", ", resolution[1], "] is not two whole numbers of pixels in [1, ", kMaxSide, "]");
-  }
-  FSLAM_CHECK(resolution[0] * resolution[1] <= kMaxPixels, yaml.string(), ": resolution [", resolution[0], ", ",
-              resolution[1], "] has more than ", kMaxPixels, " pixels");
+  const base::EurocCamera sensor = base::read_euroc_camera(yaml);
   Camera camera;
-  camera.width = static_cast<int64_t>(resolution[0]);
-  camera.height = static_cast<int64_t>(resolution[1]);
-  std::copy(intrinsics.begin(), intrinsics.end(), camera.intrinsics.begin());
-  const YAML::Node model_node = sensor["distortion_model"];
-  FSLAM_CHECK(!model_node || model_node.IsScalar(), yaml.string(), ": distortion_model is not a name");
-  const std::string model = model_node ? model_node.Scalar() : "none";
-  if (model == "radial-tangential" || model == "radtan") {
-    const auto d = yaml_numbers(sensor["distortion_coefficients"], yaml, "distortion_coefficients", 4);
-    std::copy(d.begin(), d.end(), camera.distortion.begin());
-  } else {
-    FSLAM_CHECK(model == "none", yaml.string(), ": unsupported distortion_model '", model, "'");
-  }
-  const YAML::Node t_bs_node = sensor["T_BS"];
-  FSLAM_CHECK(t_bs_node.IsMap(), yaml.string(), ": key 'T_BS' missing or not a map with 'data'");
-  const auto t_bs = yaml_numbers(t_bs_node["data"], yaml, "T_BS.data", 16);
-  const Pose7 body_from_cam = pose_from_matrix(t_bs.data(), yaml, 0);
+  camera.width = sensor.width;
+  camera.height = sensor.height;
+  camera.intrinsics = sensor.intrinsics;
+  if (sensor.radtan) std::copy(sensor.radtan->begin(), sensor.radtan->end(), camera.distortion.begin());
 
   std::vector<FrameRecord> records;
   std::vector<int64_t> stamps_ns;
-  for (const TableRow& row : read_table(csv, 2)) {
+  for (const TableRow& row : base::read_table(csv, 2)) {
     char* end = nullptr;
     const long long ns = std::strtoll(row.fields[0].c_str(), &end, 10);
     FSLAM_CHECK(*end == '\0' && ns > 0, csv.string(), ":", row.line, ": bad nanosecond stamp '", row.fields[0], "'");
@@ -348,28 +288,18 @@ std::unique_ptr<Sequence> open_euroc(const fs::path& root, const ReaderOptions& 
 
   const fs::path gt = mav0 / "state_groundtruth_estimate0" / "data.csv";
   if (fs::is_regular_file(gt)) {
-    struct GtRow {
-      int64_t ns;
-      Pose7 world_from_body;
-    };
-    std::vector<GtRow> rows;
-    for (const TableRow& row : read_table(gt, 8)) {
-      char* end = nullptr;
-      const long long ns = std::strtoll(row.fields[0].c_str(), &end, 10);
-      FSLAM_CHECK(*end == '\0', gt.string(), ":", row.line, ": bad nanosecond stamp '", row.fields[0], "'");
-      // p x y z, q w x y z
-      Pose7 p{parse_double(gt, row, 1), parse_double(gt, row, 2), parse_double(gt, row, 3),
-              parse_double(gt, row, 5), parse_double(gt, row, 6), parse_double(gt, row, 7),
-              parse_double(gt, row, 4)};
-      rows.push_back({ns, checked_pose(p, gt, row.line)});
-    }
-    sort_by(rows, [](const GtRow& r) { return r.ns; });
+    const base::Trajectory world_from_body = base::read_euroc_trajectory(gt);
+    std::vector<size_t> order(world_from_body.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+    sort_by(order, [&](size_t i) { return world_from_body.stamps[i]; });
     for (size_t i = 0; i < records.size(); ++i) {
-      const int64_t k = nearest(rows, [](const GtRow& r) { return static_cast<double>(r.ns) * 1e-9; },
-                                static_cast<double>(stamps_ns[i]) * 1e-9, options.max_time_diff);
+      const int64_t k = nearest(
+          order, [&](size_t j) { return world_from_body.stamps[j]; }, static_cast<double>(stamps_ns[i]) * 1e-9,
+          options.max_time_diff);
       if (k >= 0) {
-        const Pose7 world_from_cam = compose_poses(rows[static_cast<size_t>(k)].world_from_body, body_from_cam);
-        records[i].cam_from_world = invert_pose(world_from_cam);
+        const base::Rigid3d world_from_cam =
+            world_from_body.world_from_cam(order[static_cast<size_t>(k)]) * sensor.body_from_cam;
+        records[i].cam_from_world = world_from_cam.inverse().to_array();
       }
     }
   }
@@ -390,12 +320,10 @@ std::unique_ptr<Sequence> open_7scenes(const fs::path& seq_dir, const ReaderOpti
     r.timestamp = static_cast<double>(i) / options.fps;
     const fs::path pose = seq_dir / (stem + ".pose.txt");
     if (fs::is_regular_file(pose)) {
-      const std::vector<TableRow> rows = read_table(pose, 4);
-      FSLAM_CHECK(rows.size() >= 3, pose.string(), ": expected a 4x4 matrix, got ", rows.size(), " rows");
-      double m[12];
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 4; ++b) m[4 * a + b] = parse_double(pose, rows[a], b);
-      r.cam_from_world = invert_pose(pose_from_matrix(m, pose, rows[0].line));
+      const Eigen::Matrix4d m = base::read_pose_matrix(pose);  // camera→world, as `fslam evaluate` reads it
+      const base::Rigid3d world_from_cam(Eigen::Quaterniond(Eigen::Matrix3d(m.topLeftCorner<3, 3>())),
+                                         m.topRightCorner<3, 1>());
+      r.cam_from_world = world_from_cam.inverse().to_array();
     }
     const fs::path depth = seq_dir / (stem + ".depth.png");
     if (fs::is_regular_file(depth)) {
@@ -418,10 +346,10 @@ std::unique_ptr<Sequence> open_tartanair(const fs::path& root, const ReaderOptio
   const std::vector<fs::path> images = list_images(root / "image_left", "_left.png");
   FSLAM_CHECK(!images.empty(), root.string(), ": empty sequence (no image_left/*_left.png)");
   const fs::path pose_file = root / "pose_left.txt";
-  std::vector<TableRow> rows;
+  base::Trajectory poses;
   if (fs::is_regular_file(pose_file)) {
-    rows = read_table(pose_file, 7);
-    FSLAM_CHECK(rows.size() == images.size(), pose_file.string(), ": ", rows.size(), " poses for ", images.size(),
+    poses = base::read_tartanair_trajectory(pose_file);
+    FSLAM_CHECK(poses.size() == images.size(), pose_file.string(), ": ", poses.size(), " poses for ", images.size(),
                 " images in ", (root / "image_left").string());
   }
   std::vector<FrameRecord> records;
@@ -429,14 +357,7 @@ std::unique_ptr<Sequence> open_tartanair(const fs::path& root, const ReaderOptio
     FrameRecord r;
     r.image = images[i];
     r.timestamp = static_cast<double>(i) / options.fps;
-    if (!rows.empty()) {
-      Pose7 ned;
-      for (int k = 0; k < 7; ++k) ned[k] = parse_double(pose_file, rows[i], k);
-      static constexpr int kReorder[7] = {1, 2, 0, 4, 5, 3, 6};
-      Pose7 world_from_cam;
-      for (int k = 0; k < 7; ++k) world_from_cam[k] = ned[kReorder[k]];
-      r.cam_from_world = invert_pose(checked_pose(world_from_cam, pose_file, rows[i].line));
-    }
+    if (!poses.empty()) r.cam_from_world = poses.world_from_cam(i).inverse().to_array();
     const std::string fname = images[i].filename().string();
     const fs::path depth = root / "depth_left" / (fname.substr(0, fname.size() - 4) + "_depth.npy");
     if (fs::is_regular_file(depth)) r.depth = depth;
@@ -466,7 +387,7 @@ std::unique_ptr<Sequence> open_icl_nuim(const fs::path& root, const ReaderOption
   const fs::path pose_file = root / "pose.txt";
   std::vector<TableRow> rows;
   if (fs::is_regular_file(pose_file)) {
-    rows = read_table(pose_file, 7);
+    rows = base::read_table(pose_file, 7);
     FSLAM_CHECK(rows.size() == images.size(), pose_file.string(), ": ", rows.size(), " poses for ", images.size(),
                 " images");
   }
@@ -476,9 +397,12 @@ std::unique_ptr<Sequence> open_icl_nuim(const fs::path& root, const ReaderOption
     r.image = images[i];
     r.timestamp = static_cast<double>(i) / options.fps;
     if (!rows.empty()) {
-      Pose7 p;
-      for (int k = 0; k < 7; ++k) p[k] = parse_double(pose_file, rows[i], k);
-      r.cam_from_world = invert_pose(checked_pose(p, pose_file, rows[i].line));
+      // tx ty tz qx qy qz qw, camera→world.
+      double v[7];
+      for (size_t k = 0; k < 7; ++k) v[k] = base::parse_number(pose_file, rows[i], k);
+      const base::Rigid3d world_from_cam(base::checked_quaternion(v[6], v[3], v[4], v[5], pose_file, rows[i].line),
+                                         Eigen::Vector3d(v[0], v[1], v[2]));
+      r.cam_from_world = world_from_cam.inverse().to_array();
     }
     const fs::path depth = root / "depth" / images[i].filename();
     if (fs::is_regular_file(depth)) {

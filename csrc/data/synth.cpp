@@ -11,13 +11,13 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
+#include "fslam/base/trajectory_io.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/io/ply.h"
 #include "fslam/util/check.h"
 #include "image_utils.h"
 #include "parallel.h"
-#include "text_table.h"
 
 namespace fslam::data {
 namespace fs = std::filesystem;
@@ -430,7 +430,7 @@ std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const 
   fs::create_directories(dir / "image_left");
   fs::create_directories(dir / "depth_left");
   std::vector<std::array<double, 7>> poses;
-  std::string pose_text;
+  base::Trajectory world_from_cam;
   std::vector<float> cloud;  // world points of the reference cloud, x y z
   for (int64_t f = 0; f < options.frames; ++f) {
     const SynthView view = scene.render(f);
@@ -454,17 +454,9 @@ std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const 
     io::write_npy(dir / "depth_left" / (std::string(stem) + "_left_depth.npy"), view.depth);
     const std::array<double, 7> cam_from_world = scene.cam_from_world(f);
     poses.push_back(cam_from_world);
-    // camera→world in optical axes, then to NED: (t_z, t_x, t_y, q_z, q_x, q_y, q_w).
-    const Pose7 world_from_cam = invert_pose(cam_from_world);
-    static constexpr int kToNed[7] = {2, 0, 1, 5, 3, 4, 6};
-    char line[512];
-    int n = 0;
-    for (int i = 0; i < 7; ++i) {
-      n += std::snprintf(line + n, sizeof(line) - n, i ? " %.12e" : "%.12e", world_from_cam[kToNed[i]]);
-    }
-    pose_text += std::string(line) + "\n";
+    world_from_cam.push_back(NAN, base::Rigid3d::from_array(cam_from_world).inverse());
   }
-  io::write_file_atomic(dir / "pose_left.txt", pose_text);
+  base::write_tartanair_trajectory(dir / "pose_left.txt", world_from_cam);
   const int64_t points = static_cast<int64_t>(cloud.size() / 3);
   io::write_ply(dir / "gt_cloud.ply", at::from_blob(cloud.data(), {points, 3}, at::kFloat));
   return poses;

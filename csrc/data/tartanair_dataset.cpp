@@ -4,7 +4,6 @@
 #include <ATen/Parallel.h>
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +12,9 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "fslam/base/fnv1a.h"
+#include "fslam/base/text_table.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/data/sequence.h"
 #include "fslam/geom/projective.h"
 #include "fslam/io/atomic_file.h"
@@ -20,21 +22,12 @@
 #include "fslam/util/check.h"
 #include "image_utils.h"
 #include "parallel.h"
-#include "text_table.h"
 
 namespace fslam::data {
 namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kGraphVersion = "fslam-frame-graph-v2";  // v2: DROID-SLAM's rule (all pairs, both directions)
-
-uint64_t fnv1a(const std::string& text, uint64_t h = 1469598103934665603ULL) {
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
-}
 
 std::string read_all(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -80,15 +73,11 @@ TartanAirSequence load_sequence(const fs::path& root, const fs::path& dir, const
     seq.depths.push_back(depth);
   }
   const fs::path pose_file = dir / "pose_left.txt";
-  const std::vector<TableRow> rows = read_table(pose_file, 7);
-  FSLAM_CHECK(rows.size() == seq.images.size(), pose_file.string(), ": ", rows.size(), " poses for ",
+  const base::Trajectory poses = base::read_tartanair_trajectory(pose_file);
+  FSLAM_CHECK(poses.size() == seq.images.size(), pose_file.string(), ": ", poses.size(), " poses for ",
               seq.images.size(), " images");
-  static constexpr int kReorder[7] = {1, 2, 0, 4, 5, 3, 6};
-  for (const TableRow& row : rows) {
-    Pose7 ned, world_from_cam;
-    for (int k = 0; k < 7; ++k) ned[k] = parse_double(pose_file, row, k);
-    for (int k = 0; k < 7; ++k) world_from_cam[k] = ned[kReorder[k]];
-    Pose7 pose = invert_pose(checked_pose(world_from_cam, pose_file, row.line));
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    std::array<double, 7> pose = poses.world_from_cam(i).inverse().to_array();
     for (int k = 0; k < 3; ++k) pose[k] /= options.depth_scale;
     seq.cam_from_world.push_back(pose);
   }
@@ -102,8 +91,8 @@ TartanAirSequence load_sequence(const fs::path& root, const fs::path& dir, const
 
 std::string graph_key(const TartanAirSequence& seq, const TartanAirOptions& options) {
   std::ostringstream key;
-  uint64_t h = fnv1a(read_all(seq.dir / "pose_left.txt"));
-  for (const fs::path& d : seq.depths) h = fnv1a(d.filename().string() + std::to_string(fs::file_size(d)), h);
+  uint64_t h = base::fnv1a(read_all(seq.dir / "pose_left.txt"));
+  for (const fs::path& d : seq.depths) h = base::fnv1a(d.filename().string() + std::to_string(fs::file_size(d)), h);
   key << kGraphVersion << " frames=" << seq.images.size() << " subsample=" << options.graph_subsample
       << " min_valid=" << options.min_valid_fraction
       << " depth_scale=" << options.depth_scale << " hash=" << std::hex << h << "\n";
@@ -248,7 +237,8 @@ TartanAirDataset::TartanAirDataset(const fs::path& root, Split split, const Tart
   options.check();
   FSLAM_CHECK(fs::is_directory(root), root.string(), ": TartanAir root is not a directory");
   if (fs::is_regular_file(root / "validation.txt")) {
-    for (const TableRow& row : read_table(root / "validation.txt", 1)) options_.validation.push_back(row.fields[0]);
+    for (const base::TableRow& row : base::read_table(root / "validation.txt", 1))
+      options_.validation.push_back(row.fields[0]);
   }
   const std::vector<fs::path> dirs = find_sequence_dirs(root);
   FSLAM_CHECK(!dirs.empty(), root.string(), ": no TartanAir sequence (a folder with image_left/ and pose_left.txt)");
@@ -262,7 +252,7 @@ TartanAirDataset::TartanAirDataset(const fs::path& root, Split split, const Tart
     // stale cache (edited poses or depth files) is simply not found.
     const std::string key = graph_key(seq, options_);
     char tag[32];
-    std::snprintf(tag, sizeof(tag), "frame_graph_%016llx", static_cast<unsigned long long>(fnv1a(key)));
+    std::snprintf(tag, sizeof(tag), "frame_graph_%016llx", static_cast<unsigned long long>(base::fnv1a(key)));
     const fs::path cache = dir / (std::string(tag) + ".npy"), key_file = dir / (std::string(tag) + ".key");
     at::Tensor graph;
     if (!options_.rebuild_graph && fs::is_regular_file(cache) && fs::is_regular_file(key_file) &&

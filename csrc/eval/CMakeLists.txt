@@ -1,28 +1,21 @@
-# fslam_eval: trajectory and map metrics. Eigen + OpenCV only, no LibTorch: it is set up without the shared
-# precompiled header (fslam_setup_target would reuse the LibTorch PCH and its flags).
-add_library(fslam_eval STATIC
-  trajectory.cpp
-  trajectory_io.cpp
-  association.cpp
-  umeyama.cpp
-  statistics.cpp
-  trajectory_metrics.cpp
-  trajectory_plot.cpp
-  nice_ticks.cpp
-  kd_tree.cpp
-  map_metrics.cpp
-  auc.cpp
-  dataset_evaluation.cpp
-  depth_fusion.cpp
-  run_stats.cpp
-  point_cloud_io.cpp)
-target_link_libraries(fslam_eval PUBLIC Eigen3::Eigen PRIVATE fslam::opencv fslam_atomic_file)
-target_include_directories(fslam_eval PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
-if(FSLAM_SANITIZE)
-  target_compile_options(fslam_eval PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_SANITIZER_FLAGS}>)
-  target_link_options(fslam_eval PUBLIC ${FSLAM_SANITIZER_FLAGS})
-endif()
+# fslam_eval: trajectory and map metrics. Eigen + OpenCV only, no LibTorch.
+fslam_add_library(NAME fslam_eval WITHOUT_TORCH
+  SOURCES
+    association.cpp
+    umeyama.cpp
+    statistics.cpp
+    trajectory_metrics.cpp
+    trajectory_plot.cpp
+    nice_ticks.cpp
+    kd_tree.cpp
+    map_metrics.cpp
+    auc.cpp
+    dataset_evaluation.cpp
+    depth_fusion.cpp
+    run_stats.cpp
+    point_cloud_io.cpp
+  DEPS fslam_base Eigen3::Eigen
+  PRIVATE_DEPS fslam::opencv)
 
 # fslam_results: a finished SLAM run read back from its directory and what is made of it (the map exports, the
 # viewer page). A library of its own because the depth maps are read through io/npy.h, i.e. with LibTorch, which

@@ -5,10 +5,12 @@
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
+#include "fslam/base/euroc_sensor.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/point_cloud_io.h"
-#include "fslam/eval/trajectory_io.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -83,33 +85,36 @@ fs::path first_existing(const std::vector<fs::path>& candidates) {
   return {};
 }
 
-Trajectory to_cam0(const Trajectory& body, const Eigen::Matrix4d& t_bs) {
-  Trajectory cam = body;
-  const Eigen::Matrix3d r_bs = t_bs.topLeftCorner<3, 3>();
-  const Eigen::Vector3d t = t_bs.topRightCorner<3, 1>();
-  const Eigen::Quaterniond q_bs(r_bs);
-  for (std::size_t i = 0; i < cam.size(); ++i) {
-    cam.positions[i] = body.positions[i] + body.orientations[i] * t;
-    cam.orientations[i] = (body.orientations[i] * q_bs).normalized();
+// T_WC = T_WB · T_BS for every pose.
+base::Trajectory to_cam0(const base::Trajectory& world_from_body, const base::Rigid3d& body_from_cam) {
+  base::Trajectory cam;
+  cam.source = world_from_body.source;
+  for (std::size_t i = 0; i < world_from_body.size(); ++i) {
+    cam.push_back(world_from_body.has_stamps() ? world_from_body.stamps[i] : NAN,
+                  world_from_body.world_from_cam(i) * body_from_cam);
   }
   return cam;
 }
 
-Trajectory read_ground_truth(const DatasetEvalOptions& o, const fs::path& seq, bool est_has_stamps) {
+base::Trajectory read_ground_truth(const DatasetEvalOptions& o, const fs::path& seq, bool est_has_stamps) {
   FSLAM_CHECK(fs::is_directory(seq), "no sequence folder ", seq.string());
-  if (o.dataset == "7scenes") return read_7scenes_trajectory(seq, o.frame_rate);
+  if (o.dataset == "7scenes") return base::read_7scenes_trajectory(seq, o.frame_rate);
   if (o.dataset == "euroc") {
     const fs::path csv = seq / "mav0" / "state_groundtruth_estimate0" / "data.csv";
     FSLAM_CHECK(fs::is_regular_file(csv), "no ground truth ", csv.string());
-    Trajectory gt = read_euroc_trajectory(csv);
+    base::Trajectory gt = base::read_euroc_trajectory(csv);
     const fs::path sensor = seq / "mav0" / "cam0" / "sensor.yaml";
-    if (o.euroc_cam0 && fs::exists(sensor)) gt = to_cam0(gt, read_euroc_sensor_extrinsics(sensor));
+    if (o.euroc_cam0 && fs::exists(sensor)) {
+      const std::optional<base::Rigid3d> body_from_cam = base::read_euroc_body_from_sensor(sensor);
+      FSLAM_CHECK(body_from_cam.has_value(), sensor.string(), ": no T_BS entry");
+      gt = to_cam0(gt, *body_from_cam);
+    }
     return gt;
   }
   if (o.dataset == "tartanair") {
     const fs::path poses = seq / "pose_left.txt";
     FSLAM_CHECK(fs::is_regular_file(poses), "no ground truth ", poses.string());
-    Trajectory gt = read_tartanair_trajectory(poses);
+    base::Trajectory gt = base::read_tartanair_trajectory(poses);
     if (est_has_stamps) {
       for (std::size_t k = 0; k < gt.size(); ++k) gt.stamps.push_back(static_cast<double>(k) / o.frame_rate);
     }
@@ -117,16 +122,7 @@ Trajectory read_ground_truth(const DatasetEvalOptions& o, const fs::path& seq, b
   }
   const fs::path tum = seq / "groundtruth.txt";
   FSLAM_CHECK(fs::is_regular_file(tum), "no ground truth ", tum.string());
-  return read_tum_trajectory(tum);
-}
-
-// Whether a EuRoC sensor.yaml exists and holds a T_BS entry.
-bool has_t_bs(const fs::path& sensor_yaml) {
-  std::ifstream in(sensor_yaml);
-  std::string line;
-  while (std::getline(in, line))
-    if (line.find("T_BS:") != std::string::npos) return true;
-  return false;
+  return base::read_tum_trajectory(tum);
 }
 
 std::vector<Eigen::Vector3d> read_reference_cloud(const DatasetEvalOptions& o, const fs::path& seq) {
@@ -142,9 +138,9 @@ std::vector<Eigen::Vector3d> read_reference_cloud(const DatasetEvalOptions& o, c
                 " (EuRoC's laser scans exist for the Vicon rooms V1 and V2 only)");
     std::vector<Eigen::Vector3d> cloud = read_ply_points(path);
     const fs::path sensor = seq / "mav0" / "pointcloud0" / "sensor.yaml";
-    if (has_t_bs(sensor)) {
-      const Eigen::Matrix4d t_bs = read_euroc_sensor_extrinsics(sensor);
-      for (auto& p : cloud) p = t_bs.topLeftCorner<3, 3>() * p + t_bs.topRightCorner<3, 1>();
+    if (fs::exists(sensor)) {
+      if (const std::optional<base::Rigid3d> body_from_sensor = base::read_euroc_body_from_sensor(sensor))
+        for (auto& p : cloud) p = *body_from_sensor * p;
     }
     return cloud;
   }
@@ -212,30 +208,6 @@ void DatasetEvalOptions::check() const {
   fusion.check();
 }
 
-Eigen::Matrix4d read_euroc_sensor_extrinsics(const fs::path& sensor_yaml) {
-  std::ifstream in(sensor_yaml);
-  FSLAM_CHECK(in.good(), "cannot open ", sensor_yaml.string());
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
-  const std::size_t key = text.find("T_BS:");
-  FSLAM_CHECK(key != std::string::npos, sensor_yaml.string(), ": no T_BS entry");
-  const std::size_t open = text.find('[', text.find("data:", key));
-  const std::size_t close = text.find(']', open);
-  FSLAM_CHECK(open != std::string::npos && close != std::string::npos, sensor_yaml.string(),
-              ": T_BS has no data: [...] list");
-  std::string list = text.substr(open + 1, close - open - 1);
-  std::replace(list.begin(), list.end(), ',', ' ');
-  std::istringstream values(list);
-  Eigen::Matrix4d m;
-  for (int i = 0; i < 16; ++i) {
-    FSLAM_CHECK(static_cast<bool>(values >> m(i / 4, i % 4)), sensor_yaml.string(), ": T_BS data must hold 16 numbers");
-  }
-  FSLAM_CHECK(std::abs(m.topLeftCorner<3, 3>().determinant() - 1.0) < 1e-3, sensor_yaml.string(),
-              ": T_BS rotation is not a rotation");
-  return m;
-}
-
 DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
   o.check();
   DatasetEvaluation ev;
@@ -264,7 +236,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
       const fs::path est_path = estimate_path(o, dirs);
       FSLAM_CHECK(!est_path.empty(), "no ", o.keyframes ? "keyframes.txt" : "trajectory.txt", " for ", spec.name,
                   " under ", o.results.string());
-      const Trajectory est = read_trajectory(est_path);
+      const base::Trajectory est = base::read_trajectory(est_path);
       ate = compute_ate(read_ground_truth(o, seq, est.has_stamps()), est, o.trajectory);
       r.ok = true;
       r.pairs = ate.pairs.size();

@@ -7,7 +7,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
-#include "fslam/eval/trajectory_io.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -62,7 +62,7 @@ std::vector<Eigen::Vector3d> fuse_7scenes_depth(const std::filesystem::path& seq
     const std::string name = depths[k].filename().string();
     const std::filesystem::path pose_path = seq_dir / (name.substr(0, name.size() - suffix.size()) + ".pose.txt");
     if (!std::filesystem::is_regular_file(pose_path)) continue;
-    const Eigen::Matrix4d world_from_cam = read_pose_matrix(pose_path);
+    const Eigen::Matrix4d world_from_cam = base::read_pose_matrix(pose_path);
     const cv::Mat depth = cv::imread(depths[k].string(), cv::IMREAD_UNCHANGED);
     FSLAM_CHECK(!depth.empty(), "7-Scenes: cannot read ", depths[k].string());
     FSLAM_CHECK(depth.type() == CV_16UC1, "7-Scenes: ", depths[k].string(), " is not a 16-bit single-channel PNG");

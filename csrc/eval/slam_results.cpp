@@ -6,7 +6,7 @@
 #include <sstream>
 #include <string>
 
-#include "fslam/eval/trajectory_io.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
 
@@ -60,8 +60,8 @@ SlamResults read_slam_results(const fs::path& dir) {
   results.dir = dir;
   check_file(dir / "trajectory.txt", "every frame's pose");
   check_file(dir / "keyframes.txt", "the keyframes' poses");
-  results.trajectory = read_tum_trajectory(dir / "trajectory.txt");
-  const Trajectory keyframes = read_tum_trajectory(dir / "keyframes.txt");
+  results.trajectory = base::read_tum_trajectory(dir / "trajectory.txt");
+  const base::Trajectory keyframes = base::read_tum_trajectory(dir / "keyframes.txt");
   const auto cameras = read_cameras(dir / "keyframes" / "cameras.txt");
   FSLAM_CHECK(cameras.size() == keyframes.size(), (dir / "keyframes" / "cameras.txt").string(), " has ",
               cameras.size(), " keyframes, ", (dir / "keyframes.txt").string(), " ", keyframes.size());

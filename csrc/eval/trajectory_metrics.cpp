@@ -12,7 +12,7 @@
 namespace fslam::eval {
 namespace {
 
-Eigen::Matrix3Xd positions_matrix(const Trajectory& t) {
+Eigen::Matrix3Xd positions_matrix(const base::Trajectory& t) {
   Eigen::Matrix3Xd m(3, static_cast<Eigen::Index>(t.size()));
   for (std::size_t i = 0; i < t.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = t.positions[i];
   return m;
@@ -44,7 +44,7 @@ void TrajectoryEvalOptions::check() const {
   FSLAM_CHECK(std::isfinite(max_diff), "trajectory evaluation: max_diff must be finite");
 }
 
-AteResult compute_ate(const Trajectory& ref, const Trajectory& est, const TrajectoryEvalOptions& options) {
+AteResult compute_ate(const base::Trajectory& ref, const base::Trajectory& est, const TrajectoryEvalOptions& options) {
   options.check();
   FSLAM_CHECK(!ref.empty(), "ATE: the reference trajectory ", ref.source, " is empty");
   FSLAM_CHECK(!est.empty(), "ATE: the estimated trajectory ", est.source, " is empty");
@@ -61,7 +61,7 @@ AteResult compute_ate(const Trajectory& ref, const Trajectory& est, const Trajec
     case AssociationRule::kIndex: r.pairs = associate_by_index(ref.size(), est.size()); break;
   }
   r.ref = ref.subset(r.pairs.ref_indices);
-  Trajectory est_pairs = est.subset(r.pairs.est_indices);
+  base::Trajectory est_pairs = est.subset(r.pairs.est_indices);
   const Eigen::Matrix3Xd p_ref = positions_matrix(r.ref);
   const Eigen::Matrix3Xd p_est = positions_matrix(est_pairs);
   r.transform = fit_alignment(p_est, p_ref, options.alignment, options.n_align);
@@ -93,7 +93,7 @@ void RpeOptions::check() const {
   FSLAM_CHECK(rel_tolerance >= 0, "RPE: rel_tolerance must be >= 0");
 }
 
-RpeResult compute_rpe(const Trajectory& ref, const Trajectory& est, const RpeOptions& options) {
+RpeResult compute_rpe(const base::Trajectory& ref, const base::Trajectory& est, const RpeOptions& options) {
   options.check();
   FSLAM_CHECK(ref.size() == est.size(), "RPE: the associated trajectories differ in size (", ref.size(), " vs ",
               est.size(), ")");

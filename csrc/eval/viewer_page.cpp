@@ -71,10 +71,11 @@ std::vector<float> pose_values(const Eigen::Vector3d& t, const Eigen::Quaternion
 
 void ViewerOptions::check() const { FSLAM_CHECK(max_points > 0, "viewer: --max-points must be positive"); }
 
-Trajectory ground_truth_in_estimate_frame(const Trajectory& ground_truth, const Trajectory& estimate) {
+base::Trajectory ground_truth_in_estimate_frame(const base::Trajectory& ground_truth,
+                                                const base::Trajectory& estimate) {
   const AteResult ate = compute_ate(ground_truth, estimate);  // the evaluation's defaults: Sim(3), evo association
   const Similarity3& est_to_ref = ate.transform;
-  Trajectory out;
+  base::Trajectory out;
   out.source = ground_truth.source;
   for (std::size_t i = 0; i < ate.ref.size(); ++i) {
     const Eigen::Vector3d position =

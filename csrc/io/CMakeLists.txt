@@ -6,6 +6,6 @@ target_compile_options(fslam_atomic_file PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSL
 
 fslam_add_library(NAME fslam_io
   SOURCES config.cpp runtime.cpp torch_runtime.cpp cpu_block_cache.cpp npy.cpp model_config.cpp model_file.cpp archive_file.cpp ply.cpp depth_image.cpp
-  DEPS fslam_torch fslam_net fslam_atomic_file
+  DEPS fslam_torch fslam_net fslam_base
   PRIVATE_DEPS yaml-cpp fslam::opencv)
 fslam_use_spdlog(fslam_io)

@@ -11,6 +11,7 @@
 #include <map>
 #include <set>
 
+#include "fslam/base/fnv1a.h"
 #include "fslam/io/archive_file.h"
 #include "fslam/io/model_config.h"
 #include "fslam/util/check.h"
@@ -35,16 +36,14 @@ std::string utc_now() {
   return text;
 }
 
+// Model files written before fslam had one FNV-1a (base/fnv1a.h) hashed from this basis, the standard one with its
+// last digit lost; their digests are still accepted (format version 1 carries both).
+constexpr uint64_t kLegacyDigestBasis = 1469598103934665603ULL;
+
 // 64-bit FNV-1a over every entry's name, dtype, shape and bytes, in name order.
-int64_t weights_digest(const NamedTensors& weights) {
-  uint64_t hash = 1469598103934665603ull;
-  const auto mix = [&hash](const void* data, size_t size) {
-    const auto* bytes = static_cast<const unsigned char*>(data);
-    for (size_t k = 0; k < size; ++k) {
-      hash ^= bytes[k];
-      hash *= 1099511628211ull;
-    }
-  };
+int64_t weights_digest(const NamedTensors& weights, uint64_t basis = base::kFnv1aOffsetBasis) {
+  uint64_t hash = basis;
+  const auto mix = [&hash](const void* data, size_t size) { hash = base::fnv1a_bytes(data, size, hash); };
   for (const auto& [name, tensor] : weights) {
     mix(name.data(), name.size());
     const auto dtype = static_cast<int8_t>(tensor.scalar_type());
@@ -189,8 +188,9 @@ LoadedModel load_exported(torch::serialize::InputArchive& archive, const std::fi
                 ": entry 'weights' is not a dict of tensors");
     weights.emplace(item.key().toStringRef(), item.value().toTensor());
   }
-  FSLAM_CHECK(weights_digest(weights) == read_int(archive, "weights_digest", path), "model file ", quoted(path),
-              " is corrupted: its weights do not match their stored digest");
+  const int64_t stored_digest = read_int(archive, "weights_digest", path);
+  FSLAM_CHECK(weights_digest(weights) == stored_digest || weights_digest(weights, kLegacyDigestBasis) == stored_digest,
+              "model file ", quoted(path), " is corrupted: its weights do not match their stored digest");
   return finish(options, weights, std::move(metadata), path, device, dtype);
 }
 

@@ -2,13 +2,13 @@
 
 #include <ATen/ATen.h>
 
+#include <cstdio>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
-#include <cstdio>
 #include <sstream>
 
+#include "fslam/base/trajectory_io.h"
 #include "fslam/geom/se3.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/depth_image.h"
@@ -19,13 +19,17 @@
 namespace fslam::slam {
 namespace fs = std::filesystem;
 
-std::string format_tum_line(double timestamp, const at::Tensor& cam_from_world) {
-  const at::Tensor world_from_cam = geom::se3::inv(cam_from_world.to(at::kDouble).view({7})).contiguous();
-  const double* v = world_from_cam.data_ptr<double>();
-  char line[256];
-  std::snprintf(line, sizeof(line), "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", timestamp, v[0], v[1], v[2],
-                v[3], v[4], v[5], v[6]);
-  return line;
+base::Trajectory world_from_cam_trajectory(const std::vector<double>& stamps,
+                                           const std::vector<at::Tensor>& cam_from_world) {
+  FSLAM_CHECK(stamps.size() == cam_from_world.size(), "world_from_cam_trajectory: ", stamps.size(), " stamps for ",
+              cam_from_world.size(), " poses");
+  base::Trajectory trajectory;
+  for (size_t k = 0; k < stamps.size(); ++k) {
+    const at::Tensor world_from_cam = geom::se3::inv(cam_from_world[k].to(at::kDouble).view({7})).contiguous();
+    const double* v = world_from_cam.data_ptr<double>();
+    trajectory.push_back(stamps[k], base::Rigid3d::from_array({v[0], v[1], v[2], v[3], v[4], v[5], v[6]}));
+  }
+  return trajectory;
 }
 
 namespace {
@@ -68,11 +72,20 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     io::write_file_atomic(path, text);
     files.written.push_back(path);
   };
-  std::string trajectory, keyframes;
-  for (const FramePose& p : result.frames) trajectory += format_tum_line(p.timestamp, p.cam_from_world);
-  for (const SlamKeyframe& k : result.keyframes) keyframes += format_tum_line(k.timestamp, k.cam_from_world);
-  write_text(dir / "trajectory.txt", trajectory);
-  write_text(dir / "keyframes.txt", keyframes);
+  std::vector<double> stamps;
+  std::vector<at::Tensor> poses;
+  for (const FramePose& p : result.frames) {
+    stamps.push_back(p.timestamp);
+    poses.push_back(p.cam_from_world);
+  }
+  write_text(dir / "trajectory.txt", base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
+  stamps.clear();
+  poses.clear();
+  for (const SlamKeyframe& k : result.keyframes) {
+    stamps.push_back(k.timestamp);
+    poses.push_back(k.cam_from_world);
+  }
+  write_text(dir / "keyframes.txt", base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
   for (const SlamKeyframe& k : result.keyframes) {
     char stem[32];
     std::snprintf(stem, sizeof(stem), "%06lld", static_cast<long long>(k.frame_index));

@@ -1,7 +1,6 @@
 #include "fslam/slam/slam_run.h"
 
 #include <ATen/ATen.h>
-#include <Eigen/Geometry>
 
 #include <chrono>
 #include <vector>
@@ -9,27 +8,11 @@
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/trajectory_plot.h"
 #include "fslam/io/atomic_file.h"
+#include "fslam/slam/slam_outputs.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
-namespace {
-
 namespace fs = std::filesystem;
-
-// World→camera poses [7] (t, q_xyzw) with their stamps, as an evaluation trajectory (camera→world).
-eval::Trajectory trajectory_of(const std::vector<double>& stamps, const std::vector<at::Tensor>& cam_from_world) {
-  eval::Trajectory t;
-  for (size_t k = 0; k < stamps.size(); ++k) {
-    const at::Tensor c = cam_from_world[k].to(at::kDouble).contiguous();
-    const double* v = c.data_ptr<double>();
-    const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
-    const Eigen::Matrix3d world_from_cam = q.normalized().toRotationMatrix().transpose();
-    t.push_back(stamps[k], -(world_from_cam * Eigen::Vector3d(v[0], v[1], v[2])), Eigen::Quaterniond(world_from_cam));
-  }
-  return t;
-}
-
-}  // namespace
 
 FrameInput::FrameInput(std::unique_ptr<data::Sequence> sequence) : sequence_(std::move(sequence)) {
   FSLAM_CHECK(sequence_ != nullptr, "FrameInput: no sequence");
@@ -134,8 +117,8 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
     }
     eval::TrajectoryEvalOptions evaluation;
     evaluation.alignment = eval::Alignment::kSim3;
-    const eval::AteResult ate =
-        eval::compute_ate(trajectory_of(truth_stamps, truth_poses), trajectory_of(stamps, poses), evaluation);
+    const eval::AteResult ate = eval::compute_ate(world_from_cam_trajectory(truth_stamps, truth_poses),
+                                                  world_from_cam_trajectory(stamps, poses), evaluation);
     eval::write_trajectory_plot(ate, options.output / "trajectory.png");
     summary.files.written.push_back(options.output / "trajectory.png");
     summary.ate_rmse = ate.stats.rmse;

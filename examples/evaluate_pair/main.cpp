@@ -4,7 +4,7 @@
 #include <iostream>
 #include <string>
 
-#include "fslam/eval/trajectory_io.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/umeyama.h"
 
@@ -14,8 +14,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const fslam::eval::Trajectory ref = fslam::eval::read_trajectory(argv[1]);
-    const fslam::eval::Trajectory est = fslam::eval::read_trajectory(argv[2]);
+    const fslam::base::Trajectory ref = fslam::base::read_trajectory(argv[1]);
+    const fslam::base::Trajectory est = fslam::base::read_trajectory(argv[2]);
     fslam::eval::TrajectoryEvalOptions options;
     options.alignment = fslam::eval::parse_alignment(argc == 4 ? argv[3] : "sim3");
     const fslam::eval::AteResult ate = fslam::eval::compute_ate(ref, est, options);

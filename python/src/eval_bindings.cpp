@@ -1,4 +1,4 @@
-// fslam.Trajectory, read_trajectory / write_trajectory (fslam/eval/trajectory_io.h) and evaluate_traj
+// fslam.Trajectory, read_trajectory / write_trajectory (fslam/base/trajectory_io.h) and evaluate_traj
 // (fslam/eval/trajectory_metrics.h compute_ate: the numbers of `fslam evaluate-traj`).
 #include <pybind11/numpy.h>
 
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "bindings.h"
-#include "fslam/eval/trajectory_io.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/util/check.h"
 
@@ -17,14 +17,14 @@ namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
-Array stamps_of(const eval::Trajectory& t) {
+Array stamps_of(const base::Trajectory& t) {
   Array stamps(static_cast<py::ssize_t>(t.stamps.size()));
   std::copy(t.stamps.begin(), t.stamps.end(), stamps.mutable_data());
   return stamps;
 }
 
 // [N, 7] camera→world tx ty tz qx qy qz qw (the TUM file order).
-Array poses_of(const eval::Trajectory& t) {
+Array poses_of(const base::Trajectory& t) {
   Array poses({static_cast<py::ssize_t>(t.size()), py::ssize_t{7}});
   double* p = poses.mutable_data();
   for (std::size_t i = 0; i < t.size(); ++i, p += 7) {
@@ -35,13 +35,13 @@ Array poses_of(const eval::Trajectory& t) {
   return poses;
 }
 
-eval::Trajectory trajectory_from_arrays(const Array& stamps, const Array& poses) {
+base::Trajectory trajectory_from_arrays(const Array& stamps, const Array& poses) {
   FSLAM_CHECK(poses.ndim() == 2 && poses.shape(1) == 7, "poses must be [N, 7] (tx ty tz qx qy qz qw), got ",
               poses.ndim(), " dimensions");
   const auto n = static_cast<std::size_t>(poses.shape(0));
   FSLAM_CHECK(stamps.ndim() == 1 && (stamps.shape(0) == 0 || static_cast<std::size_t>(stamps.shape(0)) == n),
               "timestamps must be [N] (N = ", n, " poses) or empty, got ", stamps.size(), " values");
-  eval::Trajectory t;
+  base::Trajectory t;
   const double* p = poses.data();
   for (std::size_t i = 0; i < n; ++i, p += 7) {
     const Eigen::Quaterniond q(p[6], p[3], p[4], p[5]);
@@ -54,10 +54,10 @@ eval::Trajectory trajectory_from_arrays(const Array& stamps, const Array& poses)
 }
 
 // A fslam.Trajectory as it is; a path (str or os.PathLike) read with format detection.
-eval::Trajectory trajectory_argument(const py::handle& object, const std::string& name) {
-  if (py::isinstance<eval::Trajectory>(object)) return object.cast<eval::Trajectory>();
+base::Trajectory trajectory_argument(const py::handle& object, const std::string& name) {
+  if (py::isinstance<base::Trajectory>(object)) return object.cast<base::Trajectory>();
   try {
-    return eval::read_trajectory(py::str(py::module_::import("os").attr("fspath")(object)).cast<std::string>());
+    return base::read_trajectory(py::str(py::module_::import("os").attr("fspath")(object)).cast<std::string>());
   } catch (const py::error_already_set&) {
     throw Error(name + " must be a fslam.Trajectory or a path, got " +
                 std::string(py::str(py::type::of(object).attr("__name__"))));
@@ -73,15 +73,15 @@ Array vector_array(const std::vector<double>& values) {
 }  // namespace
 
 void bind_eval(py::module_& m) {
-  py::class_<eval::Trajectory>(m, "Trajectory", "Stamped camera→world poses in float64 (the TUM file convention).")
+  py::class_<base::Trajectory>(m, "Trajectory", "Stamped camera→world poses in float64 (the TUM file convention).")
       .def(py::init(&trajectory_from_arrays), py::arg("timestamps"), py::arg("poses"),
            "timestamps [N] seconds (empty: none, paired by index), poses [N, 7] camera→world "
            "tx ty tz qx qy qz qw (quaternions are normalised).")
       .def_property_readonly("timestamps", &stamps_of, "[N] float64 seconds (empty when the file has none)")
       .def_property_readonly("poses", &poses_of, "[N, 7] float64 camera→world tx ty tz qx qy qz qw")
-      .def_readonly("source", &eval::Trajectory::source, "the file it was read from ('' when built)")
-      .def("__len__", &eval::Trajectory::size)
-      .def("__repr__", [](const eval::Trajectory& t) {
+      .def_readonly("source", &base::Trajectory::source, "the file it was read from ('' when built)")
+      .def("__len__", &base::Trajectory::size)
+      .def("__repr__", [](const base::Trajectory& t) {
         return "<fslam.Trajectory " + std::to_string(t.size()) + " poses" +
                (t.source.empty() ? std::string() : " from " + t.source) + ">";
       });
@@ -89,10 +89,10 @@ void bind_eval(py::module_& m) {
   m.def(
       "read_trajectory",
       [](const py::object& path, const std::string& format, bool strict) {
-        eval::TrajectoryReadOptions options;
-        options.format = eval::parse_trajectory_format(format);
+        base::TrajectoryReadOptions options;
+        options.format = base::parse_trajectory_format(format);
         options.strict_tum = strict;
-        return eval::read_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(),
+        return base::read_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(),
                                      options);
       },
       py::arg("path"), py::arg("format") = "auto", py::arg("strict") = false,
@@ -100,8 +100,8 @@ void bind_eval(py::module_& m) {
       "rules). Raises fslam.Error naming the file and line of a bad entry.");
   m.def(
       "write_trajectory",
-      [](const py::object& path, const eval::Trajectory& trajectory) {
-        eval::write_tum_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(),
+      [](const py::object& path, const base::Trajectory& trajectory) {
+        base::write_tum_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(),
                                    trajectory);
       },
       py::arg("path"), py::arg("trajectory"),

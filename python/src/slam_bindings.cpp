@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "bindings.h"
+#include "fslam/base/trajectory.h"
 #include "fslam/data/readers.h"
-#include "fslam/eval/trajectory.h"
 #include "fslam/geom/se3.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/config.h"
@@ -90,8 +90,8 @@ struct RunResult {
   // sequence; empty with filler.mode online (no frame is kept), when the grid colours are written instead.
   std::map<int64_t, at::Tensor> keyframe_images;
 
-  eval::Trajectory trajectory() const {
-    eval::Trajectory t;
+  base::Trajectory trajectory() const {
+    base::Trajectory t;
     for (const slam::FramePose& p : result.frames) {
       const at::Tensor world_from_cam = geom::se3::inv(p.cam_from_world.to(at::kCPU, at::kDouble).view({7}));
       const double* v = world_from_cam.contiguous().data_ptr<double>();

@@ -135,7 +135,7 @@ TEST_F(PriorFeaturesCommand, OutputsMatchTheReferenceAt192x256InFloat32AndFloat6
 }
 
 // 96×160 (ViT input 112×168, a 8×12 patch grid; not the goldens' size): every scale has the right shape, and a PNG
-// gives exactly what the .npy of its RGB values gives.
+// gives what the .npy of its RGB values gives (to float32 rounding).
 TEST_F(PriorFeaturesCommand, OtherSizesWorkAndPngEqualsNpyInput) {
   const int64_t H = 96, W = 160;
   const at::Tensor rgb = integer_image(H, W);
@@ -156,7 +156,12 @@ TEST_F(PriorFeaturesCommand, OtherSizesWorkAndPngEqualsNpyInput) {
     const at::Tensor b = io::read_npy(dir() / "small_png" / (file + ".npy"));
     EXPECT_EQ(a.sizes(), at::IntArrayRef(shape)) << file;
     EXPECT_TRUE(at::isfinite(a).all().item<bool>()) << file;
-    EXPECT_TRUE(a.equal(b)) << file << ": PNG and .npy input differ";
+    // Float32 rounding, not bit equality: on 2026-12-21, on a loaded machine, the FeatureNet maps of the two runs
+    // differed in their last bits while ViT and ContextNet agreed exactly, and a rerun agreed bit for bit. Threads
+    // are fixed (docs/reproducibility.md); the cause is not known (suspect: MKL's GEMM rounding with the alignment of
+    // buffers, which differs between the two processes). A PNG read wrongly (channel order, crop) differs by far more.
+    const double scale = a.abs().max().item<double>();
+    EXPECT_LE((a - b).abs().max().item<double>(), 1e-5 * scale) << file << ": PNG and .npy input differ";
   }
 }
 

@@ -523,7 +523,7 @@ TEST(ReaderErrors, BadInputNamesTheFileAndLine) {
     std::ofstream(root / "groundtruth.txt") << "# header\n100 0 0 0 0 0 0 1\n100.1 0 0 x 0 0 0 1\n";
     expect_error([&] { open_eth3d(root); }, {"groundtruth.txt:3", "field 4", "'x'"});
     std::ofstream(root / "groundtruth.txt") << "100 0 0 0 0 0 0\n";
-    expect_error([&] { open_eth3d(root); }, {"groundtruth.txt:1", "expected at least 8 fields"});
+    expect_error([&] { open_eth3d(root); }, {"groundtruth.txt:1", "expected 8 fields"});
     std::ofstream(root / "groundtruth.txt") << "100 0 0 0 0 0 0 0\n";
     expect_error([&] { open_eth3d(root); }, {"groundtruth.txt:1", "quaternion"});
     fs::remove_all(root);

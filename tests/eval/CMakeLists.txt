@@ -1,7 +1,6 @@
 # fslam_eval_tests: without LibTorch (and so without fslam_test_support and the shared PCH), like fslam_eval.
 add_executable(fslam_eval_tests
   $<TARGET_OBJECTS:fslam_test_main>
-  trajectory_io_test.cpp
   association_test.cpp
   umeyama_test.cpp
   trajectory_metrics_test.cpp
@@ -13,11 +12,8 @@ add_executable(fslam_eval_tests
   point_cloud_io_test.cpp
   evo_crosscheck_test.cpp)
 target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest)
-target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_options(fslam_eval_tests PRIVATE ${FSLAM_WARNINGS})
-if(FSLAM_SANITIZE)
-  target_compile_options(fslam_eval_tests PRIVATE ${FSLAM_SANITIZER_FLAGS})
-endif()
+target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/base)
+fslam_setup_target(fslam_eval_tests WITHOUT_TORCH)
 set(fslam_eval_test_env "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 if(FSLAM_PYTHON)
   list(APPEND fslam_eval_test_env "FSLAM_PYTHON=${FSLAM_PYTHON}")
@@ -38,4 +34,4 @@ endif()
 fslam_add_test(NAME fslam_results_tests
   SOURCES map_export_test.cpp json_value_test.cpp viewer_page_test.cpp
   DEPS fslam_results fslam::opencv)
-target_include_directories(fslam_results_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(fslam_results_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/base)

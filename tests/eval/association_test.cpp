@@ -2,14 +2,14 @@
 
 #include <gtest/gtest.h>
 
-#include "eval_test_support.h"
-#include "fslam/eval/trajectory_io.h"
+#include "base_test_support.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::trajectories_dir;
+using base::testing::trajectories_dir;
 using Indices = std::vector<std::size_t>;
 
 TEST(AssociateEvo, NearestNeighbourFromTheShorterTrajectoryManyToOne) {
@@ -85,11 +85,11 @@ TEST(AssociateIndex, NeedsEqualSizes) {
 // Pair counts of ../shared/data/README.md.
 TEST(AssociationReference, PairCountsOfTheStandardTools) {
   const auto dir = trajectories_dir();
-  const Trajectory fr1_gt = read_trajectory(dir / "freiburg1_xyz-groundtruth.txt");
-  const Trajectory fr1_orb = read_trajectory(dir / "freiburg1_xyz-ORB_kf_mono.txt");
-  const Trajectory fr1_rgbd = read_trajectory(dir / "freiburg1_xyz-rgbdslam.txt");
-  const Trajectory fr2_gt = read_trajectory(dir / "fr2_desk_groundtruth.txt");
-  const Trajectory fr2_orb = read_trajectory(dir / "fr2_desk_ORB.txt");
+  const base::Trajectory fr1_gt = base::read_trajectory(dir / "freiburg1_xyz-groundtruth.txt");
+  const base::Trajectory fr1_orb = base::read_trajectory(dir / "freiburg1_xyz-ORB_kf_mono.txt");
+  const base::Trajectory fr1_rgbd = base::read_trajectory(dir / "freiburg1_xyz-rgbdslam.txt");
+  const base::Trajectory fr2_gt = base::read_trajectory(dir / "fr2_desk_groundtruth.txt");
+  const base::Trajectory fr2_orb = base::read_trajectory(dir / "fr2_desk_ORB.txt");
   EXPECT_EQ(associate_evo(fr1_gt.stamps, fr1_orb.stamps).size(), 32u);
   EXPECT_EQ(associate_evo(fr2_gt.stamps, fr2_orb.stamps).size(), 2174u);
   EXPECT_EQ(associate_evo(fr1_gt.stamps, fr1_rgbd.stamps).size(), 785u);

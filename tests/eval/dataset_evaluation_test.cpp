@@ -6,20 +6,21 @@
 #include <iomanip>
 #include <sstream>
 
-#include "eval_test_support.h"
+#include "base_test_support.h"
+#include "fslam/base/euroc_sensor.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/auc.h"
 #include "fslam/eval/point_cloud_io.h"
-#include "fslam/eval/trajectory_io.h"
 #include "fslam/util/check.h"
 #include "seven_scenes_test_support.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::make_temp_dir;
-using testing::shared_data_dir;
-using testing::trajectories_dir;
-using testing::write_file;
+using base::testing::make_temp_dir;
+using base::testing::shared_data_dir;
+using base::testing::trajectories_dir;
+using base::testing::write_file;
 namespace fs = std::filesystem;
 
 // est → gt similarity used to place estimates in their own gauge: gt = s·R·est + t.
@@ -37,8 +38,8 @@ Eigen::Vector3d to_est(const Eigen::Vector3d& gt) {
 }
 
 // The ground-truth trajectory mapped into the estimate's gauge (stamps, orientations kept consistent).
-Trajectory to_est(const Trajectory& gt) {
-  Trajectory est = gt;
+base::Trajectory to_est(const base::Trajectory& gt) {
+  base::Trajectory est = gt;
   const Eigen::Quaterniond q(test_gauge().rotation.transpose());
   for (std::size_t i = 0; i < est.size(); ++i) {
     est.positions[i] = to_est(gt.positions[i]);
@@ -137,9 +138,12 @@ TEST(DatasetEvaluation, EurocBodyFrameAndCam0Frame) {
   // With the real cam0 extrinsics (7 cm lever arm) the numbers change, and the conversion is T_WB·T_BS.
   copy_into(shared_data_dir() / "sequences" / "euroc_V1_01_micro" / "mav0" / "cam0" / "sensor.yaml",
        seq / "mav0" / "cam0" / "sensor.yaml");
-  const Eigen::Matrix4d t_bs = read_euroc_sensor_extrinsics(seq / "mav0" / "cam0" / "sensor.yaml");
+  const std::optional<base::Rigid3d> body_from_cam =
+      base::read_euroc_body_from_sensor(seq / "mav0" / "cam0" / "sensor.yaml");
+  ASSERT_TRUE(body_from_cam.has_value());
+  const Eigen::Matrix4d t_bs = body_from_cam->matrix();
   EXPECT_DOUBLE_EQ(t_bs(0, 3), -0.0216401454975);
-  EXPECT_DOUBLE_EQ(t_bs(1, 0), 0.999557249008);
+  EXPECT_NEAR(t_bs(1, 0), 0.999557249008, 1e-11);  // the file's 12 digits, projected onto SO(3)
   EXPECT_EQ(t_bs(3, 3), 1.0);
   // By default the body frame stays (DROID-SLAM's test_euroc.py, evo); euroc_cam0 converts.
   EXPECT_NEAR(evaluate_dataset(o).sequences[6].stats.rmse, v102.stats.rmse, 1e-12);
@@ -192,12 +196,12 @@ TEST(DatasetEvaluation, SevenScenesPosesKeyframesMapAndFps) {
   const fs::path seq = root / "chess" / "seq-01";
   testing::write_seven_scenes_sequence(seq, 30, {0, 10, 20});
   // The estimate: every frame at stamps k / 30, in a Sim(3) gauge; keyframes: every third frame.
-  const Trajectory gt = read_7scenes_trajectory(seq, 30.0);
+  const base::Trajectory gt = base::read_7scenes_trajectory(seq, 30.0);
   fs::create_directories(results / "chess");
-  write_tum_trajectory(results / "chess" / "trajectory.txt", to_est(gt));
+  base::write_tum_trajectory(results / "chess" / "trajectory.txt", to_est(gt));
   std::vector<std::size_t> keyframe_indices;
   for (std::size_t k = 0; k < gt.size(); k += 3) keyframe_indices.push_back(k);
-  write_tum_trajectory(results / "chess" / "keyframes.txt", to_est(gt.subset(keyframe_indices)));
+  base::write_tum_trajectory(results / "chess" / "keyframes.txt", to_est(gt.subset(keyframe_indices)));
   // The dense map: the wall the depth maps see (frames 0, 10, 20 at pixel stride 4), 5 cm in front of it.
   std::vector<Eigen::Vector3d> cloud;
   for (int k : {0, 10, 20})
@@ -266,11 +270,11 @@ TEST(DatasetEvaluation, EurocMapAgainstThePointcloud0Scan) {
   const fs::path seq = root / "V1_02_medium";
   copy_into(trajectories_dir() / "V102_groundtruth.csv", seq / "mav0" / "state_groundtruth_estimate0" / "data.csv");
   // The estimate: the ground truth in another gauge, every 10th pose, with EuRoC's seconds stamps.
-  const Trajectory gt = read_euroc_trajectory(seq / "mav0" / "state_groundtruth_estimate0" / "data.csv");
+  const base::Trajectory gt = base::read_euroc_trajectory(seq / "mav0" / "state_groundtruth_estimate0" / "data.csv");
   std::vector<std::size_t> every_10th;
   for (std::size_t k = 0; k < gt.size(); k += 10) every_10th.push_back(k);
   fs::create_directories(results / "V102");
-  write_tum_trajectory(results / "V102" / "trajectory.txt", to_est(gt.subset(every_10th)));
+  base::write_tum_trajectory(results / "V102" / "trajectory.txt", to_est(gt.subset(every_10th)));
   // The scan: a floor grid in its own frame, placed 1 m up by pointcloud0/sensor.yaml's T_BS.
   std::vector<Eigen::Vector3d> scan, cloud;
   for (int i = 0; i < 40; ++i)

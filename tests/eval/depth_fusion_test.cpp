@@ -4,17 +4,17 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "eval_test_support.h"
+#include "base_test_support.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/run_stats.h"
-#include "fslam/eval/trajectory_io.h"
 #include "fslam/util/check.h"
 #include "seven_scenes_test_support.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::make_temp_dir;
-using testing::write_file;
+using base::testing::make_temp_dir;
+using base::testing::write_file;
 namespace fs = std::filesystem;
 
 TEST(DepthFusion, VoxelDownsampleKeepsOneCentroidPerVoxel) {
@@ -62,7 +62,7 @@ TEST(DepthFusion, SevenScenesDepthLandsOnTheWall) {
 TEST(SevenScenesTrajectory, StampsAreFrameIndexOverFrameRate) {
   const fs::path dir = make_temp_dir("7scenes_traj") / "seq-01";
   testing::write_seven_scenes_sequence(dir, 5, {});
-  Trajectory t = read_7scenes_trajectory(dir, 30.0);
+  base::Trajectory t = base::read_7scenes_trajectory(dir, 30.0);
   ASSERT_EQ(t.size(), 5u);
   for (int k = 0; k < 5; ++k) {
     EXPECT_DOUBLE_EQ(t.stamps[static_cast<std::size_t>(k)], k / 30.0);
@@ -72,21 +72,21 @@ TEST(SevenScenesTrajectory, StampsAreFrameIndexOverFrameRate) {
   // With colour images, frame k is the k-th image: a frame without a pose keeps its index.
   for (int k = 0; k < 6; ++k) write_file(dir / (testing::frame_stem(k) + ".color.png"), "");
   fs::remove(dir / "frame-000002.pose.txt");
-  t = read_7scenes_trajectory(dir, 10.0);
+  t = base::read_7scenes_trajectory(dir, 10.0);
   ASSERT_EQ(t.size(), 4u);
   EXPECT_DOUBLE_EQ(t.stamps[2], 0.3);
   EXPECT_DOUBLE_EQ(t.positions[2].x(), 0.3);
   // Bad files name the file.
   write_file(dir / "frame-000001.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 x\n0 0 0 1\n");
   try {
-    read_7scenes_trajectory(dir);
+    base::read_7scenes_trajectory(dir);
     ADD_FAILURE() << "no exception";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("frame-000001.pose.txt:3"), std::string::npos) << e.what();
   }
   write_file(dir / "frame-000001.pose.txt", "1 0 0 0\n0 1 0 0\n0 0 1 0\n");
-  EXPECT_THROW(read_7scenes_trajectory(dir), Error);
-  EXPECT_THROW(read_7scenes_trajectory(dir, 0.0), Error);
+  EXPECT_THROW(base::read_7scenes_trajectory(dir), Error);
+  EXPECT_THROW(base::read_7scenes_trajectory(dir, 0.0), Error);
   fs::remove_all(dir.parent_path());
 }
 

@@ -13,16 +13,16 @@
 #include <string>
 #include <vector>
 
-#include "eval_test_support.h"
-#include "fslam/eval/trajectory_io.h"
+#include "base_test_support.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/eval/trajectory_metrics.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::make_temp_dir;
-using testing::trajectories_dir;
-using testing::write_file;
+using base::testing::make_temp_dir;
+using base::testing::trajectories_dir;
+using base::testing::write_file;
 
 std::string python_with_evo() {
   std::string python;
@@ -103,7 +103,7 @@ void generate_case(int k, const std::filesystem::path& dir, std::mt19937& rng, C
   const Eigen::Vector3d translation(u(rng), u(rng), u(rng));
   const double noise = 0.005 + 0.01 * (k % 4);
   const bool est_denser = k % 4 == 1;  // exercises the other branch of evo's rule
-  Trajectory ref, est;
+  base::Trajectory ref, est;
   for (int i = 0; i < n; ++i) {
     const double t = t0 + i * dt + 0.002 * u(rng);
     const double s = t - t0;
@@ -133,8 +133,8 @@ void generate_case(int k, const std::filesystem::path& dir, std::mt19937& rng, C
   c.format = "tum";
   c.ref = (dir / ("ref_" + std::to_string(k) + ".txt")).string();
   c.est = (dir / ("est_" + std::to_string(k) + ".txt")).string();
-  write_tum_trajectory(c.ref, ref);
-  write_tum_trajectory(c.est, est);
+  base::write_tum_trajectory(c.ref, ref);
+  base::write_tum_trajectory(c.est, est);
   const Alignment alignments[] = {Alignment::kSim3, Alignment::kSE3, Alignment::kNone, Alignment::kScale};
   c.alignment = alignments[k % 4];
   c.max_diff = k == 7 ? 0.02 : 0.01;
@@ -202,10 +202,10 @@ TEST(EvoCrossCheck, AteAndRpeAgreeWithEvoOnGeneratedAndRealTrajectories) {
     SCOPED_TRACE(c.est + " " + to_string(c.alignment));
     const std::vector<double> evo = parse_line(line);
     ASSERT_EQ(evo.size(), c.rpe ? 17u : 11u) << line;
-    TrajectoryReadOptions read;
+    base::TrajectoryReadOptions read;
     read.strict_tum = true;
-    const Trajectory ref = read_trajectory(c.ref, read);
-    const Trajectory est = read_trajectory(c.est, read);
+    const base::Trajectory ref = base::read_trajectory(c.ref, read);
+    const base::Trajectory est = base::read_trajectory(c.est, read);
     TrajectoryEvalOptions options;
     options.alignment = c.alignment;
     if (c.format != "kitti") options.max_diff = c.max_diff;

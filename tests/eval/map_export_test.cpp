@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "eval_test_support.h"
+#include "base_test_support.h"
 #include "fslam/util/check.h"
 #include "results_fixture.h"
 
@@ -14,8 +14,8 @@ namespace fslam::eval {
 namespace {
 
 namespace fs = std::filesystem;
+using base::testing::make_temp_dir;
 using testing::FixtureKeyframe;
-using testing::make_temp_dir;
 
 // Keyframe 0: rotated 90° about the world z axis, centre (1, 2, 3); keyframe 7: a general pose.
 std::vector<FixtureKeyframe> known_keyframes() {
@@ -193,14 +193,14 @@ TEST(MapExport, PlyRoundTripAndClearErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cameras.txt"), std::string::npos) << e.what();
   }
-  testing::write_file(dir / "run" / "keyframes" / "cameras.txt", "0 40 40 31.5\n7 40 40 31.5 23.5 64 48\n");
+  base::testing::write_file(dir / "run" / "keyframes" / "cameras.txt", "0 40 40 31.5\n7 40 40 31.5 23.5 64 48\n");
   try {
     read_slam_results(dir / "run");
     ADD_FAILURE() << "no error for a short line";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cameras.txt:1"), std::string::npos) << e.what();
   }
-  testing::write_file(dir / "run" / "cloud.ply", "ply\nformat binary_big_endian 1.0\nend_header\n");
+  base::testing::write_file(dir / "run" / "cloud.ply", "ply\nformat binary_big_endian 1.0\nend_header\n");
   EXPECT_THROW(read_coloured_ply(dir / "run" / "cloud.ply"), Error);
   EXPECT_THROW(read_slam_results(dir / "nowhere"), Error);
   fs::remove_all(dir);

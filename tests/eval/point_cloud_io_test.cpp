@@ -7,14 +7,14 @@
 #include <cstring>
 #include <fstream>
 
-#include "eval_test_support.h"
+#include "base_test_support.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::make_temp_dir;
-using testing::write_file;
+using base::testing::make_temp_dir;
+using base::testing::write_file;
 
 TEST(PointCloudIo, AsciiAndBinaryRoundTrip) {
   const auto dir = make_temp_dir("ply");

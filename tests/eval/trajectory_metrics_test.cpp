@@ -6,14 +6,14 @@
 #include <cmath>
 #include <random>
 
-#include "eval_test_support.h"
-#include "fslam/eval/trajectory_io.h"
+#include "base_test_support.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::trajectories_dir;
+using base::testing::trajectories_dir;
 
 // The README's numbers are printed with 9 decimals (6 for the statistics): ours agree to half a unit of the last
 // digit (5e-10), far inside the required 1e-6; 1e-9 is checked.
@@ -35,8 +35,8 @@ TEST(AteReference, MatchesTheNumbersOfEvoApe) {
   };
   for (const Reference& c : cases) {
     SCOPED_TRACE(c.est);
-    const Trajectory ref = read_trajectory(trajectories_dir() / c.ref);
-    const Trajectory est = read_trajectory(trajectories_dir() / c.est);
+    const base::Trajectory ref = base::read_trajectory(trajectories_dir() / c.ref);
+    const base::Trajectory est = base::read_trajectory(trajectories_dir() / c.est);
     TrajectoryEvalOptions options;
     options.alignment = Alignment::kSE3;
     const AteResult se3 = compute_ate(ref, est, options);
@@ -52,8 +52,8 @@ TEST(AteReference, MatchesTheNumbersOfEvoApe) {
 }
 
 TEST(AteReference, StatisticsOfFr1XyzOrbKeyframesSim3) {
-  const Trajectory ref = read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt");
-  const Trajectory est = read_trajectory(trajectories_dir() / "freiburg1_xyz-ORB_kf_mono.txt");
+  const base::Trajectory ref = base::read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt");
+  const base::Trajectory est = base::read_trajectory(trajectories_dir() / "freiburg1_xyz-ORB_kf_mono.txt");
   const AteResult r = compute_ate(ref, est);  // defaults: evo association, Sim(3)
   EXPECT_NEAR(r.stats.mean, 0.008219, 5e-7);
   EXPECT_NEAR(r.stats.median, 0.007909, 5e-7);
@@ -69,11 +69,11 @@ TEST(AteReference, StatisticsOfFr1XyzOrbKeyframesSim3) {
 TEST(AteReference, TumRulePairCountsThroughComputeAte) {
   TrajectoryEvalOptions options;
   options.association = AssociationRule::kTum;
-  const AteResult fr2 = compute_ate(read_trajectory(trajectories_dir() / "fr2_desk_groundtruth.txt"),
-                                    read_trajectory(trajectories_dir() / "fr2_desk_ORB.txt"), options);
+  const AteResult fr2 = compute_ate(base::read_trajectory(trajectories_dir() / "fr2_desk_groundtruth.txt"),
+                                    base::read_trajectory(trajectories_dir() / "fr2_desk_ORB.txt"), options);
   EXPECT_EQ(fr2.pairs.size(), 2223u);
-  const AteResult fr1 = compute_ate(read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt"),
-                                    read_trajectory(trajectories_dir() / "freiburg1_xyz-rgbdslam.txt"), options);
+  const AteResult fr1 = compute_ate(base::read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt"),
+                                    base::read_trajectory(trajectories_dir() / "freiburg1_xyz-rgbdslam.txt"), options);
   EXPECT_EQ(fr1.pairs.size(), 786u);
 }
 
@@ -93,7 +93,7 @@ TEST(Statistics, NumpySemantics) {
 
 // A synthetic pair: est = S⁻¹(ref) with a known similarity S, plus a known offset on every other pose.
 struct Synthetic {
-  Trajectory ref, est;
+  base::Trajectory ref, est;
   Similarity3 truth;
 };
 
@@ -137,10 +137,10 @@ TEST(Ate, SyntheticSimilarityGivesZeroErrorAndTheInverseTransform) {
 TEST(Ate, ErrorsWithoutCommonStampsOrWithTooFewPairs) {
   std::mt19937 rng(4);
   Synthetic s = make_synthetic(10, rng);
-  Trajectory late = s.est;
+  base::Trajectory late = s.est;
   for (double& t : late.stamps) t += 100.0;
   EXPECT_THROW(compute_ate(s.ref, late), Error);
-  const Trajectory two = s.est.subset({0, 1});
+  const base::Trajectory two = s.est.subset({0, 1});
   EXPECT_THROW(compute_ate(s.ref, two), Error);  // 2 pairs cannot be aligned
   TrajectoryEvalOptions none;
   none.alignment = Alignment::kNone;
@@ -149,7 +149,7 @@ TEST(Ate, ErrorsWithoutCommonStampsOrWithTooFewPairs) {
 
 TEST(Rpe, KnownRelativeErrors) {
   // Reference: unit steps along x. Estimate: every step is 1.1 long and turned 1° about z more than the reference.
-  Trajectory ref, est;
+  base::Trajectory ref, est;
   Eigen::Isometry3d p_est = Eigen::Isometry3d::Identity();
   const double step_angle = M_PI / 180.0;
   for (int i = 0; i < 6; ++i) {
@@ -189,8 +189,8 @@ TEST(Rpe, KnownRelativeErrors) {
 }
 
 TEST(Report, PrintsPairsScaleAndStatisticsWithTenSignificantDigits) {
-  const Trajectory ref = read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt");
-  const Trajectory est = read_trajectory(trajectories_dir() / "freiburg1_xyz-ORB_kf_mono.txt");
+  const base::Trajectory ref = base::read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt");
+  const base::Trajectory est = base::read_trajectory(trajectories_dir() / "freiburg1_xyz-ORB_kf_mono.txt");
   const AteResult r = compute_ate(ref, est);
   const std::string text = format_ate_report(r);
   EXPECT_NE(text.find("\npairs 32\n"), std::string::npos) << text;

@@ -4,20 +4,20 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include "eval_test_support.h"
-#include "fslam/eval/trajectory_io.h"
+#include "base_test_support.h"
+#include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
 namespace {
 
-using testing::make_temp_dir;
-using testing::trajectories_dir;
+using base::testing::make_temp_dir;
+using base::testing::trajectories_dir;
 
 TEST(TrajectoryPlot, WritesAPngWithGreyReferenceAndColouredEstimate) {
   const auto dir = make_temp_dir("plot");
-  const AteResult r = compute_ate(read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt"),
-                                  read_trajectory(trajectories_dir() / "freiburg1_xyz-rgbdslam.txt"));
+  const AteResult r = compute_ate(base::read_trajectory(trajectories_dir() / "freiburg1_xyz-groundtruth.txt"),
+                                  base::read_trajectory(trajectories_dir() / "freiburg1_xyz-rgbdslam.txt"));
   TrajectoryPlotOptions options;
   options.width = 640;
   options.height = 480;

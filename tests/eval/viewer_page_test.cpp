@@ -2,14 +2,13 @@
 
 #include <gtest/gtest.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "eval_test_support.h"
+#include "base_test_support.h"
 #include "fslam/util/check.h"
 #include "results_fixture.h"
 
@@ -17,8 +16,8 @@ namespace fslam::eval {
 namespace {
 
 namespace fs = std::filesystem;
+using base::testing::make_temp_dir;
 using testing::FixtureKeyframe;
-using testing::make_temp_dir;
 
 // One red cube of 11³ points, side 1, centred at (0, 0, 4); two cameras looking at it along +z from x = ∓0.5.
 constexpr double kCubeDepth = 4;
@@ -79,14 +78,14 @@ TEST(ViewerPage, EmbedsASubsampleOfTheCloudAndNothingFromTheNetwork) {
 // The ground truth drawn in the estimate's frame: a reference that is the estimate under a known Sim(3) maps back
 // onto the estimate's positions.
 TEST(ViewerPage, GroundTruthIsMappedIntoTheEstimatesFrame) {
-  Trajectory estimate, reference;
+  base::Trajectory estimate, reference;
   const Eigen::Matrix3d rotation = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, -1).normalized()).toRotationMatrix();
   for (int i = 0; i < 10; ++i) {
     const Eigen::Vector3d p(std::cos(0.5 * i), 0.1 * i, std::sin(0.3 * i));
     estimate.push_back(i * 0.1, p, Eigen::Quaterniond::Identity());
     reference.push_back(i * 0.1, 2.5 * (rotation * p) + Eigen::Vector3d(1, -2, 3), Eigen::Quaterniond(rotation));
   }
-  const Trajectory mapped = ground_truth_in_estimate_frame(reference, estimate);
+  const base::Trajectory mapped = ground_truth_in_estimate_frame(reference, estimate);
   ASSERT_EQ(mapped.size(), 10u);
   for (int i = 0; i < 10; ++i) {
     EXPECT_LT((mapped.positions[i] - estimate.positions[i]).norm(), 1e-9) << i;

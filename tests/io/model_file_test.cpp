@@ -3,12 +3,14 @@
 #include "fslam/io/model_file.h"
 
 #include <gtest/gtest.h>
+#include <torch/serialize/input-archive.h>
 #include <torch/serialize/output-archive.h>
 #include <torch/utils.h>
 
 #include <fstream>
 #include <random>
 
+#include "fslam/base/fnv1a.h"
 #include "fslam/geom/se3.h"
 #include "fslam/io/model_config.h"
 #include "fslam/util/check.h"
@@ -220,6 +222,41 @@ TEST_F(ModelFileTest, BrokenFilesGiveErrorsNamingTheFileAndTheProblem) {
   for (size_t k = bytes.size() / 2; k < bytes.size() / 2 + 64; ++k) flipped[k] = static_cast<char>(~flipped[k]);
   write_bytes(dir_ / "flipped.fslam", flipped);
   expect_load_error(dir_ / "flipped.fslam", {"flipped.fslam", "corrupted"});
+}
+
+// Files exported before the one FNV-1a (base/fnv1a.h) carry a digest hashed from the standard offset basis with its
+// last digit lost (1469598103934665603): they still load; a digest from neither basis is corruption.
+TEST_F(ModelFileTest, DigestsOfEarlierVersionsAreAccepted) {
+  export_model(checkpoint_, dir_ / "model.fslam", false, "test");
+  torch::serialize::InputArchive in;
+  in.load_from((dir_ / "model.fslam").string());
+  c10::IValue weights;
+  ASSERT_TRUE(in.try_read("weights", weights));
+  // The digest as the earlier versions computed it: names, dtype, shape and bytes of each entry, in name order.
+  std::map<std::string, at::Tensor> sorted;
+  for (const auto& item : weights.toGenericDict()) sorted.emplace(item.key().toStringRef(), item.value().toTensor());
+  uint64_t legacy = 1469598103934665603ULL;
+  for (const auto& [name, tensor] : sorted) {
+    legacy = base::fnv1a(name, legacy);
+    const auto dtype = static_cast<int8_t>(tensor.scalar_type());
+    legacy = base::fnv1a_bytes(&dtype, 1, legacy);
+    for (const int64_t size : tensor.sizes()) legacy = base::fnv1a_bytes(&size, sizeof(size), legacy);
+    const at::Tensor bytes = tensor.contiguous();
+    legacy = base::fnv1a_bytes(bytes.data_ptr(), bytes.numel() * bytes.element_size(), legacy);
+  }
+  const auto rewrite = [&](const std::filesystem::path& path, uint64_t digest) {
+    torch::serialize::OutputArchive out;
+    for (const std::string& key : in.keys()) {
+      c10::IValue value;
+      ASSERT_TRUE(in.try_read(key, value)) << key;
+      out.write(key, key == "weights_digest" ? c10::IValue(static_cast<int64_t>(digest)) : value);
+    }
+    out.save_to(path.string());
+  };
+  rewrite(dir_ / "legacy.fslam", legacy);
+  EXPECT_NO_THROW(load_inference_model(dir_ / "legacy.fslam"));
+  rewrite(dir_ / "wrong.fslam", legacy + 1);
+  expect_load_error(dir_ / "wrong.fslam", {"wrong.fslam", "corrupted"});
 }
 
 TEST_F(ModelFileTest, WrongFormatOrVersionIsRejected) {

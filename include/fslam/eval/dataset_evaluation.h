@@ -105,7 +105,4 @@ std::string to_markdown(const DatasetEvaluation& evaluation);
 // for ETH3D an "auc" row (the AUC in the ate_rmse_m column, its definition in the status column).
 std::string to_csv(const DatasetEvaluation& evaluation);
 
-// T_BS (sensor → body, row-major 4×4 `data: [...]`) of a EuRoC sensor.yaml.
-Eigen::Matrix4d read_euroc_sensor_extrinsics(const std::filesystem::path& sensor_yaml);
-
 }  // namespace fslam::eval

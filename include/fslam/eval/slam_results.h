@@ -12,13 +12,12 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <cstdint>
 #include <filesystem>
 #include <vector>
 
+#include "fslam/base/trajectory.h"
 #include "fslam/eval/coloured_cloud.h"
-#include "fslam/eval/trajectory.h"
 
 namespace fslam::eval {
 
@@ -39,7 +38,7 @@ struct ResultKeyframe {
 
 struct SlamResults {
   std::filesystem::path dir;
-  Trajectory trajectory;                 // every frame, camera→world
+  base::Trajectory trajectory;           // every frame, camera→world
   std::vector<ResultKeyframe> keyframes; // in keyframes.txt's order
   ColouredCloud cloud;                   // empty without cloud.ply
 };

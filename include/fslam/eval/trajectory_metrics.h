@@ -8,14 +8,13 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstddef>
 #include <string>
 #include <vector>
 
+#include "fslam/base/trajectory.h"
 #include "fslam/eval/association.h"
 #include "fslam/eval/statistics.h"
-#include "fslam/eval/trajectory.h"
 #include "fslam/eval/umeyama.h"
 
 namespace fslam::eval {
@@ -37,13 +36,14 @@ struct AteResult {
   std::size_t ref_poses = 0, est_poses = 0;
   Association pairs;
   Similarity3 transform;  // est → ref
-  Trajectory ref;         // associated reference poses
-  Trajectory est;         // associated estimated poses after the alignment
+  base::Trajectory ref;   // associated reference poses
+  base::Trajectory est;   // associated estimated poses after the alignment
   std::vector<double> errors;  // per pair, metres
   ErrorStatistics stats;
 };
 
-AteResult compute_ate(const Trajectory& ref, const Trajectory& est, const TrajectoryEvalOptions& options = {});
+AteResult compute_ate(const base::Trajectory& ref, const base::Trajectory& est,
+                      const TrajectoryEvalOptions& options = {});
 
 enum class DeltaUnit { kFrames, kMeters, kDegrees };
 DeltaUnit parse_delta_unit(const std::string& name);  // "f"/"frames", "m"/"meters", "d"/"degrees"
@@ -64,7 +64,7 @@ struct RpeResult {
 };
 
 // `ref` and `est` already associated (same size, pose i ↔ pose i), e.g. AteResult::ref / AteResult::est.
-RpeResult compute_rpe(const Trajectory& ref, const Trajectory& est, const RpeOptions& options = {});
+RpeResult compute_rpe(const base::Trajectory& ref, const base::Trajectory& est, const RpeOptions& options = {});
 
 // evo-like text: "pairs N", "alignment sim3", "scale s" (Sim(3)/scale only), then "name value" per statistic,
 // values with 12 significant digits.

@@ -13,8 +13,8 @@
 #include <optional>
 #include <string>
 
+#include "fslam/base/trajectory.h"
 #include "fslam/eval/slam_results.h"
-#include "fslam/eval/trajectory.h"
 
 namespace fslam::eval {
 
@@ -25,7 +25,7 @@ struct ViewerOptions {
   std::string title;  // empty: the results directory's name
   // The reference trajectory in the estimate's frame (camera→world), drawn beside the estimate; see
   // ground_truth_in_estimate_frame().
-  std::optional<Trajectory> ground_truth;
+  std::optional<base::Trajectory> ground_truth;
   void check() const;
 };
 
@@ -36,7 +36,7 @@ struct ViewerPageInfo {
 
 // The reference positions mapped into the estimate's frame by the inverse of the ATE's est → ref Sim(3), so that
 // they overlay the cloud: x_est = R⁻¹·(x_ref − t) / s, for the associated pairs.
-Trajectory ground_truth_in_estimate_frame(const Trajectory& ground_truth, const Trajectory& estimate);
+base::Trajectory ground_truth_in_estimate_frame(const base::Trajectory& ground_truth, const base::Trajectory& estimate);
 
 std::string viewer_page_html(const SlamResults& results, const ViewerOptions& options, ViewerPageInfo* info = nullptr);
 

@@ -16,13 +16,16 @@
 #include <string>
 #include <vector>
 
+#include "fslam/base/trajectory.h"
 #include "fslam/slam/point_cloud.h"
 #include "fslam/slam/slam_system.h"
 
 namespace fslam::slam {
 
-// TUM lines "t tx ty tz qx qy qz qw" (camera→world) of world→camera poses.
-std::string format_tum_line(double timestamp, const at::Tensor& cam_from_world);
+// The camera→world trajectory of world→camera poses [7] (float64) and their stamps, as trajectory.txt holds it:
+// inverted by geom::se3::inv, then converted to base::Rigid3d (the core boundary).
+base::Trajectory world_from_cam_trajectory(const std::vector<double>& stamps,
+                                           const std::vector<at::Tensor>& cam_from_world);
 
 struct SlamOutputFiles {
   std::vector<std::filesystem::path> written;

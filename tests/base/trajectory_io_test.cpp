@@ -1,14 +1,15 @@
-#include "fslam/eval/trajectory_io.h"
+#include "fslam/base/trajectory_io.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
-#include "eval_test_support.h"
+#include "base_test_support.h"
+#include "fslam/base/text_table.h"
 #include "fslam/util/check.h"
 
-namespace fslam::eval {
+namespace fslam::base {
 namespace {
 
 using testing::make_temp_dir;
@@ -52,8 +53,7 @@ TEST(TrajectoryIo, ReadsEurocCsvWithNanosecondStampsAndWFirstQuaternion) {
   // 1403715524907143168,0.515356,1.996773,0.971104,0.161996,0.789985,-0.205376,0.554528,...
   EXPECT_DOUBLE_EQ(t.stamps[0], 1403715524907143168.0 / 1e9);
   EXPECT_DOUBLE_EQ(t.positions[0].y(), 1.996773);
-  const double norm = std::sqrt(0.161996 * 0.161996 + 0.789985 * 0.789985 + 0.205376 * 0.205376 +
-                                0.554528 * 0.554528);
+  const double norm = std::sqrt(0.161996 * 0.161996 + 0.789985 * 0.789985 + 0.205376 * 0.205376 + 0.554528 * 0.554528);
   EXPECT_NEAR(t.orientations[0].w(), 0.161996 / norm, 1e-15);
   EXPECT_NEAR(t.orientations[0].x(), 0.789985 / norm, 1e-15);
   EXPECT_NEAR(t.orientations[0].z(), 0.554528 / norm, 1e-15);
@@ -79,8 +79,8 @@ TEST(TrajectoryIo, ReadsTartanAirPosesInNedAndReordersTheAxes) {
   const auto dir = make_temp_dir("tartanair");
   // Pose 1: position (1, 2, 3) NED, rotation 90° about the NED x axis (qx = sin 45°, qw = cos 45°).
   const double h = std::sqrt(0.5);
-  const auto path = write_file(dir / "pose_left.txt", "0 0 0 0 0 0 1\n1 2 3 " + std::to_string(h) + " 0 0 " +
-                                                          std::to_string(h) + "\n");
+  const auto path = write_file(dir / "pose_left.txt",
+                               "0 0 0 0 0 0 1\n1 2 3 " + std::to_string(h) + " 0 0 " + std::to_string(h) + "\n");
   EXPECT_EQ(detect_trajectory_format(path), TrajectoryFormat::kTartanair);
   const Trajectory t = read_trajectory(path);
   ASSERT_EQ(t.size(), 2u);
@@ -116,8 +116,8 @@ TEST(TrajectoryIo, TolerantTumAcceptsTabsCommasBlankLinesAndTrailingSpace) {
 
 TEST(TrajectoryIo, DetectsNanosecondStampsInTumFiles) {
   const auto dir = make_temp_dir("tum_ns");
-  const auto path = write_file(dir / "ns.txt",
-                               "1403715524907143168 0 0 0 0 0 0 1\n1403715524957143040 1 0 0 0 0 0 1\n");
+  const auto path =
+      write_file(dir / "ns.txt", "1403715524907143168 0 0 0 0 0 0 1\n1403715524957143040 1 0 0 0 0 0 1\n");
   const Trajectory t = read_trajectory(path);
   EXPECT_DOUBLE_EQ(t.stamps[0], 1403715524907143168.0 / 1e9);
   EXPECT_NEAR(t.stamps[1] - t.stamps[0], 0.05, 1e-6);
@@ -156,8 +156,7 @@ TEST(TrajectoryIo, BadFilesNameFileAndLine) {
 TEST(TrajectoryIo, WriteThenReadRoundTrips) {
   const auto dir = make_temp_dir("roundtrip");
   Trajectory t;
-  t.push_back(1305031098.6659, Eigen::Vector3d(0.1, -2.0 / 3.0, 1e-7),
-              Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5));
+  t.push_back(1305031098.6659, Eigen::Vector3d(0.1, -2.0 / 3.0, 1e-7), Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5));
   t.push_back(1305031098.7, Eigen::Vector3d(1, 2, 3), Eigen::Quaterniond(1, 0, 0, 0));
   write_tum_trajectory(dir / "out.txt", t);
   const Trajectory back = read_tum_trajectory(dir / "out.txt", /*strict=*/true);
@@ -167,5 +166,40 @@ TEST(TrajectoryIo, WriteThenReadRoundTrips) {
   EXPECT_NEAR(back.orientations[0].angularDistance(t.orientations[0]), 0.0, 1e-12);
 }
 
+// Every format's writer against its reader: the 17-digit formats to the last bit, TartanAir to its 13 digits.
+TEST(TrajectoryIo, EveryWriterIsReadBackByItsReader) {
+  const auto dir = make_temp_dir("writers");
+  Trajectory t;
+  t.push_back(1403715524.907143168, Eigen::Vector3d(0.1, -2.0 / 3.0, 1e-7),
+              Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())));
+  t.push_back(1403715524.957143, Eigen::Vector3d(1, 2, 3), Eigen::Quaterniond(0.5, 0.5, -0.5, 0.5));
+  const auto expect_same_poses = [&](const Trajectory& back, double tolerance) {
+    ASSERT_EQ(back.size(), t.size());
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      EXPECT_LE((back.positions[i] - t.positions[i]).cwiseAbs().maxCoeff(), tolerance);
+      EXPECT_LE(back.orientations[i].angularDistance(t.orientations[i]), 2 * tolerance + 1e-15);
+    }
+  };
+  write_euroc_trajectory(dir / "euroc.csv", t);
+  const Trajectory euroc = read_trajectory(dir / "euroc.csv");
+  expect_same_poses(euroc, 0.0);
+  EXPECT_NEAR(euroc.stamps[0], t.stamps[0], 1e-9);  // integer nanoseconds
+  write_kitti_trajectory(dir / "kitti.txt", t);
+  EXPECT_EQ(detect_trajectory_format(dir / "kitti.txt"), TrajectoryFormat::kKitti);
+  const Trajectory kitti = read_trajectory(dir / "kitti.txt");
+  EXPECT_FALSE(kitti.has_stamps());
+  expect_same_poses(kitti, 1e-15);  // through the rotation matrix
+  write_tartanair_trajectory(dir / "pose_left.txt", t);
+  EXPECT_EQ(detect_trajectory_format(dir / "pose_left.txt"), TrajectoryFormat::kTartanair);
+  expect_same_poses(read_trajectory(dir / "pose_left.txt"), 1e-12);
+  // NED order (t_z, t_x, t_y, q_z, q_x, q_y, q_w) with 12 decimals in the exponent form, as fslam synth writes.
+  EXPECT_EQ(read_lines(dir / "pose_left.txt")[1],
+            "3.000000000000e+00 1.000000000000e+00 2.000000000000e+00 5.000000000000e-01 5.000000000000e-01 "
+            "-5.000000000000e-01 5.000000000000e-01");
+  Trajectory unstamped = kitti;
+  expect_error([&] { write_tum_trajectory(dir / "no_stamps.txt", unstamped); }, {"no_stamps.txt", "stamp"});
+  expect_error([&] { write_euroc_trajectory(dir / "no_stamps.csv", unstamped); }, {"no_stamps.csv", "stamp"});
+}
+
 }  // namespace
-}  // namespace fslam::eval
+}  // namespace fslam::base

@@ -1,4 +1,5 @@
-// Trajectory files: TUM, EuRoC csv and KITTI readers, format detection, a TUM writer.
+// Trajectory files: each format read and written here (TUM, EuRoC csv, KITTI, TartanAir), 7-Scenes pose files
+// read, format detection.
 //
 // Formats (all poses camera→world):
 // - TUM: `t tx ty tz qx qy qz qw` per line, `#` comment lines. Strict mode follows evo's reader (single spaces,
@@ -22,17 +23,17 @@
 #include <filesystem>
 #include <string>
 
-#include "fslam/eval/trajectory.h"
+#include "fslam/base/trajectory.h"
 
-namespace fslam::eval {
+namespace fslam::base {
 
 enum class TrajectoryFormat { kAuto, kTum, kEuroc, kKitti, kTartanair };
 enum class StampUnit { kAuto, kSeconds, kNanoseconds };
 
 struct TrajectoryReadOptions {
   TrajectoryFormat format = TrajectoryFormat::kAuto;  // kAuto: detect_trajectory_format()
-  bool strict_tum = false;                             // evo's strict TUM parsing instead of the TUM tools'
-  StampUnit stamp_unit = StampUnit::kAuto;             // TUM stamps; EuRoC csv is always nanoseconds
+  bool strict_tum = false;                            // evo's strict TUM parsing instead of the TUM tools'
+  StampUnit stamp_unit = StampUnit::kAuto;            // TUM stamps; EuRoC csv is always nanoseconds
 };
 
 // "tum", "euroc", "kitti", "tartanair", "auto" ⇄ enum; parse throws fslam::Error naming the value.
@@ -54,7 +55,16 @@ Trajectory read_7scenes_trajectory(const std::filesystem::path& seq_dir, double 
 // One 4×4 camera→world matrix file (7-Scenes frame-XXXXXX.pose.txt), rotation projected onto SO(3).
 Eigen::Matrix4d read_pose_matrix(const std::filesystem::path& path);
 
-// TUM format, single spaces, stamps with 9 decimals and values with 17 significant digits. Needs stamps.
+// Writers (atomic; what the matching reader reads back, to the last bit for the formats with 17 significant digits):
+// - TUM: single spaces, stamps with 9 decimals, values with 17 significant digits; needs stamps.
+// - EuRoC csv: a `#timestamp [ns],...` header, integer nanosecond stamps, w-first quaternions; needs stamps.
+// - KITTI: the row-major 3×4 [R|t] with 17 significant digits; stamps are dropped.
+// - TartanAir: NED axes, `%.12e` (the precision `fslam synth` has always written); stamps are dropped.
 void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+void write_euroc_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+void write_kitti_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+void write_tartanair_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+// The text write_tum_trajectory writes (needs stamps).
+std::string format_tum_trajectory(const Trajectory& trajectory);
 
-}  // namespace fslam::eval
+}  // namespace fslam::base

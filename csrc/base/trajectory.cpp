@@ -1,10 +1,10 @@
-#include "fslam/eval/trajectory.h"
+#include "fslam/base/trajectory.h"
 
 #include <cmath>
 
 #include "fslam/util/check.h"
 
-namespace fslam::eval {
+namespace fslam::base {
 
 Eigen::Matrix4d Trajectory::matrix(std::size_t i) const {
   FSLAM_CHECK(i < size(), "Trajectory::matrix: index ", i, " out of range (", size(), " poses)");
@@ -12,6 +12,15 @@ Eigen::Matrix4d Trajectory::matrix(std::size_t i) const {
   m.topLeftCorner<3, 3>() = orientations[i].normalized().toRotationMatrix();
   m.topRightCorner<3, 1>() = positions[i];
   return m;
+}
+
+Rigid3d Trajectory::world_from_cam(std::size_t i) const {
+  FSLAM_CHECK(i < size(), "Trajectory::world_from_cam: index ", i, " out of range (", size(), " poses)");
+  return {orientations[i], positions[i]};
+}
+
+void Trajectory::push_back(double stamp, const Rigid3d& world_from_cam) {
+  push_back(stamp, world_from_cam.translation, world_from_cam.rotation);
 }
 
 void Trajectory::push_back(double stamp, const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation) {
@@ -39,4 +48,4 @@ Trajectory Trajectory::subset(const std::vector<std::size_t>& indices) const {
   return out;
 }
 
-}  // namespace fslam::eval
+}  // namespace fslam::base

@@ -1,15 +1,15 @@
-// Test helpers of the eval layer (which builds without LibTorch, hence without tests/support).
+// Test helpers of the layers that build without LibTorch (base, eval), hence without tests/support.
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
-namespace fslam::eval::testing {
+namespace fslam::base::testing {
 
 // Same rule as fslam::testing::shared_data_dir(): $FSLAM_SHARED_DIR/data, else ../shared/data beside the sources.
 inline std::filesystem::path shared_data_dir() {
@@ -19,7 +19,9 @@ inline std::filesystem::path shared_data_dir() {
   return root.parent_path() / "shared" / "data";
 }
 
-inline std::filesystem::path trajectories_dir() { return shared_data_dir() / "trajectories"; }
+inline std::filesystem::path trajectories_dir() {
+  return shared_data_dir() / "trajectories";
+}
 
 // A fresh directory unique to the running test.
 inline std::filesystem::path make_temp_dir(const std::string& name) {
@@ -30,7 +32,7 @@ inline std::filesystem::path make_temp_dir(const std::string& name) {
     if (c == '/') c = '_';
   }
   const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("fslam_eval_test_" + tag + "_" + std::to_string(::getpid()));
+      std::filesystem::temp_directory_path() / ("fslam_plain_test_" + tag + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -42,4 +44,4 @@ inline std::filesystem::path write_file(const std::filesystem::path& path, const
   return path;
 }
 
-}  // namespace fslam::eval::testing
+}  // namespace fslam::base::testing

@@ -1,129 +1,17 @@
-#include "fslam/eval/trajectory_io.h"
-
-#include <Eigen/SVD>
+#include "fslam/base/trajectory_io.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <iomanip>
-#include <limits>
-#include <sstream>
+#include <cstdio>
 #include <string>
 #include <vector>
 
+#include "fslam/base/text_table.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
-namespace fslam::eval {
+namespace fslam::base {
 namespace {
-
-// A data line of a file: its 1-based number and its fields.
-struct Row {
-  std::size_t line = 0;
-  std::vector<std::string> fields;
-};
-
-enum class Split {
-  kSingleSpace,  // evo strict: every single ' ' separates (empty fields possible)
-  kWhitespace,   // runs of spaces / tabs
-  kTolerant,     // runs of spaces, tabs, commas (TUM tools)
-  kComma,        // every ',' separates, fields trimmed (EuRoC csv)
-};
-
-std::string strip_cr(std::string line) {
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  return line;
-}
-
-std::vector<std::string> split(const std::string& line, Split mode) {
-  std::vector<std::string> fields;
-  if (mode == Split::kSingleSpace || mode == Split::kComma) {
-    const char sep = mode == Split::kSingleSpace ? ' ' : ',';
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t end = line.find(sep, start);
-      std::string field = line.substr(start, end == std::string::npos ? std::string::npos : end - start);
-      if (mode == Split::kComma) {
-        const std::size_t a = field.find_first_not_of(" \t");
-        const std::size_t b = field.find_last_not_of(" \t");
-        field = a == std::string::npos ? std::string() : field.substr(a, b - a + 1);
-      }
-      fields.push_back(field);
-      if (end == std::string::npos) break;
-      start = end + 1;
-    }
-    return fields;
-  }
-  const char* seps = mode == Split::kWhitespace ? " \t" : " \t,";
-  std::size_t pos = line.find_first_not_of(seps);
-  while (pos != std::string::npos) {
-    const std::size_t end = line.find_first_of(seps, pos);
-    fields.push_back(line.substr(pos, end == std::string::npos ? std::string::npos : end - pos));
-    pos = end == std::string::npos ? std::string::npos : line.find_first_not_of(seps, end);
-  }
-  return fields;
-}
-
-bool is_blank(const std::string& line) { return line.find_first_not_of(" \t") == std::string::npos; }
-
-bool is_comment(const std::string& line, bool allow_leading_space) {
-  if (allow_leading_space) {
-    const std::size_t a = line.find_first_not_of(" \t");
-    return a != std::string::npos && line[a] == '#';
-  }
-  return !line.empty() && line[0] == '#';
-}
-
-// Reads all lines; strips a UTF-8 BOM and trailing '\r'.
-std::vector<std::string> read_lines(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  FSLAM_CHECK(in.good(), "cannot open trajectory file ", path.string());
-  std::vector<std::string> lines;
-  std::string line;
-  while (std::getline(in, line)) lines.push_back(strip_cr(line));
-  if (!lines.empty() && lines[0].size() >= 3 && lines[0].compare(0, 3, "\xEF\xBB\xBF") == 0) lines[0].erase(0, 3);
-  return lines;
-}
-
-double parse_number(const std::string& field, const std::filesystem::path& path, std::size_t line, std::size_t k) {
-  FSLAM_CHECK(!field.empty(), path.string(), ":", line, ": field ", k + 1,
-              " is empty (two separators in a row or a trailing separator?)");
-  const char* begin = field.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double value = std::strtod(begin, &end);
-  FSLAM_CHECK(end != begin && *end == '\0', path.string(), ":", line, ": field ", k + 1, " '", field,
-              "' is not a number");
-  FSLAM_CHECK(std::isfinite(value), path.string(), ":", line, ": field ", k + 1, " '", field, "' is not finite");
-  return value;
-}
-
-Eigen::Quaterniond checked_quaternion(double w, double x, double y, double z, const std::filesystem::path& path,
-                                      std::size_t line) {
-  Eigen::Quaterniond q(w, x, y, z);
-  const double norm = q.norm();
-  FSLAM_CHECK(norm > 1e-6, path.string(), ":", line, ": quaternion has zero norm");
-  FSLAM_CHECK(std::isfinite(norm), path.string(), ":", line, ": quaternion norm overflows (components too large)");
-  q.coeffs() /= norm;
-  return q;
-}
-
-// The rotation nearest to `r` (files round to 6-9 digits): U·diag(1, 1, ±1)·Vᵀ of its SVD; throws when `r` is
-// far from any rotation.
-Eigen::Quaterniond nearest_rotation(const Eigen::Matrix3d& r, const std::filesystem::path& path, std::size_t line) {
-  FSLAM_CHECK(r.determinant() > 0.5 && r.determinant() < 1.5, path.string(), ":", line,
-              ": the 3x3 part is not a rotation (determinant ", r.determinant(), ")");
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Matrix3d u = svd.matrixU();
-  const Eigen::Matrix3d v_t = svd.matrixV().transpose();
-  Eigen::Matrix3d rot = u * v_t;
-  if (rot.determinant() < 0) rot = u * Eigen::Vector3d(1, 1, -1).asDiagonal() * v_t;
-  FSLAM_CHECK((rot - r).cwiseAbs().maxCoeff() < 0.1, path.string(), ":", line,
-              ": the 3x3 part is not a rotation matrix");
-  return Eigen::Quaterniond(rot).normalized();
-}
 
 // The sorted paths of `dir`'s regular files whose name starts with `prefix` and ends with `suffix`.
 std::vector<std::filesystem::path> files_named(const std::filesystem::path& dir, const std::string& prefix,
@@ -147,7 +35,7 @@ void check_not_empty(const Trajectory& t, const std::filesystem::path& path) {
 // The loop of the fixed-layout formats: every data line of `path` (blank and comment lines skipped) must hold
 // `fields` numbers (at least that many with `at_least`); `add(values, line_number, trajectory)` turns them into a pose.
 template <typename AddPose>
-Trajectory read_fixed_layout(const std::filesystem::path& path, Split mode, std::size_t fields, bool at_least,
+Trajectory read_fixed_layout(const std::filesystem::path& path, FieldSplit split, std::size_t fields, bool at_least,
                              const char* layout, AddPose add) {
   const std::vector<std::string> lines = read_lines(path);
   Trajectory t;
@@ -157,10 +45,10 @@ Trajectory read_fixed_layout(const std::filesystem::path& path, Split mode, std:
     const std::string& line = lines[i];
     const std::size_t number = i + 1;
     if (is_blank(line) || is_comment(line, true)) continue;
-    const std::vector<std::string> parts = split(line, mode);
+    const std::vector<std::string> parts = split_fields(line, split);
     FSLAM_CHECK(at_least ? parts.size() >= fields : parts.size() == fields, path.string(), ":", number, ": expected ",
-                at_least ? ">= " : "", fields, mode == Split::kComma ? " comma-separated" : "", " fields (", layout,
-                "), got ", parts.size());
+                at_least ? ">= " : "", fields, split == FieldSplit::kComma ? " comma-separated" : "", " fields (",
+                layout, "), got ", parts.size());
     for (std::size_t k = 0; k < fields; ++k) values[k] = parse_number(parts[k], path, number, k);
     add(values, number, t);
   }
@@ -189,11 +77,16 @@ TrajectoryFormat parse_trajectory_format(const std::string& name) {
 
 std::string to_string(TrajectoryFormat format) {
   switch (format) {
-    case TrajectoryFormat::kAuto: return "auto";
-    case TrajectoryFormat::kTum: return "tum";
-    case TrajectoryFormat::kEuroc: return "euroc";
-    case TrajectoryFormat::kKitti: return "kitti";
-    case TrajectoryFormat::kTartanair: return "tartanair";
+    case TrajectoryFormat::kAuto:
+      return "auto";
+    case TrajectoryFormat::kTum:
+      return "tum";
+    case TrajectoryFormat::kEuroc:
+      return "euroc";
+    case TrajectoryFormat::kKitti:
+      return "kitti";
+    case TrajectoryFormat::kTartanair:
+      return "tartanair";
   }
   return "?";
 }
@@ -206,16 +99,16 @@ TrajectoryFormat detect_trajectory_format(const std::filesystem::path& path) {
     const bool commas = line.find(',') != std::string::npos;
     if (path.extension() == ".csv") return TrajectoryFormat::kEuroc;
     if (commas) {
-      const std::vector<std::string> fields = split(line, Split::kComma);
+      const std::vector<std::string> fields = split_fields(line, FieldSplit::kComma);
       if (fields.size() >= 8 && looks_like_integer(fields[0])) return TrajectoryFormat::kEuroc;
     }
-    const std::vector<std::string> fields = split(line, Split::kTolerant);
+    const std::vector<std::string> fields = split_fields(line, FieldSplit::kTolerant);
     if (fields.size() == 12 && !commas) return TrajectoryFormat::kKitti;
     if (fields.size() == 8) return TrajectoryFormat::kTum;
     if (fields.size() == 7 && !commas) return TrajectoryFormat::kTartanair;
-    throw Error(detail::concat("cannot detect the format of ", path.string(), ": line ", i + 1, " has ",
-                               fields.size(),
-                               " fields (TUM: 8, KITTI: 12, TartanAir: 7, EuRoC csv: >= 8 comma-separated); use --format"));
+    throw Error(
+        detail::concat("cannot detect the format of ", path.string(), ": line ", i + 1, " has ", fields.size(),
+                       " fields (TUM: 8, KITTI: 12, TartanAir: 7, EuRoC csv: >= 8 comma-separated); use --format"));
   }
   throw Error("trajectory file " + path.string() + " has no poses (empty or only comments)");
 }
@@ -233,7 +126,8 @@ Trajectory read_tum_trajectory(const std::filesystem::path& path, bool strict, S
     } else if (is_blank(line) || is_comment(line, true)) {
       continue;
     }
-    const std::vector<std::string> fields = split(line, strict ? Split::kSingleSpace : Split::kTolerant);
+    const std::vector<std::string> fields =
+        split_fields(line, strict ? FieldSplit::kSingleSpace : FieldSplit::kTolerant);
     FSLAM_CHECK(fields.size() == 8, path.string(), ":", number, ": expected 8 fields (t tx ty tz qx qy qz qw), got ",
                 fields.size(), strict ? " (strict TUM: single spaces, no trailing delimiter)" : "");
     double v[8];
@@ -254,7 +148,7 @@ Trajectory read_tum_trajectory(const std::filesystem::path& path, bool strict, S
 }
 
 Trajectory read_euroc_trajectory(const std::filesystem::path& path) {
-  return read_fixed_layout(path, Split::kComma, 8, true, "t_ns, px, py, pz, qw, qx, qy, qz",
+  return read_fixed_layout(path, FieldSplit::kComma, 8, true, "t_ns, px, py, pz, qw, qx, qy, qz",
                            [&](const std::vector<double>& v, std::size_t number, Trajectory& t) {
                              t.stamps.push_back(v[0] / 1e9);
                              t.positions.emplace_back(v[1], v[2], v[3]);
@@ -263,7 +157,7 @@ Trajectory read_euroc_trajectory(const std::filesystem::path& path) {
 }
 
 Trajectory read_kitti_trajectory(const std::filesystem::path& path) {
-  return read_fixed_layout(path, Split::kWhitespace, 12, false, "row-major 3x4 [R|t]",
+  return read_fixed_layout(path, FieldSplit::kWhitespace, 12, false, "row-major 3x4 [R|t]",
                            [&](const std::vector<double>& v, std::size_t number, Trajectory& t) {
                              Eigen::Matrix3d r;
                              r << v[0], v[1], v[2], v[4], v[5], v[6], v[8], v[9], v[10];
@@ -273,7 +167,7 @@ Trajectory read_kitti_trajectory(const std::filesystem::path& path) {
 }
 
 Trajectory read_tartanair_trajectory(const std::filesystem::path& path) {
-  return read_fixed_layout(path, Split::kWhitespace, 7, false, "tx ty tz qx qy qz qw",
+  return read_fixed_layout(path, FieldSplit::kWhitespace, 7, false, "tx ty tz qx qy qz qw",
                            [&](const std::vector<double>& v, std::size_t number, Trajectory& t) {
                              // NED → camera axes: [1, 2, 0, 4, 5, 3, 6].
                              t.positions.emplace_back(v[1], v[2], v[0]);
@@ -288,7 +182,7 @@ Eigen::Matrix4d read_pose_matrix(const std::filesystem::path& path) {
   for (std::size_t i = 0; i < lines.size(); ++i) {
     if (is_blank(lines[i])) continue;
     FSLAM_CHECK(rows < 4, path.string(), ":", i + 1, ": more than 4 rows (expected a 4x4 matrix)");
-    const std::vector<std::string> fields = split(lines[i], Split::kWhitespace);
+    const std::vector<std::string> fields = split_fields(lines[i], FieldSplit::kWhitespace);
     FSLAM_CHECK(fields.size() == 4, path.string(), ":", i + 1,
                 ": expected 4 numbers (a row of the 4x4 camera-to-world matrix), got ", fields.size());
     for (std::size_t c = 0; c < 4; ++c) m(rows, static_cast<Eigen::Index>(c)) = parse_number(fields[c], path, i + 1, c);
@@ -331,27 +225,95 @@ Trajectory read_trajectory(const std::filesystem::path& path, const TrajectoryRe
   TrajectoryFormat format = options.format;
   if (format == TrajectoryFormat::kAuto) format = detect_trajectory_format(path);
   switch (format) {
-    case TrajectoryFormat::kTum: return read_tum_trajectory(path, options.strict_tum, options.stamp_unit);
-    case TrajectoryFormat::kEuroc: return read_euroc_trajectory(path);
-    case TrajectoryFormat::kKitti: return read_kitti_trajectory(path);
-    case TrajectoryFormat::kTartanair: return read_tartanair_trajectory(path);
-    case TrajectoryFormat::kAuto: break;
+    case TrajectoryFormat::kTum:
+      return read_tum_trajectory(path, options.strict_tum, options.stamp_unit);
+    case TrajectoryFormat::kEuroc:
+      return read_euroc_trajectory(path);
+    case TrajectoryFormat::kKitti:
+      return read_kitti_trajectory(path);
+    case TrajectoryFormat::kTartanair:
+      return read_tartanair_trajectory(path);
+    case TrajectoryFormat::kAuto:
+      break;
   }
   throw Error("read_trajectory: no format for " + path.string());
 }
 
+namespace {
+
+void check_writable(const std::filesystem::path& path, const Trajectory& trajectory) {
+  FSLAM_CHECK(trajectory.orientations.size() == trajectory.size(), "writing ", path.string(), ": ", trajectory.size(),
+              " positions but ", trajectory.orientations.size(), " orientations");
+  FSLAM_CHECK(!trajectory.has_stamps() || trajectory.stamps.size() == trajectory.size(), "writing ", path.string(),
+              ": ", trajectory.stamps.size(), " stamps for ", trajectory.size(), " poses");
+}
+
+// printf into a line buffer (a pose line is < 400 characters).
+template <typename... Args>
+void append_formatted(std::string& out, const char* format, Args... args) {
+  char line[512];
+  const int n = std::snprintf(line, sizeof(line), format, args...);
+  out.append(line, static_cast<std::size_t>(std::min<int>(n, sizeof(line) - 1)));
+}
+
+}  // namespace
+
 void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
-  FSLAM_CHECK(trajectory.has_stamps() && trajectory.stamps.size() == trajectory.size(),
-              "write_tum_trajectory: ", path.string(), ": the TUM format needs one stamp per pose");
-  std::ostringstream out;
+  check_writable(path, trajectory);
+  FSLAM_CHECK(trajectory.has_stamps() || trajectory.empty(), "write_tum_trajectory: ", path.string(),
+              ": the TUM format needs one stamp per pose");
+  io::write_file_atomic(path, format_tum_trajectory(trajectory));
+}
+
+std::string format_tum_trajectory(const Trajectory& trajectory) {
+  std::string out;
   for (std::size_t i = 0; i < trajectory.size(); ++i) {
     const Eigen::Vector3d& p = trajectory.positions[i];
     const Eigen::Quaterniond& q = trajectory.orientations[i];
-    out << std::fixed << std::setprecision(9) << trajectory.stamps[i] << std::defaultfloat << std::setprecision(17);
-    out << ' ' << p.x() << ' ' << p.y() << ' ' << p.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' '
-        << q.w() << '\n';
+    append_formatted(out, "%.9f %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", trajectory.stamps[i], p.x(), p.y(), p.z(),
+                     q.x(), q.y(), q.z(), q.w());
   }
-  io::write_file_atomic(path, out.str());
+  return out;
 }
 
-}  // namespace fslam::eval
+void write_euroc_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
+  check_writable(path, trajectory);
+  FSLAM_CHECK(trajectory.has_stamps() || trajectory.empty(), "write_euroc_trajectory: ", path.string(),
+              ": the EuRoC csv format needs one stamp per pose");
+  std::string out = "#timestamp [ns],p_x [m],p_y [m],p_z [m],q_w [],q_x [],q_y [],q_z []\n";
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Eigen::Vector3d& p = trajectory.positions[i];
+    const Eigen::Quaterniond& q = trajectory.orientations[i];
+    append_formatted(out, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                     static_cast<long long>(std::llround(trajectory.stamps[i] * 1e9)), p.x(), p.y(), p.z(), q.w(),
+                     q.x(), q.y(), q.z());
+  }
+  io::write_file_atomic(path, out);
+}
+
+void write_kitti_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
+  check_writable(path, trajectory);
+  std::string out;
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    const Eigen::Matrix4d m = trajectory.matrix(i);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) append_formatted(out, r + c ? " %.17g" : "%.17g", m(r, c));
+    out += '\n';
+  }
+  io::write_file_atomic(path, out);
+}
+
+void write_tartanair_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
+  check_writable(path, trajectory);
+  std::string out;
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    // Camera axes → NED (the inverse of the reader's reorder): (t_z, t_x, t_y, q_z, q_x, q_y, q_w).
+    const Eigen::Vector3d& p = trajectory.positions[i];
+    const Eigen::Quaterniond& q = trajectory.orientations[i];
+    append_formatted(out, "%.12e %.12e %.12e %.12e %.12e %.12e %.12e\n", p.z(), p.x(), p.y(), q.z(), q.x(), q.y(),
+                     q.w());
+  }
+  io::write_file_atomic(path, out);
+}
+
+}  // namespace fslam::base
