@@ -316,4 +316,20 @@ void write_tartanair_trajectory(const std::filesystem::path& path, const Traject
   io::write_file_atomic(path, out);
 }
 
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format) {
+  switch (format) {
+    case TrajectoryFormat::kTum:
+      return write_tum_trajectory(path, trajectory);
+    case TrajectoryFormat::kEuroc:
+      return write_euroc_trajectory(path, trajectory);
+    case TrajectoryFormat::kKitti:
+      return write_kitti_trajectory(path, trajectory);
+    case TrajectoryFormat::kTartanair:
+      return write_tartanair_trajectory(path, trajectory);
+    case TrajectoryFormat::kAuto:
+      break;
+  }
+  throw Error("write_trajectory: " + path.string() + ": name the format to write (tum, euroc, kitti or tartanair)");
+}
+
 }  // namespace fslam::base

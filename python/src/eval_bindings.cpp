@@ -100,12 +100,13 @@ void bind_eval(py::module_& m) {
       "rules). Raises fslam.Error naming the file and line of a bad entry.");
   m.def(
       "write_trajectory",
-      [](const py::object& path, const base::Trajectory& trajectory) {
-        base::write_tum_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(),
-                                   trajectory);
+      [](const py::object& path, const base::Trajectory& trajectory, const std::string& format) {
+        base::write_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), trajectory,
+                               base::parse_trajectory_format(format));
       },
-      py::arg("path"), py::arg("trajectory"),
-      "Writes a trajectory in TUM format (single spaces, 9-decimal stamps, 17 significant digits); needs stamps.");
+      py::arg("path"), py::arg("trajectory"), py::arg("format") = "tum",
+      "Writes a trajectory as read_trajectory reads it back: 'tum' (9-decimal stamps, 17 significant digits; needs "
+      "stamps), 'euroc' (csv, integer nanoseconds; needs stamps), 'kitti' (3x4 [R|t]) or 'tartanair' (NED axes).");
 
   py::class_<eval::AteResult>(m, "AteResult", "The ATE of an associated, aligned pair (as `fslam evaluate-traj`).")
       .def_property_readonly("pairs", [](const eval::AteResult& r) { return r.pairs.size(); })

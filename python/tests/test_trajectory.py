@@ -108,3 +108,19 @@ def test_write_trajectory_round_trip(tmp_path, fslam_cli, trajectories):
     ref = trajectories / "freiburg1_xyz-groundtruth.txt"
     cli = json.loads(fslam_cli("evaluate-traj", ref, tmp_path / "copy.txt", "--json"))
     assert json.loads(fslam.evaluate_traj(ref, tmp_path / "copy.txt").json()) == cli
+
+
+@pytest.mark.parametrize("format,atol", [("tum", 1e-15), ("euroc", 1e-15), ("kitti", 1e-15), ("tartanair", 1e-12)])
+def test_write_trajectory_in_every_format_reads_back(tmp_path, trajectories, format, atol):
+    source = fslam.read_trajectory(trajectories / "freiburg1_xyz-ORB_kf_mono.txt")
+    path = tmp_path / ("copy.csv" if format == "euroc" else "copy.txt")
+    fslam.write_trajectory(path, source, format=format)
+    again = fslam.read_trajectory(path, format=format)
+    # Same orientation up to the quaternion's sign, same position.
+    np.testing.assert_allclose(again.poses[:, :3], source.poses[:, :3], rtol=0, atol=atol)
+    dots = np.abs(np.sum(again.poses[:, 3:] * source.poses[:, 3:], axis=1))
+    np.testing.assert_allclose(dots, 1.0, rtol=0, atol=1e-12)
+    if format in ("tum", "euroc"):
+        np.testing.assert_allclose(again.timestamps, source.timestamps, rtol=0, atol=1e-6)
+    with pytest.raises(fslam.Error, match="name the format"):
+        fslam.write_trajectory(tmp_path / "auto.txt", source, format="auto")

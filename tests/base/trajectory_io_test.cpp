@@ -196,6 +196,13 @@ TEST(TrajectoryIo, EveryWriterIsReadBackByItsReader) {
   EXPECT_EQ(read_lines(dir / "pose_left.txt")[1],
             "3.000000000000e+00 1.000000000000e+00 2.000000000000e+00 5.000000000000e-01 5.000000000000e-01 "
             "-5.000000000000e-01 5.000000000000e-01");
+  for (const TrajectoryFormat format : {TrajectoryFormat::kTum, TrajectoryFormat::kEuroc}) {
+    const auto path = dir / ("by_name." + to_string(format));
+    write_trajectory(path, t, format);
+    EXPECT_EQ(read_trajectory(path, {format}).positions, t.positions) << to_string(format);
+  }
+  expect_error([&] { write_trajectory(dir / "auto.txt", t, TrajectoryFormat::kAuto); },
+               {"auto.txt", "name the format"});
   Trajectory unstamped = kitti;
   expect_error([&] { write_tum_trajectory(dir / "no_stamps.txt", unstamped); }, {"no_stamps.txt", "stamp"});
   expect_error([&] { write_euroc_trajectory(dir / "no_stamps.csv", unstamped); }, {"no_stamps.csv", "stamp"});

@@ -64,6 +64,8 @@ void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& t
 void write_euroc_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
 void write_kitti_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
 void write_tartanair_trajectory(const std::filesystem::path& path, const Trajectory& trajectory);
+// The writer of `format`; kAuto names no format and is an error.
+void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format);
 // The text write_tum_trajectory writes (needs stamps).
 std::string format_tum_trajectory(const Trajectory& trajectory);
 
