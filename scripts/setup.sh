@@ -13,7 +13,7 @@ mkdir -p "$STAMP_DIR"
 
 APT_PACKAGES=(cmake g++ ninja-build ccache pkg-config libeigen3-dev libopencv-core-dev libopencv-imgproc-dev
   libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev googletest
-  libgtest-dev python3-venv python3-dev libgloo-dev)
+  libgtest-dev python3-venv python3-dev libgloo-dev clang-format-14)
 [ "$FSLAM_TORCH" = debian ] && APT_PACKAGES+=(libtorch-dev)
 # Headless Chromium (with its own ANGLE and SwiftShader: software WebGL) for the viewer page's browser test.
 APT_PACKAGES+=(chromium)
@@ -45,15 +45,19 @@ FSLAM_TORCH_VERSION=${FSLAM_TORCH_VERSION:-2.15.0}
 FSLAM_NUMPY_VERSION=${FSLAM_NUMPY_VERSION:-2.4.6}
 FSLAM_EVO_VERSION=${FSLAM_EVO_VERSION:-1.38.1}
 FSLAM_PYTEST_VERSION=${FSLAM_PYTEST_VERSION:-9.2.0}  # runs the Python module's tests (python/tests)
-PIP_PACKAGES=("numpy==$FSLAM_NUMPY_VERSION" "evo==$FSLAM_EVO_VERSION" "pytest==$FSLAM_PYTEST_VERSION")
+FSLAM_RUFF_VERSION=${FSLAM_RUFF_VERSION:-0.17.5}  # scripts/check_format.sh: formatters of other versions disagree
+PIP_PACKAGES=("numpy==$FSLAM_NUMPY_VERSION" "evo==$FSLAM_EVO_VERSION" "pytest==$FSLAM_PYTEST_VERSION"
+  "ruff==$FSLAM_RUFF_VERSION")
 [ "$FSLAM_TORCH" = pypi ] && PIP_PACKAGES=("torch==$FSLAM_TORCH_VERSION" "${PIP_PACKAGES[@]}")
 if ! "$VPY" - "$FSLAM_TORCH" "$FSLAM_TORCH_VERSION" "$FSLAM_NUMPY_VERSION" "$FSLAM_EVO_VERSION" \
-    "$FSLAM_PYTEST_VERSION" 2>/dev/null <<'PY'
-import sys
-kind, torch_version, numpy_version, evo_version, pytest_version = sys.argv[1:6]
+    "$FSLAM_PYTEST_VERSION" "$FSLAM_RUFF_VERSION" 2>/dev/null <<'PY'
+import subprocess, sys
+kind, torch_version, numpy_version, evo_version, pytest_version, ruff_version = sys.argv[1:7]
 import numpy, evo, pytest
 ok = numpy.__version__ == numpy_version and evo.__version__.lstrip("v") == evo_version
 ok = ok and pytest.__version__ == pytest_version
+ruff = subprocess.run([sys.executable, "-m", "ruff", "--version"], capture_output=True, text=True).stdout.split()
+ok = ok and ruff[-1:] == [ruff_version]
 if kind == "pypi":
     import torch
     ok = ok and torch.__version__.split("+")[0] == torch_version
@@ -65,7 +69,7 @@ then
   "$VPY" -m pip install -q "${PIP_PACKAGES[@]}"
 else
   echo "[setup] pip: torch $FSLAM_TORCH_VERSION, numpy $FSLAM_NUMPY_VERSION, evo $FSLAM_EVO_VERSION," \
-    "pytest $FSLAM_PYTEST_VERSION present in $FSLAM_VENV"
+    "pytest $FSLAM_PYTEST_VERSION, ruff $FSLAM_RUFF_VERSION present in $FSLAM_VENV"
 fi
 # The versions installed, recorded beside the environment (a configured build also prints them: fslam version).
 "$VPY" - "$FSLAM_VENV/fslam-toolchain.txt" <<'PY'

@@ -6,6 +6,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 BUILD_DIR=${1:-$ROOT/build}
 
 bash "$ROOT/scripts/setup.sh"
+bash "$ROOT/scripts/check_format.sh"  # before the build: a formatting slip fails in seconds, not after it
 start=$(date +%s)
 bash "$ROOT/scripts/build.sh" "$BUILD_DIR"
 echo "[test] build took $(( $(date +%s) - start )) s"

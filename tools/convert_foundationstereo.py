@@ -14,6 +14,7 @@ Output format (read by fslam::net::prior::read_prior_weights): torch.save (zip) 
 plus "__format__": "fslam.prior.foundationstereo-vits.v1". Exit status 0 on success, 2 on any error, with a message
 naming the file or the key.
 """
+
 import argparse
 import os
 import sys
@@ -60,21 +61,27 @@ def load_checkpoint(path, trust_pickle=False):
     try:
         ckpt = torch.load(path, map_location="cpu", weights_only=not trust_pickle)
     except pickle.UnpicklingError as e:  # readable archive holding objects other than tensors and containers
-        raise ConversionError(f"'{path}' holds Python objects that weights-only loading refuses "
-                              f"({str(e)[:200]}); if you trust the file, rerun with --trust-pickle")
+        raise ConversionError(
+            f"'{path}' holds Python objects that weights-only loading refuses "
+            f"({str(e)[:200]}); if you trust the file, rerun with --trust-pickle"
+        )
     except Exception as e:  # truncated zip, not a torch file
-        raise ConversionError(f"cannot read '{path}' as a PyTorch checkpoint (truncated or wrong file?): "
-                              f"{type(e).__name__}: {str(e)[:300]}")
+        raise ConversionError(
+            f"cannot read '{path}' as a PyTorch checkpoint (truncated or wrong file?): "
+            f"{type(e).__name__}: {str(e)[:300]}"
+        )
     if isinstance(ckpt, dict) and "model" in ckpt and isinstance(ckpt["model"], dict):
         state = ckpt["model"]
     elif isinstance(ckpt, dict) and any(isinstance(k, str) and k.startswith(PREFIXES) for k in ckpt):
         state = ckpt
     else:
-        raise ConversionError(f"'{path}' is not a FoundationStereo checkpoint: expected a dict with 'model' "
-                              f"(a state dict), got {type(ckpt).__name__}"
-                              + (f" with keys {sorted(map(str, ckpt))[:8]}" if isinstance(ckpt, dict) else ""))
+        raise ConversionError(
+            f"'{path}' is not a FoundationStereo checkpoint: expected a dict with 'model' "
+            f"(a state dict), got {type(ckpt).__name__}"
+            + (f" with keys {sorted(map(str, ckpt))[:8]}" if isinstance(ckpt, dict) else "")
+        )
     if all(isinstance(k, str) and k.startswith("module.") for k in state):
-        state = {k[len("module."):]: v for k, v in state.items()}
+        state = {k[len("module.") :]: v for k, v in state.items()}
     return state
 
 
@@ -106,8 +113,10 @@ def convert(state, keys, aliases):
     listed = {n for n, _, _ in keys}
     unknown = sorted(k for k in state if k.startswith(PREFIXES) and k not in listed)
     if unknown:
-        raise ConversionError(f"unexpected prior-branch entry '{unknown[0]}' ({len(unknown)} in all): "
-                              "not the ViT-S FoundationStereo layout?")
+        raise ConversionError(
+            f"unexpected prior-branch entry '{unknown[0]}' ({len(unknown)} in all): "
+            "not the ViT-S FoundationStereo layout?"
+        )
     return out
 
 
@@ -117,8 +126,11 @@ def main(argv=None):
     parser.add_argument("--output", required=True, help="fslam prior weight file to write")
     parser.add_argument("--keys", default=os.path.join(HERE, "foundationstereo_vits_keys.txt"))
     parser.add_argument("--aliases", default=os.path.join(HERE, "foundationstereo_vits_key_aliases.txt"))
-    parser.add_argument("--trust-pickle", action="store_true",
-                        help="load with weights_only=False (runs the file's pickled code: trusted files only)")
+    parser.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="load with weights_only=False (runs the file's pickled code: trusted files only)",
+    )
     args = parser.parse_args(argv)
     try:
         import torch
@@ -139,8 +151,9 @@ def main(argv=None):
         print(f"convert_foundationstereo: error: {e}", file=sys.stderr)
         return 2
     n = sum(v.numel() for k, v in out.items() if k != "__format__")
-    print(f"wrote {args.output}: {len(out) - 1} entries ({n} elements), dropped {dropped} entries "
-          f"not in the prior branch")
+    print(
+        f"wrote {args.output}: {len(out) - 1} entries ({n} elements), dropped {dropped} entries not in the prior branch"
+    )
     return 0
 
 

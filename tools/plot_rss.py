@@ -5,6 +5,7 @@ RSS_CSV is what tools/soak_slam.sh or tools/soak_train.sh write: `seconds,<progr
 (frames tracked or steps done) drawn on a second axis. --mark draws a line where the progress stops growing (the
 end of tracking: global BA and filler follow) with LABEL next to it. Needs matplotlib (the venv has it, through evo).
 """
+
 import argparse
 import csv
 import os

@@ -36,14 +36,14 @@ BenchProblem make_problem(int64_t n, int64_t h, int64_t w, uint64_t seed) {
   const at::Tensor intrinsics = at::tensor({f, f, cx, cy}, opts).repeat({1, n, 1});
   // Ray p = c + t·dir, dir = Rᵀ(x_n, y_n, 1): c_z + t·dir_z = 3 + 0.1·(c_x + t·dir_x); camera depth = t.
   const at::Tensor grid = geom::pixel_grid(h, w, opts);
-  const at::Tensor ray = at::stack({(grid.select(-1, 0) - cx) / f, (grid.select(-1, 1) - cy) / f,
-                                    at::ones({h, w}, opts)}, -1);
+  const at::Tensor ray =
+      at::stack({(grid.select(-1, 0) - cx) / f, (grid.select(-1, 1) - cy) / f, at::ones({h, w}, opts)}, -1);
   const at::Tensor world_from_cam = geom::se3::inv(poses[0]);  // [n, 7]
   const at::Tensor centre = world_from_cam.narrow(-1, 0, 3).view({n, 1, 1, 3});
   const at::Tensor rot = at::cat({at::zeros({n, 3}, opts), world_from_cam.narrow(-1, 3, 4)}, -1).view({n, 1, 1, 7});
   const at::Tensor dir = geom::se3::act(rot, ray.unsqueeze(0));
-  const at::Tensor t = (3.0 + 0.1 * centre.select(-1, 0) - centre.select(-1, 2)) /
-                       (dir.select(-1, 2) - 0.1 * dir.select(-1, 0));
+  const at::Tensor t =
+      (3.0 + 0.1 * centre.select(-1, 0) - centre.select(-1, 2)) / (dir.select(-1, 2) - 0.1 * dir.select(-1, 0));
   const at::Tensor disps = (1.0 / t).unsqueeze(0);
   std::vector<int64_t> ii, jj;
   for (int64_t k = 1; k < n; ++k) {
@@ -77,7 +77,8 @@ BenchProblem make_problem(int64_t n, int64_t h, int64_t w, uint64_t seed) {
 
 BaProblem on_device(const BaProblem& p, const at::Device& device) {
   BaProblem out = p;
-  for (at::Tensor* t : {&out.poses, &out.disps, &out.intrinsics, &out.ii, &out.jj, &out.target, &out.weight, &out.eta}) {
+  for (at::Tensor* t :
+       {&out.poses, &out.disps, &out.intrinsics, &out.ii, &out.jj, &out.target, &out.weight, &out.eta}) {
     *t = t->to(device);
   }
   return out;

@@ -22,7 +22,9 @@ void check_launch(cudaError_t status, const char* op) {
   FSLAM_CHECK(status == cudaSuccess, op, ": CUDA kernel launch failed: ", cudaGetErrorString(status));
 }
 
-cudaStream_t stream_of(const at::Tensor& t) { return c10::cuda::getCurrentCUDAStream(t.device().index()).stream(); }
+cudaStream_t stream_of(const at::Tensor& t) {
+  return c10::cuda::getCurrentCUDAStream(t.device().index()).stream();
+}
 
 const fused::EdgeGeometry* geometry_pointer(const at::Tensor& geometry) {
   FSLAM_CHECK(geometry.is_cuda() && geometry.scalar_type() == at::kByte && geometry.is_contiguous(),
@@ -32,7 +34,9 @@ const fused::EdgeGeometry* geometry_pointer(const at::Tensor& geometry) {
 
 }  // namespace
 
-bool fused_cuda_compiled() { return true; }
+bool fused_cuda_compiled() {
+  return true;
+}
 
 template <typename T>
 void linearize_flow_cuda(const at::Tensor& geometry, const fused::PixelConstants& constants,
@@ -46,9 +50,8 @@ template <typename T>
 void linearize_geometry_cuda(const at::Tensor& geometry, const fused::PixelConstants& constants,
                              const fused::LinearizationData<T>& data, int64_t pixels) {
   const c10::cuda::CUDAGuard guard(geometry.device());
-  check_launch(
-      kernels::linearize_geometry(geometry_pointer(geometry), constants, data, pixels, stream_of(geometry)),
-      "BA linearisation (geometry rows)");
+  check_launch(kernels::linearize_geometry(geometry_pointer(geometry), constants, data, pixels, stream_of(geometry)),
+               "BA linearisation (geometry rows)");
 }
 
 template <typename T>
@@ -63,7 +66,9 @@ void edge_terms_cuda(const at::Tensor& like, const fused::PixelTermData<T>& data
 
 #else
 
-bool fused_cuda_compiled() { return false; }
+bool fused_cuda_compiled() {
+  return false;
+}
 
 namespace {
 [[noreturn]] void no_cuda() {
@@ -72,8 +77,7 @@ namespace {
 }  // namespace
 
 template <typename T>
-void linearize_flow_cuda(const at::Tensor&, const fused::PixelConstants&, const fused::LinearizationData<T>&,
-                         int64_t) {
+void linearize_flow_cuda(const at::Tensor&, const fused::PixelConstants&, const fused::LinearizationData<T>&, int64_t) {
   no_cuda();
 }
 template <typename T>
@@ -82,8 +86,7 @@ void linearize_geometry_cuda(const at::Tensor&, const fused::PixelConstants&, co
   no_cuda();
 }
 template <typename T>
-void edge_terms_cuda(const at::Tensor&, const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, double*,
-                     double*) {
+void edge_terms_cuda(const at::Tensor&, const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, double*, double*) {
   no_cuda();
 }
 
@@ -97,9 +100,9 @@ template void linearize_geometry_cuda<float>(const at::Tensor&, const fused::Pix
                                              const fused::LinearizationData<float>&, int64_t);
 template void linearize_geometry_cuda<double>(const at::Tensor&, const fused::PixelConstants&,
                                               const fused::LinearizationData<double>&, int64_t);
-template void edge_terms_cuda<float>(const at::Tensor&, const fused::PixelTermData<float>&, int64_t, int64_t,
-                                     int64_t, double*, double*);
-template void edge_terms_cuda<double>(const at::Tensor&, const fused::PixelTermData<double>&, int64_t, int64_t,
-                                      int64_t, double*, double*);
+template void edge_terms_cuda<float>(const at::Tensor&, const fused::PixelTermData<float>&, int64_t, int64_t, int64_t,
+                                     double*, double*);
+template void edge_terms_cuda<double>(const at::Tensor&, const fused::PixelTermData<double>&, int64_t, int64_t, int64_t,
+                                      double*, double*);
 
 }  // namespace fslam::ba

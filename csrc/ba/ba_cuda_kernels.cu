@@ -6,7 +6,9 @@ namespace {
 constexpr int kThreads = 256;
 constexpr int kWarps = kThreads / 32;
 
-int64_t blocks_for(int64_t items) { return (items + kThreads - 1) / kThreads; }
+int64_t blocks_for(int64_t items) {
+  return (items + kThreads - 1) / kThreads;
+}
 
 // One pass of the linearisation: the flow rows, or (kGeometryRows) the geometry rows. The projection is recomputed
 // in the second pass rather than stored (cheaper than ~230 bytes per pixel of memory traffic on a GPU).
@@ -40,7 +42,8 @@ __global__ void __launch_bounds__(kThreads)
   double acc[36];
 #pragma unroll
   for (int k = 0; k < 36; ++k) acc[k] = 0.0;
-  for (int64_t p = threadIdx.x; p < hw; p += kThreads) fused::accumulate_hessian_group(group, edge, p, hw, rows, data, acc);
+  for (int64_t p = threadIdx.x; p < hw; p += kThreads)
+    fused::accumulate_hessian_group(group, edge, p, hw, rows, data, acc);
   __shared__ double partial[kWarps][36];
   const int lane = threadIdx.x % 32, warp = threadIdx.x / 32;
 #pragma unroll
@@ -90,22 +93,22 @@ cudaError_t pixel_terms(const fused::PixelTermData<T>& data, int64_t edges, int6
 }
 
 template <typename T>
-cudaError_t hessian_blocks(const fused::PixelTermData<T>& data, int64_t edges, int64_t hw, int64_t rows,
-                           double* h_out, double* v_out, cudaStream_t stream) {
+cudaError_t hessian_blocks(const fused::PixelTermData<T>& data, int64_t edges, int64_t hw, int64_t rows, double* h_out,
+                           double* v_out, cudaStream_t stream) {
   if (edges == 0) return cudaSuccess;
   const dim3 grid(static_cast<unsigned>(edges), 4);
   hessian_blocks_kernel<T><<<grid, kThreads, 0, stream>>>(data, hw, rows, h_out, v_out);
   return cudaGetLastError();
 }
 
-#define FSLAM_BA_INSTANTIATE(T)                                                                                   \
-  template cudaError_t linearize_flow<T>(const fused::EdgeGeometry*, const fused::PixelConstants&,              \
-                                         const fused::LinearizationData<T>&, int64_t, cudaStream_t);            \
-  template cudaError_t linearize_geometry<T>(const fused::EdgeGeometry*, const fused::PixelConstants&,          \
-                                             const fused::LinearizationData<T>&, int64_t, cudaStream_t);        \
-  template cudaError_t pixel_terms<T>(const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, cudaStream_t); \
-  template cudaError_t hessian_blocks<T>(const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, double*,    \
-                                         double*, cudaStream_t);
+#define FSLAM_BA_INSTANTIATE(T)                                                                                       \
+  template cudaError_t linearize_flow<T>(const fused::EdgeGeometry*, const fused::PixelConstants&,                    \
+                                         const fused::LinearizationData<T>&, int64_t, cudaStream_t);                  \
+  template cudaError_t linearize_geometry<T>(const fused::EdgeGeometry*, const fused::PixelConstants&,                \
+                                             const fused::LinearizationData<T>&, int64_t, cudaStream_t);              \
+  template cudaError_t pixel_terms<T>(const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, cudaStream_t);       \
+  template cudaError_t hessian_blocks<T>(const fused::PixelTermData<T>&, int64_t, int64_t, int64_t, double*, double*, \
+                                         cudaStream_t);
 FSLAM_BA_INSTANTIATE(float)
 FSLAM_BA_INSTANTIATE(double)
 #undef FSLAM_BA_INSTANTIATE

@@ -28,7 +28,7 @@ cudaError_t pixel_terms(const fused::PixelTermData<T>& data, int64_t edges, int6
 // v_out [edges, 2, 6], float64. Each block reduces its pixels in a fixed order (strided per-thread sums, then warp
 // shuffles, then the warps in order): deterministic run to run.
 template <typename T>
-cudaError_t hessian_blocks(const fused::PixelTermData<T>& data, int64_t edges, int64_t hw, int64_t rows,
-                           double* h_out, double* v_out, cudaStream_t stream);
+cudaError_t hessian_blocks(const fused::PixelTermData<T>& data, int64_t edges, int64_t hw, int64_t rows, double* h_out,
+                           double* v_out, cudaStream_t stream);
 
 }  // namespace fslam::ba::kernels

@@ -55,7 +55,9 @@ void accumulate_edges(const fused::PixelTermData<scalar_t>& data, int64_t num_ed
 
 }  // namespace
 
-bool fused_supports(const at::Device& device) { return device.is_cpu() || (device.is_cuda() && fused_cuda_compiled()); }
+bool fused_supports(const at::Device& device) {
+  return device.is_cpu() || (device.is_cuda() && fused_cuda_compiled());
+}
 
 template <typename T>
 void linearize_flow(const at::Tensor& geometry, const fused::PixelConstants& constants,

@@ -11,11 +11,11 @@
 #include <cstdint>
 
 #include "edge_terms.h"
+#include "fslam/ba/options.h"
 #include "fused_pixel.h"
 #include "residuals.h"
 #include "system_assembly.h"
 #include "system_layout.h"
-#include "fslam/ba/options.h"
 
 namespace fslam::ba {
 

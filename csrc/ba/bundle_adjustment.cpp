@@ -7,12 +7,12 @@
 #include <sstream>
 
 #include "ba_dispatch.h"
+#include "fslam/geom/se3.h"
+#include "fslam/util/check.h"
 #include "residuals.h"
 #include "step_solve.h"
 #include "system_assembly.h"
 #include "system_layout.h"
-#include "fslam/geom/se3.h"
-#include "fslam/util/check.h"
 
 namespace fslam::ba {
 namespace {
@@ -53,8 +53,8 @@ void check_problem(const BaProblem& problem) {
   }
   if (problem.eta.defined()) {
     check_tensor(problem.eta, "eta", poses);
-    FSLAM_CHECK(problem.eta.sizes() == problem.disps.sizes(), "BA input eta must be [B, N, h, w] = ",
-                problem.disps.sizes(), ", got ", problem.eta.sizes());
+    FSLAM_CHECK(problem.eta.sizes() == problem.disps.sizes(),
+                "BA input eta must be [B, N, h, w] = ", problem.disps.sizes(), ", got ", problem.eta.sizes());
     FSLAM_CHECK(at::isfinite(problem.eta).all().item<bool>() && (problem.eta >= 0).all().item<bool>(),
                 "BA input eta must be finite and ≥ 0");
   }
@@ -102,11 +102,10 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
   const at::Tensor fixed_part = problem.poses.narrow(1, 0, fixed);
   BaResult result;
   for (int64_t step = 0; step < options.steps; ++step) {
-    const Linearization lin =
-        fused ? linearize_fused(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target,
-                                problem.weight, options)
-              : linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target, problem.weight,
-                          options);
+    const Linearization lin = fused ? linearize_fused(poses, disps, problem.intrinsics, problem.ii, problem.jj,
+                                                      problem.target, problem.weight, options)
+                                    : linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj,
+                                                problem.target, problem.weight, options);
     {
       at::NoGradGuard no_grad;
       result.summary.cost.push_back((lin.weight * lin.residual * lin.residual).sum().item<double>());
@@ -123,8 +122,7 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
     }
     if (solution.failed.any().item<bool>()) ++result.summary.failed_steps;
     if (layout.num_poses > 0) {
-      const at::Tensor moved =
-          geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
+      const at::Tensor moved = geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
       poses = at::cat({fixed_part, moved}, 1);
     }
     if (!options.motion_only) {

@@ -6,10 +6,10 @@
 
 #include <ATen/core/Tensor.h>
 
+#include "fslam/ba/options.h"
 #include "residuals.h"
 #include "system_assembly.h"
 #include "system_layout.h"
-#include "fslam/ba/options.h"
 
 namespace fslam::ba {
 
@@ -41,8 +41,7 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin);
 
 // Sums the terms into S, g, E, C⁻¹ and w (index_add on the terms' device and dtype; corner_index / corner_weight
 // are the linearisation's).
-ReducedSystem reduce_edge_terms(const EdgeTerms& terms, const at::Tensor& corner_index,
-                                const at::Tensor& corner_weight, const at::Tensor& eta, const SystemLayout& layout,
-                                const BaOptions& options);
+ReducedSystem reduce_edge_terms(const EdgeTerms& terms, const at::Tensor& corner_index, const at::Tensor& corner_weight,
+                                const at::Tensor& eta, const SystemLayout& layout, const BaOptions& options);
 
 }  // namespace fslam::ba

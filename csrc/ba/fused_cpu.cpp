@@ -12,9 +12,9 @@
 
 #include "ba_dispatch.h"
 #include "edge_terms.h"
+#include "fslam/util/check.h"
 #include "fused_pixel.h"
 #include "system_assembly.h"
-#include "fslam/util/check.h"
 
 namespace fslam::ba {
 namespace {

@@ -10,12 +10,12 @@
 #include <vector>
 
 #include "ba_dispatch.h"
-#include "fused_pixel.h"
-#include "residuals.h"
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
+#include "fused_pixel.h"
+#include "residuals.h"
 
 namespace fslam::ba {
 namespace {
@@ -49,10 +49,10 @@ std::vector<EdgeGeometry> edge_geometry(const at::Tensor& poses, const at::Tenso
                                         const std::vector<int64_t>& ii, const std::vector<int64_t>& jj) {
   const int64_t batch = poses.size(0), edges = static_cast<int64_t>(ii.size());
   const at::Tensor host_poses = poses.to(at::kCPU);
-  const at::Tensor pose_ji =
-      geom::se3::mul(host_poses.index_select(1, at::tensor(jj)), geom::se3::inv(host_poses.index_select(1, at::tensor(ii))))
-          .to(at::kDouble)
-          .contiguous();
+  const at::Tensor pose_ji = geom::se3::mul(host_poses.index_select(1, at::tensor(jj)),
+                                            geom::se3::inv(host_poses.index_select(1, at::tensor(ii))))
+                                 .to(at::kDouble)
+                                 .contiguous();
   const at::Tensor pose_ij = geom::se3::inv(pose_ji).contiguous();
   const at::Tensor k = intrinsics.to(at::kCPU, at::kDouble).contiguous();
   const int64_t n = intrinsics.size(1);
@@ -91,9 +91,8 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
                               const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
                               const at::Tensor& weight, const BaOptions& options) {
   options.Check();
-  FSLAM_CHECK(fused_supports(disps.device()),
-              "the fused BA linearisation runs on CPU tensors", fused_cuda_compiled() ? " or CUDA tensors" : "",
-              " (got ", disps.device(), ")");
+  FSLAM_CHECK(fused_supports(disps.device()), "the fused BA linearisation runs on CPU tensors",
+              fused_cuda_compiled() ? " or CUDA tensors" : "", " (got ", disps.device(), ")");
   FSLAM_CHECK(poses.dim() == 3 && disps.dim() == 4 && target.dim() == 5 && weight.sizes() == target.sizes() &&
                   target.size(1) == ii.size(0) && target.size(2) == disps.size(2) && target.size(3) == disps.size(3),
               "linearize_fused: target/weight must be [B, E, h, w, 2], got ", target.sizes(), " and ", weight.sizes());
@@ -129,14 +128,14 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     out.corner_index = at::empty({b, e, hw, 4}, opts.dtype(at::kLong));
     out.corner_weight = at::empty({b, e, hw, 4}, opts);
   }
-  fused::PixelConstants c{e, n, h, w, rows, options.weight_scale, options.geometry_tau * options.geometry_tau,
-                          geom::kMinDepth};
+  fused::PixelConstants c{
+      e, n, h, w, rows, options.weight_scale, options.geometry_tau * options.geometry_tau, geom::kMinDepth};
   const at::Tensor d = disps.contiguous(), t = target.contiguous(), wt = weight.contiguous();
   // The edges' geometry on the device of the kernels (on the CPU a view of `geo`: no copy).
-  const at::Tensor geo_device = at::from_blob(const_cast<EdgeGeometry*>(geo.data()),
-                                              {static_cast<int64_t>(geo.size() * sizeof(EdgeGeometry))},
-                                              at::TensorOptions().dtype(at::kByte))
-                                    .to(disps.device());
+  const at::Tensor geo_device =
+      at::from_blob(const_cast<EdgeGeometry*>(geo.data()), {static_cast<int64_t>(geo.size() * sizeof(EdgeGeometry))},
+                    at::TensorOptions().dtype(at::kByte))
+          .to(disps.device());
   AT_DISPATCH_FLOATING_TYPES(d.scalar_type(), "ba_linearize_fused", [&] {
     fused::LinearizationData<scalar_t> data{};
     data.disps = d.data_ptr<scalar_t>();

@@ -49,13 +49,13 @@ struct LinearizationData {
   T* row_weight;    // [B, E, hw, R]
   T* jac_pose_i;    // [B, E, hw, R, 6]
   T* jac_pose_j;
-  T* jac_disp;      // [B, E, hw, R]
+  T* jac_disp;       // [B, E, hw, R]
   bool* flow_valid;  // [B, E, hw]
   // Flow pass output, geometry pass input: some valid flow row with ω > 0 at this pixel [B, E, hw].
   unsigned char* row_support;
   const unsigned char* frame_support;  // [B, N, hw]: OR of row_support over the edges leaving each frame
   bool* geometry_active;
-  T* jac_sample;      // [B, E, hw, 2]
+  T* jac_sample;          // [B, E, hw, 2]
   int64_t* corner_index;  // [B, E, hw, 4]
   T* corner_weight;       // [B, E, hw, 4]
 };
@@ -114,15 +114,14 @@ FSLAM_BA_HD void times6(const double j[12], const double* m, double out[12]) {
 // The forward projection of pixel (x, y) of frame i with inverse depth d into frame j and its Jacobians.
 struct FlowPixel {
   double u, v;
-  bool in_front;    // in front of camera j (Z > min_depth) and finite: the flow rows count (DROID-SLAM)
-  bool inside;      // and inside frame j: the geometry rows can sample D_j
-  double ji[12];    // ∂u_j/∂ξ_i
-  double jj[12];    // ∂u_j/∂ξ_j
-  double jd[2];     // ∂u_j/∂d_i
+  bool in_front;  // in front of camera j (Z > min_depth) and finite: the flow rows count (DROID-SLAM)
+  bool inside;    // and inside frame j: the geometry rows can sample D_j
+  double ji[12];  // ∂u_j/∂ξ_i
+  double jj[12];  // ∂u_j/∂ξ_j
+  double jd[2];   // ∂u_j/∂d_i
 };
 
-FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d,
-                                    const PixelConstants& c) {
+FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d, const PixelConstants& c) {
   FlowPixel f;
   const double ray[3] = {(x - g.k_i[2]) / g.k_i[0], (y - g.k_i[3]) / g.k_i[1], 1.0};
   double pt[3];
@@ -154,8 +153,8 @@ FSLAM_BA_HD FlowPixel project_pixel_at(const EdgeGeometry& g, int64_t idx, const
 
 // The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support.
 template <typename T>
-FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx,
-                                      const PixelConstants& c, const LinearizationData<T>& data) {
+FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx, const PixelConstants& c,
+                                      const LinearizationData<T>& data) {
   const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
   const bool valid = f.in_front && finite(tx) && finite(ty);
   data.flow_valid[idx] = valid;
@@ -178,7 +177,9 @@ FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f,
   }
 }
 
-FSLAM_BA_HD int64_t clamp_index(int64_t v, int64_t hi) { return v < 0 ? 0 : (v > hi ? hi : v); }
+FSLAM_BA_HD int64_t clamp_index(int64_t v, int64_t hi) {
+  return v < 0 ? 0 : (v > hi ? hi : v);
+}
 
 // The geometry rows (2, 3) of pixel `idx` with its projection f, after every flow row (it reads frame_support of
 // frame j).
@@ -315,9 +316,9 @@ FSLAM_BA_HD void pixel_terms(int64_t be, int64_t p, int64_t hw, int64_t rows, co
     const double d = static_cast<double>(data.jac_disp[base + row]);
     const T* a = data.jac_pose_i + (base + row) * kDim;
     const T* b = data.jac_pose_j + (base + row) * kDim;
-    const double sample =
-        row >= first_geometry_row ? static_cast<double>(data.jac_sample[(be * hw + p) * 2 + row - first_geometry_row])
-                                  : 0.0;
+    const double sample = row >= first_geometry_row
+                              ? static_cast<double>(data.jac_sample[(be * hw + p) * 2 + row - first_geometry_row])
+                              : 0.0;
     for (int k = 0; k < kDim; ++k) {
       const double wa = weight * static_cast<double>(a[k]);
       const double wb = weight * static_cast<double>(b[k]);

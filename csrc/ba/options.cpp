@@ -27,8 +27,7 @@ std::string BaOptions::Validate() const {
   if (!finite_at_least("ep", ep, 0.0, false) || !finite_at_least("lm", lm, 0.0, false) ||
       !finite_at_least("eta_factor", eta_factor, 0.0, false) ||
       !finite_at_least("geometry_tau", geometry_tau, 0.0, true) ||
-      !finite_at_least("weight_scale", weight_scale, 0.0, true) ||
-      !finite_at_least("min_disp", min_disp, 0.0, false) ||
+      !finite_at_least("weight_scale", weight_scale, 0.0, true) || !finite_at_least("min_disp", min_disp, 0.0, false) ||
       !finite_at_least("reset_disp_above", reset_disp_above, 0.0, false)) {
     return out.str();
   }

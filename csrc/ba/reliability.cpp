@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "residuals.h"
 #include "fslam/util/check.h"
+#include "residuals.h"
 
 namespace fslam::ba {
 

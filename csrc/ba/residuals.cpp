@@ -25,8 +25,7 @@ at::Tensor projection_jacobian(const at::Tensor& points, const at::Tensor& k) {
       .unflatten(-1, {2, 3});
 }
 
-void check_edge_field(const at::Tensor& t, const char* name, const at::Tensor& disps, int64_t edges,
-                      int64_t last) {
+void check_edge_field(const at::Tensor& t, const char* name, const at::Tensor& disps, int64_t edges, int64_t last) {
   FSLAM_CHECK(t.defined(), name, " is undefined");
   FSLAM_CHECK(t.dim() == 5 && t.size(0) == disps.size(0) && t.size(1) == edges && t.size(2) == disps.size(2) &&
                   t.size(3) == disps.size(3) && t.size(4) == last,
@@ -37,15 +36,17 @@ void check_edge_field(const at::Tensor& t, const char* name, const at::Tensor& d
   FSLAM_CHECK(t.device() == disps.device(), name, " must be on the device of disps");
 }
 
-at::Tensor finite_rows(const at::Tensor& t) { return at::isfinite(t).all(-1); }
+at::Tensor finite_rows(const at::Tensor& t) {
+  return at::isfinite(t).all(-1);
+}
 
 }  // namespace
 
 BilinearSample bilinear_sample_with_slope(const at::Tensor& images, const at::Tensor& coords) {
   FSLAM_CHECK(images.dim() == 4, "images must be [B, E, h, w], got ", images.sizes());
-  FSLAM_CHECK(coords.dim() == 5 && coords.size(0) == images.size(0) && coords.size(1) == images.size(1) &&
-                  coords.size(4) == 2,
-              "coords must be [B, E, h', w', 2] matching images ", images.sizes(), ", got ", coords.sizes());
+  FSLAM_CHECK(
+      coords.dim() == 5 && coords.size(0) == images.size(0) && coords.size(1) == images.size(1) && coords.size(4) == 2,
+      "coords must be [B, E, h', w', 2] matching images ", images.sizes(), ", got ", coords.sizes());
   const int64_t h = images.size(2), w = images.size(3);
   // Non-finite coordinates sample 0 (and are invalid for the caller anyway).
   const at::Tensor safe = at::where(at::isfinite(coords), coords, at::full_like(coords, -10.0));
@@ -109,8 +110,7 @@ ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps
   const at::Tensor qx = (coords_j.select(-1, 0) - k_j.select(-1, 2)) / k_j.select(-1, 0);
   const at::Tensor qy = (coords_j.select(-1, 1) - k_j.select(-1, 3)) / k_j.select(-1, 1);
   const at::Tensor q = at::stack({qx, qy, at::ones_like(qx), s}, -1);
-  const at::Tensor pose_ij =
-      geom::se3::mul(poses.index_select(1, ii_d), geom::se3::inv(poses.index_select(1, jj_d)));
+  const at::Tensor pose_ij = geom::se3::mul(poses.index_select(1, ii_d), geom::se3::inv(poses.index_select(1, jj_d)));
   const at::Tensor pose_px = pose_ij.unsqueeze(2).unsqueeze(2);  // [B, E, 1, 1, 7]
   const at::Tensor y = geom::se3::act(pose_px, q);
   const at::Tensor u_back = geom::proj(y, k_i);
@@ -127,14 +127,14 @@ ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps
   const at::Tensor a = projection_jacobian(y, k_i);
   const at::Tensor eye = at::eye(3, y.options());
   const at::Tensor dy_dxi = at::cat({s.unsqueeze(-1).unsqueeze(-1) * eye, -geom::so3::hat(y.narrow(-1, 0, 3))}, -1);
-  const at::Tensor ab = at::matmul(a, dy_dxi);  // [.., 2, 6]
-  const at::Tensor r_ij = geom::so3::matrix(pose_px.narrow(-1, 3, 4));  // [B, E, 1, 1, 3, 3]
+  const at::Tensor ab = at::matmul(a, dy_dxi);                                                 // [.., 2, 6]
+  const at::Tensor r_ij = geom::so3::matrix(pose_px.narrow(-1, 3, 4));                         // [B, E, 1, 1, 3, 3]
   const at::Tensor inv_f = at::stack({1.0 / k_j.select(-1, 0), 1.0 / k_j.select(-1, 1)}, -1);  // [B, E, 1, 1, 2]
-  const at::Tensor g = r_ij.narrow(-1, 0, 2) * inv_f.unsqueeze(-2);                           // [.., 3, 2]
+  const at::Tensor g = r_ij.narrow(-1, 0, 2) * inv_f.unsqueeze(-2);                            // [.., 3, 2]
   // The sample follows u_j along D_j's bilinear slope: ∂Y/∂u_j += t_ij·∇D_j(u_j)ᵀ.
-  const at::Tensor t_ij = pose_px.narrow(-1, 0, 3);                              // [B, E, 1, 1, 3]
+  const at::Tensor t_ij = pose_px.narrow(-1, 0, 3);                               // [B, E, 1, 1, 3]
   const at::Tensor g_full = g + t_ij.unsqueeze(-1) * sample.slope.unsqueeze(-2);  // [.., 3, 2]
-  const at::Tensor ag = at::matmul(a, g_full);                                   // [.., 2, 2]
+  const at::Tensor ag = at::matmul(a, g_full);                                    // [.., 2, 2]
   out.jac_pose_i = ab + at::matmul(ag, projection.jac_pose_i);
   out.jac_pose_j = -at::matmul(ab, geom::se3::adj_matrix(pose_px)) + at::matmul(ag, projection.jac_pose_j);
   out.jac_disp = at::matmul(ag, projection.jac_disp.unsqueeze(-1)).squeeze(-1);
@@ -146,8 +146,8 @@ ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps
 }
 
 Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
-                        const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
-                        const at::Tensor& weight, const BaOptions& options) {
+                        const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target, const at::Tensor& weight,
+                        const BaOptions& options) {
   options.Check();
   const int64_t b = disps.size(0), e = ii.size(0), hw = disps.size(2) * disps.size(3);
   check_edge_field(weight, "weight", disps, e, 2);
@@ -191,8 +191,8 @@ Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const 
     const at::Tensor active = out.geometry_active.unsqueeze(-1);
     const at::Tensor zero = at::zeros({}, disps.options());
     out.jac_sample = at::where(active, geo.jac_sample, zero).reshape({b, e, hw, 2});
-    out.corner_index = at::where(active, geo.corner_index, at::zeros({}, geo.corner_index.options()))
-                           .reshape({b, e, hw, 4});
+    out.corner_index =
+        at::where(active, geo.corner_index, at::zeros({}, geo.corner_index.options())).reshape({b, e, hw, 4});
     out.corner_weight = at::where(active, geo.corner_weight, zero).reshape({b, e, hw, 4});
   }
   const int64_t rows = static_cast<int64_t>(residuals.size()) * 2;

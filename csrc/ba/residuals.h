@@ -29,13 +29,13 @@ namespace fslam::ba {
 
 // One residual family on every (edge, pixel).
 struct ResidualTerms {
-  at::Tensor residual;    // [B, E, h, w, 2] target − prediction, grid pixels
-  at::Tensor prediction;  // [B, E, h, w, 2] the predicted pixel (u_j for flow, u_back for geometry)
-  at::Tensor valid;       // [B, E, h, w] bool: projections valid (DESIGN.md §3) and values finite
-  at::Tensor jac_pose_i;  // [B, E, h, w, 2, 6] ∂prediction/∂ξ_i
-  at::Tensor jac_pose_j;  // [B, E, h, w, 2, 6] ∂prediction/∂ξ_j
-  at::Tensor jac_disp;    // [B, E, h, w, 2]    ∂prediction/∂d_i
-  at::Tensor sampled_disp;  // geometry only: [B, E, h, w] s = D_j(u_j)
+  at::Tensor residual;       // [B, E, h, w, 2] target − prediction, grid pixels
+  at::Tensor prediction;     // [B, E, h, w, 2] the predicted pixel (u_j for flow, u_back for geometry)
+  at::Tensor valid;          // [B, E, h, w] bool: projections valid (DESIGN.md §3) and values finite
+  at::Tensor jac_pose_i;     // [B, E, h, w, 2, 6] ∂prediction/∂ξ_i
+  at::Tensor jac_pose_j;     // [B, E, h, w, 2, 6] ∂prediction/∂ξ_j
+  at::Tensor jac_disp;       // [B, E, h, w, 2]    ∂prediction/∂d_i
+  at::Tensor sampled_disp;   // geometry only: [B, E, h, w] s = D_j(u_j)
   at::Tensor sampled_slope;  // geometry only: [B, E, h, w, 2] ∇D_j(u_j)
   at::Tensor jac_sample;     // geometry only: [B, E, h, w, 2] ∂prediction/∂s (the map's values at u_j)
   at::Tensor corner_index;   // geometry only: [B, E, h, w, 4] int64 row-major pixels c_k of frame j around u_j
@@ -95,8 +95,8 @@ struct Linearization {
 
 // weight: ω [B, E, h, w, 2] in [0, 1] (non-finite entries count as 0).
 Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
-                        const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
-                        const at::Tensor& weight, const BaOptions& options);
+                        const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target, const at::Tensor& weight,
+                        const BaOptions& options);
 
 // The same linearisation computed by our CPU kernel (plain loops, float64 arithmetic, parallel over edges): the
 // inference path of Implementation::kFused. CPU tensors, no autograd.

@@ -21,7 +21,7 @@ at::Tensor back_substitute(const ReducedSystem& system, const SystemLayout& layo
     const at::Tensor pose = long_tensor(block_rows(layout.e_blocks, true), device);
     const at::Tensor frame = long_tensor(block_rows(layout.e_blocks, false), device);
     const at::Tensor dx_blocks = dx.to(system.e_blocks.scalar_type()).index_select(1, pose);  // [B, K, 6]
-    const at::Tensor etx = (system.e_blocks * dx_blocks.unsqueeze(-1)).sum(2);               // [B, K, hw]
+    const at::Tensor etx = (system.e_blocks * dx_blocks.unsqueeze(-1)).sum(2);                // [B, K, hw]
     rhs = rhs - at::zeros_like(system.w_disp).index_add(1, frame, etx);
   }
   const at::Tensor dz = system.inv_c * rhs;

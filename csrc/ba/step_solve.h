@@ -4,9 +4,9 @@
 
 #include <ATen/core/Tensor.h>
 
+#include "fslam/ba/options.h"
 #include "system_assembly.h"
 #include "system_layout.h"
-#include "fslam/ba/options.h"
 
 namespace fslam::ba {
 

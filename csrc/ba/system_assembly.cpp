@@ -75,9 +75,8 @@ EdgeTerms edge_terms_torch(const Linearization& lin) {
   return t;
 }
 
-ReducedSystem reduce_edge_terms(const EdgeTerms& terms, const at::Tensor& corner_index,
-                                const at::Tensor& corner_weight, const at::Tensor& eta, const SystemLayout& layout,
-                                const BaOptions& options) {
+ReducedSystem reduce_edge_terms(const EdgeTerms& terms, const at::Tensor& corner_index, const at::Tensor& corner_weight,
+                                const at::Tensor& eta, const SystemLayout& layout, const BaOptions& options) {
   const int64_t b = terms.c.size(0), hw = terms.c.size(2);
   const int64_t n = layout.num_frames, p = layout.num_poses;
   const at::Device device = terms.c.device();

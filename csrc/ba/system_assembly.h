@@ -3,7 +3,8 @@
 // Unknowns: x = the tangent updates of the P = N − fixed_poses variable poses ([P, 6]) and z = the inverse-depth
 // updates of every frame's grid pixels ([N, h·w]). With J = ∂prediction and W the residual weights,
 //   [ H   E ] [x]   [v]        H = Σ J_ξᵀ W J_ξ (6×6 blocks),  E = Σ J_ξᵀ W J_d (6 × h·w blocks per (pose, frame)),
-//   [ Eᵀ  C ] [z] = [w]        C = Σ W J_d² + eta_factor·η + 1e-7 (diagonal, per pixel),  v = Σ J_ξᵀ W r, w = Σ J_d W r.
+//   [ Eᵀ  C ] [z] = [w]        C = Σ W J_d² + eta_factor·η + 1e-7 (diagonal, per pixel),  v = Σ J_ξᵀ W r, w = Σ J_d W
+//   r.
 // The depth block is diagonal (each residual touches the depth of one pixel of frame ii[e]), so
 //   S = H − E C⁻¹ Eᵀ,  g = v − E C⁻¹ w,  (S + diag(ep + lm·S_kk))·x = g,  z = C⁻¹ (w − Eᵀ x).
 // S is stored as a list of 6×6 blocks (SystemLayout::s_blocks): the H blocks of the edges plus the fill-in of the
@@ -21,9 +22,9 @@
 
 #include <ATen/core/Tensor.h>
 
+#include "fslam/ba/options.h"
 #include "residuals.h"
 #include "system_layout.h"
-#include "fslam/ba/options.h"
 
 namespace fslam::ba {
 

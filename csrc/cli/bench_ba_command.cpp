@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "command.h"
-#include "fslam/io/runtime.h"
 #include "fslam/ba/ba_benchmark.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/cpu_block_cache.h"
+#include "fslam/io/runtime.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
@@ -34,8 +34,9 @@ void add_bench_ba_command(CLI::App& bench) {
   command->add_flag("!--no-geometry", options->geometry, "flow residual only (DROID-SLAM's BA)");
   command->add_option("--seed", options->seed, "seed of the synthetic problem")->capture_default_str();
   command->add_option("--threads", *threads, "intra-op threads (0: all cores)")->capture_default_str();
-  command->add_option("--cpu-cache-mb", *cpu_cache_mb,
-                      "freed CPU blocks kept for reuse, MiB (as runtime.cpu_cache_mb; 0 = off)")
+  command
+      ->add_option("--cpu-cache-mb", *cpu_cache_mb,
+                   "freed CPU blocks kept for reuse, MiB (as runtime.cpu_cache_mb; 0 = off)")
       ->capture_default_str();
   command->add_option("--output", *output, "also write the Markdown table to this file");
   command->callback([options, output, threads, cpu_cache_mb] {

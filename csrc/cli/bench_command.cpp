@@ -4,11 +4,11 @@
 
 namespace fslam::cli {
 
-void add_bench_corr_command(CLI::App& bench);  // bench_corr_command.cpp
-void add_bench_ba_command(CLI::App& bench);    // bench_ba_command.cpp
-void add_bench_net_command(CLI::App& bench);   // bench_net_command.cpp
-void add_bench_train_command(CLI::App& bench); // bench_train_command.cpp
-void add_bench_slam_command(CLI::App& bench);  // bench_slam_command.cpp
+void add_bench_corr_command(CLI::App& bench);   // bench_corr_command.cpp
+void add_bench_ba_command(CLI::App& bench);     // bench_ba_command.cpp
+void add_bench_net_command(CLI::App& bench);    // bench_net_command.cpp
+void add_bench_train_command(CLI::App& bench);  // bench_train_command.cpp
+void add_bench_slam_command(CLI::App& bench);   // bench_slam_command.cpp
 
 void add_bench_command(CLI::App& app) {
   CLI::App* bench = app.add_subcommand("bench", "benchmarks of the kernels (time and peak memory, Markdown)");

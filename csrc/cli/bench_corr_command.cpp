@@ -6,9 +6,9 @@
 #include <memory>
 
 #include "command.h"
-#include "fslam/io/runtime.h"
 #include "fslam/corr/corr_benchmark.h"
 #include "fslam/io/atomic_file.h"
+#include "fslam/io/runtime.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {

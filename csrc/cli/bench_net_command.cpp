@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "command.h"
-#include "fslam/io/runtime.h"
 #include "fslam/io/atomic_file.h"
+#include "fslam/io/runtime.h"
 #include "fslam/net/net_benchmark.h"
 #include "fslam/util/check.h"
 
@@ -18,8 +18,7 @@ void add_bench_net_command(CLI::App& bench) {
   auto threads = std::make_shared<int>(0);
   CLI::App* command = bench.add_subcommand(
       "net", "network: FeatureNet, ContextNet, adaptation branch, one update step, a training iteration");
-  command->add_option("--height", options->height, "working-resolution height (multiple of 64)")
-      ->capture_default_str();
+  command->add_option("--height", options->height, "working-resolution height (multiple of 64)")->capture_default_str();
   command->add_option("--width", options->width, "working-resolution width (multiple of 64)")->capture_default_str();
   command->add_option("--frames", options->frames, "frames of the band graph |i - j| <= 2")->capture_default_str();
   command->add_option("--repeats", options->repeats, "timed calls after one warm-up (median reported)")

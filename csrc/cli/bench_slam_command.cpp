@@ -30,8 +30,9 @@ void add_bench_slam_command(CLI::App& bench) {
   command->add_option("--prior", *prior, "foundationstereo (random weights) or none")->capture_default_str();
   command->add_option("--prior-dtype", options->prior_dtype, "the prior's dtype: fp32, bf16, fp16 (reduced: cuda)")
       ->capture_default_str();
-  command->add_option("--network-dtype", options->network_dtype,
-                      "autocast dtype of the trainable convolutions: fp32, bf16, fp16 (reduced: cuda)")
+  command
+      ->add_option("--network-dtype", options->network_dtype,
+                   "autocast dtype of the trainable convolutions: fp32, bf16, fp16 (reduced: cuda)")
       ->capture_default_str();
   command->add_flag("!--no-half-features", options->half_features, "keep keyframe features in fp32 on CUDA");
   command->add_option("--seed", options->seed, "seed of the sequence and the weights")->capture_default_str();

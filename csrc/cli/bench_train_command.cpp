@@ -14,12 +14,10 @@ void add_bench_train_command(CLI::App& bench) {
   auto options = std::make_shared<train::TrainBenchOptions>();
   auto output = std::make_shared<std::string>();
   auto threads = std::make_shared<int>(0);
-  CLI::App* command = bench.add_subcommand(
-      "train", "one training step (Trainer::train_step) split into stages: time and peak memory");
-  command->add_option("--height", options->height, "clip height (multiple of 8)")
-      ->capture_default_str();
-  command->add_option("--width", options->width, "clip width (multiple of 8)")
-      ->capture_default_str();
+  CLI::App* command =
+      bench.add_subcommand("train", "one training step (Trainer::train_step) split into stages: time and peak memory");
+  command->add_option("--height", options->height, "clip height (multiple of 8)")->capture_default_str();
+  command->add_option("--width", options->width, "clip width (multiple of 8)")->capture_default_str();
   command->add_option("--frames", options->frames, "frames per clip")->capture_default_str();
   command->add_option("--radius", options->radius, "edges |i - j| <= radius, both directions")->capture_default_str();
   command->add_option("--iterations", options->iterations, "update iterations per step")->capture_default_str();

@@ -64,7 +64,8 @@ std::string choose_command(const std::string& for_command, const ConfigOptions& 
   size_t best_shared = 0;
   for (const CommandSchema& schema : schemas) {
     const std::set<std::string> has = top_level_sections(io::Config(schema.defaults_yaml, "defaults"));
-    const size_t shared = std::count_if(wanted.begin(), wanted.end(), [&](const std::string& s) { return has.count(s); });
+    const size_t shared =
+        std::count_if(wanted.begin(), wanted.end(), [&](const std::string& s) { return has.count(s); });
     if (shared == wanted.size()) complete.push_back(schema.name);
     if (shared > best_shared) best_shared = shared, best = &schema;
   }

@@ -90,9 +90,10 @@ void add_evaluate_command(CLI::App& app) {
       ->add_option("--frame-rate", o->frame_rate,
                    "7-Scenes / TartanAir ground-truth stamps are frame index / this (the SLAM run's fps)")
       ->capture_default_str();
-  command->add_option("--gt-frame", o->gt_frame,
-                      "EuRoC ground truth: body (as DROID-SLAM's test_euroc.py and evo: comparable numbers) or cam0 "
-                      "(T_WB*T_BS with mav0/cam0/sensor.yaml: the exact camera trajectory)")
+  command
+      ->add_option("--gt-frame", o->gt_frame,
+                   "EuRoC ground truth: body (as DROID-SLAM's test_euroc.py and evo: comparable numbers) or cam0 "
+                   "(T_WB*T_BS with mav0/cam0/sensor.yaml: the exact camera trajectory)")
       ->capture_default_str();
   command->add_flag("--map", o->map, "map metrics for every sequence (automatic when the results hold cloud.ply)");
   command->add_option("--reference-cloud", o->reference_cloud,

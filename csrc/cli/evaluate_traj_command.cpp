@@ -29,7 +29,8 @@ struct EvaluateTrajOptions {
 };
 
 void run(const EvaluateTrajOptions& o) {
-  FSLAM_CHECK(!(o.json && o.rpe_delta > 0), "evaluate-traj: --rpe-delta prints text; it cannot be combined with --json");
+  FSLAM_CHECK(!(o.json && o.rpe_delta > 0),
+              "evaluate-traj: --rpe-delta prints text; it cannot be combined with --json");
   base::TrajectoryReadOptions read;
   read.strict_tum = o.strict;
   read.format = base::parse_trajectory_format(o.ref_format.empty() ? o.format : o.ref_format);
@@ -67,7 +68,8 @@ void add_evaluate_traj_command(CLI::App& app) {
   command->add_option("REF", o->ref, "reference trajectory (TUM, EuRoC csv or KITTI)")->required();
   command->add_option("EST", o->est, "estimated trajectory")->required();
   command->add_option("--align", o->align, "none, se3, sim3 (monocular) or scale")->capture_default_str();
-  command->add_option("--assoc", o->assoc, "evo (nearest stamp, many-to-one, <= max-diff) or tum (one-to-one, < max-diff)")
+  command
+      ->add_option("--assoc", o->assoc, "evo (nearest stamp, many-to-one, <= max-diff) or tum (one-to-one, < max-diff)")
       ->capture_default_str();
   command->add_option("--max-diff", o->max_diff, "association window in seconds (default: 0.01 evo, 0.02 tum)");
   command->add_option("--offset", o->offset, "seconds added to the estimate's stamps")->capture_default_str();

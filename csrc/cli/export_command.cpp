@@ -49,8 +49,8 @@ void add_export_command(CLI::App& app) {
     std::snprintf(elapsed, sizeof(elapsed), "%.2f s", seconds);
     std::cout << "wrote " << o->output << ": " << megabytes(summary.bytes) << " (" << summary.bytes << " bytes), "
               << summary.parameter_count << " parameters stored as " << summary.storage_dtype << ", prior "
-              << net::prior_kind_name(summary.prior) << ", training step " << summary.step << ", from "
-              << o->weights << " in " << elapsed << "\n";
+              << net::prior_kind_name(summary.prior) << ", training step " << summary.step << ", from " << o->weights
+              << " in " << elapsed << "\n";
   });
 }
 

@@ -29,8 +29,10 @@ void add_export_map_command(CLI::App& app) {
       "export-map", "a SLAM run's keyframes and cloud as a COLMAP text model, nerfstudio transforms.json or PLY");
   auto o = std::make_shared<ExportMapCommandOptions>();
   command->add_option("RESULTS_DIR", o->results, "what `fslam slam --output DIR` wrote")->required();
-  command->add_option("--format", o->format, "colmap (sparse/0/*.txt + images/), nerfstudio (transforms.json + "
-                                             "images/ + depths/) or ply (cloud.ply)")
+  command
+      ->add_option("--format", o->format,
+                   "colmap (sparse/0/*.txt + images/), nerfstudio (transforms.json + "
+                   "images/ + depths/) or ply (cloud.ply)")
       ->required();
   command->add_option("--output", o->output, "output directory (created when missing)")->required();
   command->callback([o] { run_export_map_command(*o); });

@@ -36,8 +36,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fslam: learned monocular dense SLAM with foundation-model priors (FoundationSLAM)", "fslam"};
   app.require_subcommand(1);
   std::string log_level = "info";
-  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")
-      ->capture_default_str();
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical or off")->capture_default_str();
   app.parse_complete_callback([&] { fslam::io::set_log_level(log_level); });
 
   fslam::cli::add_version_command(app);
@@ -60,7 +59,7 @@ int main(int argc, char** argv) {
                                      CLI::ExitCodes::ExtrasError));
   try {
     fslam::io::check_torch_runtime();  // a mismatched LibTorch is named before any command uses it
-    fslam::io::configure_threads(0);  // fixed from the start, even for commands without runtime.threads
+    fslam::io::configure_threads(0);   // fixed from the start, even for commands without runtime.threads
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     return app.exit(error);

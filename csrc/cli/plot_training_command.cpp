@@ -1,14 +1,13 @@
 // `fslam plot-training RUN_DIR [--output PNG]`: the curves of a training run (train.output of `fslam train`) as one
 // PNG: loss, rotation error, translation error and flow end-point error over the steps, the training rows of
 // log.csv in blue and the validation rows of validation.csv (when present) in red.
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "command.h"
@@ -90,8 +89,8 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const std::string& title, 
               cv::LINE_AA);
   cv::putText(image, "step " + format_value(x0), {plot.x, plot.y + plot.height + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
               grey, 1, cv::LINE_AA);
-  cv::putText(image, format_value(x1), {plot.x + plot.width - 40, plot.y + plot.height + 18},
-              cv::FONT_HERSHEY_SIMPLEX, 0.4, grey, 1, cv::LINE_AA);
+  cv::putText(image, format_value(x1), {plot.x + plot.width - 40, plot.y + plot.height + 18}, cv::FONT_HERSHEY_SIMPLEX,
+              0.4, grey, 1, cv::LINE_AA);
   int legend_y = plot.y + 16;
   for (const Series& s : series) {
     std::vector<cv::Point> points;

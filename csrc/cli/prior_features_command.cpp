@@ -9,21 +9,20 @@
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
 #include "command.h"
-#include "fslam/io/runtime.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
+#include "fslam/io/runtime.h"
 #include "fslam/net/feature_pca.h"
 #include "fslam/net/prior/prior_branch.h"
 #include "fslam/net/prior/prior_weights.h"
@@ -57,8 +56,7 @@ at::Tensor read_rgb_image(const fs::path& path) {
     FSLAM_CHECK(array.scalar_type() == at::kFloat || array.scalar_type() == at::kDouble, "prior-features: '",
                 path.string(), "' must be float32 or float64, got ", array.scalar_type());
     hwc = array.to(at::kDouble);
-    FSLAM_CHECK(at::isfinite(hwc).all().item<bool>(), "prior-features: '", path.string(),
-                "' contains NaN or infinity");
+    FSLAM_CHECK(at::isfinite(hwc).all().item<bool>(), "prior-features: '", path.string(), "' contains NaN or infinity");
     const double lo = hwc.min().item<double>(), hi = hwc.max().item<double>();
     FSLAM_CHECK(lo >= 0.0 && hi <= 255.0, "prior-features: '", path.string(),
                 "' must hold RGB values in 0..255, got the range [", lo, ", ", hi, "]");
@@ -72,8 +70,8 @@ at::Tensor read_rgb_image(const fs::path& path) {
               .to(at::kDouble);
   }
   const int64_t H = hwc.size(0), W = hwc.size(1);
-  FSLAM_CHECK(H >= 32 && W >= 32 && H % 32 == 0 && W % 32 == 0, "prior-features: '", path.string(), "' is ", H,
-              "x", W, " (HxW); the prior branch needs height and width that are positive multiples of 32 (crop to ",
+  FSLAM_CHECK(H >= 32 && W >= 32 && H % 32 == 0 && W % 32 == 0, "prior-features: '", path.string(), "' is ", H, "x", W,
+              " (HxW); the prior branch needs height and width that are positive multiples of 32 (crop to ",
               std::max<int64_t>(32, H / 32 * 32), "x", std::max<int64_t>(32, W / 32 * 32), ", for example)");
   return hwc.permute({2, 0, 1}).unsqueeze(0).contiguous();
 }
@@ -99,9 +97,9 @@ void run_prior_features(const PriorFeaturesOptions& o) {
   const fs::path dir(o.output);
   fs::create_directories(dir);
   const std::vector<std::pair<std::string, at::Tensor>> maps = {
-      {"feature_x4", features.feature.x4},         {"feature_x8", features.feature.x8},
-      {"feature_x16", features.feature.x16},       {"feature_x32", features.feature.x32},
-      {"vit_feat", features.feature.vit_feat},     {"cnet_hidden04", features.cnet.hidden[0]},
+      {"feature_x4", features.feature.x4},          {"feature_x8", features.feature.x8},
+      {"feature_x16", features.feature.x16},        {"feature_x32", features.feature.x32},
+      {"vit_feat", features.feature.vit_feat},      {"cnet_hidden04", features.cnet.hidden[0]},
       {"cnet_context04", features.cnet.context[0]}, {"cnet_hidden08", features.cnet.hidden[1]},
       {"cnet_context08", features.cnet.context[1]}, {"cnet_hidden16", features.cnet.hidden[2]},
       {"cnet_context16", features.cnet.context[2]}};
@@ -130,8 +128,7 @@ void add_prior_features_command(CLI::App& app) {
       ->required();
   command->add_option("--output", options->output, "output directory")->required();
   command->add_flag("--double", options->double_precision, "run in float64 (numerical checks)");
-  command->add_option("--threads", options->threads, "intra-op threads (0: all cores)")
-      ->capture_default_str();
+  command->add_option("--threads", options->threads, "intra-op threads (0: all cores)")->capture_default_str();
   command->callback([options] { run_prior_features(*options); });
 }
 

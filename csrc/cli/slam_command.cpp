@@ -10,7 +10,6 @@
 #include <memory>
 
 #include "command.h"
-#include "stop_on_signal.h"
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
 #include "fslam/eval/viewer_page.h"
@@ -18,6 +17,7 @@
 #include "fslam/slam/slam_config.h"
 #include "fslam/slam/slam_run.h"
 #include "fslam/util/check.h"
+#include "stop_on_signal.h"
 
 namespace fslam::cli {
 namespace {
@@ -48,7 +48,8 @@ std::unique_ptr<data::Sequence> open_input(const std::string& dataset, const fs:
 slam::FrameInput open_frames(const SlamCommandOptions& o, const data::ReaderOptions& reader,
                              const fs::path& calibration) {
   if (o.dataset.empty() && data::is_live_source(o.input)) {
-    FSLAM_CHECK(o.flow_source != "oracle", o.input, ": the oracle flow source needs ground truth; a live source has none");
+    FSLAM_CHECK(o.flow_source != "oracle", o.input,
+                ": the oracle flow source needs ground truth; a live source has none");
     return slam::FrameInput(std::make_unique<data::LiveStream>(o.input, calibration, reader));
   }
   return slam::FrameInput(open_input(o.dataset, o.input, reader, calibration));
@@ -89,10 +90,11 @@ void run_slam_command(const SlamCommandOptions& o) {
   const slam::SlamStats& s = summary.stats;
   for (const std::string& reason : summary.skipped) spdlog::warn("slam: frame skipped: {}", reason);
   if (summary.interrupted) spdlog::warn("slam: stopped by a signal after {} frames; finished with those", s.frames);
-  spdlog::info("slam: {} frames, {} keyframes ({} removed), {:.2f} FPS (motion filter {:.1f}, frontend {:.1f}, "
-               "backend {:.1f}, filler {:.1f} s), peak RSS {:.0f} MiB",
-               s.frames, s.keyframes, s.removed_keyframes, s.fps(), s.times.motion_filter, s.times.frontend,
-               s.times.backend, s.times.filler, s.peak_rss_bytes / 1048576.0);
+  spdlog::info(
+      "slam: {} frames, {} keyframes ({} removed), {:.2f} FPS (motion filter {:.1f}, frontend {:.1f}, "
+      "backend {:.1f}, filler {:.1f} s), peak RSS {:.0f} MiB",
+      s.frames, s.keyframes, s.removed_keyframes, s.fps(), s.times.motion_filter, s.times.frontend, s.times.backend,
+      s.times.filler, s.peak_rss_bytes / 1048576.0);
   if (summary.ate_rmse) {
     spdlog::info("slam: Sim(3) ATE rmse {:.9g} m over {} frames; plot {}", *summary.ate_rmse, summary.ate_frames,
                  (fs::path(o.output) / "trajectory.png").string());
@@ -111,18 +113,21 @@ void run_slam_command(const SlamCommandOptions& o) {
 }  // namespace
 
 void add_slam_command(CLI::App& app) {
-  CLI::App* command = app.add_subcommand("slam", "online monocular SLAM on a sequence: trajectory, keyframe depths, stats");
+  CLI::App* command =
+      app.add_subcommand("slam", "online monocular SLAM on a sequence: trajectory, keyframe depths, stats");
   auto o = std::make_shared<SlamCommandOptions>();
   add_config_options(*command, o->config);
-  command->add_option("--input", o->input,
-                      "a dataset folder, an image folder, a video file, or a live source: camera:N (device N) or a "
-                      "stream URL (rtsp://, http://); Ctrl-C ends a run and writes its outputs")
+  command
+      ->add_option("--input", o->input,
+                   "a dataset folder, an image folder, a video file, or a live source: camera:N (device N) or a "
+                   "stream URL (rtsp://, http://); Ctrl-C ends a run and writes its outputs")
       ->required();
   command->add_option("--dataset", o->dataset,
                       "tum, euroc, eth3d, 7scenes, tartanair, folder or video (default: detected from the layout)");
   command->add_option("--weights", o->weights, "network weights: a training checkpoint or an exported .fslam file");
-  command->add_option("--flow-source", o->flow_source,
-                      "network, or oracle (ground-truth induced flow, for testing; needs poses and depth)")
+  command
+      ->add_option("--flow-source", o->flow_source,
+                   "network, or oracle (ground-truth induced flow, for testing; needs poses and depth)")
       ->capture_default_str();
   command->add_option("--output", o->output, "output directory")->required();
   command->add_flag("--plot", o->plot, "also write trajectory.png (estimate aligned to the ground truth)");

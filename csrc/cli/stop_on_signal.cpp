@@ -6,7 +6,9 @@ namespace fslam::cli {
 namespace {
 
 std::atomic<bool> g_stop_requested{false};
-extern "C" void fslam_request_stop(int) { g_stop_requested = true; }
+extern "C" void fslam_request_stop(int) {
+  g_stop_requested = true;
+}
 
 }  // namespace
 
@@ -21,8 +23,12 @@ StopOnSignal::~StopOnSignal() {
   std::signal(SIGTERM, previous_term_);
 }
 
-bool StopOnSignal::requested() const { return g_stop_requested; }
+bool StopOnSignal::requested() const {
+  return g_stop_requested;
+}
 
-const std::atomic<bool>* StopOnSignal::flag() const { return &g_stop_requested; }
+const std::atomic<bool>* StopOnSignal::flag() const {
+  return &g_stop_requested;
+}
 
 }  // namespace fslam::cli

@@ -61,10 +61,10 @@ void bench_loader(const SynthCommandOptions& o) {
   start = std::chrono::steady_clock::now();
   for (int64_t k = 0; k < o.bench_clips; ++k) loader.next();
   const double seconds = seconds_since(start);
-  std::cout << "loader: " << o.bench_clips << " clips (6x3x384x512, augmented) in " << seconds << " s = "
-            << o.bench_clips / seconds << " clips/s with " << o.workers << " workers; rejected (repeated frames) "
-            << loader.stats().rejected_repeated.load() << ", skipped (no neighbour in flow range) "
-            << loader.stats().skipped_no_neighbour.load() << "\n";
+  std::cout << "loader: " << o.bench_clips << " clips (6x3x384x512, augmented) in " << seconds
+            << " s = " << o.bench_clips / seconds << " clips/s with " << o.workers
+            << " workers; rejected (repeated frames) " << loader.stats().rejected_repeated.load()
+            << ", skipped (no neighbour in flow range) " << loader.stats().skipped_no_neighbour.load() << "\n";
 }
 
 }  // namespace
@@ -72,7 +72,8 @@ void bench_loader(const SynthCommandOptions& o) {
 void add_synth_command(CLI::App& app) {
   auto options = std::make_shared<SynthCommandOptions>();
   CLI::App* command = app.add_subcommand(
-      "synth", "render synthetic textured rooms along smooth camera paths into TartanAir's layout (exact depth, poses)");
+      "synth",
+      "render synthetic textured rooms along smooth camera paths into TartanAir's layout (exact depth, poses)");
   command->add_option("--output", options->output, "output directory (scenes go to DIR/synth_NNN/Easy/P000)")
       ->required();
   command->add_option("--scenes", options->scenes, "number of scenes (0: generate nothing)")->capture_default_str();
@@ -86,11 +87,11 @@ void add_synth_command(CLI::App& app) {
   command->add_option("--step", options->step, "mean camera travel per frame in metres")->capture_default_str();
   command->add_option("--exposure-variation", options->exposure, "relative per-frame exposure change")
       ->capture_default_str();
-  command->add_option("--bench-loader", options->bench_clips,
-                      "then time the training clip loader on DIR over this many 6-frame 384x512 clips")
+  command
+      ->add_option("--bench-loader", options->bench_clips,
+                   "then time the training clip loader on DIR over this many 6-frame 384x512 clips")
       ->capture_default_str();
-  command->add_option("--workers", options->workers, "loader worker threads for --bench-loader")
-      ->capture_default_str();
+  command->add_option("--workers", options->workers, "loader worker threads for --bench-loader")->capture_default_str();
   command->callback([options] {
     FSLAM_CHECK(options->scenes >= 0, "synth: --scenes must be >= 0, got ", options->scenes);
     if (options->scenes > 0) generate(*options);

@@ -9,11 +9,11 @@
 #include <memory>
 
 #include "command.h"
-#include "stop_on_signal.h"
 #include "fslam/io/model_config.h"
 #include "fslam/train/training_run.h"
 #include "fslam/train/worker_launcher.h"
 #include "fslam/util/check.h"
+#include "stop_on_signal.h"
 
 namespace fslam::cli {
 namespace {
@@ -132,10 +132,13 @@ std::string format_duration(double seconds) {
 
 }  // namespace
 
-const std::string& train_config_defaults() { return kTrainDefaults; }
+const std::string& train_config_defaults() {
+  return kTrainDefaults;
+}
 
 void add_train_command(CLI::App& app) {
-  CLI::App* command = app.add_subcommand("train", "train the Hybrid Flow Network + Bi-Consistent BA on TartanAir clips");
+  CLI::App* command =
+      app.add_subcommand("train", "train the Hybrid Flow Network + Bi-Consistent BA on TartanAir clips");
   auto options = std::make_shared<ConfigOptions>();
   auto resume = std::make_shared<bool>(false);
   auto nproc_text = std::make_shared<std::string>();
@@ -172,16 +175,17 @@ void add_train_command(CLI::App& app) {
         run,
         [](const train::TrainingProgress& p) {
           const train::StepReport& r = p.report;
-          spdlog::info("step {}/{} loss {:.4f} (pose {:.4f} res {:.4f} flow {:.4f}) rot {:.3f}° tr {:.4f} epe {:.2f} "
-                       "lr {:.3e} {:.2f} steps/s ETA {}{}",
-                       r.step, p.total_steps, r.loss, r.pose_loss, r.residual_loss, r.flow_loss, r.rotation_error_deg,
-                       r.translation_error, r.flow_epe, r.lr, p.steps_per_second, format_duration(p.eta_seconds),
-                       r.skipped ? " [skipped: non-finite]" : "");
+          spdlog::info(
+              "step {}/{} loss {:.4f} (pose {:.4f} res {:.4f} flow {:.4f}) rot {:.3f}° tr {:.4f} epe {:.2f} "
+              "lr {:.3e} {:.2f} steps/s ETA {}{}",
+              r.step, p.total_steps, r.loss, r.pose_loss, r.residual_loss, r.flow_loss, r.rotation_error_deg,
+              r.translation_error, r.flow_epe, r.lr, p.steps_per_second, format_duration(p.eta_seconds),
+              r.skipped ? " [skipped: non-finite]" : "");
         },
         stop.flag(),
         [](int64_t step, const train::ValidationReport& v) {
-          spdlog::info("validation at step {}: {} clips, rot {:.3f}° tr {:.4f} epe {:.3f} px ({:.1f} s)", step,
-                       v.clips, v.rotation_error_deg, v.translation_error, v.flow_epe, v.seconds);
+          spdlog::info("validation at step {}: {} clips, rot {:.3f}° tr {:.4f} epe {:.3f} px ({:.1f} s)", step, v.clips,
+                       v.rotation_error_deg, v.translation_error, v.flow_epe, v.seconds);
         });
     spdlog::info("train: steps {} → {} in {}, {} skipped, checkpoint {}", summary.start_step, summary.end_step,
                  format_duration(summary.seconds), summary.skipped_steps, summary.last_checkpoint.string());

@@ -1,6 +1,6 @@
 // `fslam version`: what was built and what this machine offers.
-#include <torch/cuda.h>
 #include <ATen/Parallel.h>
+#include <torch/cuda.h>
 #include <torch/version.h>
 
 #include <iostream>

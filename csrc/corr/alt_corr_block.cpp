@@ -33,7 +33,8 @@ class AltCorrFunction : public torch::autograd::Function<AltCorrFunction> {
     ctx->saved_data["levels"] = levels;
     ctx->saved_data["radius"] = radius;
     ctx->saved_data["factor"] = factor;
-    return detail::alt_forward(fmap1_cl, pooled_c, coords_c, ii_c, jj_c, sizes(fmap1_cl, coords_c, levels, radius, factor));
+    return detail::alt_forward(fmap1_cl, pooled_c, coords_c, ii_c, jj_c,
+                               sizes(fmap1_cl, coords_c, levels, radius, factor));
   }
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
@@ -41,19 +42,25 @@ class AltCorrFunction : public torch::autograd::Function<AltCorrFunction> {
     if (!grads[0].defined()) return variable_list(8);
     const kernels::AltSizes s = sizes(saved[0], saved[2], ctx->saved_data["levels"].toInt(),
                                       ctx->saved_data["radius"].toInt(), ctx->saved_data["factor"].toDouble());
-    auto [g1, g2, gc] = detail::alt_backward(saved[0], saved[1], saved[2], saved[3], saved[4], grads[0].contiguous(),
-                                             s, ctx->needs_input_grad(0), ctx->needs_input_grad(1),
-                                             ctx->needs_input_grad(2));
+    auto [g1, g2, gc] =
+        detail::alt_backward(saved[0], saved[1], saved[2], saved[3], saved[4], grads[0].contiguous(), s,
+                             ctx->needs_input_grad(0), ctx->needs_input_grad(1), ctx->needs_input_grad(2));
     // grad_fmap1 is channels-last [B, N, h, w, C]: hand it back in fmap1's shape [B, N, C, h, w].
-    return {g1.defined() ? g1.permute({0, 1, 4, 2, 3}) : g1, g2, gc, at::Tensor(), at::Tensor(), at::Tensor(),
-            at::Tensor(), at::Tensor()};
+    return {g1.defined() ? g1.permute({0, 1, 4, 2, 3}) : g1,
+            g2,
+            gc,
+            at::Tensor(),
+            at::Tensor(),
+            at::Tensor(),
+            at::Tensor(),
+            at::Tensor()};
   }
 
  private:
-  static kernels::AltSizes sizes(const at::Tensor& fmap1_cl, const at::Tensor& coords, int64_t levels,
-                                 int64_t radius, double factor) {
-    return {fmap1_cl.size(0), fmap1_cl.size(1), coords.size(1), fmap1_cl.size(4), fmap1_cl.size(2),
-            fmap1_cl.size(3), levels, radius, factor};
+  static kernels::AltSizes sizes(const at::Tensor& fmap1_cl, const at::Tensor& coords, int64_t levels, int64_t radius,
+                                 double factor) {
+    return {fmap1_cl.size(0), fmap1_cl.size(1), coords.size(1), fmap1_cl.size(4), fmap1_cl.size(2), fmap1_cl.size(3),
+            levels,           radius,           factor};
   }
 };
 
@@ -91,18 +98,18 @@ at::Tensor alt_corr_lookup(const at::Tensor& fmap1, const at::Tensor& pooled, co
   FSLAM_CHECK(pooled.size(0) == B && pooled.size(1) == N && pooled.size(2) == S && pooled.size(3) == C, op,
               ": pooled must be [", B, ", ", N, ", ", S, ", ", C, "] (pack_pyramid of ", options.levels,
               " levels), got ", pooled.sizes());
-  FSLAM_CHECK(pooled.scalar_type() == fmap1.scalar_type(), op, ": pooled is ", pooled.scalar_type(),
-              " but fmap1 is ", fmap1.scalar_type());
+  FSLAM_CHECK(pooled.scalar_type() == fmap1.scalar_type(), op, ": pooled is ", pooled.scalar_type(), " but fmap1 is ",
+              fmap1.scalar_type());
   detail::check_edges(ii, jj, N, op);
   const int64_t E = ii.size(0);
-  FSLAM_CHECK(coords.size(0) == B && coords.size(1) == E && coords.size(2) == h && coords.size(3) == w &&
-                  coords.size(4) == 2,
-              op, ": coords must be [", B, ", ", E, ", ", h, ", ", w, ", 2], got ", coords.sizes());
+  FSLAM_CHECK(
+      coords.size(0) == B && coords.size(1) == E && coords.size(2) == h && coords.size(3) == w && coords.size(4) == 2,
+      op, ": coords must be [", B, ", ", E, ", ", h, ", ", w, ", 2], got ", coords.sizes());
   detail::check_coords_dtype(fmap1, coords, op, "fmap1");
   detail::check_same_device(fmap1, pooled, op, "fmap1", "pooled");
   detail::check_same_device(fmap1, coords, op, "fmap1", "coords");
-  return AltCorrFunction::apply(fmap1, pooled, coords, ii.to(fmap1.device()), jj.to(fmap1.device()),
-                                options.levels, options.radius, options.factor(C));
+  return AltCorrFunction::apply(fmap1, pooled, coords, ii.to(fmap1.device()), jj.to(fmap1.device()), options.levels,
+                                options.radius, options.factor(C));
 }
 
 AltCorrBlock::AltCorrBlock(const at::Tensor& fmaps, CorrOptions options) : options_(options) {

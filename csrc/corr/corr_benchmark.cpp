@@ -43,9 +43,7 @@ class CountingCpuAllocator final : public c10::Allocator {
     }
     return c10::DataPtr(block->inner.get(), block, &release, c10::Device(c10::kCPU));
   }
-  void copy_data(void* dest, const void* src, std::size_t count) const override {
-    default_copy_data(dest, src, count);
-  }
+  void copy_data(void* dest, const void* src, std::size_t count) const override { default_copy_data(dest, src, count); }
 
   void reset_peak() { peak_.store(current_.load()); }
   int64_t current() const { return current_.load(); }
@@ -155,7 +153,9 @@ at::ScalarType parse_dtype(const std::string& name) {
   throw Error("corr benchmark: dtype must be float32, float16 or bfloat16, got '" + name + "'");
 }
 
-at::Tensor sum_all(const at::Tensor& t) { return t.to(at::kFloat).sum(); }
+at::Tensor sum_all(const at::Tensor& t) {
+  return t.to(at::kFloat).sum();
+}
 
 void backward_to(const at::Tensor& out, const std::vector<at::Tensor>& inputs) {
   torch::autograd::grad({sum_all(out)}, inputs, {}, /*retain_graph=*/false, /*create_graph=*/false,
@@ -251,15 +251,16 @@ CorrBenchResult run_corr_benchmark(const CorrBenchOptions& options) {
         if (composite && !options.composite) continue;
         std::vector<at::Tensor> inputs = leaves;
         inputs.push_back(composite ? coords_ref_leaf : coords_leaf);
-        add(composite ? "composite" : "kernel", "lookup", pass, measure(
-            [&] {
-              const at::Tensor out = bwd ? lookup(composite) : [&] {
-                const at::NoGradGuard no_grad;
-                return lookup(composite);
-              }();
-              if (bwd) backward_to(out, inputs);
-            },
-            device, options.repeats));
+        add(composite ? "composite" : "kernel", "lookup", pass,
+            measure(
+                [&] {
+                  const at::Tensor out = bwd ? lookup(composite) : [&] {
+                    const at::NoGradGuard no_grad;
+                    return lookup(composite);
+                  }();
+                  if (bwd) backward_to(out, inputs);
+                },
+                device, options.repeats));
       }
     }
     pyramid.clear();
@@ -281,16 +282,17 @@ CorrBenchResult run_corr_benchmark(const CorrBenchOptions& options) {
         };
       };
       if (options.composite) {
-        add("composite", "full", pass, measure(run([&] {
-          return reference_correlation(fmaps_leaf, ii, jj, coords_ref_leaf, corr_options);
-        }, coords_ref_leaf), device, options.repeats));
+        add("composite", "full", pass,
+            measure(run([&] { return reference_correlation(fmaps_leaf, ii, jj, coords_ref_leaf, corr_options); },
+                        coords_ref_leaf),
+                    device, options.repeats));
       }
-      add("kernel", "full", pass, measure(run([&] {
-        return CorrBlock(fmaps_leaf, ii, jj, corr_options)(coords_leaf);
-      }, coords_leaf), device, options.repeats));
-      add("memory-efficient", "full", pass, measure(run([&] {
-        return AltCorrBlock(fmaps_leaf, corr_options)(coords_leaf, ii, jj);
-      }, coords_leaf), device, options.repeats));
+      add("kernel", "full", pass,
+          measure(run([&] { return CorrBlock(fmaps_leaf, ii, jj, corr_options)(coords_leaf); }, coords_leaf), device,
+                  options.repeats));
+      add("memory-efficient", "full", pass,
+          measure(run([&] { return AltCorrBlock(fmaps_leaf, corr_options)(coords_leaf, ii, jj); }, coords_leaf), device,
+                  options.repeats));
     }
   }
   return result;
@@ -308,8 +310,8 @@ std::string corr_benchmark_markdown(const CorrBenchResult& result, const CorrBen
                   r.pass.c_str(), static_cast<long long>(r.edges), r.ms, r.peak_mib);
     out << line;
   }
-  auto find = [&](const std::string& method, const std::string& scope, const std::string& pass, int64_t edges)
-      -> const CorrBenchRow* {
+  auto find = [&](const std::string& method, const std::string& scope, const std::string& pass,
+                  int64_t edges) -> const CorrBenchRow* {
     for (const CorrBenchRow& r : result.rows) {
       if (r.method == method && r.scope == scope && r.pass == pass && r.edges == edges) return &r;
     }
@@ -332,11 +334,10 @@ std::string corr_benchmark_markdown(const CorrBenchResult& result, const CorrBen
                       "- %lld edges, %s: memory-efficient peak %.1f MiB = %.3f of the stored pyramid (%.1f MiB)%s\n",
                       static_cast<long long>(edges), pass.c_str(), alt->peak_mib, alt->peak_mib / volume_mib,
                       volume_mib,
-                      stored != nullptr
-                          ? (", " + std::to_string(alt->peak_mib / stored->peak_mib).substr(0, 5) +
-                             " of the kernel variant's peak")
-                                .c_str()
-                          : "");
+                      stored != nullptr ? (", " + std::to_string(alt->peak_mib / stored->peak_mib).substr(0, 5) +
+                                           " of the kernel variant's peak")
+                                              .c_str()
+                                        : "");
         out << line;
       }
     }

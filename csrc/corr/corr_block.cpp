@@ -23,8 +23,7 @@ at::Tensor all_pairs_correlation(const at::Tensor& fmap1, const at::Tensor& fmap
   const char* op = "all_pairs_correlation";
   detail::check_dim(fmap1, 4, op, "fmap1", "[M, C, h, w]");
   detail::check_dim(fmap2, 4, op, "fmap2", "[M, C, h, w]");
-  FSLAM_CHECK(fmap1.sizes() == fmap2.sizes(), op, ": fmap1 ", fmap1.sizes(), " and fmap2 ", fmap2.sizes(),
-              " differ");
+  FSLAM_CHECK(fmap1.sizes() == fmap2.sizes(), op, ": fmap1 ", fmap1.sizes(), " and fmap2 ", fmap2.sizes(), " differ");
   detail::check_floating(fmap1, op, "fmap1");
   FSLAM_CHECK(fmap1.scalar_type() == fmap2.scalar_type(), op, ": fmap1 is ", fmap1.scalar_type(), " but fmap2 is ",
               fmap2.scalar_type());

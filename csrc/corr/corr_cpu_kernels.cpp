@@ -37,16 +37,15 @@ inline void combine(const T* v, const Window<T>& win, int64_t diameter, T* out, 
   const T w01 = (T(1) - win.dx) * win.dy, w11 = win.dx * win.dy;
   for (int64_t a = 0; a < diameter; ++a) {
     for (int64_t b = 0; b < diameter; ++b) {
-      out[(a * diameter + b) * stride] = w00 * v[a * K + b] + w10 * v[(a + 1) * K + b] + w01 * v[a * K + b + 1] +
-                                         w11 * v[(a + 1) * K + b + 1];
+      out[(a * diameter + b) * stride] =
+          w00 * v[a * K + b] + w10 * v[(a + 1) * K + b] + w01 * v[a * K + b + 1] + w11 * v[(a + 1) * K + b + 1];
     }
   }
 }
 
 // d loss / d(x, y) from the corner values and the output gradients.
 template <typename T>
-inline void coord_grad(const T* v, const Window<T>& win, int64_t diameter, const T* go, int64_t stride, T* gx,
-                       T* gy) {
+inline void coord_grad(const T* v, const Window<T>& win, int64_t diameter, const T* go, int64_t stride, T* gx, T* gy) {
   const int64_t K = diameter + 1;
   T sx = 0, sy = 0;
   for (int64_t a = 0; a < diameter; ++a) {
@@ -94,8 +93,8 @@ void lookup_forward_cpu(const T* volume, const T* coords, T* out, int64_t M, int
 }
 
 template <typename T>
-void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T* grad_volume, T* grad_coords,
-                         int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, T coord_scale,
+void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T* grad_volume, T* grad_coords, int64_t M,
+                         int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, T coord_scale,
                          int64_t grad_out_stride, bool accumulate) {
   const int64_t hw = h * w, D = 2 * radius + 1, K = D + 1, slab = h2 * w2;
   at::parallel_for(0, M * hw, kPixelGrain, [&](int64_t begin, int64_t end) {
@@ -158,8 +157,8 @@ std::vector<std::vector<int64_t>> edges_by_frame(const int64_t* frames, int64_t 
 }  // namespace
 
 template <typename T>
-void alt_forward_cpu(const T* fmap1, const T* pooled, const T* coords, const int64_t* ii, const int64_t* jj,
-                     T* out, const AltSizes& s) {
+void alt_forward_cpu(const T* fmap1, const T* pooled, const T* coords, const int64_t* ii, const int64_t* jj, T* out,
+                     const AltSizes& s) {
   const int64_t hw = s.h * s.w, D = 2 * s.radius + 1, K = D + 1, C = s.C;
   const std::vector<LevelGeometry> levels = level_geometry(s);
   const int64_t S = packed_pixels(levels);
@@ -174,15 +173,14 @@ void alt_forward_cpu(const T* fmap1, const T* pooled, const T* coords, const int
       for (int64_t l = 0; l < s.levels; ++l) {
         const LevelGeometry& lv = levels[l];
         const T scale = static_cast<T>(lv.scale);
-        const Window<T> win = make_window<T>(coords[2 * pix] * scale, coords[2 * pix + 1] * scale, s.radius,
-                                             lv.h2, lv.w2);
+        const Window<T> win =
+            make_window<T>(coords[2 * pix] * scale, coords[2 * pix + 1] * scale, s.radius, lv.h2, lv.w2);
         for (int64_t i = 0; i < K; ++i) {
           const int64_t x1 = win.x0 + i;
           for (int64_t j = 0; j < K; ++j) {
             const int64_t y1 = win.y0 + j;
-            v[i * K + j] = inside(x1, y1, lv.h2, lv.w2)
-                               ? factor * dot(f1, f2 + (lv.offset + y1 * lv.w2 + x1) * C, C)
-                               : T(0);
+            v[i * K + j] =
+                inside(x1, y1, lv.h2, lv.w2) ? factor * dot(f1, f2 + (lv.offset + y1 * lv.w2 + x1) * C, C) : T(0);
           }
         }
         combine(v.data(), win, D, o + l * D * D * hw, hw);
@@ -223,9 +221,8 @@ void alt_backward_cpu(const T* fmap1, const T* pooled, const T* coords, const in
           for (int64_t i = 0; i < K; ++i) {
             for (int64_t j = 0; j < K; ++j) {
               const int64_t x1 = win.x0 + i, y1 = win.y0 + j;
-              v[i * K + j] = inside(x1, y1, lv.h2, lv.w2)
-                                 ? factor * dot(f1, f2 + (lv.offset + y1 * lv.w2 + x1) * C, C)
-                                 : T(0);
+              v[i * K + j] =
+                  inside(x1, y1, lv.h2, lv.w2) ? factor * dot(f1, f2 + (lv.offset + y1 * lv.w2 + x1) * C, C) : T(0);
             }
           }
           T gx, gy;
@@ -304,15 +301,14 @@ void alt_backward_cpu(const T* fmap1, const T* pooled, const T* coords, const in
   }
 }
 
-#define FSLAM_CORR_INSTANTIATE(T)                                                                                \
-  template void lookup_forward_cpu<T>(const T*, const T*, T*, int64_t, int64_t, int64_t, int64_t, int64_t,        \
-                                      int64_t, T, int64_t);                                                      \
-  template void lookup_backward_cpu<T>(const T*, const T*, const T*, T*, T*, int64_t, int64_t, int64_t, int64_t,  \
-                                       int64_t, int64_t, T, int64_t, bool);                                      \
-  template void alt_forward_cpu<T>(const T*, const T*, const T*, const int64_t*, const int64_t*, T*,              \
-                                   const AltSizes&);                                                             \
-  template void alt_backward_cpu<T>(const T*, const T*, const T*, const int64_t*, const int64_t*, const T*, T*,   \
-                                    T*, T*, const AltSizes&);
+#define FSLAM_CORR_INSTANTIATE(T)                                                                                      \
+  template void lookup_forward_cpu<T>(const T*, const T*, T*, int64_t, int64_t, int64_t, int64_t, int64_t, int64_t, T, \
+                                      int64_t);                                                                        \
+  template void lookup_backward_cpu<T>(const T*, const T*, const T*, T*, T*, int64_t, int64_t, int64_t, int64_t,       \
+                                       int64_t, int64_t, T, int64_t, bool);                                            \
+  template void alt_forward_cpu<T>(const T*, const T*, const T*, const int64_t*, const int64_t*, T*, const AltSizes&); \
+  template void alt_backward_cpu<T>(const T*, const T*, const T*, const int64_t*, const int64_t*, const T*, T*, T*,    \
+                                    T*, const AltSizes&);
 FSLAM_CORR_INSTANTIATE(float)
 FSLAM_CORR_INSTANTIATE(double)
 #undef FSLAM_CORR_INSTANTIATE

@@ -18,15 +18,15 @@ void lookup_forward_cpu(const T* volume, const T* coords, T* out, int64_t M, int
 // grad_out (layout of the forward's out, same stride) → grad_volume [M, h, w, h2, w2] (fully written; null:
 // skipped), grad_coords [M, h, w, 2] (coord_scale · gradient, written or, with accumulate, added; null: skipped).
 template <typename T>
-void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T* grad_volume, T* grad_coords,
-                         int64_t M, int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, T coord_scale,
+void lookup_backward_cpu(const T* volume, const T* coords, const T* grad_out, T* grad_volume, T* grad_coords, int64_t M,
+                         int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, T coord_scale,
                          int64_t grad_out_stride, bool accumulate);
 
 // fmap1 [B, N, h, w, C] (channels-last), pooled [B, N, S, C], coords [B, E, h, w, 2] (level-0 pixels), ii/jj [E]
 // → out [B, E, levels·D², h, w].
 template <typename T>
-void alt_forward_cpu(const T* fmap1, const T* pooled, const T* coords, const int64_t* ii, const int64_t* jj,
-                     T* out, const AltSizes& s);
+void alt_forward_cpu(const T* fmap1, const T* pooled, const T* coords, const int64_t* ii, const int64_t* jj, T* out,
+                     const AltSizes& s);
 
 // grad_out [B, E, levels·D², h, w] → grad_fmap1 [B, N, h, w, C], grad_pooled [B, N, S, C], grad_coords
 // [B, E, h, w, 2]; each fully written, or skipped when null.

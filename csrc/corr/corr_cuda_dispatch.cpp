@@ -42,7 +42,9 @@ void check_radius(int64_t radius, const char* op) {
 
 }  // namespace
 
-bool cuda_kernels_compiled() { return true; }
+bool cuda_kernels_compiled() {
+  return true;
+}
 
 at::Tensor lookup_forward_cuda(const std::vector<at::Tensor>& levels, const at::Tensor& coords, int64_t radius) {
   const char* op = "corr_lookup";
@@ -56,11 +58,10 @@ at::Tensor lookup_forward_cuda(const std::vector<at::Tensor>& levels, const at::
   const auto stream = c10::cuda::getCurrentCUDAStream(first.device().index()).stream();
   for (int64_t l = 0; l < L; ++l) {
     const at::Tensor& v = levels[l];
-    check_launch(kernels::lookup_forward_cuda(cuda_scalar(v.scalar_type(), op), v.data_ptr(),
-                                              coords32.data_ptr<float>(),
-                                              static_cast<char*>(out.data_ptr()) + l * DD * h * w * out.element_size(),
-                                              M, h, w, v.size(3), v.size(4), radius,
-                                              1.0f / static_cast<float>(int64_t{1} << l), L * DD * h * w, stream),
+    check_launch(kernels::lookup_forward_cuda(
+                     cuda_scalar(v.scalar_type(), op), v.data_ptr(), coords32.data_ptr<float>(),
+                     static_cast<char*>(out.data_ptr()) + l * DD * h * w * out.element_size(), M, h, w, v.size(3),
+                     v.size(4), radius, 1.0f / static_cast<float>(int64_t{1} << l), L * DD * h * w, stream),
                  op);
   }
   return out;
@@ -104,11 +105,11 @@ at::Tensor alt_forward_cuda(const at::Tensor& fmap1, const at::Tensor& pooled, c
   const int64_t D = 2 * s.radius + 1;
   const at::Tensor coords32 = coords.to(at::kFloat).contiguous();
   at::Tensor out = at::empty({s.B, s.E, s.levels * D * D, s.h, s.w}, fmap1.options());
-  check_launch(kernels::alt_forward_cuda(cuda_scalar(fmap1.scalar_type(), op), fmap1.data_ptr(), pooled.data_ptr(),
-                                         coords32.data_ptr<float>(), ii.data_ptr<int64_t>(), jj.data_ptr<int64_t>(),
-                                         out.data_ptr(), s,
-                                         c10::cuda::getCurrentCUDAStream(fmap1.device().index()).stream()),
-               op);
+  check_launch(
+      kernels::alt_forward_cuda(cuda_scalar(fmap1.scalar_type(), op), fmap1.data_ptr(), pooled.data_ptr(),
+                                coords32.data_ptr<float>(), ii.data_ptr<int64_t>(), jj.data_ptr<int64_t>(),
+                                out.data_ptr(), s, c10::cuda::getCurrentCUDAStream(fmap1.device().index()).stream()),
+      op);
   return out;
 }
 
@@ -139,20 +140,23 @@ std::tuple<at::Tensor, at::Tensor, at::Tensor> alt_backward_cuda(const at::Tenso
 
 #else  // no CUDA kernels in this build
 
-bool cuda_kernels_compiled() { return false; }
+bool cuda_kernels_compiled() {
+  return false;
+}
 
 namespace {
 [[noreturn]] void no_cuda(const char* op) {
-  throw Error(::fslam::detail::concat(op, ": CUDA tensor given, but this build has no CUDA kernels "
-                                          "(LibTorch without CUDA or no nvcc at configure time)"));
+  throw Error(::fslam::detail::concat(op,
+                                      ": CUDA tensor given, but this build has no CUDA kernels "
+                                      "(LibTorch without CUDA or no nvcc at configure time)"));
 }
 }  // namespace
 
 at::Tensor lookup_forward_cuda(const std::vector<at::Tensor>&, const at::Tensor&, int64_t) {
   no_cuda("corr_lookup");
 }
-std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward_cuda(const std::vector<at::Tensor>&,
-                                                                     const at::Tensor&, const at::Tensor&, int64_t,
+std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward_cuda(const std::vector<at::Tensor>&, const at::Tensor&,
+                                                                     const at::Tensor&, int64_t,
                                                                      const std::vector<bool>&, bool) {
   no_cuda("corr_lookup backward");
 }

@@ -6,22 +6,34 @@
 namespace fslam::corr::kernels {
 namespace {
 
-__device__ __forceinline__ float to_float(float v) { return v; }
-__device__ __forceinline__ float to_float(__half v) { return __half2float(v); }
-__device__ __forceinline__ float to_float(__nv_bfloat16 v) { return __bfloat162float(v); }
+__device__ __forceinline__ float to_float(float v) {
+  return v;
+}
+__device__ __forceinline__ float to_float(__half v) {
+  return __half2float(v);
+}
+__device__ __forceinline__ float to_float(__nv_bfloat16 v) {
+  return __bfloat162float(v);
+}
 
 template <typename T>
 __device__ __forceinline__ T from_float(float v);
 template <>
-__device__ __forceinline__ float from_float<float>(float v) { return v; }
+__device__ __forceinline__ float from_float<float>(float v) {
+  return v;
+}
 template <>
-__device__ __forceinline__ __half from_float<__half>(float v) { return __float2half(v); }
+__device__ __forceinline__ __half from_float<__half>(float v) {
+  return __float2half(v);
+}
 template <>
-__device__ __forceinline__ __nv_bfloat16 from_float<__nv_bfloat16>(float v) { return __float2bfloat16(v); }
+__device__ __forceinline__ __nv_bfloat16 from_float<__nv_bfloat16>(float v) {
+  return __float2bfloat16(v);
+}
 
 template <typename T>
-__device__ __forceinline__ float corner_value(const T* slab, const Window<float>& win, int64_t i, int64_t j,
-                                              int64_t h2, int64_t w2) {
+__device__ __forceinline__ float corner_value(const T* slab, const Window<float>& win, int64_t i, int64_t j, int64_t h2,
+                                              int64_t w2) {
   const int64_t x1 = win.x0 + i, y1 = win.y0 + j;
   return inside(x1, y1, h2, w2) ? to_float(slab[y1 * w2 + x1]) : 0.0f;
 }
@@ -42,9 +54,9 @@ __global__ void lookup_forward_kernel(const T* __restrict__ volume, const float*
   const float w01 = (1.0f - win.dx) * win.dy, w11 = win.dx * win.dy;
   for (int64_t a = 0; a < D; ++a) {
     for (int64_t b = 0; b < D; ++b) {
-      const float value = w00 * corner_value(slab, win, a, b, h2, w2) + w10 * corner_value(slab, win, a + 1, b, h2, w2) +
-                          w01 * corner_value(slab, win, a, b + 1, h2, w2) +
-                          w11 * corner_value(slab, win, a + 1, b + 1, h2, w2);
+      const float value =
+          w00 * corner_value(slab, win, a, b, h2, w2) + w10 * corner_value(slab, win, a + 1, b, h2, w2) +
+          w01 * corner_value(slab, win, a, b + 1, h2, w2) + w11 * corner_value(slab, win, a + 1, b + 1, h2, w2);
       o[(a * D + b) * hw] = from_float<T>(value);
     }
   }
@@ -68,7 +80,8 @@ __global__ void lookup_backward_kernel(const T* __restrict__ volume, const float
     for (int64_t i = 0; i < K; ++i) {
       for (int64_t j = 0; j < K; ++j) {
         const int64_t x1 = win.x0 + i, y1 = win.y0 + j;
-        if (inside(x1, y1, h2, w2)) g[y1 * w2 + x1] = from_float<T>(corner_grad<float>(go, hw, D, win.dx, win.dy, i, j));
+        if (inside(x1, y1, h2, w2))
+          g[y1 * w2 + x1] = from_float<T>(corner_grad<float>(go, hw, D, win.dx, win.dy, i, j));
       }
     }
   }
@@ -136,8 +149,9 @@ __global__ void alt_forward_kernel(const T* __restrict__ fmap1, const T* __restr
     __syncthreads();
     if (valid && k < D * D) {
       const int64_t a = k / D, b = k % D, p = pix % hw, be = pix / hw;
-      const float value = (1.0f - win.dx) * (1.0f - win.dy) * v[a * K + b] + win.dx * (1.0f - win.dy) * v[(a + 1) * K + b] +
-                          (1.0f - win.dx) * win.dy * v[a * K + b + 1] + win.dx * win.dy * v[(a + 1) * K + b + 1];
+      const float value = (1.0f - win.dx) * (1.0f - win.dy) * v[a * K + b] +
+                          win.dx * (1.0f - win.dy) * v[(a + 1) * K + b] + (1.0f - win.dx) * win.dy * v[a * K + b + 1] +
+                          win.dx * win.dy * v[(a + 1) * K + b + 1];
       out[((be * s.levels + l) * D * D + k) * hw + p] = from_float<T>(value);
     }
     __syncthreads();
@@ -251,12 +265,14 @@ __global__ void alt_maps_backward_kernel(const T* __restrict__ fmap1, const T* _
 
 constexpr int kThreads = 256;
 
-int64_t blocks_for(int64_t n, int64_t per_block) { return (n + per_block - 1) / per_block; }
+int64_t blocks_for(int64_t n, int64_t per_block) {
+  return (n + per_block - 1) / per_block;
+}
 
 template <typename T>
-cudaError_t lookup_forward_typed(const void* volume, const float* coords, void* out, int64_t M, int64_t h,
-                                 int64_t w, int64_t h2, int64_t w2, int64_t radius, float coord_scale,
-                                 int64_t out_stride, cudaStream_t stream) {
+cudaError_t lookup_forward_typed(const void* volume, const float* coords, void* out, int64_t M, int64_t h, int64_t w,
+                                 int64_t h2, int64_t w2, int64_t radius, float coord_scale, int64_t out_stride,
+                                 cudaStream_t stream) {
   const int64_t n = M * h * w;
   if (n == 0) return cudaSuccess;
   lookup_forward_kernel<T><<<blocks_for(n, kThreads), kThreads, 0, stream>>>(
@@ -272,8 +288,8 @@ cudaError_t lookup_backward_typed(const void* volume, const float* coords, const
   const int64_t n = M * h * w;
   if (n == 0) return cudaSuccess;
   lookup_backward_kernel<T><<<blocks_for(n, kThreads), kThreads, 0, stream>>>(
-      static_cast<const T*>(volume), coords, static_cast<const T*>(grad_out), static_cast<T*>(grad_volume),
-      grad_coords, M, h, w, h2, w2, radius, coord_scale, grad_out_stride, accumulate);
+      static_cast<const T*>(volume), coords, static_cast<const T*>(grad_out), static_cast<T*>(grad_volume), grad_coords,
+      M, h, w, h2, w2, radius, coord_scale, grad_out_stride, accumulate);
   return cudaGetLastError();
 }
 
@@ -299,16 +315,15 @@ cudaError_t alt_backward_typed(const void* fmap1, const void* pooled, const floa
     const int64_t per_block = KK >= kThreads ? 1 : kThreads / KK;
     const dim3 block(static_cast<unsigned>(KK), static_cast<unsigned>(per_block));
     alt_coords_backward_kernel<T><<<blocks_for(n, per_block), block, 3 * per_block * KK * sizeof(float), stream>>>(
-        static_cast<const T*>(fmap1), static_cast<const T*>(pooled), coords, ii, jj,
-        static_cast<const T*>(grad_out), grad_coords, s);
+        static_cast<const T*>(fmap1), static_cast<const T*>(pooled), coords, ii, jj, static_cast<const T*>(grad_out),
+        grad_coords, s);
     const cudaError_t status = cudaGetLastError();
     if (status != cudaSuccess) return status;
   }
   if (grad_fmap1 != nullptr || grad_pooled != nullptr) {
     const size_t shared = ((KK + 1) & ~int64_t{1}) * sizeof(float) + KK * sizeof(int64_t);
-    alt_maps_backward_kernel<T><<<n, 128, shared, stream>>>(static_cast<const T*>(fmap1),
-                                                            static_cast<const T*>(pooled), coords, ii, jj,
-                                                            static_cast<const T*>(grad_out), grad_fmap1,
+    alt_maps_backward_kernel<T><<<n, 128, shared, stream>>>(static_cast<const T*>(fmap1), static_cast<const T*>(pooled),
+                                                            coords, ii, jj, static_cast<const T*>(grad_out), grad_fmap1,
                                                             grad_pooled, s);
     return cudaGetLastError();
   }
@@ -317,29 +332,29 @@ cudaError_t alt_backward_typed(const void* fmap1, const void* pooled, const floa
 
 }  // namespace
 
-#define FSLAM_CORR_DISPATCH(type, call)                       \
-  switch (type) {                                             \
-    case CudaScalar::kFloat32: {                              \
-      using T = float;                                        \
-      return call;                                            \
-    }                                                         \
-    case CudaScalar::kFloat16: {                              \
-      using T = __half;                                       \
-      return call;                                            \
-    }                                                         \
-    case CudaScalar::kBFloat16: {                             \
-      using T = __nv_bfloat16;                                \
-      return call;                                            \
-    }                                                         \
-  }                                                           \
+#define FSLAM_CORR_DISPATCH(type, call) \
+  switch (type) {                       \
+    case CudaScalar::kFloat32: {        \
+      using T = float;                  \
+      return call;                      \
+    }                                   \
+    case CudaScalar::kFloat16: {        \
+      using T = __half;                 \
+      return call;                      \
+    }                                   \
+    case CudaScalar::kBFloat16: {       \
+      using T = __nv_bfloat16;          \
+      return call;                      \
+    }                                   \
+  }                                     \
   return cudaErrorInvalidValue
 
 cudaError_t lookup_forward_cuda(CudaScalar type, const void* volume, const float* coords, void* out, int64_t M,
                                 int64_t h, int64_t w, int64_t h2, int64_t w2, int64_t radius, float coord_scale,
                                 int64_t out_stride, cudaStream_t stream) {
   if (radius < 0 || radius > kCudaMaxRadius) return cudaErrorInvalidValue;
-  FSLAM_CORR_DISPATCH(type, lookup_forward_typed<T>(volume, coords, out, M, h, w, h2, w2, radius, coord_scale,
-                                                    out_stride, stream));
+  FSLAM_CORR_DISPATCH(
+      type, lookup_forward_typed<T>(volume, coords, out, M, h, w, h2, w2, radius, coord_scale, out_stride, stream));
 }
 
 cudaError_t lookup_backward_cuda(CudaScalar type, const void* volume, const float* coords, const void* grad_out,
@@ -347,9 +362,8 @@ cudaError_t lookup_backward_cuda(CudaScalar type, const void* volume, const floa
                                  int64_t w2, int64_t radius, float coord_scale, int64_t grad_out_stride,
                                  bool accumulate, cudaStream_t stream) {
   if (radius < 0 || radius > kCudaMaxRadius) return cudaErrorInvalidValue;
-  FSLAM_CORR_DISPATCH(type, lookup_backward_typed<T>(volume, coords, grad_out, grad_volume, grad_coords, M, h, w,
-                                                     h2, w2, radius, coord_scale, grad_out_stride, accumulate,
-                                                     stream));
+  FSLAM_CORR_DISPATCH(type, lookup_backward_typed<T>(volume, coords, grad_out, grad_volume, grad_coords, M, h, w, h2,
+                                                     w2, radius, coord_scale, grad_out_stride, accumulate, stream));
 }
 
 cudaError_t alt_forward_cuda(CudaScalar type, const void* fmap1, const void* pooled, const float* coords,

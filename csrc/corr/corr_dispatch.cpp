@@ -54,8 +54,8 @@ at::Tensor lookup_forward(const std::vector<at::Tensor>& levels, const at::Tenso
     using T = decltype(tag);
     for (int64_t l = 0; l < L; ++l) {
       const at::Tensor& v = levels[l];
-      kernels::lookup_forward_cpu<T>(v.data_ptr<T>(), coords.data_ptr<T>(), out.data_ptr<T>() + l * DD * h * w, M, h,
-                                     w, v.size(3), v.size(4), radius, T(1) / static_cast<T>(int64_t{1} << l),
+      kernels::lookup_forward_cpu<T>(v.data_ptr<T>(), coords.data_ptr<T>(), out.data_ptr<T>() + l * DD * h * w, M, h, w,
+                                     v.size(3), v.size(4), radius, T(1) / static_cast<T>(int64_t{1} << l),
                                      L * DD * h * w);
     }
     return 0;
@@ -88,8 +88,8 @@ std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward(const std::vecto
       const at::Tensor& v = levels[l];
       kernels::lookup_backward_cpu<T>(v.data_ptr<T>(), coords.data_ptr<T>(), grad_out.data_ptr<T>() + l * DD * h * w,
                                       need_levels[l] ? grads[l].data_ptr<T>() : nullptr,
-                                      need_coords ? grad_coords.data_ptr<T>() : nullptr, M, h, w, v.size(3),
-                                      v.size(4), radius, T(1) / static_cast<T>(int64_t{1} << l), L * DD * h * w,
+                                      need_coords ? grad_coords.data_ptr<T>() : nullptr, M, h, w, v.size(3), v.size(4),
+                                      radius, T(1) / static_cast<T>(int64_t{1} << l), L * DD * h * w,
                                       /*accumulate=*/l > 0);
     }
     return 0;
@@ -106,8 +106,8 @@ at::Tensor alt_forward(const at::Tensor& fmap1, const at::Tensor& pooled, const 
   advise_huge_pages(out);
   dispatch_cpu(fmap1.scalar_type(), "alt_corr_lookup", [&](auto tag) {
     using T = decltype(tag);
-    kernels::alt_forward_cpu<T>(fmap1.data_ptr<T>(), pooled.data_ptr<T>(), coords.data_ptr<T>(),
-                                ii.data_ptr<int64_t>(), jj.data_ptr<int64_t>(), out.data_ptr<T>(), s);
+    kernels::alt_forward_cpu<T>(fmap1.data_ptr<T>(), pooled.data_ptr<T>(), coords.data_ptr<T>(), ii.data_ptr<int64_t>(),
+                                jj.data_ptr<int64_t>(), out.data_ptr<T>(), s);
     return 0;
   });
   return out;

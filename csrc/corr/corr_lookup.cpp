@@ -34,9 +34,8 @@ class CorrLookupFunction : public torch::autograd::Function<CorrLookupFunction> 
     if (!grads[0].defined()) return result;
     std::vector<bool> need_levels(L);
     for (size_t l = 0; l < L; ++l) need_levels[l] = ctx->needs_input_grad(l);
-    auto [level_grads, grad_coords] = detail::lookup_backward(saved, coords, grads[0].contiguous(),
-                                                              ctx->saved_data["radius"].toInt(), need_levels,
-                                                              ctx->needs_input_grad(L));
+    auto [level_grads, grad_coords] = detail::lookup_backward(
+        saved, coords, grads[0].contiguous(), ctx->saved_data["radius"].toInt(), need_levels, ctx->needs_input_grad(L));
     for (size_t l = 0; l < L; ++l) result[l] = level_grads[l];
     result[L] = grad_coords;
     return result;
@@ -57,11 +56,10 @@ at::Tensor corr_lookup_pyramid(const std::vector<at::Tensor>& levels, const at::
                     coords.size(2) == volume.size(2) && coords.size(3) == 2,
                 op, ": coords must be [M, h, w, 2] = [", volume.size(0), ", ", volume.size(1), ", ", volume.size(2),
                 ", 2] for volume level ", l, " of shape ", volume.sizes(), ", got ", coords.sizes());
-    FSLAM_CHECK(volume.size(3) >= 1 && volume.size(4) >= 1, op, ": volume level ", l, " is empty: ",
-                volume.sizes());
+    FSLAM_CHECK(volume.size(3) >= 1 && volume.size(4) >= 1, op, ": volume level ", l, " is empty: ", volume.sizes());
     detail::check_floating(volume, op, "volume");
-    FSLAM_CHECK(volume.scalar_type() == levels[0].scalar_type(), op, ": volume level ", l, " is ",
-                volume.scalar_type(), " but level 0 is ", levels[0].scalar_type());
+    FSLAM_CHECK(volume.scalar_type() == levels[0].scalar_type(), op, ": volume level ", l, " is ", volume.scalar_type(),
+                " but level 0 is ", levels[0].scalar_type());
     detail::check_same_device(volume, coords, op, "volume", "coords");
   }
   detail::check_coords_dtype(levels[0], coords, op, "volume");

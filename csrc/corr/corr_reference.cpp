@@ -13,8 +13,8 @@ at::Tensor reference_lookup(const at::Tensor& volume, const at::Tensor& coords, 
               volume.sizes(), " / coords ", coords.sizes());
   const int64_t M = volume.size(0), h = volume.size(1), w = volume.size(2), h2 = volume.size(3), w2 = volume.size(4);
   // align_corners = true maps -1..1 to pixel centres 0..size-1, which needs size >= 2.
-  FSLAM_CHECK(h2 >= 2 && w2 >= 2, "reference_lookup: grid_sample convention needs levels of at least 2x2, got ",
-              h2, "x", w2);
+  FSLAM_CHECK(h2 >= 2 && w2 >= 2, "reference_lookup: grid_sample convention needs levels of at least 2x2, got ", h2,
+              "x", w2);
   const int64_t D = 2 * radius + 1, P = M * h * w;
   const at::Tensor offsets = at::arange(-radius, radius + 1, coords.options());
   const at::Tensor flat = coords.reshape({P, 2});

@@ -53,7 +53,9 @@ FSLAM_HD Window<A> make_window(A x, A y, int64_t radius, int64_t h2, int64_t w2)
   return win;
 }
 
-FSLAM_HD bool inside(int64_t x, int64_t y, int64_t h2, int64_t w2) { return x >= 0 && x < w2 && y >= 0 && y < h2; }
+FSLAM_HD bool inside(int64_t x, int64_t y, int64_t h2, int64_t w2) {
+  return x >= 0 && x < w2 && y >= 0 && y < h2;
+}
 
 // Gradient of the loss w.r.t. corner value v[i, j], from the output gradients go[(a·D + b)·stride], D = 2r+1.
 template <typename A, typename G>

@@ -15,8 +15,8 @@ namespace fs = std::filesystem;
 namespace {
 void check_size(const cv::Mat& image, const fs::path& path, int64_t width, int64_t height) {
   if (width <= 0 || height <= 0) return;
-  FSLAM_CHECK(image.cols == width && image.rows == height, path.string(), ": image is ", image.cols, "x",
-              image.rows, ", the sequence's camera is ", width, "x", height);
+  FSLAM_CHECK(image.cols == width && image.rows == height, path.string(), ": image is ", image.cols, "x", image.rows,
+              ", the sequence's camera is ", width, "x", height);
 }
 }  // namespace
 
@@ -29,10 +29,17 @@ cv::Mat load_color_image(const fs::path& path, int64_t width, int64_t height) {
   check_size(raw, path, width, height);
   cv::Mat rgb;
   switch (raw.channels()) {
-    case 1: cv::cvtColor(raw, rgb, cv::COLOR_GRAY2RGB); break;
-    case 3: cv::cvtColor(raw, rgb, cv::COLOR_BGR2RGB); break;
-    case 4: cv::cvtColor(raw, rgb, cv::COLOR_BGRA2RGB); break;
-    default: throw Error(detail::concat(path.string(), ": unsupported channel count ", raw.channels()));
+    case 1:
+      cv::cvtColor(raw, rgb, cv::COLOR_GRAY2RGB);
+      break;
+    case 3:
+      cv::cvtColor(raw, rgb, cv::COLOR_BGR2RGB);
+      break;
+    case 4:
+      cv::cvtColor(raw, rgb, cv::COLOR_BGRA2RGB);
+      break;
+    default:
+      throw Error(detail::concat(path.string(), ": unsupported channel count ", raw.channels()));
   }
   return rgb;
 }
@@ -116,8 +123,8 @@ cv::Mat apply_resize_crop(const cv::Mat& image, const ResizeCrop& rc, int interp
     if (method != cv::INTER_NEAREST_EXACT) {
       method = (rc.resized_width < image.cols && rc.resized_height < image.rows) ? cv::INTER_AREA : cv::INTER_LINEAR;
     }
-    cv::resize(image, resized, cv::Size(static_cast<int>(rc.resized_width), static_cast<int>(rc.resized_height)), 0,
-               0, method);
+    cv::resize(image, resized, cv::Size(static_cast<int>(rc.resized_width), static_cast<int>(rc.resized_height)), 0, 0,
+               method);
   }
   return resized(cv::Rect(static_cast<int>(rc.x0), static_cast<int>(rc.y0), static_cast<int>(rc.width),
                           static_cast<int>(rc.height)))

@@ -1,11 +1,10 @@
 #include "fslam/data/live_stream.h"
 
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
-
 #include <ATen/ATen.h>
 
 #include <chrono>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 #include <regex>
 #include <vector>
 
@@ -96,8 +95,8 @@ std::optional<Frame> LiveStream::next() {
     if (raw >= s.options.start && (raw - s.options.start) % s.options.stride == 0) break;
   }
   const auto arrival = std::chrono::steady_clock::now();
-  FSLAM_CHECK(bgr.cols == s.camera.width && bgr.rows == s.camera.height, s.source, ": frame ", s.raw_index - 1,
-              " is ", bgr.cols, "x", bgr.rows, ", the stream started at ", s.camera.width, "x", s.camera.height);
+  FSLAM_CHECK(bgr.cols == s.camera.width && bgr.rows == s.camera.height, s.source, ": frame ", s.raw_index - 1, " is ",
+              bgr.cols, "x", bgr.rows, ", the stream started at ", s.camera.width, "x", s.camera.height);
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, bgr.channels() == 1 ? cv::COLOR_GRAY2RGB : cv::COLOR_BGR2RGB);
   if (s.undistort) rgb = s.undistort->apply(rgb, cv::INTER_LINEAR);
@@ -112,9 +111,17 @@ std::optional<Frame> LiveStream::next() {
   return frame;
 }
 
-std::string LiveStream::name() const { return "live/" + state_->source; }
-std::array<double, 4> LiveStream::intrinsics() const { return state_->resize.apply(state_->pinhole.intrinsics); }
-int64_t LiveStream::height() const { return state_->resize.height; }
-int64_t LiveStream::width() const { return state_->resize.width; }
+std::string LiveStream::name() const {
+  return "live/" + state_->source;
+}
+std::array<double, 4> LiveStream::intrinsics() const {
+  return state_->resize.apply(state_->pinhole.intrinsics);
+}
+int64_t LiveStream::height() const {
+  return state_->resize.height;
+}
+int64_t LiveStream::width() const {
+  return state_->resize.width;
+}
 
 }  // namespace fslam::data

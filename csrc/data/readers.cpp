@@ -31,7 +31,9 @@ bool is_number(const std::string& text) {
 }
 
 // A column-title row without '#' ("timestamp filename") before the data: its first field is not a number.
-bool is_header(const TableRow& row) { return !is_number(row.fields[0]); }
+bool is_header(const TableRow& row) {
+  return !is_number(row.fields[0]);
+}
 
 struct Stamped {
   double stamp;
@@ -103,7 +105,9 @@ std::map<std::string, double> read_orbslam_yaml(const fs::path& path) {
   return values;
 }
 
-bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+bool contains(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
 
 // TUM's published calibration of the Kinects (fr1, fr2, fr3), chosen from the sequence name.
 std::optional<Camera> tum_published_camera(const std::string& name) {
@@ -140,7 +144,8 @@ std::vector<FrameRecord> tum_records(const fs::path& root, const ReaderOptions& 
     std::vector<Stamped> depth = read_stamped_list(root / "depth.txt");
     sort_by(depth, [](const Stamped& s) { return s.stamp; });
     for (FrameRecord& r : records) {
-      const int64_t k = nearest(depth, [](const Stamped& s) { return s.stamp; }, r.timestamp, options.max_time_diff);
+      const int64_t k = nearest(
+          depth, [](const Stamped& s) { return s.stamp; }, r.timestamp, options.max_time_diff);
       if (k >= 0) {
         r.depth = root / depth[static_cast<size_t>(k)].value;
         r.depth_scale = depth_factor;
@@ -161,8 +166,8 @@ std::vector<FrameRecord> tum_records(const fs::path& root, const ReaderOptions& 
     }
   } else if (fs::is_regular_file(per_image)) {
     const base::Trajectory poses = read_ground_truth(per_image);
-    FSLAM_CHECK(poses.size() == records.size(), per_image.string(), ": ", poses.size(), " poses for ",
-                records.size(), " images in ", rgb_list.string(), " (one row per image expected)");
+    FSLAM_CHECK(poses.size() == records.size(), per_image.string(), ": ", poses.size(), " poses for ", records.size(),
+                " images in ", rgb_list.string(), " (one row per image expected)");
     for (size_t i = 0; i < records.size(); ++i) {
       records[i].cam_from_world = poses.world_from_cam(i).inverse().to_array();
       records[i].timestamp = poses.stamps[i];
@@ -195,8 +200,8 @@ Camera tum_camera(const fs::path& root, const fs::path& first_image) {
   std::optional<Camera> published = tum_published_camera(name);
   FSLAM_CHECK(published.has_value(), root.string(),
               ": no calibration.txt, no yaml with Camera.fx, and the folder name names no freiburg1/2/3 camera");
-  FSLAM_CHECK(published->width == size.width && published->height == size.height, first_image.string(),
-              ": image is ", size.width, "x", size.height, ", TUM's cameras are 640x480");
+  FSLAM_CHECK(published->width == size.width && published->height == size.height, first_image.string(), ": image is ",
+              size.width, "x", size.height, ", TUM's cameras are 640x480");
   return *published;
 }
 
@@ -225,15 +230,14 @@ std::vector<fs::path> list_images(const fs::path& dir, const std::string& suffix
   return files;
 }
 
-
 }  // namespace
 
 Camera read_calibration_file(const fs::path& path, int64_t width, int64_t height) {
   const std::vector<TableRow> rows = base::read_table(path, 4);
   FSLAM_CHECK(!rows.empty(), path.string(), ": no calibration line (expected 'fx fy cx cy [k1 k2 p1 p2 [k3]]')");
   const TableRow& row = rows.front();
-  FSLAM_CHECK(row.fields.size() == 4 || row.fields.size() == 8 || row.fields.size() == 9, path.string(), ":",
-              row.line, ": expected 4, 8 or 9 numbers (fx fy cx cy [k1 k2 p1 p2 [k3]]), got ", row.fields.size());
+  FSLAM_CHECK(row.fields.size() == 4 || row.fields.size() == 8 || row.fields.size() == 9, path.string(), ":", row.line,
+              ": expected 4, 8 or 9 numbers (fx fy cx cy [k1 k2 p1 p2 [k3]]), got ", row.fields.size());
   Camera c;
   c.width = width;
   c.height = height;
@@ -472,8 +476,8 @@ class VideoSequence final : public Sequence {
   int64_t width() const override { return resize_.width; }
 
   Frame read(int64_t index) override {
-    FSLAM_CHECK(index >= 0 && index < size(), path_.string(), ": frame index ", index, " out of range [0, ",
-                size(), ")");
+    FSLAM_CHECK(index >= 0 && index < size(), path_.string(), ": frame index ", index, " out of range [0, ", size(),
+                ")");
     const int64_t target = source_[static_cast<size_t>(index)];
     if (target < next_) {  // backwards: reopen and decode forwards (exact, unlike container seeking)
       open();
@@ -483,8 +487,8 @@ class VideoSequence final : public Sequence {
       FSLAM_CHECK(capture_.read(bgr) && !bgr.empty(), path_.string(), ": cannot decode frame ", next_);
       ++next_;
     }
-    FSLAM_CHECK(bgr.cols == camera_.width && bgr.rows == camera_.height, path_.string(), ": frame ", target,
-                " is ", bgr.cols, "x", bgr.rows, ", expected ", camera_.width, "x", camera_.height);
+    FSLAM_CHECK(bgr.cols == camera_.width && bgr.rows == camera_.height, path_.string(), ": frame ", target, " is ",
+                bgr.cols, "x", bgr.rows, ", expected ", camera_.width, "x", camera_.height);
     cv::Mat rgb;
     cv::cvtColor(bgr, rgb, bgr.channels() == 1 ? cv::COLOR_GRAY2RGB : cv::COLOR_BGR2RGB);
     if (undistort_) rgb = undistort_->apply(rgb, cv::INTER_LINEAR);
@@ -519,8 +523,7 @@ class VideoSequence final : public Sequence {
 
 }  // namespace
 
-std::unique_ptr<Sequence> open_video(const fs::path& path, const fs::path& calibration,
-                                     const ReaderOptions& options) {
+std::unique_ptr<Sequence> open_video(const fs::path& path, const fs::path& calibration, const ReaderOptions& options) {
   return std::make_unique<VideoSequence>(path, calibration, options);
 }
 

@@ -13,8 +13,8 @@
 namespace fslam::data {
 
 void ReaderOptions::check() const {
-  FSLAM_CHECK((height == 0) == (width == 0), "ReaderOptions: height and width must both be 0 or both set, got ",
-              height, "x", width);
+  FSLAM_CHECK((height == 0) == (width == 0), "ReaderOptions: height and width must both be 0 or both set, got ", height,
+              "x", width);
   FSLAM_CHECK(height >= 0 && height % 8 == 0 && width % 8 == 0, "ReaderOptions: working size ", height, "x", width,
               " must be a positive multiple of 8");
   FSLAM_CHECK(stride >= 1, "ReaderOptions: stride must be >= 1, got ", stride);
@@ -44,8 +44,8 @@ void ReaderOptions::check() const {
         worst = std::max(worst, std::abs(dot - (a == b ? 1.0 : 0.0)));
       }
     }
-    const double det = r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) +
-                       r[2] * (r[3] * r[7] - r[4] * r[6]);
+    const double det =
+        r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
     FSLAM_CHECK(worst < 1e-6 && std::abs(det - 1) < 1e-6,
                 "ReaderOptions: rectification must be a rotation matrix (orthonormal, det 1)");
   }
@@ -103,8 +103,8 @@ ResizeCrop make_resize_crop(int64_t native_width, int64_t native_height, const R
     rc.width = options.width;
     rc.height = options.height;
   } else {
-    const double s = std::max(static_cast<double>(target_width) / native_width,
-                              static_cast<double>(target_height) / native_height);
+    const double s =
+        std::max(static_cast<double>(target_width) / native_width, static_cast<double>(target_height) / native_height);
     rc.resized_width = std::max<int64_t>(target_width, std::llround(native_width * s));
     rc.resized_height = std::max<int64_t>(target_height, std::llround(native_height * s));
     // The scale cv::resize actually applies to each axis.
@@ -126,14 +126,13 @@ class FileSequence final : public Sequence {
       : name_(std::move(name)), camera_(camera), options_(options) {
     options.check();
     FSLAM_CHECK(!records.empty(), name_, ": the sequence has no images");
-    for (size_t i = static_cast<size_t>(options.start); i < records.size();
-         i += static_cast<size_t>(options.stride)) {
+    for (size_t i = static_cast<size_t>(options.start); i < records.size(); i += static_cast<size_t>(options.stride)) {
       if (options.max_frames > 0 && static_cast<int64_t>(records_.size()) >= options.max_frames) break;
       records_.push_back(std::move(records[i]));
       source_index_.push_back(static_cast<int64_t>(i));
     }
-    FSLAM_CHECK(!records_.empty(), name_, ": no images left after start=", options.start,
-                " stride=", options.stride, " (", records.size(), " in the list)");
+    FSLAM_CHECK(!records_.empty(), name_, ": no images left after start=", options.start, " stride=", options.stride,
+                " (", records.size(), " in the list)");
     FSLAM_CHECK(camera_.width > 0 && camera_.height > 0, name_, ": camera size unknown");
     resize_ = make_resize_crop(camera_.width, camera_.height, options_);
     pinhole_ = pinhole_target(camera_, options_);

@@ -51,7 +51,9 @@ double lattice(int64_t i, int64_t j, uint32_t seed) {
   return (h & 0xFFFFFF) / static_cast<double>(0x1000000);
 }
 
-double smooth(double t) { return t * t * (3 - 2 * t); }
+double smooth(double t) {
+  return t * t * (3 - 2 * t);
+}
 
 double value_noise(double x, double y, uint32_t seed) {
   const double fx = std::floor(x), fy = std::floor(y);
@@ -87,7 +89,7 @@ struct Material {
   double frequency = 3;  // cycles per metre of the base pattern
   double angle = 0;
   uint32_t seed = 0;
-  int texture = -1;         // index into the loaded textures (kind 4)
+  int texture = -1;  // index into the loaded textures (kind 4)
   double pixels_per_metre = 300;
   double offset_u = 0, offset_v = 0;
 };
@@ -97,7 +99,9 @@ struct Box {
   Material faces[6];  // −x, +x, −y, +y, −z, +z
 };
 
-double soft_step(double edge, double x, double width) { return std::clamp((x - edge) / width + 0.5, 0.0, 1.0); }
+double soft_step(double edge, double x, double width) {
+  return std::clamp((x - edge) / width + 0.5, 0.0, 1.0);
+}
 
 }  // namespace
 
@@ -139,14 +143,20 @@ struct SynthScene::Impl {
     double mix = n;
     const double edge = std::max(0.02, footprint * m.frequency * 1.5);  // anti-aliased pattern edges
     switch (m.kind) {
-      case 0: mix = 0.5 + 0.5 * std::sin(m.frequency * 6.2832 * ru + 6.0 * n); break;
+      case 0:
+        mix = 0.5 + 0.5 * std::sin(m.frequency * 6.2832 * ru + 6.0 * n);
+        break;
       case 1: {
         const double a = std::sin(m.frequency * 3.1416 * ru), b = std::sin(m.frequency * 3.1416 * rv);
         mix = 0.7 * soft_step(0.0, a * b, edge * 3) + 0.3 * n;
         break;
       }
-      case 2: mix = 0.65 * soft_step(0.0, std::sin(m.frequency * 6.2832 * ru), edge * 3) + 0.35 * n; break;
-      default: mix = soft_step(0.5, n, 0.08 + edge); break;
+      case 2:
+        mix = 0.65 * soft_step(0.0, std::sin(m.frequency * 6.2832 * ru), edge * 3) + 0.35 * n;
+        break;
+      default:
+        mix = soft_step(0.5, n, 0.08 + edge);
+        break;
     }
     return m.colour_a * (1 - mix) + m.colour_b * mix;
   }
@@ -335,8 +345,7 @@ SynthScene::SynthScene(const SynthOptions& options, int64_t scene_index) : impl_
     }
   }
   for (int w = 0; w < 3; ++w) {
-    s.yaw_waves.push_back({0.9 * (0.4 + 0.6 * u(rng)) / (w + 1.0), omega0 * (0.5 + u(rng)) * (w + 1),
-                           6.2832 * u(rng)});
+    s.yaw_waves.push_back({0.9 * (0.4 + 0.6 * u(rng)) / (w + 1.0), omega0 * (0.5 + u(rng)) * (w + 1), 6.2832 * u(rng)});
     s.pitch_waves.push_back({0.25 * u(rng) / (w + 1.0), omega0 * (0.5 + u(rng)) * (w + 1), 6.2832 * u(rng)});
     s.roll_waves.push_back({0.08 * u(rng) / (w + 1.0), omega0 * (0.5 + u(rng)) * (w + 1), 6.2832 * u(rng)});
   }

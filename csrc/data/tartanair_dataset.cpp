@@ -94,8 +94,8 @@ std::string graph_key(const TartanAirSequence& seq, const TartanAirOptions& opti
   uint64_t h = base::fnv1a(read_all(seq.dir / "pose_left.txt"));
   for (const fs::path& d : seq.depths) h = base::fnv1a(d.filename().string() + std::to_string(fs::file_size(d)), h);
   key << kGraphVersion << " frames=" << seq.images.size() << " subsample=" << options.graph_subsample
-      << " min_valid=" << options.min_valid_fraction
-      << " depth_scale=" << options.depth_scale << " hash=" << std::hex << h << "\n";
+      << " min_valid=" << options.min_valid_fraction << " depth_scale=" << options.depth_scale << " hash=" << std::hex
+      << h << "\n";
   return key.str();
 }
 
@@ -293,8 +293,8 @@ std::pair<at::Tensor, at::Tensor> band_graph(int64_t n, int64_t radius) {
   return {at::tensor(ii, at::kLong), at::tensor(jj, at::kLong)};
 }
 
-std::vector<int64_t> sample_clip_frames(const TartanAirSequence& seq, const ClipOptions& options,
-                                        std::mt19937_64& rng, SamplerStats& stats) {
+std::vector<int64_t> sample_clip_frames(const TartanAirSequence& seq, const ClipOptions& options, std::mt19937_64& rng,
+                                        SamplerStats& stats) {
   const int64_t n = static_cast<int64_t>(seq.images.size());
   std::vector<int64_t> frames{static_cast<int64_t>(rng() % static_cast<uint64_t>(n))};
   while (static_cast<int64_t>(frames.size()) < options.frames) {
@@ -338,8 +338,8 @@ at::Tensor jitter(at::Tensor images, const ClipOptions& o, std::mt19937_64& rng)
   const at::Tensor luma = (images * weights).sum(1, true);
   images = (images - luma) * s + luma;
   if (hue != 0) {
-    const at::Tensor to_yiq = at::tensor({0.299f, 0.587f, 0.114f, 0.596f, -0.274f, -0.322f, 0.211f, -0.523f, 0.312f})
-                                  .view({3, 3});
+    const at::Tensor to_yiq =
+        at::tensor({0.299f, 0.587f, 0.114f, 0.596f, -0.274f, -0.322f, 0.211f, -0.523f, 0.312f}).view({3, 3});
     const at::Tensor from_yiq = at::linalg_inv(to_yiq);
     const float ch = static_cast<float>(std::cos(hue)), sh = static_cast<float>(std::sin(hue));
     const at::Tensor rot = at::tensor({1.f, 0.f, 0.f, 0.f, ch, -sh, 0.f, sh, ch}).view({3, 3});
@@ -362,16 +362,17 @@ Clip sample_clip(const TartanAirDataset& dataset, const ClipOptions& options, st
     seq = &sequences[rng() % sequences.size()];
     frames = sample_clip_frames(*seq, options, rng, stats);
   }
-  FSLAM_CHECK(!frames.empty(), "clip sampler: no ", options.frames, "-frame clip with flow between consecutive frames in [",
-              options.min_flow, ", ", options.max_flow, "] px after ", options.max_attempts,
+  FSLAM_CHECK(!frames.empty(), "clip sampler: no ", options.frames,
+              "-frame clip with flow between consecutive frames in [", options.min_flow, ", ", options.max_flow,
+              "] px after ", options.max_attempts,
               " attempts (skipped frames without neighbours: ", stats.skipped_no_neighbour.load(),
               ", clips with repeated frames: ", stats.rejected_repeated.load(), ")");
   std::uniform_real_distribution<double> u(0, 1);
   // Random scale of the native image, never below what covers the crop; then centre crop.
-  const double cover = std::max(static_cast<double>(options.width) / seq->width,
-                                static_cast<double>(options.height) / seq->height);
-  const double scale = options.augment ? std::max(cover, options.min_scale + (options.max_scale - options.min_scale) * u(rng))
-                                       : cover;
+  const double cover =
+      std::max(static_cast<double>(options.width) / seq->width, static_cast<double>(options.height) / seq->height);
+  const double scale =
+      options.augment ? std::max(cover, options.min_scale + (options.max_scale - options.min_scale) * u(rng)) : cover;
   ResizeCrop rc;
   rc.resized_width = std::max<int64_t>(options.width, std::llround(seq->width * scale));
   rc.resized_height = std::max<int64_t>(options.height, std::llround(seq->height * scale));
@@ -390,8 +391,9 @@ Clip sample_clip(const TartanAirDataset& dataset, const ClipOptions& options, st
     const cv::Mat rgb = load_color_image(seq->images[static_cast<size_t>(f)], seq->width, seq->height);
     images.push_back(rgb_to_tensor(apply_resize_crop(rgb, rc, cv::INTER_LINEAR)));
     at::Tensor depth = load_depth_scaled(seq->depths[static_cast<size_t>(f)], dataset.options().depth_scale);
-    FSLAM_CHECK(depth.size(0) == seq->height && depth.size(1) == seq->width, seq->depths[static_cast<size_t>(f)].string(),
-                ": depth is ", depth.size(1), "x", depth.size(0), ", the images are ", seq->width, "x", seq->height);
+    FSLAM_CHECK(depth.size(0) == seq->height && depth.size(1) == seq->width,
+                seq->depths[static_cast<size_t>(f)].string(), ": depth is ", depth.size(1), "x", depth.size(0),
+                ", the images are ", seq->width, "x", seq->height);
     const cv::Mat depth_mat(static_cast<int>(depth.size(0)), static_cast<int>(depth.size(1)), CV_32F,
                             depth.data_ptr<float>());
     const at::Tensor cropped = depth_to_tensor(apply_resize_crop(depth_mat, rc, cv::INTER_NEAREST));

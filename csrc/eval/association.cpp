@@ -12,8 +12,8 @@ namespace fslam::eval {
 namespace {
 
 // evo's matching_time_indices: for each of `stamps_1`, the best match in `stamps_2` (+ offset_2).
-void match_nearest(const std::vector<double>& stamps_1, std::vector<double> stamps_2, double max_diff,
-                   double offset_2, std::vector<std::size_t>& out_1, std::vector<std::size_t>& out_2) {
+void match_nearest(const std::vector<double>& stamps_1, std::vector<double> stamps_2, double max_diff, double offset_2,
+                   std::vector<std::size_t>& out_1, std::vector<std::size_t>& out_2) {
   for (double& s : stamps_2) s += offset_2;
   if (stamps_2.empty()) return;
   const bool sorted = std::is_sorted(stamps_2.begin(), stamps_2.end());
@@ -39,7 +39,8 @@ void match_nearest(const std::vector<double>& stamps_1, std::vector<double> stam
   for (std::size_t i = 0; i < stamps_1.size(); ++i) {
     const double s = stamps_1[i];
     if (s < stamps_2.front() - max_diff || s > stamps_2.back() + max_diff) continue;
-    std::size_t idx = static_cast<std::size_t>(std::upper_bound(stamps_2.begin(), stamps_2.end(), s) - stamps_2.begin());
+    std::size_t idx =
+        static_cast<std::size_t>(std::upper_bound(stamps_2.begin(), stamps_2.end(), s) - stamps_2.begin());
     if (idx >= n) idx = n - 1;
     const double diff_ub = stamps_2[idx] - s;
     const double diff_lb = idx > 0 ? s - stamps_2[idx - 1] : std::numeric_limits<double>::infinity();
@@ -72,24 +73,30 @@ AssociationRule parse_association_rule(const std::string& name) {
 
 std::string to_string(AssociationRule rule) {
   switch (rule) {
-    case AssociationRule::kEvo: return "evo";
-    case AssociationRule::kTum: return "tum";
-    case AssociationRule::kIndex: return "index";
+    case AssociationRule::kEvo:
+      return "evo";
+    case AssociationRule::kTum:
+      return "tum";
+    case AssociationRule::kIndex:
+      return "index";
   }
   return "?";
 }
 
 double default_max_diff(AssociationRule rule) {
   switch (rule) {
-    case AssociationRule::kEvo: return 0.01;
-    case AssociationRule::kTum: return 0.02;
-    case AssociationRule::kIndex: return 0.0;
+    case AssociationRule::kEvo:
+      return 0.01;
+    case AssociationRule::kTum:
+      return 0.02;
+    case AssociationRule::kIndex:
+      return 0.0;
   }
   return 0.0;
 }
 
-Association associate_evo(const std::vector<double>& ref_stamps, const std::vector<double>& est_stamps,
-                          double max_diff, double est_offset) {
+Association associate_evo(const std::vector<double>& ref_stamps, const std::vector<double>& est_stamps, double max_diff,
+                          double est_offset) {
   check_stamps(ref_stamps, "reference");
   check_stamps(est_stamps, "estimated");
   FSLAM_CHECK(max_diff >= 0, "associate_evo: max_diff must be >= 0, got ", max_diff);
@@ -107,8 +114,8 @@ Association associate_evo(const std::vector<double>& ref_stamps, const std::vect
   return a;
 }
 
-Association associate_tum(const std::vector<double>& ref_stamps, const std::vector<double>& est_stamps,
-                          double max_diff, double est_offset) {
+Association associate_tum(const std::vector<double>& ref_stamps, const std::vector<double>& est_stamps, double max_diff,
+                          double est_offset) {
   check_stamps(ref_stamps, "reference");
   check_stamps(est_stamps, "estimated");
   FSLAM_CHECK(max_diff >= 0, "associate_tum: max_diff must be >= 0, got ", max_diff);

@@ -308,8 +308,8 @@ std::string to_markdown(const DatasetEvaluation& ev) {
       out << "- | - | - |";
     if (ev.has_map) {
       if (r.map)
-        out << " " << metres(r.map->accuracy) << " | " << metres(r.map->completion) << " | "
-            << metres(r.map->chamfer) << " |";
+        out << " " << metres(r.map->accuracy) << " | " << metres(r.map->completion) << " | " << metres(r.map->chamfer)
+            << " |";
       else
         out << " - | - | - |";
     }
@@ -320,8 +320,8 @@ std::string to_markdown(const DatasetEvaluation& ev) {
       << (ev.succeeded ? metres(ev.mean_rmse) : std::string("-")) << " | |";
   if (ev.has_map) {
     if (ev.map_succeeded)
-      out << " " << metres(ev.mean_accuracy) << " | " << metres(ev.mean_completion) << " | "
-          << metres(ev.mean_chamfer) << " |";
+      out << " " << metres(ev.mean_accuracy) << " | " << metres(ev.mean_completion) << " | " << metres(ev.mean_chamfer)
+          << " |";
     else
       out << " - | - | - |";
   }

@@ -23,8 +23,8 @@ class Parser {
     FSLAM_CHECK(ok, source_, ": malformed JSON at byte ", pos_, ": ", what);
   }
   void skip_space() {
-    while (pos_ < text_.size() && (text_[pos_] == ' ' || text_[pos_] == '\n' || text_[pos_] == '\r' ||
-                                   text_[pos_] == '\t'))
+    while (pos_ < text_.size() &&
+           (text_[pos_] == ' ' || text_[pos_] == '\n' || text_[pos_] == '\r' || text_[pos_] == '\t'))
       ++pos_;
   }
   bool consume(char c) {
@@ -138,6 +138,8 @@ const std::string& JsonValue::as_string(const std::string& context) const {
   return string;
 }
 
-JsonValue parse_json(const std::string& text, const std::string& source) { return Parser(text, source).document(); }
+JsonValue parse_json(const std::string& text, const std::string& source) {
+  return Parser(text, source).document();
+}
 
 }  // namespace fslam::eval

@@ -25,8 +25,8 @@ int KdTree3::build(std::size_t begin, std::size_t end) {
   (hi - lo).maxCoeff(&axis);
   if (hi(axis) == lo(axis)) return id;  // all points equal: keep one leaf
   const std::size_t mid = begin + (end - begin) / 2;
-  std::nth_element(order_.begin() + static_cast<std::ptrdiff_t>(begin), order_.begin() + static_cast<std::ptrdiff_t>(mid),
-                   order_.begin() + static_cast<std::ptrdiff_t>(end),
+  std::nth_element(order_.begin() + static_cast<std::ptrdiff_t>(begin),
+                   order_.begin() + static_cast<std::ptrdiff_t>(mid), order_.begin() + static_cast<std::ptrdiff_t>(end),
                    [&](std::size_t a, std::size_t b) { return points_[a](axis) < points_[b](axis); });
   const double split = points_[order_[mid]](axis);
   const int left = build(begin, mid);

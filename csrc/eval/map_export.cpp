@@ -1,12 +1,11 @@
 #include "fslam/eval/map_export.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 #include <tuple>
 
@@ -66,7 +65,9 @@ void write_depth_png(const ResultKeyframe& k, const fs::path& path) {
 }
 
 using CameraKey = std::tuple<double, double, double, double, int, int>;
-CameraKey key_of(const PinholeCamera& c) { return {c.fx, c.fy, c.cx, c.cy, c.width, c.height}; }
+CameraKey key_of(const PinholeCamera& c) {
+  return {c.fx, c.fy, c.cx, c.cy, c.width, c.height};
+}
 
 MapExportSummary export_colmap(const SlamResults& results, const fs::path& dir) {
   MapExportSummary summary;
@@ -87,8 +88,8 @@ MapExportSummary export_colmap(const SlamResults& results, const fs::path& dir) 
     const auto [it, added] = camera_ids.emplace(key_of(k.camera), static_cast<int>(camera_ids.size()) + 1);
     if (added)
       camera_lines << it->second << " PINHOLE " << k.camera.width << " " << k.camera.height << " " << k.camera.fx << " "
-                   << k.camera.fy << " " << k.camera.cx + kCornerOriginShift << " "
-                   << k.camera.cy + kCornerOriginShift << "\n";
+                   << k.camera.fy << " " << k.camera.cx + kCornerOriginShift << " " << k.camera.cy + kCornerOriginShift
+                   << "\n";
     const Eigen::Isometry3d cam_from_world = k.world_from_cam.inverse();
     Eigen::Quaterniond q(cam_from_world.rotation());
     q.normalize();
@@ -195,9 +196,12 @@ MapExportSummary export_map(const SlamResults& results, MapFormat format, const 
   FSLAM_CHECK(format == MapFormat::kPly || !results.keyframes.empty(), "export-map: ", results.dir.string(),
               " has no keyframes");
   switch (format) {
-    case MapFormat::kColmap: return export_colmap(results, dir);
-    case MapFormat::kNerfstudio: return export_nerfstudio(results, dir);
-    case MapFormat::kPly: return export_ply(results, dir);
+    case MapFormat::kColmap:
+      return export_colmap(results, dir);
+    case MapFormat::kNerfstudio:
+      return export_nerfstudio(results, dir);
+    case MapFormat::kPly:
+      return export_ply(results, dir);
   }
   throw Error("export-map: unhandled format");
 }
@@ -212,9 +216,9 @@ ColmapModel read_colmap_model(const fs::path& dir) {
     int id = 0;
     std::string model_name;
     PinholeCamera c;
-    FSLAM_CHECK(fields >> id >> model_name >> c.width >> c.height >> c.fx >> c.fy >> c.cx >> c.cy &&
-                    model_name == "PINHOLE",
-                cameras.string(), ":", n + 1, ": expected 'CAMERA_ID PINHOLE WIDTH HEIGHT fx fy cx cy'");
+    FSLAM_CHECK(
+        fields >> id >> model_name >> c.width >> c.height >> c.fx >> c.fy >> c.cx >> c.cy && model_name == "PINHOLE",
+        cameras.string(), ":", n + 1, ": expected 'CAMERA_ID PINHOLE WIDTH HEIGHT fx fy cx cy'");
     model.cameras[id] = c;
   }
   // Two lines per image; the second (the 2-D points) may be empty, so comments are skipped only before a pair.

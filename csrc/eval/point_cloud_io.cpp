@@ -23,10 +23,10 @@ struct Property {
 };
 
 int type_size(const std::string& t) {
-  static const std::map<std::string, int> sizes = {
-      {"char", 1},   {"uchar", 1},   {"int8", 1},   {"uint8", 1},    {"short", 2},  {"ushort", 2},
-      {"int16", 2},  {"uint16", 2},  {"int", 4},    {"uint", 4},     {"int32", 4},  {"uint32", 4},
-      {"float", 4},  {"float32", 4}, {"double", 8}, {"float64", 8}};
+  static const std::map<std::string, int> sizes = {{"char", 1},  {"uchar", 1},   {"int8", 1},   {"uint8", 1},
+                                                   {"short", 2}, {"ushort", 2},  {"int16", 2},  {"uint16", 2},
+                                                   {"int", 4},   {"uint", 4},    {"int32", 4},  {"uint32", 4},
+                                                   {"float", 4}, {"float32", 4}, {"double", 8}, {"float64", 8}};
   const auto it = sizes.find(t);
   return it == sizes.end() ? 0 : it->second;
 }
@@ -188,7 +188,10 @@ std::vector<Eigen::Vector3d> read_ply_points(const std::filesystem::path& path) 
 
 void write_ply_points(const std::filesystem::path& path, const std::vector<Eigen::Vector3d>& points, bool ascii) {
   std::ostringstream out(std::ios::binary);
-  out << "ply\nformat " << (ascii ? "ascii" : little_endian_host() ? "binary_little_endian" : "binary_big_endian")
+  out << "ply\nformat "
+      << (ascii                  ? "ascii"
+          : little_endian_host() ? "binary_little_endian"
+                                 : "binary_big_endian")
       << " 1.0\nelement vertex " << points.size() << "\n";
   const char* type = ascii ? "double" : "float";
   out << "property " << type << " x\nproperty " << type << " y\nproperty " << type << " z\nend_header\n";

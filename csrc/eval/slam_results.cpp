@@ -63,8 +63,8 @@ SlamResults read_slam_results(const fs::path& dir) {
   results.trajectory = base::read_tum_trajectory(dir / "trajectory.txt");
   const base::Trajectory keyframes = base::read_tum_trajectory(dir / "keyframes.txt");
   const auto cameras = read_cameras(dir / "keyframes" / "cameras.txt");
-  FSLAM_CHECK(cameras.size() == keyframes.size(), (dir / "keyframes" / "cameras.txt").string(), " has ",
-              cameras.size(), " keyframes, ", (dir / "keyframes.txt").string(), " ", keyframes.size());
+  FSLAM_CHECK(cameras.size() == keyframes.size(), (dir / "keyframes" / "cameras.txt").string(), " has ", cameras.size(),
+              " keyframes, ", (dir / "keyframes.txt").string(), " ", keyframes.size());
   for (std::size_t i = 0; i < keyframes.size(); ++i) {
     ResultKeyframe k;
     k.frame_index = cameras[i].first;

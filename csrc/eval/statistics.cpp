@@ -8,8 +8,7 @@
 namespace fslam::eval {
 
 std::vector<std::pair<std::string, double>> ErrorStatistics::named() const {
-  return {{"rmse", rmse}, {"mean", mean}, {"median", median}, {"std", std},
-          {"min", min},   {"max", max},   {"sse", sse}};
+  return {{"rmse", rmse}, {"mean", mean}, {"median", median}, {"std", std}, {"min", min}, {"max", max}, {"sse", sse}};
 }
 
 ErrorStatistics compute_statistics(const std::vector<double>& errors) {

@@ -1,7 +1,6 @@
 #include "fslam/eval/trajectory_metrics.h"
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -56,9 +55,15 @@ AteResult compute_ate(const base::Trajectory& ref, const base::Trajectory& est, 
   if (!ref.has_stamps() || !est.has_stamps()) r.association = AssociationRule::kIndex;
   const double max_diff = options.max_diff < 0 ? default_max_diff(r.association) : options.max_diff;
   switch (r.association) {
-    case AssociationRule::kEvo: r.pairs = associate_evo(ref.stamps, est.stamps, max_diff, options.est_offset); break;
-    case AssociationRule::kTum: r.pairs = associate_tum(ref.stamps, est.stamps, max_diff, options.est_offset); break;
-    case AssociationRule::kIndex: r.pairs = associate_by_index(ref.size(), est.size()); break;
+    case AssociationRule::kEvo:
+      r.pairs = associate_evo(ref.stamps, est.stamps, max_diff, options.est_offset);
+      break;
+    case AssociationRule::kTum:
+      r.pairs = associate_tum(ref.stamps, est.stamps, max_diff, options.est_offset);
+      break;
+    case AssociationRule::kIndex:
+      r.pairs = associate_by_index(ref.size(), est.size());
+      break;
   }
   r.ref = ref.subset(r.pairs.ref_indices);
   base::Trajectory est_pairs = est.subset(r.pairs.est_indices);

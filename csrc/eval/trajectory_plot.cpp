@@ -1,13 +1,12 @@
 #include "fslam/eval/trajectory_plot.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <limits>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "fslam/eval/nice_ticks.h"
@@ -46,9 +45,9 @@ void TrajectoryPlotOptions::check() const {
 TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::filesystem::path& path,
                                          const TrajectoryPlotOptions& options) {
   options.check();
-  FSLAM_CHECK(!result.ref.empty() && result.ref.size() == result.est.size() &&
-                  result.errors.size() == result.ref.size(),
-              "trajectory plot: the ATE result holds no aligned pairs");
+  FSLAM_CHECK(
+      !result.ref.empty() && result.ref.size() == result.est.size() && result.errors.size() == result.ref.size(),
+      "trajectory plot: the ATE result holds no aligned pairs");
   // The two axes of largest extent of the reference.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d hi = -lo;
@@ -75,7 +74,8 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
   // Plot area: margins for labels (left/bottom) and the colour bar (right); equal scale on both axes.
   const int left = 80, right = 130, top = 50, bottom = 60;
   const int area_w = options.width - left - right, area_h = options.height - top - bottom;
-  const double scale = std::min(area_w / std::max(x1 - x0, 1e-9 * span), area_h / std::max(y1 - y0, 1e-9 * span)) * 0.95;
+  const double scale =
+      std::min(area_w / std::max(x1 - x0, 1e-9 * span), area_h / std::max(y1 - y0, 1e-9 * span)) * 0.95;
   const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
   auto to_pixel = [&](const Eigen::Vector3d& p) {
     return cv::Point2d(left + 0.5 * area_w + (p(ax) - cx) * scale, top + 0.5 * area_h - (p(ay) - cy) * scale);
@@ -99,8 +99,8 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
     cv::putText(image, format_tick(y_ticks, vy), cv::Point2d(5, fy + 4), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
   }
   const char* names[] = {"x [m]", "y [m]", "z [m]"};
-  cv::putText(image, names[ax], cv::Point(left + area_w / 2 - 20, options.height - 15), cv::FONT_HERSHEY_SIMPLEX,
-              0.5, black);
+  cv::putText(image, names[ax], cv::Point(left + area_w / 2 - 20, options.height - 15), cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              black);
   cv::putText(image, names[ay], cv::Point(5, top - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, black);
   const std::string title = options.title.empty()
                                 ? "ATE rmse " + format(result.stats.rmse, 6) + " m, " + to_string(result.alignment) +
@@ -114,7 +114,8 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
   const double range = e1 > e0 ? e1 - e0 : 1.0;
   for (std::size_t i = 0; i < result.est.size(); ++i) {
     const cv::Scalar colour = jet((result.errors[i] - e0) / range);
-    if (i > 0) cv::line(image, to_pixel(result.est.positions[i - 1]), to_pixel(result.est.positions[i]), colour, 2, cv::LINE_AA);
+    if (i > 0)
+      cv::line(image, to_pixel(result.est.positions[i - 1]), to_pixel(result.est.positions[i]), colour, 2, cv::LINE_AA);
     cv::circle(image, to_pixel(result.est.positions[i]), 2, colour, cv::FILLED, cv::LINE_AA);
   }
   // Colour bar with min / max labels.
@@ -124,7 +125,8 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
     cv::line(image, cv::Point(bar_x, top + y), cv::Point(bar_x + bar_w, top + y), colour, 1);
   }
   cv::rectangle(image, cv::Point(bar_x, top), cv::Point(bar_x + bar_w, top + area_h), black, 1);
-  cv::putText(image, format(e1, 4) + " m", cv::Point(bar_x + bar_w + 4, top + 10), cv::FONT_HERSHEY_SIMPLEX, 0.4, black);
+  cv::putText(image, format(e1, 4) + " m", cv::Point(bar_x + bar_w + 4, top + 10), cv::FONT_HERSHEY_SIMPLEX, 0.4,
+              black);
   cv::putText(image, format(e0, 4) + " m", cv::Point(bar_x + bar_w + 4, top + area_h), cv::FONT_HERSHEY_SIMPLEX, 0.4,
               black);
   cv::putText(image, "ATE", cv::Point(bar_x - 5, top - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, black);

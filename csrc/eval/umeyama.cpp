@@ -52,16 +52,19 @@ Alignment parse_alignment(const std::string& name) {
 
 std::string to_string(Alignment alignment) {
   switch (alignment) {
-    case Alignment::kNone: return "none";
-    case Alignment::kSE3: return "se3";
-    case Alignment::kSim3: return "sim3";
-    case Alignment::kScale: return "scale";
+    case Alignment::kNone:
+      return "none";
+    case Alignment::kSE3:
+      return "se3";
+    case Alignment::kSim3:
+      return "sim3";
+    case Alignment::kScale:
+      return "scale";
   }
   return "?";
 }
 
-Similarity3 fit_alignment(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& ref, Alignment alignment,
-                          int n_align) {
+Similarity3 fit_alignment(const Eigen::Matrix3Xd& est, const Eigen::Matrix3Xd& ref, Alignment alignment, int n_align) {
   if (alignment == Alignment::kNone) return Similarity3{};
   FSLAM_CHECK(est.cols() == ref.cols(), "fit_alignment: ", est.cols(), " estimated vs ", ref.cols(),
               " reference points");

@@ -69,7 +69,9 @@ std::vector<float> pose_values(const Eigen::Vector3d& t, const Eigen::Quaternion
 
 }  // namespace
 
-void ViewerOptions::check() const { FSLAM_CHECK(max_points > 0, "viewer: --max-points must be positive"); }
+void ViewerOptions::check() const {
+  FSLAM_CHECK(max_points > 0, "viewer: --max-points must be positive");
+}
 
 base::Trajectory ground_truth_in_estimate_frame(const base::Trajectory& ground_truth,
                                                 const base::Trajectory& estimate) {
@@ -108,11 +110,11 @@ std::string viewer_page_html(const SlamResults& results, const ViewerOptions& op
   std::vector<float> ground_truth;
   if (options.ground_truth)
     for (const Eigen::Vector3d& p : options.ground_truth->positions)
-      ground_truth.insert(ground_truth.end(), {static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                               static_cast<float>(p.z())});
+      ground_truth.insert(ground_truth.end(),
+                          {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
   std::ostringstream json;
-  json << std::setprecision(9) << "{\"title\": "
-       << json_string(options.title.empty() ? results.dir.filename().string() : options.title)
+  json << std::setprecision(9)
+       << "{\"title\": " << json_string(options.title.empty() ? results.dir.filename().string() : options.title)
        << ", \"points_total\": " << total << ", \"points\": \"" << base64_of(points) << "\", \"colours\": \""
        << base64_of(colours) << "\", \"trajectory\": \"" << base64_of(trajectory) << "\", \"ground_truth\": \""
        << base64_of(ground_truth) << "\", \"keyframes\": [";

@@ -20,6 +20,8 @@ inline std::pair<at::Tensor, at::Tensor> broadcast_batch(const at::Tensor& a, co
 }
 
 // a × b over the last dimension (size 3); batch dimensions broadcast.
-inline at::Tensor cross3(const at::Tensor& a, const at::Tensor& b) { return at::linalg_cross(a, b, -1); }
+inline at::Tensor cross3(const at::Tensor& a, const at::Tensor& b) {
+  return at::linalg_cross(a, b, -1);
+}
 
 }  // namespace fslam::geom::detail

@@ -59,7 +59,8 @@ at::Tensor proj(const at::Tensor& points, const at::Tensor& intrinsics) {
   FSLAM_CHECK(intrinsics.dim() >= 1 && intrinsics.size(-1) == 4, "intrinsics must be [..., 4], got ",
               intrinsics.sizes());
   const at::Tensor z = points.select(-1, 2);
-  const at::Tensor z_safe = at::where(z.abs() < 1e-6, at::where(z < 0, -1e-6 * at::ones_like(z), 1e-6 * at::ones_like(z)), z);
+  const at::Tensor z_safe =
+      at::where(z.abs() < 1e-6, at::where(z < 0, -1e-6 * at::ones_like(z), 1e-6 * at::ones_like(z)), z);
   const at::Tensor u = intrinsics.select(-1, 0) * points.select(-1, 0) / z_safe + intrinsics.select(-1, 2);
   const at::Tensor v = intrinsics.select(-1, 1) * points.select(-1, 1) / z_safe + intrinsics.select(-1, 3);
   return at::stack({u, v}, -1);
@@ -91,9 +92,9 @@ EdgeProjection project_edges(const at::Tensor& poses, const at::Tensor& disps, c
   const at::Tensor fx = k_j.select(-1, 0), fy = k_j.select(-1, 1);
   const at::Tensor zero = at::zeros_like(X);
   // ∂u/∂X [.., 2, 3].
-  const at::Tensor jac_proj = at::stack({fx * inv_z, zero, -fx * X * inv_z * inv_z,
-                                         zero, fy * inv_z, -fy * Y * inv_z * inv_z}, -1)
-                                  .unflatten(-1, {2, 3});
+  const at::Tensor jac_proj =
+      at::stack({fx * inv_z, zero, -fx * X * inv_z * inv_z, zero, fy * inv_z, -fy * Y * inv_z * inv_z}, -1)
+          .unflatten(-1, {2, 3});
   // ∂X/∂ξ_j = [d·I, −hat(X)] [.., 3, 6].
   const at::Tensor xyz = out.points.narrow(-1, 0, 3);
   const at::Tensor eye = at::eye(3, X.options());

@@ -22,8 +22,12 @@ void check_tangent(const at::Tensor& xi, const char* name) {
   FSLAM_CHECK(at::isFloatingType(xi.scalar_type()), name, " must be a floating tensor");
 }
 
-at::Tensor translation(const at::Tensor& pose) { return pose.narrow(-1, 0, 3); }
-at::Tensor rotation(const at::Tensor& pose) { return pose.narrow(-1, 3, 4); }
+at::Tensor translation(const at::Tensor& pose) {
+  return pose.narrow(-1, 0, 3);
+}
+at::Tensor rotation(const at::Tensor& pose) {
+  return pose.narrow(-1, 3, 4);
+}
 
 // Coefficients A = (1 − cos θ)/θ², B = (θ − sin θ)/θ³ of V, with Taylor series below kSmallAngleSquared.
 std::pair<at::Tensor, at::Tensor> v_coefficients(const at::Tensor& phi) {
@@ -128,7 +132,9 @@ at::Tensor adjT(const at::Tensor& pose, const at::Tensor& a) {
   return at::cat({so3::rotate(q_inv, a_tau), so3::rotate(q_inv, a_phi - detail::cross3(t, a_tau))}, -1);
 }
 
-at::Tensor retr(const at::Tensor& pose, const at::Tensor& xi) { return se3::mul(se3::exp(xi), pose); }
+at::Tensor retr(const at::Tensor& pose, const at::Tensor& xi) {
+  return se3::mul(se3::exp(xi), pose);
+}
 
 at::Tensor matrix(const at::Tensor& pose) {
   check_pose(pose, "pose");

@@ -22,9 +22,15 @@ void check_tangent(const at::Tensor& xi, const char* name) {
   FSLAM_CHECK(at::isFloatingType(xi.scalar_type()), name, " must be a floating tensor");
 }
 
-at::Tensor translation(const at::Tensor& s) { return s.narrow(-1, 0, 3); }
-at::Tensor rotation(const at::Tensor& s) { return s.narrow(-1, 3, 4); }
-at::Tensor scale(const at::Tensor& s) { return s.narrow(-1, 7, 1); }
+at::Tensor translation(const at::Tensor& s) {
+  return s.narrow(-1, 0, 3);
+}
+at::Tensor rotation(const at::Tensor& s) {
+  return s.narrow(-1, 3, 4);
+}
+at::Tensor scale(const at::Tensor& s) {
+  return s.narrow(-1, 7, 1);
+}
 
 // W(φ, σ) = ∫₀¹ exp(u·G) du with G = hat(φ) + σI: the top-right block of exp([[G, I], [0, 0]]).
 at::Tensor w_matrix(const at::Tensor& phi, const at::Tensor& sigma) {
@@ -110,7 +116,8 @@ at::Tensor adj(const at::Tensor& transform, const at::Tensor& xi) {
   const at::Tensor sigma = xi.narrow(-1, 6, 1);
   const at::Tensor t = translation(transform).expand_as(r_phi);
   const at::Tensor s = scale(transform);
-  return at::cat({s * r_tau + detail::cross3(t, r_phi) - t * sigma, r_phi, sigma.expand_as(r_phi.narrow(-1, 0, 1))}, -1);
+  return at::cat({s * r_tau + detail::cross3(t, r_phi) - t * sigma, r_phi, sigma.expand_as(r_phi.narrow(-1, 0, 1))},
+                 -1);
 }
 
 at::Tensor adjT(const at::Tensor& transform, const at::Tensor& a) {
@@ -128,7 +135,9 @@ at::Tensor adjT(const at::Tensor& transform, const at::Tensor& a) {
   return at::cat({out_tau, out_phi, out_sigma}, -1);
 }
 
-at::Tensor retr(const at::Tensor& transform, const at::Tensor& xi) { return sim3::mul(sim3::exp(xi), transform); }
+at::Tensor retr(const at::Tensor& transform, const at::Tensor& xi) {
+  return sim3::mul(sim3::exp(xi), transform);
+}
 
 at::Tensor matrix(const at::Tensor& transform) {
   check_transform(transform, "transform");

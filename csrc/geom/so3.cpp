@@ -14,7 +14,6 @@ void check_last_dim(const at::Tensor& t, int64_t size, const char* name) {
   FSLAM_CHECK(at::isFloatingType(t.scalar_type()), name, " must be a floating tensor, got ", t.scalar_type());
 }
 
-
 }  // namespace
 
 at::Tensor hat(const at::Tensor& phi) {
@@ -42,8 +41,8 @@ at::Tensor exp(const at::Tensor& phi) {
 at::Tensor log(const at::Tensor& q) {
   check_last_dim(q, 4, "q");
   // q and −q are the same rotation: take qw ≥ 0 so that θ ≤ π.
-  const at::Tensor sign = at::where(q.narrow(-1, 3, 1) < 0, -at::ones_like(q.narrow(-1, 3, 1)),
-                                    at::ones_like(q.narrow(-1, 3, 1)));
+  const at::Tensor sign =
+      at::where(q.narrow(-1, 3, 1) < 0, -at::ones_like(q.narrow(-1, 3, 1)), at::ones_like(q.narrow(-1, 3, 1)));
   const at::Tensor v = q.narrow(-1, 0, 3) * sign;
   const at::Tensor w = q.narrow(-1, 3, 1) * sign;
   const at::Tensor n2 = (v * v).sum(-1, true);
@@ -86,9 +85,9 @@ at::Tensor rotate(const at::Tensor& q, const at::Tensor& p) {
 at::Tensor matrix(const at::Tensor& q) {
   check_last_dim(q, 4, "q");
   const at::Tensor x = q.select(-1, 0), y = q.select(-1, 1), z = q.select(-1, 2), w = q.select(-1, 3);
-  return at::stack({1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-                    2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                    2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)},
+  return at::stack({1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w), 2 * (x * y + z * w),
+                    1 - 2 * (x * x + z * z), 2 * (y * z - x * w), 2 * (x * z - y * w), 2 * (y * z + x * w),
+                    1 - 2 * (x * x + y * y)},
                    -1)
       .unflatten(-1, {3, 3});
 }
@@ -110,17 +109,16 @@ at::Tensor from_matrix(const at::Tensor& rotation) {
   const at::Tensor q_x = candidate(t_x, {t_x, r(0, 1) + r(1, 0), r(0, 2) + r(2, 0), r(2, 1) - r(1, 2)});
   const at::Tensor q_y = candidate(t_y, {r(0, 1) + r(1, 0), t_y, r(1, 2) + r(2, 1), r(0, 2) - r(2, 0)});
   const at::Tensor q_z = candidate(t_z, {r(0, 2) + r(2, 0), r(1, 2) + r(2, 1), t_z, r(1, 0) - r(0, 1)});
-  const at::Tensor choice = at::stack({t_w, t_x, t_y, t_z}, -1).argmax(-1, true).unsqueeze(-1).expand(
-      [&] {
-        auto sizes = t_w.sizes().vec();
-        sizes.push_back(1);
-        sizes.push_back(4);
-        return sizes;
-      }());
+  const at::Tensor choice = at::stack({t_w, t_x, t_y, t_z}, -1).argmax(-1, true).unsqueeze(-1).expand([&] {
+    auto sizes = t_w.sizes().vec();
+    sizes.push_back(1);
+    sizes.push_back(4);
+    return sizes;
+  }());
   at::Tensor q = at::stack({q_w, q_x, q_y, q_z}, -2).gather(-2, choice).squeeze(-2);
   q = q / q.norm(2, -1, true);
-  const at::Tensor sign = at::where(q.narrow(-1, 3, 1) < 0, -at::ones_like(q.narrow(-1, 3, 1)),
-                                    at::ones_like(q.narrow(-1, 3, 1)));
+  const at::Tensor sign =
+      at::where(q.narrow(-1, 3, 1) < 0, -at::ones_like(q.narrow(-1, 3, 1)), at::ones_like(q.narrow(-1, 3, 1)));
   return q * sign;
 }
 

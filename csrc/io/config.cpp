@@ -28,10 +28,14 @@ ScalarType scalar_type(const YAML::Node& node) {
 
 const char* type_name(ScalarType type) {
   switch (type) {
-    case ScalarType::kBool: return "a boolean";
-    case ScalarType::kInt: return "an integer";
-    case ScalarType::kFloat: return "a number";
-    case ScalarType::kString: return "a string";
+    case ScalarType::kBool:
+      return "a boolean";
+    case ScalarType::kInt:
+      return "an integer";
+    case ScalarType::kFloat:
+      return "a number";
+    case ScalarType::kString:
+      return "a string";
   }
   return "?";
 }
@@ -77,16 +81,16 @@ void check_against_schema(const YAML::Node& schema, const YAML::Node& value, con
     if (schema.size() > 0 && schema[0].IsScalar()) {
       const ScalarType wanted = scalar_type(schema[0]);
       for (const auto& element : value) {
-        FSLAM_CHECK(element.IsScalar() && scalar_fits(wanted, scalar_type(element)), where,
-                    ": every element must be ", type_name(wanted));
+        FSLAM_CHECK(element.IsScalar() && scalar_fits(wanted, scalar_type(element)), where, ": every element must be ",
+                    type_name(wanted));
       }
     }
     return;
   }
   const ScalarType wanted = scalar_type(schema);
   FSLAM_CHECK(value.IsScalar(), where, " must be ", type_name(wanted));
-  FSLAM_CHECK(scalar_fits(wanted, scalar_type(value)), where, " must be ", type_name(wanted), ", got '",
-              value.Scalar(), "'");
+  FSLAM_CHECK(scalar_fits(wanted, scalar_type(value)), where, " must be ", type_name(wanted), ", got '", value.Scalar(),
+              "'");
 }
 
 // Writes `top` over `base`: maps merge key by key, everything else is replaced.
@@ -192,12 +196,14 @@ void Config::merge_yaml(const std::string& yaml_text, const std::string& origin)
 
 void Config::apply_override(const std::string& assignment) {
   const size_t equals = assignment.find('=');
-  FSLAM_CHECK(equals != std::string::npos && equals > 0, "override '", assignment, "' is not of the form key.sub=value");
+  FSLAM_CHECK(equals != std::string::npos && equals > 0, "override '", assignment,
+              "' is not of the form key.sub=value");
   const std::string dotted_key = assignment.substr(0, equals);
   const std::string value_text = assignment.substr(equals + 1);
   const std::vector<std::string> parts = split_key(dotted_key);
   // Build the nested document {a: {b: value}} and merge it like a file.
-  YAML::Node value = value_text.empty() ? YAML::Node(std::string()) : parse_yaml(value_text, "override '" + assignment + "'");
+  YAML::Node value =
+      value_text.empty() ? YAML::Node(std::string()) : parse_yaml(value_text, "override '" + assignment + "'");
   for (auto part = parts.rbegin(); part != parts.rend(); ++part) {
     YAML::Node wrapper(YAML::NodeType::Map);
     wrapper[*part] = value;
@@ -212,9 +218,15 @@ void Config::apply_overrides(const std::vector<std::string>& assignments) {
   for (const std::string& assignment : assignments) apply_override(assignment);
 }
 
-bool Config::has(const std::string& dotted_key) const { return impl_->find(dotted_key).IsDefined(); }
-bool Config::get_bool(const std::string& key) const { return impl_->as<bool>(key, "a boolean"); }
-int64_t Config::get_int(const std::string& key) const { return impl_->as<int64_t>(key, "an integer"); }
+bool Config::has(const std::string& dotted_key) const {
+  return impl_->find(dotted_key).IsDefined();
+}
+bool Config::get_bool(const std::string& key) const {
+  return impl_->as<bool>(key, "a boolean");
+}
+int64_t Config::get_int(const std::string& key) const {
+  return impl_->as<int64_t>(key, "an integer");
+}
 // YAML reads `.nan` and `.inf` as numbers; no option means them, and range checks written as `x > 0` let `.inf`
 // through (motion_filter.thresh=.inf ran to the end with one keyframe), so they are refused here, by key.
 double Config::get_double(const std::string& key) const {
@@ -255,6 +267,8 @@ std::string Config::dump() const {
   return std::string(emitter.c_str()) + "\n";
 }
 
-void Config::write(const std::filesystem::path& path) const { write_file_atomic(path, dump()); }
+void Config::write(const std::filesystem::path& path) const {
+  write_file_atomic(path, dump());
+}
 
 }  // namespace fslam::io

@@ -37,9 +37,7 @@ class CpuBlockCache final : public c10::Allocator {
     return c10::DataPtr(data, data, &release, c10::Device(c10::kCPU));
   }
   c10::DeleterFnPtr raw_deleter() const override { return &release; }
-  void copy_data(void* dest, const void* src, std::size_t count) const override {
-    default_copy_data(dest, src, count);
-  }
+  void copy_data(void* dest, const void* src, std::size_t count) const override { default_copy_data(dest, src, count); }
 
   void set_limit(int64_t bytes) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -101,7 +99,7 @@ class CpuBlockCache final : public c10::Allocator {
 
   c10::Allocator* base_;
   std::mutex mutex_;
-  std::list<Block> free_;                     // oldest first
+  std::list<Block> free_;                   // oldest first
   std::unordered_map<void*, size_t> live_;  // cacheable blocks handed out
   int64_t limit_ = 0, cached_bytes_ = 0, hits_ = 0, misses_ = 0;
 };
@@ -112,7 +110,9 @@ CpuBlockCache& cache() {
   return *instance;
 }
 
-void CpuBlockCache::release(void* data) { cache().give_back(data); }
+void CpuBlockCache::release(void* data) {
+  cache().give_back(data);
+}
 
 }  // namespace
 
@@ -123,6 +123,8 @@ void configure_cpu_block_cache(int64_t max_cached_bytes) {
   c10::SetCPUAllocator(max_cached_bytes > 0 ? static_cast<c10::Allocator*>(&c) : c.base(), kPriority);
 }
 
-CpuBlockCacheStats cpu_block_cache_stats() { return cache().stats(); }
+CpuBlockCacheStats cpu_block_cache_stats() {
+  return cache().stats();
+}
 
 }  // namespace fslam::io

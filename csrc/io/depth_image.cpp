@@ -1,10 +1,10 @@
 #include "fslam/io/depth_image.h"
 
 #include <ATen/ATen.h>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
 #include <string>
 #include <vector>
 
@@ -16,10 +16,10 @@ namespace fslam::io {
 at::Tensor colorize_inverse_depth(const at::Tensor& disps, const DepthColorOptions& options) {
   FSLAM_CHECK(disps.defined() && disps.dim() == 2 && disps.is_floating_point(),
               "colorize_inverse_depth: disps must be a floating-point [h, w] tensor");
-  FSLAM_CHECK(options.low_percentile >= 0 && options.low_percentile < options.high_percentile &&
-                  options.high_percentile <= 100,
-              "colorize_inverse_depth: percentiles must satisfy 0 <= low < high <= 100, got ",
-              options.low_percentile, " and ", options.high_percentile);
+  FSLAM_CHECK(
+      options.low_percentile >= 0 && options.low_percentile < options.high_percentile && options.high_percentile <= 100,
+      "colorize_inverse_depth: percentiles must satisfy 0 <= low < high <= 100, got ", options.low_percentile, " and ",
+      options.high_percentile);
   const at::Tensor d = disps.detach().to(at::kCPU, at::kFloat).contiguous();
   const at::Tensor finite = at::isfinite(d);
   const at::Tensor values = d.masked_select(finite);

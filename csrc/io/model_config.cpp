@@ -59,7 +59,9 @@ std::string exact_number(double value) {
 
 }  // namespace
 
-const char* model_config_defaults() { return kModelDefaults; }
+const char* model_config_defaults() {
+  return kModelDefaults;
+}
 
 net::HybridFlowNetOptions model_options_from_config(const Config& c) {
   net::HybridFlowNetOptions o;
@@ -105,8 +107,7 @@ net::HybridFlowNetOptions model_options_from_yaml(const std::string& yaml_text, 
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& error) {
-    throw Error("malformed YAML in " + origin + " at line " + std::to_string(error.mark.line + 1) + ": " +
-                error.msg);
+    throw Error("malformed YAML in " + origin + " at line " + std::to_string(error.mark.line + 1) + ": " + error.msg);
   }
   Config config(kModelDefaults, "defaults of the model section");
   if (root.IsMap() && root["model"].IsDefined()) {

@@ -21,11 +21,17 @@ namespace {
 
 using NamedTensors = std::map<std::string, at::Tensor>;
 
-std::string quoted(const std::filesystem::path& path) { return "'" + path.string() + "'"; }
+std::string quoted(const std::filesystem::path& path) {
+  return "'" + path.string() + "'";
+}
 
-std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+std::string first_line(const std::string& text) {
+  return text.substr(0, text.find('\n'));
+}
 
-const char* dtype_name(bool half) { return half ? "float16" : "float32"; }
+const char* dtype_name(bool half) {
+  return half ? "float16" : "float32";
+}
 
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
@@ -86,8 +92,8 @@ c10::IValue read_entry(torch::serialize::InputArchive& archive, const std::strin
   try {
     FSLAM_CHECK(archive.try_read(key, value), "model file ", quoted(path), " has no '", key, "' entry");
   } catch (const c10::Error& error) {
-    throw Error("model file " + quoted(path) + ": cannot read its '" + key + "' entry (corrupted?): " +
-                first_line(error.what_without_backtrace()));
+    throw Error("model file " + quoted(path) + ": cannot read its '" + key +
+                "' entry (corrupted?): " + first_line(error.what_without_backtrace()));
   }
   return value;
 }
@@ -208,8 +214,7 @@ LoadedModel load_training_checkpoint(torch::serialize::InputArchive& archive, co
       model_options_from_yaml(read_string(archive, "config", path), "the config stored in " + quoted(path));
   const std::string prior = read_string(archive, "prior", path);
   FSLAM_CHECK(prior == net::prior_kind_name(options.prior), "training checkpoint ", quoted(path),
-              " was trained with prior '", prior, "' but its config says '", net::prior_kind_name(options.prior),
-              "'");
+              " was trained with prior '", prior, "' but its config says '", net::prior_kind_name(options.prior), "'");
   torch::serialize::InputArchive model_archive;
   NamedTensors weights;
   try {
@@ -217,16 +222,15 @@ LoadedModel load_training_checkpoint(torch::serialize::InputArchive& archive, co
                 " has no 'model' entry");
     flatten_module_archive(model_archive, "", weights);
   } catch (const c10::Error& error) {
-    throw Error("training checkpoint " + quoted(path) + ": cannot read its model weights (corrupted?): " +
-                first_line(error.what_without_backtrace()));
+    throw Error("training checkpoint " + quoted(path) +
+                ": cannot read its model weights (corrupted?): " + first_line(error.what_without_backtrace()));
   }
   return finish(options, weights, std::move(metadata), path, device, dtype);
 }
 
 }  // namespace
 
-LoadedModel load_inference_model(const std::filesystem::path& path, const c10::Device& device,
-                                 c10::ScalarType dtype) {
+LoadedModel load_inference_model(const std::filesystem::path& path, const c10::Device& device, c10::ScalarType dtype) {
   torch::serialize::InputArchive archive = open_archive(path);
   c10::IValue format;
   if (archive.try_read("format", format)) {

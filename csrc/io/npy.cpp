@@ -44,9 +44,9 @@ DtypeInfo parse_descr(const std::string& descr, const std::filesystem::path& pat
     const char* name;
     DtypeInfo info;
   } kTable[] = {
-      {"?", {at::kBool, 1, 'b'}},    {"b1", {at::kBool, 1, 'b'}},    {"u1", {at::kByte, 1, 'u'}},
-      {"i1", {at::kChar, 1, 'i'}},   {"u2", {at::kUInt16, 2, 'u'}},  {"i2", {at::kShort, 2, 'i'}},
-      {"i4", {at::kInt, 4, 'i'}},    {"i8", {at::kLong, 8, 'i'}},    {"f4", {at::kFloat, 4, 'f'}},
+      {"?", {at::kBool, 1, 'b'}},    {"b1", {at::kBool, 1, 'b'}},   {"u1", {at::kByte, 1, 'u'}},
+      {"i1", {at::kChar, 1, 'i'}},   {"u2", {at::kUInt16, 2, 'u'}}, {"i2", {at::kShort, 2, 'i'}},
+      {"i4", {at::kInt, 4, 'i'}},    {"i8", {at::kLong, 8, 'i'}},   {"f4", {at::kFloat, 4, 'f'}},
       {"f8", {at::kDouble, 8, 'f'}},
   };
   for (const auto& entry : kTable) {
@@ -59,15 +59,24 @@ DtypeInfo parse_descr(const std::string& descr, const std::filesystem::path& pat
 std::string descr_for(at::ScalarType type, bool big_endian) {
   const char order = big_endian ? '>' : '<';
   switch (type) {
-    case at::kBool: return "|b1";
-    case at::kByte: return "|u1";
-    case at::kChar: return "|i1";
-    case at::kUInt16: return std::string(1, order) + "u2";
-    case at::kShort: return std::string(1, order) + "i2";
-    case at::kInt: return std::string(1, order) + "i4";
-    case at::kLong: return std::string(1, order) + "i8";
-    case at::kFloat: return std::string(1, order) + "f4";
-    case at::kDouble: return std::string(1, order) + "f8";
+    case at::kBool:
+      return "|b1";
+    case at::kByte:
+      return "|u1";
+    case at::kChar:
+      return "|i1";
+    case at::kUInt16:
+      return std::string(1, order) + "u2";
+    case at::kShort:
+      return std::string(1, order) + "i2";
+    case at::kInt:
+      return std::string(1, order) + "i4";
+    case at::kLong:
+      return std::string(1, order) + "i8";
+    case at::kFloat:
+      return std::string(1, order) + "f4";
+    case at::kDouble:
+      return std::string(1, order) + "f8";
     default:
       throw Error(detail::concat("write_npy: unsupported tensor dtype ", c10::toString(type),
                                  " (supported: bool, uint8, int8, uint16, int16, int32, int64, float32, float64)"));
@@ -189,9 +198,9 @@ class HeaderParser {
 NpyHeader parse_header(std::istream& in, const std::filesystem::path& path) {
   char prefix[kMagicSize + 2] = {};
   in.read(prefix, sizeof(prefix));
-  FSLAM_CHECK(in.gcount() == static_cast<std::streamsize>(sizeof(prefix)) &&
-                  std::memcmp(prefix, kMagic, kMagicSize) == 0,
-              path.string(), ": not a .npy file (bad magic or truncated before the version)");
+  FSLAM_CHECK(
+      in.gcount() == static_cast<std::streamsize>(sizeof(prefix)) && std::memcmp(prefix, kMagic, kMagicSize) == 0,
+      path.string(), ": not a .npy file (bad magic or truncated before the version)");
   NpyHeader header;
   header.major_version = static_cast<uint8_t>(prefix[6]);
   header.minor_version = static_cast<uint8_t>(prefix[7]);
@@ -203,8 +212,7 @@ NpyHeader parse_header(std::istream& in, const std::filesystem::path& path) {
   FSLAM_CHECK(in.gcount() == length_bytes, path.string(), ": truncated .npy file (inside the header length)");
   uint64_t header_length = 0;
   for (int b = length_bytes - 1; b >= 0; --b) header_length = (header_length << 8) | length_raw[b];
-  FSLAM_CHECK(header_length < (uint64_t{1} << 26), path.string(), ": implausible .npy header length ",
-              header_length);
+  FSLAM_CHECK(header_length < (uint64_t{1} << 26), path.string(), ": implausible .npy header length ", header_length);
   std::string text(header_length, '\0');
   in.read(text.data(), static_cast<std::streamsize>(header_length));
   FSLAM_CHECK(in.gcount() == static_cast<std::streamsize>(header_length), path.string(),
@@ -309,7 +317,8 @@ void write_npy(const std::filesystem::path& path, const at::Tensor& tensor, cons
   out.append(kMagic, kMagicSize);
   out.push_back(static_cast<char>(version));
   out.push_back('\0');
-  for (size_t b = 0; b < prefix - kMagicSize - 2; ++b) out.push_back(static_cast<char>((header_length >> (8 * b)) & 0xff));
+  for (size_t b = 0; b < prefix - kMagicSize - 2; ++b)
+    out.push_back(static_cast<char>((header_length >> (8 * b)) & 0xff));
   out += text;
   const size_t data_start = out.size();
   out.append(reinterpret_cast<const char*>(cpu.data_ptr()), static_cast<size_t>(bytes));

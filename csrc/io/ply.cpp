@@ -23,8 +23,8 @@ bool little_endian_host() {
 
 void write_ply(const std::filesystem::path& path, const at::Tensor& points, const at::Tensor& colors,
                PlyEncoding encoding) {
-  FSLAM_CHECK(points.defined() && points.dim() == 2 && points.size(1) == 3 && points.is_floating_point(),
-              "write_ply ", path.string(), ": points must be a floating-point [P, 3] tensor");
+  FSLAM_CHECK(points.defined() && points.dim() == 2 && points.size(1) == 3 && points.is_floating_point(), "write_ply ",
+              path.string(), ": points must be a floating-point [P, 3] tensor");
   const bool with_color = colors.defined();
   FSLAM_CHECK(!with_color || (colors.dim() == 2 && colors.size(0) == points.size(0) && colors.size(1) == 3 &&
                               colors.scalar_type() == at::kByte),

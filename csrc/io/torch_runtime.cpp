@@ -11,7 +11,9 @@
 
 namespace fslam::io {
 
-std::string compiled_torch_version() { return TORCH_VERSION; }
+std::string compiled_torch_version() {
+  return TORCH_VERSION;
+}
 
 std::optional<std::filesystem::path> loaded_torch_library() {
   Dl_info info{};
@@ -40,8 +42,10 @@ std::optional<std::string> torch_package_version(const std::filesystem::path& to
 void check_torch_versions(const std::string& compiled, const std::string& runtime, const std::string& where) {
   const std::string release = runtime.substr(0, runtime.find('+'));
   FSLAM_CHECK(release == compiled, "fslam was built against LibTorch ", compiled, " but runs on LibTorch ", runtime,
-              " (", where, "): rebuild with scripts/build.sh, or reinstall the version it was built with: "
-              "FSLAM_TORCH_VERSION=", compiled, " bash scripts/setup.sh");
+              " (", where,
+              "): rebuild with scripts/build.sh, or reinstall the version it was built with: "
+              "FSLAM_TORCH_VERSION=",
+              compiled, " bash scripts/setup.sh");
 }
 
 void check_torch_runtime() {

@@ -8,7 +8,9 @@ namespace fslam::net {
 
 ConvGruImpl::ConvGruImpl(int64_t hidden_dim, int64_t input_dim) {
   const int64_t both = hidden_dim + input_dim;
-  auto conv3 = [](int64_t in, int64_t out) { return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).padding(1)); };
+  auto conv3 = [](int64_t in, int64_t out) {
+    return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 3).padding(1));
+  };
   auto conv1 = [](int64_t in, int64_t out) { return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, 1)); };
   convz_ = register_module("convz", conv3(both, hidden_dim));
   convr_ = register_module("convr", conv3(both, hidden_dim));

@@ -23,6 +23,8 @@ struct GradientGate : public torch::autograd::Function<GradientGate> {
 
 }  // namespace
 
-at::Tensor gradient_gate(const at::Tensor& x, double threshold) { return GradientGate::apply(x, threshold); }
+at::Tensor gradient_gate(const at::Tensor& x, double threshold) {
+  return GradientGate::apply(x, threshold);
+}
 
 }  // namespace fslam::net

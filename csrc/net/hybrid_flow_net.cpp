@@ -36,7 +36,9 @@ PriorKind parse_prior_kind(const std::string& name) {
   throw Error("unknown prior '" + name + "' (use foundationstereo or none)");
 }
 
-std::string prior_kind_name(PriorKind kind) { return kind == PriorKind::kNone ? "none" : "foundationstereo"; }
+std::string prior_kind_name(PriorKind kind) {
+  return kind == PriorKind::kNone ? "none" : "foundationstereo";
+}
 
 void HybridFlowNetOptions::Check() const {
   corr.check();
@@ -61,8 +63,8 @@ HybridFlowNetImpl::HybridFlowNetImpl(HybridFlowNetOptions options) : options_(st
     context_encoder_ = register_module("context", ResidualEncoder(kHiddenDim + kContextDim, EncoderNorm::kNone));
   } else {
     prior_ = register_module("prior", std::make_shared<prior::PriorBranch>());
-    fusion_ = register_module("fusion", DescriptorFusion(kDescriptorDim, kDescriptorDim, kDescriptorDim,
-                                                         options_.fusion_blocks));
+    fusion_ = register_module("fusion",
+                              DescriptorFusion(kDescriptorDim, kDescriptorDim, kDescriptorDim, options_.fusion_blocks));
   }
   update_ = register_module("update", UpdateOperator(options_.corr.channels()));
 }
@@ -125,8 +127,8 @@ void HybridFlowNetImpl::set_autocast_dtype(at::ScalarType dtype) {
 
 StepOutput HybridFlowNetImpl::step(GraphState& state, const corr::CorrBlock& correlation,
                                    const FrameFeatures& features) {
-  return step(state, [&correlation](const at::Tensor& coords) { return correlation(coords); }, features,
-              options_.ba);
+  return step(
+      state, [&correlation](const at::Tensor& coords) { return correlation(coords); }, features, options_.ba);
 }
 
 FlowPrediction HybridFlowNetImpl::predict_flow(const GraphState& state, const CorrelationLookup& correlation,

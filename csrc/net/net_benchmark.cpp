@@ -109,8 +109,8 @@ NetBenchResult run_net_benchmark(const NetBenchOptions& options) {
   const std::string graph = std::to_string(N) + " frames, " + std::to_string(result.edges) + " edges, " +
                             std::to_string(H / 8) + "×" + std::to_string(W / 8) + " grid";
 
-  auto add = [&](const std::string& part, const std::string& pass, const std::string& dtype,
-                 const std::string& input, Sample s) {
+  auto add = [&](const std::string& part, const std::string& pass, const std::string& dtype, const std::string& input,
+                 Sample s) {
     result.rows.push_back({part, pass, dtype, input, s.ms, s.cpu_ms, s.peak_mib});
     std::fprintf(stderr, "  %-12s %-8s %-9s %-44s %10.1f ms %10.1f ms CPU %10.1f MiB\n", part.c_str(), pass.c_str(),
                  dtype.c_str(), input.c_str(), s.ms, s.cpu_ms, s.peak_mib);
@@ -134,18 +134,24 @@ NetBenchResult run_net_benchmark(const NetBenchOptions& options) {
     for (const std::string& name : options.dtypes) {
       const at::ScalarType dtype = parse_inference_dtype(name);
       if (wants("FeatureNet")) {
-        add("FeatureNet", "fwd", name, input, measure([&] {
-          const at::NoGradGuard no_grad;
-          const CudaAutocastScope autocast(dtype);
-          branch.feature_net().forward(norm);
-        }, device, options.repeats));
+        add("FeatureNet", "fwd", name, input,
+            measure(
+                [&] {
+                  const at::NoGradGuard no_grad;
+                  const CudaAutocastScope autocast(dtype);
+                  branch.feature_net().forward(norm);
+                },
+                device, options.repeats));
       }
       if (wants("ContextNet")) {
-        add("ContextNet", "fwd", name, input + " (+ vit_feat)", measure([&] {
-          const at::NoGradGuard no_grad;
-          const CudaAutocastScope autocast(dtype);
-          branch.context_net().forward(norm, vit_feat, /*levels=*/1);
-        }, device, options.repeats));
+        add("ContextNet", "fwd", name, input + " (+ vit_feat)",
+            measure(
+                [&] {
+                  const at::NoGradGuard no_grad;
+                  const CudaAutocastScope autocast(dtype);
+                  branch.context_net().forward(norm, vit_feat, /*levels=*/1);
+                },
+                device, options.repeats));
       }
     }
   }
@@ -155,14 +161,20 @@ NetBenchResult run_net_benchmark(const NetBenchOptions& options) {
     adaptation->to(device);
     const at::Tensor input = normalize_images(images.narrow(1, 0, 1));
     const std::string shape = shape_string(input.sizes().slice(1));
-    add("adaptation", "fwd", "float32", shape, measure([&] {
-      const at::NoGradGuard no_grad;
-      adaptation->forward(input);
-    }, device, options.repeats));
-    add("adaptation", "fwd+bwd", "float32", shape, measure([&] {
-      adaptation->forward(input).square().mean().backward();
-      adaptation->zero_grad();
-    }, device, options.repeats));
+    add("adaptation", "fwd", "float32", shape,
+        measure(
+            [&] {
+              const at::NoGradGuard no_grad;
+              adaptation->forward(input);
+            },
+            device, options.repeats));
+    add("adaptation", "fwd+bwd", "float32", shape,
+        measure(
+            [&] {
+              adaptation->forward(input).square().mean().backward();
+              adaptation->zero_grad();
+            },
+            device, options.repeats));
   }
 
   if (wants("step")) {
@@ -176,23 +188,30 @@ NetBenchResult run_net_benchmark(const NetBenchOptions& options) {
     {
       const at::NoGradGuard no_grad;
       const corr::CorrBlock correlation(features.descriptor, ii, jj);
-      add("step", "fwd", "float32", graph + ", volume given", measure([&] {
-        const at::NoGradGuard no_grad;
-        GraphState state = initial_state(N, H, W, ii, jj);
-        net->step(state, correlation, features);
-      }, device, options.repeats));
+      add("step", "fwd", "float32", graph + ", volume given",
+          measure(
+              [&] {
+                const at::NoGradGuard no_grad;
+                GraphState state = initial_state(N, H, W, ii, jj);
+                net->step(state, correlation, features);
+              },
+              device, options.repeats));
     }
     FrameFeatures leaves;
     leaves.descriptor = features.descriptor.detach().requires_grad_(true);
     leaves.hidden = features.hidden.detach().requires_grad_(true);
     leaves.input = features.input.detach().requires_grad_(true);
-    add("step", "fwd+bwd", "float32", graph + ", volume built", measure([&] {
-      GraphState state = initial_state(N, H, W, ii, jj);
-      const corr::CorrBlock correlation(leaves.descriptor, ii, jj);
-      step_loss(state, net->step(state, correlation, leaves)).backward();
-      net->zero_grad();
-      for (at::Tensor* t : {&leaves.descriptor, &leaves.hidden, &leaves.input}) t->mutable_grad() = at::Tensor();
-    }, device, options.repeats));
+    add("step", "fwd+bwd", "float32", graph + ", volume built",
+        measure(
+            [&] {
+              GraphState state = initial_state(N, H, W, ii, jj);
+              const corr::CorrBlock correlation(leaves.descriptor, ii, jj);
+              step_loss(state, net->step(state, correlation, leaves)).backward();
+              net->zero_grad();
+              for (at::Tensor* t : {&leaves.descriptor, &leaves.hidden, &leaves.input})
+                t->mutable_grad() = at::Tensor();
+            },
+            device, options.repeats));
   }
 
   if (wants("encode+step")) {
@@ -203,13 +222,16 @@ NetBenchResult run_net_benchmark(const NetBenchOptions& options) {
     net->to(device);
     for (const std::string& name : options.dtypes) {
       net->prior_branch()->set_inference_dtype(parse_inference_dtype(name));
-      add("encode+step", "fwd+bwd", name, graph, measure([&] {
-        const FrameFeatures features = net->encode(images);
-        const corr::CorrBlock correlation(features.descriptor, ii, jj);
-        GraphState state = initial_state(N, H, W, ii, jj);
-        step_loss(state, net->step(state, correlation, features)).backward();
-        net->zero_grad();
-      }, device, options.repeats));
+      add("encode+step", "fwd+bwd", name, graph,
+          measure(
+              [&] {
+                const FrameFeatures features = net->encode(images);
+                const corr::CorrBlock correlation(features.descriptor, ii, jj);
+                GraphState state = initial_state(N, H, W, ii, jj);
+                step_loss(state, net->step(state, correlation, features)).backward();
+                net->zero_grad();
+              },
+              device, options.repeats));
     }
   }
   return result;
@@ -225,7 +247,8 @@ std::string net_benchmark_markdown(const NetBenchResult& result, const NetBenchO
       << (result.device_name == "cuda" ? "CUDA peak allocated bytes above those before the call"
                                        : "resident-set high-water mark above the resident set before the call")
       << ".\n\n";
-  out << "| part | pass | prior dtype | input | time [ms] | CPU [ms] | peak [MiB] |\n|---|---|---|---|---:|---:|---:|\n";
+  out << "| part | pass | prior dtype | input | time [ms] | CPU [ms] | peak [MiB] "
+         "|\n|---|---|---|---|---:|---:|---:|\n";
   char line[512];
   for (const NetBenchRow& r : result.rows) {
     std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %.1f | %.1f | %s |\n", r.part.c_str(), r.pass.c_str(),

@@ -30,7 +30,9 @@ struct ScopeStart : at::ObserverContext {
   Clock::time_point start;
 };
 
-bool is_stage(const at::RecordFunction& fn) { return std::strncmp(fn.name(), kPrefix, sizeof(kPrefix) - 1) == 0; }
+bool is_stage(const at::RecordFunction& fn) {
+  return std::strncmp(fn.name(), kPrefix, sizeof(kPrefix) - 1) == 0;
+}
 
 std::unique_ptr<at::ObserverContext> on_scope_start(const at::RecordFunction& fn) {
   if (!observation.active || !is_stage(fn)) return nullptr;
@@ -44,8 +46,8 @@ std::unique_ptr<at::ObserverContext> on_scope_start(const at::RecordFunction& fn
 void on_scope_end(const at::RecordFunction& fn, at::ObserverContext* context) {
   if (context == nullptr || !observation.active) return;
   synchronize_device(observation.device);
-  const double total = std::chrono::duration<double, std::milli>(Clock::now() -
-                                                                 static_cast<ScopeStart*>(context)->start).count();
+  const double total =
+      std::chrono::duration<double, std::milli>(Clock::now() - static_cast<ScopeStart*>(context)->start).count();
   const double nested = observation.child_ms.back();
   observation.child_ms.pop_back();
   const std::string stage = fn.name() + sizeof(kPrefix) - 1;
@@ -72,9 +74,13 @@ StageProfiler::~StageProfiler() {
   observation.active = false;
 }
 
-std::map<std::string, double> StageProfiler::stage_ms() const { return observation.exclusive_ms; }
+std::map<std::string, double> StageProfiler::stage_ms() const {
+  return observation.exclusive_ms;
+}
 
-std::map<std::string, int64_t> StageProfiler::stage_calls() const { return observation.calls; }
+std::map<std::string, int64_t> StageProfiler::stage_calls() const {
+  return observation.calls;
+}
 
 void StageProfiler::reset() {
   observation.exclusive_ms.clear();

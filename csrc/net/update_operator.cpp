@@ -17,18 +17,18 @@ torch::nn::Conv2d conv(int64_t in, int64_t out, int64_t kernel) {
 }
 
 void check_edge_tensor(const at::Tensor& t, const char* name, int64_t b, int64_t e, int64_t c, int64_t h, int64_t w) {
-  FSLAM_CHECK(t.dim() == 5 && t.size(0) == b && t.size(1) == e && (c < 0 || t.size(2) == c) && t.size(3) == h &&
-                  t.size(4) == w,
-              "update operator: ", name, " must be [", b, ", ", e, ", ", (c < 0 ? std::string("C") : std::to_string(c)),
-              ", ", h, ", ", w, "], got ", t.sizes());
+  FSLAM_CHECK(
+      t.dim() == 5 && t.size(0) == b && t.size(1) == e && (c < 0 || t.size(2) == c) && t.size(3) == h && t.size(4) == w,
+      "update operator: ", name, " must be [", b, ", ", e, ", ", (c < 0 ? std::string("C") : std::to_string(c)), ", ",
+      h, ", ", w, "], got ", t.sizes());
 }
 
 }  // namespace
 
 std::pair<at::Tensor, at::Tensor> mean_over_source_frames(const at::Tensor& per_edge, const at::Tensor& ii) {
   FSLAM_CHECK(per_edge.dim() == 5 && ii.dim() == 1 && ii.size(0) == per_edge.size(1),
-              "mean_over_source_frames: per_edge [B, E, C, h, w] and ii [E] must agree, got ", per_edge.sizes(), " and ",
-              ii.sizes());
+              "mean_over_source_frames: per_edge [B, E, C, h, w] and ii [E] must agree, got ", per_edge.sizes(),
+              " and ", ii.sizes());
   const auto [frames, inverse, counts] = at::_unique2(ii.cpu(), /*sorted=*/true, /*return_inverse=*/true,
                                                       /*return_counts=*/true);
   const at::Tensor index = inverse.to(per_edge.device());
@@ -43,13 +43,13 @@ UpdateOperatorImpl::UpdateOperatorImpl(int64_t corr_channels) : corr_channels_(c
   FSLAM_CHECK(corr_channels > 0, "corr_channels must be positive");
   corr_encoder_ = register_module("corr_encoder", torch::nn::Sequential(conv(corr_channels, 128, 1), torch::nn::ReLU(),
                                                                         conv(128, 128, 3), torch::nn::ReLU()));
-  motion_encoder_ = register_module(
-      "motion_encoder", torch::nn::Sequential(conv(kMotionChannels + 1, 128, 7), torch::nn::ReLU(),
-                                              conv(128, kMotionFeatures, 3), torch::nn::ReLU()));
-  weight_head_ = register_module("weight", torch::nn::Sequential(conv(kHiddenDim, 128, 3), torch::nn::ReLU(),
-                                                                 conv(128, 2, 3)));
-  delta_head_ = register_module("delta", torch::nn::Sequential(conv(kHiddenDim, 128, 3), torch::nn::ReLU(),
-                                                               conv(128, 2, 3)));
+  motion_encoder_ =
+      register_module("motion_encoder", torch::nn::Sequential(conv(kMotionChannels + 1, 128, 7), torch::nn::ReLU(),
+                                                              conv(128, kMotionFeatures, 3), torch::nn::ReLU()));
+  weight_head_ =
+      register_module("weight", torch::nn::Sequential(conv(kHiddenDim, 128, 3), torch::nn::ReLU(), conv(128, 2, 3)));
+  delta_head_ =
+      register_module("delta", torch::nn::Sequential(conv(kHiddenDim, 128, 3), torch::nn::ReLU(), conv(128, 2, 3)));
   gru_ = register_module("gru", ConvGru(kHiddenDim, kContextDim + 128 + kMotionFeatures));
   agg_conv1_ = register_module("agg_conv1", conv(kHiddenDim, 128, 3));
   agg_conv2_ = register_module("agg_conv2", conv(128, 128, 3));

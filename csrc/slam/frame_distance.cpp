@@ -35,15 +35,15 @@ std::pair<at::Tensor, at::Tensor> flow_magnitude(const at::Tensor& xj, const at:
 at::Tensor directed_distance(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                              const at::Tensor& ii, const at::Tensor& jj, double beta) {
   const at::Tensor relative = geom::se3::mul(poses.index_select(0, jj), geom::se3::inv(poses.index_select(0, ii)));
-  const at::Tensor d = disps.index_select(0, ii).to(at::kDouble);                      // [E, h, w]
-  const at::Tensor k = intrinsics.index_select(0, ii).to(at::kDouble);                 // [E, 4]
+  const at::Tensor d = disps.index_select(0, ii).to(at::kDouble);       // [E, h, w]
+  const at::Tensor k = intrinsics.index_select(0, ii).to(at::kDouble);  // [E, 4]
   const int64_t h = d.size(1), w = d.size(2);
   const auto options = d.options();
   const at::Tensor v = at::arange(h, options).view({1, h, 1}).expand_as(d);
   const at::Tensor u = at::arange(w, options).view({1, 1, w}).expand_as(d);
   const at::Tensor x = (u - k.select(-1, 2).view({-1, 1, 1})) / k.select(-1, 0).view({-1, 1, 1});
   const at::Tensor y = (v - k.select(-1, 3).view({-1, 1, 1})) / k.select(-1, 1).view({-1, 1, 1});
-  const at::Tensor homogeneous = at::stack({x, y, at::ones_like(x), d}, -1);           // [E, h, w, 4]
+  const at::Tensor homogeneous = at::stack({x, y, at::ones_like(x), d}, -1);  // [E, h, w, 4]
   const at::Tensor pose = relative.to(at::kDouble).view({-1, 1, 1, 7}).expand({-1, h, w, 7});
   const at::Tensor full = geom::se3::act(pose, homogeneous).narrow(-1, 0, 3);
   const at::Tensor translated = homogeneous.narrow(-1, 0, 3) + d.unsqueeze(-1) * pose.narrow(-1, 0, 3);

@@ -2,7 +2,6 @@
 
 #include <ATen/ATen.h>
 
-
 namespace fslam::slam {
 namespace {
 
@@ -11,7 +10,9 @@ thread_local int64_t reads = 0;
 
 }  // namespace
 
-int64_t host_syncs() { return reads; }
+int64_t host_syncs() {
+  return reads;
+}
 
 double read_double(const at::Tensor& scalar) {
   ++reads;

@@ -21,8 +21,8 @@ void shift_down(const at::Tensor& storage, int64_t slot, int64_t size) {
 KeyframeBuffer::KeyframeBuffer(int64_t capacity, int64_t grid_height, int64_t grid_width, const c10::Device& device)
     : capacity_(capacity), height_(grid_height), width_(grid_width) {
   FSLAM_CHECK(capacity >= 1, "keyframe buffer capacity must be >= 1, got ", capacity);
-  FSLAM_CHECK(grid_height >= 1 && grid_width >= 1, "keyframe buffer grid must be non-empty, got ", grid_height,
-              "x", grid_width);
+  FSLAM_CHECK(grid_height >= 1 && grid_width >= 1, "keyframe buffer grid must be non-empty, got ", grid_height, "x",
+              grid_width);
   const at::TensorOptions f32 = at::TensorOptions().dtype(at::kFloat).device(device);
   poses_ = at::zeros({capacity, 7}, f32);
   disps_ = at::zeros({capacity, grid_height, grid_width}, f32);
@@ -53,14 +53,14 @@ int64_t KeyframeBuffer::append(KeyframeData keyframe) {
   FSLAM_CHECK(keyframe.disp.sizes() == at::IntArrayRef({height_, width_}), "keyframe disp must be [", height_, ", ",
               width_, "], got ", keyframe.disp.sizes());
   if (slot_encodings_.empty()) allocate_encodings(keyframe.encoding);
-  FSLAM_CHECK(keyframe.encoding.size() == encoding_storage_.size(), "keyframe encoding has ",
-              keyframe.encoding.size(), " entries, the buffer's first keyframe had ", encoding_storage_.size());
+  FSLAM_CHECK(keyframe.encoding.size() == encoding_storage_.size(), "keyframe encoding has ", keyframe.encoding.size(),
+              " entries, the buffer's first keyframe had ", encoding_storage_.size());
   for (size_t k = 0; k < encoding_storage_.size(); ++k) {
     const at::Tensor& entry = keyframe.encoding[k];
     const at::Tensor& storage = encoding_storage_[k];
     FSLAM_CHECK(entry.defined() == storage.defined() &&
-                    (!entry.defined() || (entry.sizes() == storage.sizes().slice(1) &&
-                                          entry.scalar_type() == storage.scalar_type())),
+                    (!entry.defined() ||
+                     (entry.sizes() == storage.sizes().slice(1) && entry.scalar_type() == storage.scalar_type())),
                 "keyframe encoding entry ", k, " does not match the buffer's first keyframe (",
                 entry.defined() ? entry.sizes() : at::IntArrayRef{}, " vs ",
                 storage.defined() ? storage.sizes().slice(1) : at::IntArrayRef{}, ")");
@@ -98,10 +98,18 @@ void KeyframeBuffer::remove(int64_t slot) {
   --size_;
 }
 
-at::Tensor KeyframeBuffer::poses() const { return poses_.narrow(0, 0, size_); }
-at::Tensor KeyframeBuffer::disps() const { return disps_.narrow(0, 0, size_); }
-at::Tensor KeyframeBuffer::intrinsics() const { return intrinsics_.narrow(0, 0, size_); }
-at::Tensor KeyframeBuffer::colours() const { return colours_.narrow(0, 0, size_); }
+at::Tensor KeyframeBuffer::poses() const {
+  return poses_.narrow(0, 0, size_);
+}
+at::Tensor KeyframeBuffer::disps() const {
+  return disps_.narrow(0, 0, size_);
+}
+at::Tensor KeyframeBuffer::intrinsics() const {
+  return intrinsics_.narrow(0, 0, size_);
+}
+at::Tensor KeyframeBuffer::colours() const {
+  return colours_.narrow(0, 0, size_);
+}
 
 at::Tensor KeyframeBuffer::colour(int64_t slot) const {
   FSLAM_CHECK(slot >= 0 && slot < size_, "keyframe slot ", slot, " out of range [0, ", size_, ")");

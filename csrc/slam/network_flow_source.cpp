@@ -27,7 +27,8 @@ at::Device parameter_device(const net::HybridFlowNet& network) {
 }  // namespace
 
 NetworkFlowSource::NetworkFlowSource(net::HybridFlowNet network, bool half_features)
-    : network_(std::move(network)), device_(parameter_device(network_)),
+    : network_(std::move(network)),
+      device_(parameter_device(network_)),
       storage_type_(half_features && device_.is_cuda() ? at::kHalf : at::kFloat) {
   network_->eval();
 }
@@ -134,8 +135,8 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   std::vector<at::Tensor> hidden, mask, target;
   for (int64_t k = 0; k < e; ++k) {
     const FrameEncoding* source = update.encodings.at(source_frame[k]);
-    FSLAM_CHECK(source != nullptr && source->size() == 3 && (*source)[kHidden].defined(),
-                "network flow source: edge ", k, " starts from a frame without context (not a keyframe)");
+    FSLAM_CHECK(source != nullptr && source->size() == 3 && (*source)[kHidden].defined(), "network flow source: edge ",
+                k, " starts from a frame without context (not a keyframe)");
     const EdgeFlowState* s = update.edge_states[k];
     const bool fresh = s == nullptr || !s->hidden.defined();
     hidden.push_back(fresh ? features.hidden[0][source_frame[k]] : s->hidden.to(at::kFloat));

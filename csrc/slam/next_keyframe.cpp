@@ -23,8 +23,7 @@ KeyframeGuess next_keyframe_guess(const KeyframeBuffer& buffer, const SlamOption
   // The keyframes [n − 1 − window, n − 1); the newest alone while it is the only one before.
   const int64_t end = std::max<int64_t>(n - 1, 1), begin = std::max<int64_t>(end - options.depth_window, 0);
   // The quantile stays on the buffer's device (no read to the host): broadcast into the new keyframe's map.
-  const at::Tensor disp =
-      at::quantile(buffer.disps().narrow(0, begin, end - begin).flatten(), options.depth_quantile);
+  const at::Tensor disp = at::quantile(buffer.disps().narrow(0, begin, end - begin).flatten(), options.depth_quantile);
   guess.disp = disp.to(at::kFloat).expand({buffer.grid_height(), buffer.grid_width()}).contiguous();
   return guess;
 }

@@ -78,7 +78,7 @@ double OracleFlowSource::motion(const FrameEncoding& keyframe, const FrameEncodi
   const at::Tensor sums =
       read_to_host(at::stack({valid.sum(), ((c.target - coords0).norm(2, -1) * valid).sum()}), at::kDouble);
   const double count = sums[0].item<double>(), flow = sums[1].item<double>();  // host tensors
-  if (count == 0) return 0.0;  // no ground truth: no measurable motion
+  if (count == 0) return 0.0;                                                  // no ground truth: no measurable motion
   return flow / count;
 }
 

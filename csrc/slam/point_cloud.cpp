@@ -39,8 +39,7 @@ at::Tensor agreeing_views(const at::Tensor& poses, const at::Tensor& disps, cons
     const at::Tensor grid = at::stack({coords.select(-1, 0) * (2.0 / std::max<int64_t>(w - 1, 1)) - 1,
                                        coords.select(-1, 1) * (2.0 / std::max<int64_t>(h - 1, 1)) - 1},
                                       -1);
-    const at::Tensor sampled =
-        at::grid_sampler(disps.index_select(0, jj).unsqueeze(1), grid, 0, 0, true).squeeze(1);
+    const at::Tensor sampled = at::grid_sampler(disps.index_select(0, jj).unsqueeze(1), grid, 0, 0, true).squeeze(1);
     const at::Tensor agree = projection.valid.squeeze(0) & (projected_disp > 0) &
                              ((sampled - projected_disp).abs() <= options.relative_threshold * projected_disp);
     count.index_add_(0, ii, agree.to(at::kLong));
@@ -60,8 +59,7 @@ PointCloud filtered_point_cloud(const at::Tensor& poses, const at::Tensor& disps
   FSLAM_CHECK(intrinsics.dim() == 2 && intrinsics.size(0) == n && intrinsics.size(1) == 4,
               "point cloud: intrinsics must be [", n, ", 4], got ", intrinsics.sizes());
   FSLAM_CHECK(images.dim() == 4 && images.size(0) == n && images.size(1) == 3 && images.scalar_type() == at::kByte,
-              "point cloud: images must be uint8 [", n, ", 3, H, W], got ", images.sizes(), " ",
-              images.scalar_type());
+              "point cloud: images must be uint8 [", n, ", 3, H, W], got ", images.sizes(), " ", images.scalar_type());
   const int64_t scale = images.size(2) / h;
   FSLAM_CHECK(scale >= 1 && images.size(2) == scale * h && images.size(3) == scale * w, "point cloud: images ",
               images.sizes(), " are not a whole multiple of the ", h, "x", w, " grid");
@@ -70,8 +68,8 @@ PointCloud filtered_point_cloud(const at::Tensor& poses, const at::Tensor& disps
 
   PointCloud cloud;
   const at::Tensor finite = at::isfinite(d);
-  const at::Tensor mean_disp = at::where(finite, d, at::zeros_like(d)).sum({1, 2}, true) /
-                               finite.sum({1, 2}, true).clamp_min(1);
+  const at::Tensor mean_disp =
+      at::where(finite, d, at::zeros_like(d)).sum({1, 2}, true) / finite.sum({1, 2}, true).clamp_min(1);
   cloud.kept = finite & (d > 0) & (d > options.min_disp_ratio * mean_disp) &
                (agreeing_views(t, at::where(finite, d, at::zeros_like(d)), k, options) >= options.min_views);
 

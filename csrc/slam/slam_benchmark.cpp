@@ -337,11 +337,11 @@ std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOpt
       << "network flow source, random weights, prior " << (o.prior ? "foundationstereo" : "none");
   if (o.prior) out << " in " << o.prior_dtype;
   out << ", update convolutions in " << o.network_dtype << ") at " << o.height << "x" << o.width << " (grid "
-      << o.height / 8 << "x" << o.width / 8 << ") on a generated sequence; a keyframe every "
-      << o.keyframe_interval << " frames; " << o.frames << " frames after a " << o.warmup_frames
+      << o.height / 8 << "x" << o.width / 8 << ") on a generated sequence; a keyframe every " << o.keyframe_interval
+      << " frames; " << o.frames << " frames after a " << o.warmup_frames
       << "-frame warm-up run; finish() = global BA passes + final filler; peak: "
       << (r.device_name.rfind("cuda", 0) == 0 ? "CUDA peak allocated bytes above those before the run"
-                                                : "resident-set high-water mark above the resident set before the run")
+                                              : "resident-set high-water mark above the resident set before the run")
       << ".\n\n";
   out << "| frames | keyframes made | kept | removed | track [s] | finish [s] | total [s] | tracking FPS | "
          "end-to-end FPS | peak [MiB] |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";

@@ -85,7 +85,9 @@ ba::BaOptions ba_options(const io::Config& c, const std::string& section, bool h
 
 }  // namespace
 
-const char* slam_config_defaults() { return kSlamDefaults; }
+const char* slam_config_defaults() {
+  return kSlamDefaults;
+}
 
 SlamOptions slam_options_from_config(const io::Config& c) {
   SlamOptions o;
@@ -128,7 +130,7 @@ data::ReaderOptions reader_options_from_config(const io::Config& c) {
   const std::string resize = c.get_string("input.resize");
   FSLAM_CHECK(resize == "cover" || resize == "stretch" || resize == "area",
               "input.resize must be cover, stretch or area, got '", resize, "'");
-  o.resize = resize == "cover" ? data::ResizeMode::kCover
+  o.resize = resize == "cover"     ? data::ResizeMode::kCover
              : resize == "stretch" ? data::ResizeMode::kStretch
                                    : data::ResizeMode::kArea;
   const std::vector<int64_t> crop = c.get_ints("input.crop");

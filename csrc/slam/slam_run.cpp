@@ -39,10 +39,18 @@ data::Frame FrameInput::read(int64_t index) {
   return sequence_->read(index);
 }
 
-int64_t FrameInput::size() const { return sequence_ ? sequence_->size() : -1; }
-std::string FrameInput::name() const { return live_ ? live_->name() : sequence_->name(); }
-int64_t FrameInput::height() const { return live_ ? live_->height() : sequence_->height(); }
-int64_t FrameInput::width() const { return live_ ? live_->width() : sequence_->width(); }
+int64_t FrameInput::size() const {
+  return sequence_ ? sequence_->size() : -1;
+}
+std::string FrameInput::name() const {
+  return live_ ? live_->name() : sequence_->name();
+}
+int64_t FrameInput::height() const {
+  return live_ ? live_->height() : sequence_->height();
+}
+int64_t FrameInput::width() const {
+  return live_ ? live_->width() : sequence_->width();
+}
 
 SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::shared_ptr<FlowSource> source,
                         const std::function<void(const SlamProgress&)>& on_progress, const std::atomic<bool>* stop) {
@@ -60,9 +68,10 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
   FSLAM_CHECK(slam.filler.mode != FillerMode::kFinal || input.replayable(), input.name(),
               ": filler.mode final reads the frames again after the global BA, which a live stream cannot; use "
               "filler.mode=online (or auto)");
-  FSLAM_CHECK(slam.track_stride == 1 || slam.filler.mode == FillerMode::kFinal, input.name(),
-              ": slam.track_stride ", slam.track_stride, " poses the untracked frames with the final filler, which ",
-              input.replayable() ? "filler.mode online disables" : "a live stream cannot run (it cannot be read again)");
+  FSLAM_CHECK(
+      slam.track_stride == 1 || slam.filler.mode == FillerMode::kFinal, input.name(), ": slam.track_stride ",
+      slam.track_stride, " poses the untracked frames with the final filler, which ",
+      input.replayable() ? "filler.mode online disables" : "a live stream cannot run (it cannot be read again)");
   SlamSystem system(slam, std::move(source), input.height(), input.width());
   std::vector<double> truth_stamps;
   std::vector<at::Tensor> truth_poses;
@@ -84,8 +93,7 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
       progress.keyframes = system.keyframes();
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       progress.fps = seconds > 0 ? frames / seconds : 0;
-      progress.eta_seconds =
-          progress.total >= 0 && progress.fps > 0 ? (progress.total - frames) / progress.fps : 0;
+      progress.eta_seconds = progress.total >= 0 && progress.fps > 0 ? (progress.total - frames) / progress.fps : 0;
       on_progress(progress);
     }
     if (!more) break;
@@ -96,9 +104,9 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
   }
   summary.skipped = input.skipped();
   FSLAM_CHECK(frames > 0, input.name(), ": no frames",
-              summary.skipped.empty() ? std::string() : " (" + std::to_string(summary.skipped.size()) +
-                                                            " could not be read, the first: " + summary.skipped[0] +
-                                                            ")");
+              summary.skipped.empty() ? std::string()
+                                      : " (" + std::to_string(summary.skipped.size()) +
+                                            " could not be read, the first: " + summary.skipped[0] + ")");
   const SlamResult result = system.finish([&input](int64_t index) { return input.read(index); });
   // The keyframes' images at the working resolution where the input can be read again (a live stream keeps none).
   KeyframeImageSource keyframe_image;

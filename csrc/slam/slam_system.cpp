@@ -77,11 +77,9 @@ bool SlamSystem::track(const data::Frame& frame) {
     syncs_at_start_ = host_syncs();
     started_ = true;
   }
-  FSLAM_CHECK(frame.image.dim() == 3 && frame.height() == height_ && frame.width() == width_,
-              "frame ", frame.index, " has size ", frame.image.sizes(), ", the SLAM system runs at ", height_, "x",
-              width_);
-  FSLAM_CHECK(frame.intrinsics.defined() && frame.intrinsics.numel() == 4, "frame ", frame.index,
-              " has no intrinsics");
+  FSLAM_CHECK(frame.image.dim() == 3 && frame.height() == height_ && frame.width() == width_, "frame ", frame.index,
+              " has size ", frame.image.sizes(), ", the SLAM system runs at ", height_, "x", width_);
+  FSLAM_CHECK(frame.intrinsics.defined() && frame.intrinsics.numel() == 4, "frame ", frame.index, " has no intrinsics");
   const at::Tensor grid_intrinsics = upload(frame.intrinsics.to(at::kFloat).view({4}) / 8.0, buffer_.device());
 
   FrameEncoding encoding;
@@ -200,8 +198,8 @@ void SlamSystem::frontend_update() {
   const FrontendOptions& f = options_.frontend;
   const int64_t t = buffer_.size();
   graph_.remove_if([&](const GraphEdge& e) { return e.age > f.max_age; }, /*store=*/true);
-  for (const auto& [i, j] : proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity,
-                                            options_.beta, f.max_edges)) {
+  for (const auto& [i, j] :
+       proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity, options_.beta, f.max_edges)) {
     graph_.add(i, j);
   }
   graph_.keep_youngest(f.max_edges);

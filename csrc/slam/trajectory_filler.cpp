@@ -40,7 +40,9 @@ constexpr double kMinBaseline = 1e-6;
 
 // The keyframes' poses [size, 7] float64 on the host, in one read: the filler's bookkeeping (relative poses,
 // baselines) is host-side.
-at::Tensor host_poses(const KeyframeBuffer& buffer) { return read_to_host(buffer.poses(), at::kDouble); }
+at::Tensor host_poses(const KeyframeBuffer& buffer) {
+  return read_to_host(buffer.poses(), at::kDouble);
+}
 
 // Distance between the camera centres of two keyframes given by frame index (0 when either is missing);
 // `poses` = host_poses(buffer).
@@ -72,8 +74,7 @@ void TrajectoryFiller::fill(FlowSource& source, const KeyframeBuffer& buffer, co
   std::map<int64_t, std::vector<Pending>> groups;
   for (Pending& p : pending_) {
     const int64_t before = slot_before(buffer, records_[p.record].frame_index);
-    FSLAM_CHECK(before >= 0, "trajectory filler: frame ", records_[p.record].frame_index,
-                " has no keyframe before it");
+    FSLAM_CHECK(before >= 0, "trajectory filler: frame ", records_[p.record].frame_index, " has no keyframe before it");
     groups[before].push_back(std::move(p));
   }
   pending_.clear();
@@ -108,9 +109,9 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   std::vector<at::Tensor> initial{buffer.poses().index_select(0, slots)};
   const at::Tensor before_pose = anchor_pose.to(at::kDouble);
   const at::Tensor motion =
-      after_slot >= 0 ? geom::se3::log(geom::se3::mul(buffer.poses()[after_slot].to(at::kDouble),
-                                                      geom::se3::inv(before_pose)))
-                      : at::Tensor();
+      after_slot >= 0
+          ? geom::se3::log(geom::se3::mul(buffer.poses()[after_slot].to(at::kDouble), geom::se3::inv(before_pose)))
+          : at::Tensor();
   const double t_before = buffer.timestamp(before_slot), t_after = after_slot >= 0 ? buffer.timestamp(after_slot) : 0;
   for (const Pending& p : batch) {
     at::Tensor pose = anchor_pose.view({1, 7});
@@ -124,8 +125,8 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   std::vector<at::Tensor> intrinsics{buffer.intrinsics().index_select(0, slots)};
   for (const Pending& p : batch) intrinsics.push_back(p.intrinsics.to(at::kFloat).view({1, 4}));
   update.poses = at::cat(initial).unsqueeze(0);
-  update.disps = at::cat({buffer.disps().index_select(0, slots), at::ones({m, h, w}, buffer.disps().options())})
-                     .unsqueeze(0);
+  update.disps =
+      at::cat({buffer.disps().index_select(0, slots), at::ones({m, h, w}, buffer.disps().options())}).unsqueeze(0);
   update.intrinsics = at::cat(intrinsics).unsqueeze(0);
   std::vector<int64_t> ii, jj;
   for (int64_t f = 0; f < m; ++f) {
@@ -142,7 +143,7 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   for (EdgeFlowState& s : states) update.edge_states.push_back(&s);
   update.ba = options_.ba;
   update.ba.fixed_poses = k;
-  update.ba.use_geometry = false;  // the batch's frames have no optimised depth (DESIGN.md §7)
+  update.ba.use_geometry = false;                // the batch's frames have no optimised depth (DESIGN.md §7)
   update.ba.motion_only = options_.motion_only;  // DROID-SLAM: the keyframes' depths stay as the map has them
   update.memory_efficient = true;
   for (int64_t iteration = 0; iteration < options_.iterations; ++iteration) source.update(update);

@@ -1,6 +1,7 @@
 #include "fslam/train/distributed.h"
 
 #include <ATen/ATen.h>
+
 #include <torch/csrc/distributed/c10d/Backend.hpp>
 #include <torch/csrc/distributed/c10d/FileStore.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
@@ -9,6 +10,7 @@
 #endif
 #ifdef FSLAM_WITH_NCCL
 #include <c10/cuda/CUDAFunctions.h>
+
 #include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
 #endif
 
@@ -49,8 +51,9 @@ c10::intrusive_ptr<c10d::Backend> make_backend(const c10::intrusive_ptr<c10d::St
     return c10::make_intrusive<c10d::ProcessGroupNCCL>(store, static_cast<int>(rank), static_cast<int>(world_size),
                                                        options);
 #else
-    throw Error("data-parallel on CUDA needs NCCL, and this fslam was built without it (LibTorch without CUDA or "
-                "no nccl.h found at configure time)");
+    throw Error(
+        "data-parallel on CUDA needs NCCL, and this fslam was built without it (LibTorch without CUDA or "
+        "no nccl.h found at configure time)");
 #endif
   }
 #ifdef FSLAM_WITH_GLOO
@@ -64,8 +67,9 @@ c10::intrusive_ptr<c10d::Backend> make_backend(const c10::intrusive_ptr<c10d::St
   return c10::make_intrusive<c10d::ProcessGroupGloo>(store, static_cast<int>(rank), static_cast<int>(world_size),
                                                      options);
 #else
-  throw Error("data-parallel on CPU needs Gloo, and this fslam was built without its headers (install libgloo-dev "
-              "and reconfigure)");
+  throw Error(
+      "data-parallel on CPU needs Gloo, and this fslam was built without its headers (install libgloo-dev "
+      "and reconfigure)");
 #endif
 }
 
@@ -183,7 +187,9 @@ DataParallel::DataParallel(const std::filesystem::path& store_file, int64_t rank
 
 DataParallel::~DataParallel() = default;
 
-std::string DataParallel::backend_name() const { return group_->backend->getBackendName(); }
+std::string DataParallel::backend_name() const {
+  return group_->backend->getBackendName();
+}
 
 void DataParallel::broadcast_from_rank0(const std::vector<at::Tensor>& tensors) {
   for (const std::vector<at::Tensor>& bucket : buckets_of(tensors, 25 << 20)) {
@@ -226,6 +232,8 @@ void DataParallel::sum_gradients(const std::vector<at::Tensor>& parameters, doub
   }
 }
 
-void DataParallel::barrier() { group_->wait(group_->backend->barrier(c10d::BarrierOptions())); }
+void DataParallel::barrier() {
+  group_->wait(group_->backend->barrier(c10d::BarrierOptions()));
+}
 
 }  // namespace fslam::train

@@ -22,11 +22,13 @@ void OneCycleOptions::Check() const {
               pct_start * static_cast<double>(total_steps));
 }
 
-OneCycleSchedule::OneCycleSchedule(OneCycleOptions options) : options_(options) { options_.Check(); }
+OneCycleSchedule::OneCycleSchedule(OneCycleOptions options) : options_(options) {
+  options_.Check();
+}
 
 double OneCycleSchedule::lr(int64_t step) const {
-  FSLAM_CHECK(step >= 0 && step <= options_.total_steps, "one-cycle step ", step, " outside [0, ",
-              options_.total_steps, "]");
+  FSLAM_CHECK(step >= 0 && step <= options_.total_steps, "one-cycle step ", step, " outside [0, ", options_.total_steps,
+              "]");
   const double initial = options_.max_lr / options_.div_factor;
   const double minimum = initial / options_.final_div_factor;
   const double end1 = options_.pct_start * static_cast<double>(options_.total_steps) - 1;

@@ -22,10 +22,21 @@ namespace {
 
 // The order of the stages in the table: the order in which a step runs them.
 const std::vector<std::string>& stage_order() {
-  static const std::vector<std::string> stages = {
-      "adaptation encode", "prior encode",      "descriptor fusion", "prior context",      "context encode",
-      "correlation volume", "correlation lookup", "update operator", "BA",                 "reliability masks",
-      "losses",            "backward",          "optimiser",         "gradient all-reduce", "other"};
+  static const std::vector<std::string> stages = {"adaptation encode",
+                                                  "prior encode",
+                                                  "descriptor fusion",
+                                                  "prior context",
+                                                  "context encode",
+                                                  "correlation volume",
+                                                  "correlation lookup",
+                                                  "update operator",
+                                                  "BA",
+                                                  "reliability masks",
+                                                  "losses",
+                                                  "backward",
+                                                  "optimiser",
+                                                  "gradient all-reduce",
+                                                  "other"};
   return stages;
 }
 
@@ -44,8 +55,7 @@ TrainBatch generated_batch(const TrainBenchOptions& o) {
   batch.poses = geom::se3::exp(xi);
   batch.disps = 0.3 + 0.7 * at::rand({1, o.frames, o.height, o.width}, gen);
   const double f = o.width / 2.0;
-  batch.intrinsics =
-      at::tensor({f, f, (o.width - 1) / 2.0, (o.height - 1) / 2.0}, at::kFloat).repeat({1, o.frames, 1});
+  batch.intrinsics = at::tensor({f, f, (o.width - 1) / 2.0, (o.height - 1) / 2.0}, at::kFloat).repeat({1, o.frames, 1});
   std::tie(batch.ii, batch.jj) = data::band_graph(o.frames, o.radius);
   return batch;
 }

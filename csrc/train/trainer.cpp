@@ -78,13 +78,18 @@ MixedPrecision parse_mixed_precision(const std::string& name) {
 
 const char* mixed_precision_name(MixedPrecision amp) {
   switch (amp) {
-    case MixedPrecision::kBf16: return "bf16";
-    case MixedPrecision::kFp16: return "fp16";
-    default: return "none";
+    case MixedPrecision::kBf16:
+      return "bf16";
+    case MixedPrecision::kFp16:
+      return "fp16";
+    default:
+      return "none";
   }
 }
 
-const char* optimizer_name(OptimizerKind kind) { return kind == OptimizerKind::kSgd ? "sgd" : "adamw"; }
+const char* optimizer_name(OptimizerKind kind) {
+  return kind == OptimizerKind::kSgd ? "sgd" : "adamw";
+}
 
 void TrainerOptions::Check() const {
   FSLAM_CHECK(iterations >= 1, "train.iterations must be >= 1, got ", iterations);
@@ -119,9 +124,9 @@ net::GraphState initial_graph_state(const TrainBatch& batch) {
   net::GraphState state;
   state.poses = batch.poses.narrow(1, 1, 1).expand_as(batch.poses).clone();
   state.poses.narrow(1, 0, 1).copy_(batch.poses.narrow(1, 0, 1));
-  state.disps = at::ones({batch.images.size(0), batch.images.size(1), batch.images.size(3) / 8,
-                          batch.images.size(4) / 8},
-                         batch.disps.options());
+  state.disps =
+      at::ones({batch.images.size(0), batch.images.size(1), batch.images.size(3) / 8, batch.images.size(4) / 8},
+               batch.disps.options());
   state.intrinsics = batch.intrinsics / 8.0;
   state.ii = batch.ii;
   state.jj = batch.jj;
@@ -151,8 +156,11 @@ void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, ne
 }
 
 Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_ptr<DataParallel> parallel)
-    : model_(std::move(model)), options_(std::move(options)), schedule_(options_.schedule),
-      parallel_(std::move(parallel)), device_(model_->parameters().front().device()) {
+    : model_(std::move(model)),
+      options_(std::move(options)),
+      schedule_(options_.schedule),
+      parallel_(std::move(parallel)),
+      device_(model_->parameters().front().device()) {
   options_.Check();
   if (options_.amp != MixedPrecision::kNone) {
     FSLAM_CHECK(device_.is_cuda(), "train.amp '", mixed_precision_name(options_.amp),
@@ -214,27 +222,28 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     at::Tensor residual_total = at::zeros({}, batch.disps.options());
     at::Tensor flow_total = at::zeros({}, batch.disps.options());
     at::Tensor next_disps;
-    run_graph_iterations(model_, batch, state, options_.iterations,
-                         [&](int64_t k, const net::GraphState& current, const net::StepOutput& out) {
-      RECORD_USER_SCOPE("fslam::losses");
-      const double weight = std::pow(options_.gamma, static_cast<double>(options_.iterations - k - 1));
-      const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj);
-      const geom::EdgeProjection projection =
-          geom::project_edges(current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
-      // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM train.py).
-      const at::Tensor residual = residual_loss(out.target, projection.coords, projection.in_front);
-      const at::Tensor upsampled = net::upsample_disparity(current.disps, out.upmask);
-      const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
-      pose_total = pose_total + weight * pose.loss;
-      residual_total = residual_total + weight * residual;
-      flow_total = flow_total + weight * flow.loss;
-      if (k + 1 == options_.iterations) {
-        next_disps = restart_disparity(upsampled);
-        report.rotation_error_deg = pose.rotation_error_deg;
-        report.translation_error = pose.translation_error;
-        report.flow_epe = flow.epe;
-      }
-    });
+    run_graph_iterations(
+        model_, batch, state, options_.iterations,
+        [&](int64_t k, const net::GraphState& current, const net::StepOutput& out) {
+          RECORD_USER_SCOPE("fslam::losses");
+          const double weight = std::pow(options_.gamma, static_cast<double>(options_.iterations - k - 1));
+          const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj);
+          const geom::EdgeProjection projection =
+              geom::project_edges(current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
+          // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM train.py).
+          const at::Tensor residual = residual_loss(out.target, projection.coords, projection.in_front);
+          const at::Tensor upsampled = net::upsample_disparity(current.disps, out.upmask);
+          const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
+          pose_total = pose_total + weight * pose.loss;
+          residual_total = residual_total + weight * residual;
+          flow_total = flow_total + weight * flow.loss;
+          if (k + 1 == options_.iterations) {
+            next_disps = restart_disparity(upsampled);
+            report.rotation_error_deg = pose.rotation_error_deg;
+            report.translation_error = pose.translation_error;
+            report.flow_epe = flow.epe;
+          }
+        });
     const at::Tensor loss = options_.pose_weight * pose_total + options_.residual_weight * residual_total +
                             options_.flow_weight * flow_total;
     const double loss_value = loss.item<double>();
@@ -330,8 +339,8 @@ torch::serialize::InputArchive open_checkpoint(const std::filesystem::path& path
   try {
     archive.load_from(path.string(), device);
   } catch (const c10::Error& error) {
-    throw Error("cannot read checkpoint '" + path.string() + "' (truncated or not an fslam checkpoint): " +
-                error.what_without_backtrace());
+    throw Error("cannot read checkpoint '" + path.string() +
+                "' (truncated or not an fslam checkpoint): " + error.what_without_backtrace());
   }
   c10::IValue version;
   FSLAM_CHECK(archive.try_read("format_version", version) && version.isInt(), "checkpoint '", path.string(),

@@ -53,8 +53,8 @@ void append_csv(const fs::path& path, const StepReport& r, double steps_per_seco
            "steps_per_second\n";
   }
   out << std::setprecision(9) << r.step << ',' << r.loss << ',' << r.pose_loss << ',' << r.residual_loss << ','
-      << r.flow_loss << ',' << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ','
-      << r.lr << ',' << r.runs << ',' << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
+      << r.flow_loss << ',' << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ',' << r.lr
+      << ',' << r.runs << ',' << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
 }
 
 void append_validation_csv(const fs::path& path, int64_t step, const ValidationReport& r) {
@@ -174,7 +174,8 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   summary.start_step = trainer.step();
   const int64_t total = options.trainer.schedule.total_steps;
 
-  auto dataset = std::make_shared<const data::TartanAirDataset>(options.data_root, data::Split::kTrain, options.dataset);
+  auto dataset =
+      std::make_shared<const data::TartanAirDataset>(options.data_root, data::Split::kTrain, options.dataset);
   data::ClipLoader loader(dataset, options.clip, loader_options);
   std::unique_ptr<Validator> validator;
   if (writer && options.validate_every > 0) {
@@ -229,8 +230,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
     ++window_steps;
     skipped_in_row = report.skipped ? skipped_in_row + 1 : 0;
     if (writer && (report.step % options.log_every == 0 || report.step == total || report.skipped)) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - window_start).count();
       TrainingProgress progress;
       progress.report = report;
       progress.total_steps = total;
@@ -244,9 +244,9 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
     // The weights are those of the last finite step (skipped steps change nothing), so stopping loses no work.
     FSLAM_CHECK(skipped_in_row < options.max_skipped_in_row, "train: ", skipped_in_row,
                 " steps in a row were skipped at step ", report.step, " (non-finite loss or gradient; ",
-                trainer.skipped_steps(), " skipped in all); stopping as train.max_skipped_in_row = ",
-                options.max_skipped_in_row, ". Lower train.lr or check the data; the last checkpoint is '",
-                summary.last_checkpoint.string(), "'");
+                trainer.skipped_steps(),
+                " skipped in all); stopping as train.max_skipped_in_row = ", options.max_skipped_in_row,
+                ". Lower train.lr or check the data; the last checkpoint is '", summary.last_checkpoint.string(), "'");
     if (options.validate_every > 0 && report.step % options.validate_every == 0) validate();
     if (report.step % options.checkpoint_every == 0) save();
   }

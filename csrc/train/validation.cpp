@@ -14,7 +14,8 @@ namespace fslam::train {
 
 Validator::Validator(std::shared_ptr<const data::TartanAirDataset> dataset, data::ClipOptions clip, int64_t clips,
                      uint64_t seed) {
-  FSLAM_CHECK(dataset != nullptr && !dataset->sequences().empty(), "validation: the dataset has no validation "
+  FSLAM_CHECK(dataset != nullptr && !dataset->sequences().empty(),
+              "validation: the dataset has no validation "
               "sequence (list them in data.validation or <root>/validation.txt)");
   FSLAM_CHECK(clips >= 1, "train.validation_clips must be >= 1, got ", clips);
   clip.augment = false;
@@ -45,8 +46,8 @@ ValidationReport Validator::evaluate(net::HybridFlowNet& model, int64_t iteratio
     run_graph_iterations(model, batch, state, iterations,
                          [&](int64_t, const net::GraphState&, const net::StepOutput& out) { upmask = out.upmask; });
     const PoseLoss pose = geodesic_pose_loss(batch.poses, state.poses, batch.ii, batch.jj);
-    const FlowLoss flow = flow_loss(batch.poses, batch.disps, state.poses,
-                                    net::upsample_disparity(state.disps, upmask), batch.intrinsics);
+    const FlowLoss flow = flow_loss(batch.poses, batch.disps, state.poses, net::upsample_disparity(state.disps, upmask),
+                                    batch.intrinsics);
     report.rotation_error_deg += pose.rotation_error_deg;
     report.translation_error += pose.translation_error;
     report.flow_epe += flow.epe;

@@ -22,7 +22,9 @@ namespace fslam::train {
 namespace {
 
 std::atomic<int> g_forward_signal{0};
-extern "C" void remember_signal(int signal) { g_forward_signal = signal; }
+extern "C" void remember_signal(int signal) {
+  g_forward_signal = signal;
+}
 
 int64_t free_local_port(const std::string& address) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
@@ -136,8 +138,8 @@ void run_local_workers(const std::vector<std::string>& command, const WorkerLaun
         --running;
         const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
         if (!ok && failure.empty() && !interrupted) {
-          failure = "worker rank " + std::to_string(r) + " of " + std::to_string(options.workers) + " " +
-                    describe(status);
+          failure =
+              "worker rank " + std::to_string(r) + " of " + std::to_string(options.workers) + " " + describe(status);
           signal_survivors(SIGTERM);
           stop_deadline = std::chrono::steady_clock::now() + options.grace;
         }

@@ -1,5 +1,5 @@
-// evaluate_pair REFERENCE ESTIMATE [none|se3|sim3|scale]: the ATE of an estimated trajectory against a reference, through the
-// fslam::eval library (files in any format `fslam evaluate-traj` reads; pairs by time stamp as evo).
+// evaluate_pair REFERENCE ESTIMATE [none|se3|sim3|scale]: the ATE of an estimated trajectory against a reference,
+// through the fslam::eval library (files in any format `fslam evaluate-traj` reads; pairs by time stamp as evo).
 #include <exception>
 #include <iostream>
 #include <string>

@@ -4,6 +4,7 @@
 
 (docs/python.md; the test suite runs it.)
 """
+
 import sys
 
 import fslam

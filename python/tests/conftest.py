@@ -4,6 +4,7 @@ Run by CTest (python.pytest, which sets PYTHONPATH, FSLAM_BINARY and FSLAM_SOURC
 repository root: `~/.cache/fslam/venv/bin/python -m pytest python/tests` (defaults: build/csrc/cli/fslam and the
 module imported from the venv, scripts/build.sh's fslam.pth).
 """
+
 import os
 import pathlib
 import subprocess
@@ -12,8 +13,11 @@ import pytest
 
 SOURCE_DIR = pathlib.Path(os.environ.get("FSLAM_SOURCE_DIR", pathlib.Path(__file__).resolve().parents[2]))
 FSLAM_BINARY = pathlib.Path(os.environ.get("FSLAM_BINARY", SOURCE_DIR / "build" / "csrc" / "cli" / "fslam"))
-SHARED_DATA = pathlib.Path(os.environ["FSLAM_SHARED_DIR"]) / "data" if "FSLAM_SHARED_DIR" in os.environ \
+SHARED_DATA = (
+    pathlib.Path(os.environ["FSLAM_SHARED_DIR"]) / "data"
+    if "FSLAM_SHARED_DIR" in os.environ
     else SOURCE_DIR.parent / "shared" / "data"
+)
 TRAJECTORIES = SHARED_DATA / "trajectories"
 
 # The small run every SLAM test shares: `fslam synth` at 128x96 with the demo config's thresholds scaled as
@@ -60,10 +64,22 @@ def checkpoint(tmp_path_factory, fslam_cli, synth_sequence):
     """A training checkpoint of three steps (prior: none; the one-cycle warm-up needs more than one) and its export."""
     root = tmp_path_factory.mktemp("train")
     data_root = synth_sequence.parents[1]
-    fslam_cli("train", f"train.data_root={data_root}", f"train.output={root / 'run'}", "train.steps=3",
-              "train.pct_start=0.5", "train.iterations=1", "train.checkpoint_every=3", "data.frames=3",
-              "data.height=64", "data.width=64", "data.min_flow=0.5", "data.max_flow=40", "data.workers=1",
-              "runtime.threads=1")
+    fslam_cli(
+        "train",
+        f"train.data_root={data_root}",
+        f"train.output={root / 'run'}",
+        "train.steps=3",
+        "train.pct_start=0.5",
+        "train.iterations=1",
+        "train.checkpoint_every=3",
+        "data.frames=3",
+        "data.height=64",
+        "data.width=64",
+        "data.min_flow=0.5",
+        "data.max_flow=40",
+        "data.workers=1",
+        "runtime.threads=1",
+    )
     checkpoint = next((root / "run" / "checkpoints").glob("step_*.pt"))
     fslam_cli("export", "--weights", checkpoint, "--output", root / "model.fslam")
     return checkpoint, root / "model.fslam"

@@ -1,4 +1,5 @@
 """Errors of the library reach Python as fslam.Error (a RuntimeError) carrying its message."""
+
 import numpy as np
 import pytest
 import torch

@@ -1,4 +1,5 @@
 """The module itself: its version is the program's, and it runs on the torch it was built against."""
+
 import torch
 
 import fslam

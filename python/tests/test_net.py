@@ -1,5 +1,6 @@
 """fslam.PriorBranch and fslam.HybridFlowNet forward passes against the CLI on the same weights and input, and the
 network flow source of fslam.Slam against `fslam slam --flow-source network`."""
+
 import numpy as np
 import pytest
 import torch
@@ -10,9 +11,15 @@ from test_slam import assert_same_outputs, run_module
 
 PRIOR_FORMAT = "fslam.prior.foundationstereo-vits.v1"
 # The network on the CPU is slow at DROID-SLAM's iteration counts: 12 frames and fewer updates (3.5 s a run).
-NETWORK_OVERRIDES = SLAM_OVERRIDES + ["input.max_frames=12", "slam.warmup=4", "frontend.init_iterations=2",
-                                      "frontend.iterations=1", "frontend.extra_iterations=1", "backend.passes=[2]",
-                                      "filler.iterations=2"]
+NETWORK_OVERRIDES = SLAM_OVERRIDES + [
+    "input.max_frames=12",
+    "slam.warmup=4",
+    "frontend.init_iterations=2",
+    "frontend.iterations=1",
+    "frontend.extra_iterations=1",
+    "backend.passes=[2]",
+    "filler.iterations=2",
+]
 
 
 @pytest.fixture(scope="module")
@@ -39,8 +46,10 @@ def test_prior_branch_equals_prior_features(tmp_path, fslam_cli, prior_weights):
     half = torch.nn.functional.avg_pool2d(image[None].float(), 2)[0]
     np.save(tmp_path / "half.npy", half.permute(1, 2, 0).numpy())
     fslam_cli("prior-features", "--weights", prior_weights, "--image", tmp_path / "half.npy", "--output", tmp_path)
-    cli = {name: torch.from_numpy(np.load(tmp_path / f"{name}.npy"))[None]
-           for name in ("feature_x4", "cnet_hidden04", "cnet_context04")}
+    cli = {
+        name: torch.from_numpy(np.load(tmp_path / f"{name}.npy"))[None]
+        for name in ("feature_x4", "cnet_hidden04", "cnet_context04")
+    }
     # Same library code and weights; float32 pooling in torch vs in the branch: rounding only.
     torch.testing.assert_close(outputs["features"], cli["feature_x4"], rtol=1e-4, atol=1e-5)
     torch.testing.assert_close(outputs["hidden"], torch.tanh(cli["cnet_hidden04"]), rtol=1e-4, atol=1e-5)
@@ -68,8 +77,22 @@ def test_hybrid_flow_net_encode(checkpoint):
 
 def test_network_slam_equals_cli(tmp_path, fslam_cli, checkpoint, synth_sequence):
     _, exported = checkpoint  # barely trained: the run is meaningless, but the same in both
-    fslam_cli("slam", "--config", SLAM_CONFIG, "--dataset", "tartanair", "--input", synth_sequence, "--flow-source",
-              "network", "--weights", exported, "--output", tmp_path / "cli", *NETWORK_OVERRIDES)
+    fslam_cli(
+        "slam",
+        "--config",
+        SLAM_CONFIG,
+        "--dataset",
+        "tartanair",
+        "--input",
+        synth_sequence,
+        "--flow-source",
+        "network",
+        "--weights",
+        exported,
+        "--output",
+        tmp_path / "cli",
+        *NETWORK_OVERRIDES,
+    )
     slam, _ = run_module(synth_sequence, flow_source="network", weights=exported, overrides=NETWORK_OVERRIDES)
     slam.save(tmp_path / "module")
     assert_same_outputs(tmp_path / "cli", tmp_path / "module")

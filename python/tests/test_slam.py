@@ -1,5 +1,6 @@
 """fslam.Slam and fslam.read_sequence against `fslam slam` on the same generated sequence and config: the oracle's
 outputs are bit-identical (the same library code on the same frames with the same thread count, docs/python.md)."""
+
 import filecmp
 
 import numpy as np
@@ -13,8 +14,9 @@ OUTPUT_FILES = ["trajectory.txt", "keyframes.txt", "cloud.ply", "keyframes/camer
 
 
 def run_module(sequence_dir, flow_source="oracle", weights=None, numpy_images=False, overrides=SLAM_OVERRIDES):
-    frames = fslam.read_sequence(sequence_dir, config=SLAM_CONFIG, overrides=overrides,
-                                 load_depth=flow_source == "oracle")
+    frames = fslam.read_sequence(
+        sequence_dir, config=SLAM_CONFIG, overrides=overrides, load_depth=flow_source == "oracle"
+    )
     slam = fslam.Slam(config=SLAM_CONFIG, weights=weights, flow_source=flow_source, overrides=overrides)
     for frame in frames:
         if numpy_images:
@@ -41,8 +43,20 @@ def assert_same_outputs(cli_dir, module_dir, keyframe_images=True):
 @pytest.fixture(scope="module")
 def oracle_runs(tmp_path_factory, fslam_cli, synth_sequence):
     root = tmp_path_factory.mktemp("oracle")
-    fslam_cli("slam", "--config", SLAM_CONFIG, "--dataset", "tartanair", "--input", synth_sequence, "--flow-source",
-              "oracle", "--output", root / "cli", *SLAM_OVERRIDES)
+    fslam_cli(
+        "slam",
+        "--config",
+        SLAM_CONFIG,
+        "--dataset",
+        "tartanair",
+        "--input",
+        synth_sequence,
+        "--flow-source",
+        "oracle",
+        "--output",
+        root / "cli",
+        *SLAM_OVERRIDES,
+    )
     slam, result = run_module(synth_sequence)
     written = slam.save(root / "module")
     return root, slam, result, written
@@ -114,8 +128,20 @@ def test_sequence_frames(synth_sequence):
 @pytest.mark.parametrize("extra", [["filler.mode=online"], ["slam.track_stride=2"]])
 def test_filler_modes_and_stride_equal_cli(tmp_path, fslam_cli, synth_sequence, extra):
     overrides = SLAM_OVERRIDES + extra
-    fslam_cli("slam", "--config", SLAM_CONFIG, "--dataset", "tartanair", "--input", synth_sequence, "--flow-source",
-              "oracle", "--output", tmp_path / "cli", *overrides)
+    fslam_cli(
+        "slam",
+        "--config",
+        SLAM_CONFIG,
+        "--dataset",
+        "tartanair",
+        "--input",
+        synth_sequence,
+        "--flow-source",
+        "oracle",
+        "--output",
+        tmp_path / "cli",
+        *overrides,
+    )
     slam, result = run_module(synth_sequence, overrides=overrides)
     slam.save(tmp_path / "module")
     # filler.mode online keeps no frame, so the module writes the keyframes' grid colours, not their images.

@@ -1,5 +1,6 @@
 """fslam.read_trajectory / write_trajectory / evaluate_traj against evo's Python API, the CLI and the reference
 numbers of the shared trajectory pairs (../shared/data/README.md)."""
+
 import copy
 import json
 
@@ -29,8 +30,13 @@ def evo_ape(ref_path, est_path, reader, align, correct_scale):
         ref = file_interface.read_tum_trajectory_file(str(ref_path))
         est = file_interface.read_tum_trajectory_file(str(est_path))
         ref, est = sync.associate_trajectories(ref, est, max_diff=0.01)
-    result = ape(copy.deepcopy(ref), copy.deepcopy(est), metrics.PoseRelation.translation_part, align=align,
-                 correct_scale=correct_scale)
+    result = ape(
+        copy.deepcopy(ref),
+        copy.deepcopy(est),
+        metrics.PoseRelation.translation_part,
+        align=align,
+        correct_scale=correct_scale,
+    )
     return result.stats, len(result.np_arrays["error_array"])
 
 
@@ -38,8 +44,9 @@ def evo_ape(ref_path, est_path, reader, align, correct_scale):
 @pytest.mark.parametrize("align", ["se3", "sim3"])
 def test_evaluate_traj_matches_evo(trajectories, ref_name, est_name, reader, align):
     ours = fslam.evaluate_traj(trajectories / ref_name, trajectories / est_name, align=align)
-    stats, pairs = evo_ape(trajectories / ref_name, trajectories / est_name, reader, align=True,
-                           correct_scale=align == "sim3")
+    stats, pairs = evo_ape(
+        trajectories / ref_name, trajectories / est_name, reader, align=True, correct_scale=align == "sim3"
+    )
     assert ours.pairs == pairs
     # evo and we fit the same Umeyama alignment in float64 with different operation orders: agreement to ~1e-12
     # relative is rounding; 1e-9 leaves room for the SVD's conditioning on the longer pairs.
@@ -56,7 +63,7 @@ def test_evaluate_traj_reference_numbers(trajectories):
     assert (sim3.mean, sim3.median, sim3.std) == pytest.approx((0.008219, 0.007909, 0.005254), abs=1e-6)
     assert fslam.evaluate_traj(ref, est, align="se3").rmse == pytest.approx(0.024301632, abs=1e-9)
     assert sim3.errors.shape == (32,) and sim3.rotation.shape == (3, 3) and sim3.translation.shape == (3,)
-    assert np.sqrt(np.mean(sim3.errors ** 2)) == pytest.approx(sim3.rmse, rel=1e-12)
+    assert np.sqrt(np.mean(sim3.errors**2)) == pytest.approx(sim3.rmse, rel=1e-12)
 
 
 @pytest.mark.parametrize("align", ["none", "se3", "sim3", "scale"])
@@ -71,8 +78,22 @@ def test_evaluate_traj_equals_cli(fslam_cli, trajectories, align):
 
 def test_evaluate_traj_options_match_cli(fslam_cli, trajectories):
     ref, est = trajectories / "freiburg1_xyz-groundtruth.txt", trajectories / "freiburg1_xyz-rgbdslam.txt"
-    cli = json.loads(fslam_cli("evaluate-traj", ref, est, "--assoc", "tum", "--max-diff", "0.02", "--offset",
-                               "0.001", "--n-align", "100", "--json"))
+    cli = json.loads(
+        fslam_cli(
+            "evaluate-traj",
+            ref,
+            est,
+            "--assoc",
+            "tum",
+            "--max-diff",
+            "0.02",
+            "--offset",
+            "0.001",
+            "--n-align",
+            "100",
+            "--json",
+        )
+    )
     ours = fslam.evaluate_traj(ref, est, assoc="tum", max_diff=0.02, offset=0.001, n_align=100)
     assert json.loads(ours.json()) == cli
 

@@ -26,8 +26,8 @@ struct SceneOptions {
   int64_t h = 24, w = 32;
   uint64_t seed = 1;
   GraphKind graph = GraphKind::kBand;
-  int64_t band = 2;               // |i − j| ≤ band (both directions)
-  double spacing = 0.12;          // camera translation per frame along x
+  int64_t band = 2;                 // |i − j| ≤ band (both directions)
+  double spacing = 0.12;            // camera translation per frame along x
   double surface_amplitude = 0.15;  // of each of the three sinusoids of the height field
   at::ScalarType dtype = at::kDouble;
 };
@@ -144,8 +144,8 @@ inline at::Tensor observed_pixels(const Scene& s, double margin = 2.0) {
       fslam::geom::project_edges(s.poses, s.disps, s.intrinsics, s.ii, s.jj, false);
   const int64_t h = s.disps.size(2), w = s.disps.size(3);
   const at::Tensor x = proj.coords.select(-1, 0), y = proj.coords.select(-1, 1);
-  const at::Tensor inner = proj.valid & (x >= margin) & (x <= w - 1 - margin) & (y >= margin) &
-                           (y <= h - 1 - margin) & (s.weight.select(-1, 0) > 0);
+  const at::Tensor inner = proj.valid & (x >= margin) & (x <= w - 1 - margin) & (y >= margin) & (y <= h - 1 - margin) &
+                           (s.weight.select(-1, 0) > 0);
   return at::zeros(s.disps.sizes(), s.disps.options()).index_add(1, s.ii, inner.to(s.disps.scalar_type())) > 0;
 }
 
@@ -163,8 +163,8 @@ inline std::pair<at::Tensor, at::Tensor> perturb(const Scene& s, int64_t fixed, 
   const at::Tensor poses = fslam::geom::se3::retr(s.poses, xi);
   const at::Tensor mag = lo + (hi - lo) * at::rand(s.disps.sizes(), s.disps.options());
   const at::Tensor sign = at::where(at::rand(s.disps.sizes(), s.disps.options()) < 0.5, -1.0, 1.0);
-  const at::Tensor factor = at::where(observed_pixels(s), 1.0 + sign.to(s.disps.scalar_type()) * mag,
-                                      at::ones_like(mag));
+  const at::Tensor factor =
+      at::where(observed_pixels(s), 1.0 + sign.to(s.disps.scalar_type()) * mag, at::ones_like(mag));
   return {poses, s.disps * factor};
 }
 

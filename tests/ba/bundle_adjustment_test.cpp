@@ -9,12 +9,12 @@
 #include <string>
 
 #include "ba_scene.h"
+#include "fslam/geom/se3.h"
+#include "fslam/util/check.h"
 #include "residuals.h"
 #include "step_solve.h"
 #include "system_assembly.h"
 #include "system_layout.h"
-#include "fslam/geom/se3.h"
-#include "fslam/util/check.h"
 #include "test_support.h"
 
 namespace fslam::ba {
@@ -80,19 +80,22 @@ void check_convergence(const ConvergenceCase& c) {
 }
 
 class BaConvergence : public ::testing::TestWithParam<ConvergenceCase> {};
-TEST_P(BaConvergence, ReturnsToTheTruth) { check_convergence(GetParam()); }
-INSTANTIATE_TEST_SUITE_P(
-    Graphs, BaConvergence,
-    ::testing::Values(ConvergenceCase{6, GraphKind::kBand, false, Implementation::kTorch, 1},
-                      ConvergenceCase{6, GraphKind::kBand, true, Implementation::kTorch, 2},
-                      ConvergenceCase{10, GraphKind::kRandom, false, Implementation::kTorch, 3},
-                      ConvergenceCase{6, GraphKind::kBand, true, Implementation::kFused, 2},
-                      ConvergenceCase{10, GraphKind::kRandom, false, Implementation::kFused, 6}));
+TEST_P(BaConvergence, ReturnsToTheTruth) {
+  check_convergence(GetParam());
+}
+INSTANTIATE_TEST_SUITE_P(Graphs, BaConvergence,
+                         ::testing::Values(ConvergenceCase{6, GraphKind::kBand, false, Implementation::kTorch, 1},
+                                           ConvergenceCase{6, GraphKind::kBand, true, Implementation::kTorch, 2},
+                                           ConvergenceCase{10, GraphKind::kRandom, false, Implementation::kTorch, 3},
+                                           ConvergenceCase{6, GraphKind::kBand, true, Implementation::kFused, 2},
+                                           ConvergenceCase{10, GraphKind::kRandom, false, Implementation::kFused, 6}));
 
 // Larger graphs with the geometry term (they drifted away from the truth while the geometry rows' dependence on
 // D_j was left out of the gradient).
 class BaConvergenceLargeGeometry : public ::testing::TestWithParam<ConvergenceCase> {};
-TEST_P(BaConvergenceLargeGeometry, ReturnsToTheTruth) { check_convergence(GetParam()); }
+TEST_P(BaConvergenceLargeGeometry, ReturnsToTheTruth) {
+  check_convergence(GetParam());
+}
 INSTANTIATE_TEST_SUITE_P(Graphs, BaConvergenceLargeGeometry,
                          ::testing::Values(ConvergenceCase{8, GraphKind::kRandom, true, Implementation::kFused, 4},
                                            ConvergenceCase{12, GraphKind::kBand, true, Implementation::kFused, 5}));
@@ -343,7 +346,7 @@ TEST(BundleAdjustment, MotionOnlyMovesThePosesAndKeepsEveryDepth) {
     at::Tensor h = at::zeros({6 * p, 6 * p}, at::kDouble), v = at::zeros({6 * p}, at::kDouble);
     for (int64_t e = 0; e < s.ii.size(0); ++e) {
       const int64_t fi = s.ii[e].item<int64_t>() - 1, fj = s.jj[e].item<int64_t>() - 1;
-      const at::Tensor w = lin.weight[0][e].reshape({-1});          // [hw·R]
+      const at::Tensor w = lin.weight[0][e].reshape({-1});  // [hw·R]
       const at::Tensor r = lin.residual[0][e].reshape({-1});
       const at::Tensor ji = lin.jac_pose_i[0][e].reshape({-1, 6}), jj = lin.jac_pose_j[0][e].reshape({-1, 6});
       for (const auto& [a, ja] : {std::pair{fi, ji}, std::pair{fj, jj}}) {
@@ -480,8 +483,8 @@ TEST_P(BaDegenerate, InputsGiveFiniteOutputsOrClearErrors) {
   }
   {  // every point behind the camera (frame 3 turned around).
     at::Tensor poses = poses0.clone();
-    poses[0][3] = geom::se3::mul(geom::se3::exp(at::tensor({0.0, 0.0, 0.0, 0.0, 3.14159, 0.0}, at::kFloat)),
-                                 poses0[0][3]);
+    poses[0][3] =
+        geom::se3::mul(geom::se3::exp(at::tensor({0.0, 0.0, 0.0, 0.0, 3.14159, 0.0}, at::kFloat)), poses0[0][3]);
     expect_finite_and_fixed(bundle_adjust(problem_of(s, poses, disps0), options), poses, 2);
   }
   {  // inverse depth 0 (points at infinity) everywhere.

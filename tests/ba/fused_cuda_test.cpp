@@ -7,13 +7,13 @@
 
 #include "ba_scene.h"
 #include "edge_terms.h"
-#include "fused_pixel.h"
 #include "fslam/ba/bundle_adjustment.h"
+#include "fslam/util/check.h"
+#include "fused_pixel.h"
 #include "residuals.h"
 #include "step_solve.h"
 #include "system_assembly.h"
 #include "system_layout.h"
-#include "fslam/util/check.h"
 #include "test_support.h"
 
 namespace fslam::ba {
@@ -125,11 +125,10 @@ TEST(BaFusedCuda, LinearizationMatchesTheCpuKernel) {
       BaOptions options;
       options.use_geometry = geometry;
       at::NoGradGuard no_grad;
-      const Linearization cpu =
-          linearize_fused(poses0, disps0, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
+      const Linearization cpu = linearize_fused(poses0, disps0, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
       const Linearization gpu =
-          linearize_fused(poses0.to(kCuda), disps0.to(kCuda), s.intrinsics.to(kCuda), s.ii.to(kCuda),
-                          s.jj.to(kCuda), s.target.to(kCuda), s.weight.to(kCuda), options);
+          linearize_fused(poses0.to(kCuda), disps0.to(kCuda), s.intrinsics.to(kCuda), s.ii.to(kCuda), s.jj.to(kCuda),
+                          s.target.to(kCuda), s.weight.to(kCuda), options);
       ASSERT_TRUE(gpu.residual.is_cuda());
       const double tolerance = dtype == at::kDouble ? 1e-9 : 1e-5;
       EXPECT_EQ(mismatch_fraction(cpu.flow_valid, gpu.flow_valid), 0.0);
@@ -167,9 +166,8 @@ TEST(BaFusedCuda, AssemblyMatchesTheCpuKernel) {
     at::NoGradGuard no_grad;
     const Linearization cpu = linearize_fused(poses0, disps0, s.intrinsics, s.ii, s.jj, s.target, s.weight, options);
     Linearization gpu = cpu;
-    for (at::Tensor* t : {&gpu.residual, &gpu.weight, &gpu.jac_pose_i, &gpu.jac_pose_j, &gpu.jac_disp,
-                          &gpu.flow_valid, &gpu.geometry_active, &gpu.jac_sample, &gpu.corner_index,
-                          &gpu.corner_weight}) {
+    for (at::Tensor* t : {&gpu.residual, &gpu.weight, &gpu.jac_pose_i, &gpu.jac_pose_j, &gpu.jac_disp, &gpu.flow_valid,
+                          &gpu.geometry_active, &gpu.jac_sample, &gpu.corner_index, &gpu.corner_weight}) {
       if (t->defined()) *t = t->to(kCuda);
     }
     const at::Tensor eta = at::full(disps0.sizes(), 0.01, disps0.options());

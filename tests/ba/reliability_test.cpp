@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "ba_scene.h"
-#include "residuals.h"
 #include "fslam/geom/projective.h"
 #include "fslam/util/check.h"
+#include "residuals.h"
 
 namespace fslam::ba {
 namespace {
@@ -30,8 +30,7 @@ TEST(Reliability, MasksOnAConstructedCase) {
   // Edge mask: 0 in the corrupted box of edge 0, 1 at clean pixels of edges not touching the depth box wherever
   // the point is in front of camera j (the flow rows' validity, also outside the image).
   EXPECT_EQ(m.edge[0][0].narrow(0, 8, 6).narrow(1, 10, 8).max().item<double>(), 0.0);
-  const at::Tensor valid0 =
-      geom::project_edges(s.poses, s.disps, s.intrinsics, s.ii, s.jj, false).in_front[0][0];
+  const at::Tensor valid0 = geom::project_edges(s.poses, s.disps, s.intrinsics, s.ii, s.jj, false).in_front[0][0];
   const at::Tensor clean0 = m.edge[0][0].narrow(0, 16, 8);
   EXPECT_TRUE(at::equal(clean0, valid0.narrow(0, 16, 8).to(clean0.scalar_type())));
   // Node mask of frame 2: 0 in the depth box, 1 on clean pixels that have a valid edge.

@@ -164,7 +164,8 @@ TEST(BaResiduals, GeometryResidualSmallOnConsistentScene) {
 }
 
 TEST(BaResiduals, BilinearSampleMatchesHandComputation) {
-  const at::Tensor image = at::arange(12, at::kDouble).view({1, 1, 3, 4}) * at::arange(12, at::kDouble).view({1, 1, 3, 4});
+  const at::Tensor image =
+      at::arange(12, at::kDouble).view({1, 1, 3, 4}) * at::arange(12, at::kDouble).view({1, 1, 3, 4});
   const at::Tensor coords = at::tensor({1.25, 0.5, 3.0, 2.0, -0.5, 0.0, 2.75, 1.5}, at::kDouble).view({1, 1, 1, 4, 2});
   const at::Tensor sampled = bilinear_sample(image, coords);
   auto v = [&](int y, int x) { return image[0][0][y][x].item<double>(); };
@@ -199,8 +200,11 @@ TEST(BaResiduals, LinearizationZeroesInvalidAndNonFiniteRows) {
   ASSERT_GT(active.sum().item<int64_t>(), 0);
   const at::Tensor omega = at::where(at::isfinite(weight), weight, at::zeros({}, at::kDouble));
   const at::Tensor expected_geo = (1e-3 * (1.0 - omega.mean(-1))).reshape({1, 5, 48});
-  EXPECT_LT((lin.weight.select(-1, 2) - at::where(active, expected_geo, at::zeros({}, at::kDouble))).abs().max()
-                .item<double>(), 1e-15);
+  EXPECT_LT((lin.weight.select(-1, 2) - at::where(active, expected_geo, at::zeros({}, at::kDouble)))
+                .abs()
+                .max()
+                .item<double>(),
+            1e-15);
   EXPECT_EQ(lin.weight[0][1][1 * 8 + 1][1].item<double>(), 0.0);
   // Gate: active rows have ‖r_geo‖ < τ.
   const at::Tensor geo_norm = lin.residual.narrow(-1, 2, 2).norm(2, -1);

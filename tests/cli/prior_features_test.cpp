@@ -4,14 +4,13 @@
 // bad inputs fail with messages that name the problem.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 #include <torch/csrc/jit/serialization/pickle.h>
-
-#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <tuple>
 
@@ -60,7 +59,9 @@ void write_rule_weights(const fs::path& path) {
 }
 
 // [1, 3, H, W] → H×W×3.
-at::Tensor to_hwc(const at::Tensor& image) { return image.squeeze(0).permute({1, 2, 0}).contiguous(); }
+at::Tensor to_hwc(const at::Tensor& image) {
+  return image.squeeze(0).permute({1, 2, 0}).contiguous();
+}
 
 // A smooth RGB image in 0..255 rounded to integers, H×W×3 float32.
 at::Tensor integer_image(int64_t H, int64_t W) {
@@ -123,8 +124,8 @@ TEST_F(PriorFeaturesCommand, OutputsMatchTheReferenceAt192x256InFloat32AndFloat6
       std::cout << (double_precision ? "float64 " : "float32 ") << file << " " << error << "\n";
       EXPECT_LT(error, tolerance) << file << (double_precision ? " (--double)" : "");
     }
-    for (const std::string png : {"feature_x4_pca.png", "vit_feat_pca.png", "cnet_hidden04_pca.png",
-                                  "cnet_context04_pca.png"}) {
+    for (const std::string png :
+         {"feature_x4_pca.png", "vit_feat_pca.png", "cnet_hidden04_pca.png", "cnet_context04_pca.png"}) {
       const cv::Mat image = cv::imread((out / png).string(), cv::IMREAD_UNCHANGED);
       ASSERT_FALSE(image.empty()) << png;
       EXPECT_EQ(image.rows, 48) << png;
@@ -148,8 +149,8 @@ TEST_F(PriorFeaturesCommand, OtherSizesWorkAndPngEqualsNpyInput) {
   const RunResult from_png = run(png, dir() / "small_png");
   ASSERT_EQ(from_png.status, 0) << from_png.output;
   const std::vector<std::pair<std::string, std::vector<int64_t>>> shapes = {
-      {"feature_x4", {128, 24, 40}},    {"feature_x8", {192, 12, 20}},   {"feature_x16", {320, 6, 10}},
-      {"feature_x32", {304, 3, 5}},     {"vit_feat", {32, 24, 40}},      {"cnet_hidden04", {128, 24, 40}},
+      {"feature_x4", {128, 24, 40}},     {"feature_x8", {192, 12, 20}},  {"feature_x16", {320, 6, 10}},
+      {"feature_x32", {304, 3, 5}},      {"vit_feat", {32, 24, 40}},     {"cnet_hidden04", {128, 24, 40}},
       {"cnet_context08", {128, 12, 20}}, {"cnet_hidden16", {128, 6, 10}}};
   for (const auto& [file, shape] : shapes) {
     const at::Tensor a = io::read_npy(dir() / "small_npy" / (file + ".npy"));

@@ -1,11 +1,10 @@
 // AltCorrBlock (memory-efficient: no stored volume) against the composite, values and gradients.
-#include "fslam/corr/alt_corr_block.h"
-
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 #include <torch/csrc/autograd/autograd.h>
 
 #include "corr_test_utils.h"
+#include "fslam/corr/alt_corr_block.h"
 #include "fslam/corr/corr_block.h"
 #include "fslam/corr/corr_reference.h"
 #include "fslam/util/check.h"
@@ -39,12 +38,12 @@ void compare_alt(const Case& k, at::ScalarType type, double tol_value, double to
     ASSERT_FALSE(coords.is_contiguous());
   }
   const at::Tensor grad_out = random_normal({k.B, E, k.options.channels(), k.h, k.w}, type, seed + 2);
-  const Result ours = run(
-      [&](const at::Tensor& f, const at::Tensor& c) { return AltCorrBlock(f, k.options)(c, ii, jj); }, fmaps, coords,
-      grad_out);
-  const Result ref = run(
-      [&](const at::Tensor& f, const at::Tensor& c) { return reference_correlation(f, ii, jj, c, k.options); }, fmaps,
-      coords, grad_out);
+  const Result ours =
+      run([&](const at::Tensor& f, const at::Tensor& c) { return AltCorrBlock(f, k.options)(c, ii, jj); }, fmaps,
+          coords, grad_out);
+  const Result ref =
+      run([&](const at::Tensor& f, const at::Tensor& c) { return reference_correlation(f, ii, jj, c, k.options); },
+          fmaps, coords, grad_out);
   ASSERT_EQ(ours.out.sizes(), ref.out.sizes());
   EXPECT_LT(relative_error(ours.out, ref.out), tol_value);
   EXPECT_LT(relative_error(ours.fmaps, ref.fmaps), tol_grad);
@@ -55,7 +54,9 @@ void compare_alt(const Case& k, at::ScalarType type, double tol_value, double to
 // Several edges share first and second frames, so both gradient gathers sum over edges.
 const Case kShared{2, 3, 10, 16, 24, {0, 0, 1, 2, 1}, {1, 2, 0, 0, 2}, CorrOptions{}};
 
-TEST(AltCorrBlock, MatchesCompositeFloat64) { compare_alt(kShared, at::kDouble, 1e-12, 1e-10, 30); }
+TEST(AltCorrBlock, MatchesCompositeFloat64) {
+  compare_alt(kShared, at::kDouble, 1e-12, 1e-10, 30);
+}
 
 TEST(AltCorrBlock, MatchesCompositeFloat32) {
   compare_alt({1, 3, 16, 16, 16, {0, 1, 2, 0}, {1, 2, 0, 2}, CorrOptions{}}, at::kFloat, 1e-5, 1e-4, 31);
@@ -76,7 +77,9 @@ TEST(AltCorrBlock, RadiusZeroAndOneLevel) {
   compare_alt({1, 2, 4, 6, 7, {0, 1}, {1, 0}, options}, at::kDouble, 1e-12, 1e-10, 33);
 }
 
-TEST(AltCorrBlock, NonContiguousInputs) { compare_alt(kShared, at::kDouble, 1e-12, 1e-10, 34, true); }
+TEST(AltCorrBlock, NonContiguousInputs) {
+  compare_alt(kShared, at::kDouble, 1e-12, 1e-10, 34, true);
+}
 
 TEST(AltCorrBlock, AgreesWithStoredVolumeKernel) {
   const at::Tensor ii = at::tensor(kShared.ii, at::kLong), jj = at::tensor(kShared.jj, at::kLong);

@@ -19,8 +19,8 @@ using testing::Result;
 using testing::run;
 
 void compare_block(int64_t B, int64_t N, int64_t C, int64_t h, int64_t w, const std::vector<int64_t>& ii_v,
-                   const std::vector<int64_t>& jj_v, const CorrOptions& options, at::ScalarType type,
-                   double tol_value, double tol_grad, uint64_t seed) {
+                   const std::vector<int64_t>& jj_v, const CorrOptions& options, at::ScalarType type, double tol_value,
+                   double tol_grad, uint64_t seed) {
   const at::Tensor ii = at::tensor(ii_v, at::kLong), jj = at::tensor(jj_v, at::kLong);
   const int64_t E = ii.size(0);
   const at::Tensor fmaps = random_normal({B, N, C, h, w}, type, seed);
@@ -28,9 +28,9 @@ void compare_block(int64_t B, int64_t N, int64_t C, int64_t h, int64_t w, const 
   const at::Tensor grad_out = random_normal({B, E, options.channels(), h, w}, type, seed + 2);
   const Result ours = run([&](const at::Tensor& f, const at::Tensor& c) { return CorrBlock(f, ii, jj, options)(c); },
                           fmaps, coords, grad_out);
-  const Result ref = run(
-      [&](const at::Tensor& f, const at::Tensor& c) { return reference_correlation(f, ii, jj, c, options); }, fmaps,
-      coords, grad_out);
+  const Result ref =
+      run([&](const at::Tensor& f, const at::Tensor& c) { return reference_correlation(f, ii, jj, c, options); }, fmaps,
+          coords, grad_out);
   ASSERT_EQ(ours.out.sizes(), (at::IntArrayRef{B, E, options.channels(), h, w}));
   EXPECT_LT(relative_error(ours.out, ref.out), tol_value);
   EXPECT_LT(relative_error(ours.fmaps, ref.fmaps), tol_grad);
@@ -82,8 +82,8 @@ TEST(CorrBlock, GradientsMatchFiniteDifferences) {
   const at::Tensor v = random_normal({1, 2, options.channels(), 4, 4}, at::kDouble, 26);
   const auto f_of_maps = [&](const at::Tensor& f) { return CorrBlock(f, ii, jj, options)(coords); };
   const auto f_of_coords = [&](const at::Tensor& c) { return CorrBlock(fmaps, ii, jj, options)(c); };
-  const Result ours = run([&](const at::Tensor& f, const at::Tensor& c) { return CorrBlock(f, ii, jj, options)(c); },
-                          fmaps, coords, v);
+  const Result ours =
+      run([&](const at::Tensor& f, const at::Tensor& c) { return CorrBlock(f, ii, jj, options)(c); }, fmaps, coords, v);
   const at::Tensor jt_v_maps = fslam::testing::numeric_jacobian(f_of_maps, fmaps).t().matmul(v.reshape(-1));
   const at::Tensor jt_v_coords = fslam::testing::numeric_jacobian(f_of_coords, coords).t().matmul(v.reshape(-1));
   EXPECT_LT(relative_error(ours.fmaps.reshape(-1), jt_v_maps), 1e-6);
@@ -97,8 +97,8 @@ TEST(CorrBlock, NonContiguousMaps) {
   const at::Tensor fmaps = wide.slice(2, 0, 2 * C, 2);
   ASSERT_FALSE(fmaps.is_contiguous());
   const at::Tensor ii = at::tensor({0, 1}, at::kLong), jj = at::tensor({1, 0}, at::kLong);
-  const at::Tensor coords = random_coords({B, 2}, h, w, 3.0, at::kDouble, 28).transpose(2, 3).contiguous()
-                                .transpose(2, 3);
+  const at::Tensor coords =
+      random_coords({B, 2}, h, w, 3.0, at::kDouble, 28).transpose(2, 3).contiguous().transpose(2, 3);
   ASSERT_FALSE(coords.is_contiguous());
   const at::Tensor ours = CorrBlock(fmaps, ii, jj)(coords);
   const at::Tensor ref = reference_correlation(fmaps.contiguous(), ii, jj, coords.contiguous(), CorrOptions{});

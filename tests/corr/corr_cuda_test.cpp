@@ -33,7 +33,9 @@ Grads run(F&& f, const at::Tensor& a, const at::Tensor& b, const at::Tensor& gra
 // Tolerances relative to the largest magnitude: float32 differs from the CPU only in summation order;
 // float16/bfloat16 inputs are rounded (the CPU reference gets the same rounded inputs) and outputs stored in the
 // reduced type.
-double tolerance(at::ScalarType type) { return type == at::kFloat ? 1e-5 : (type == at::kHalf ? 4e-3 : 3e-2); }
+double tolerance(at::ScalarType type) {
+  return type == at::kFloat ? 1e-5 : (type == at::kHalf ? 4e-3 : 3e-2);
+}
 
 TEST(CorrCuda, LookupMatchesCpu) {
   FSLAM_REQUIRE_CUDA();

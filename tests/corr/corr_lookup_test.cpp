@@ -16,9 +16,9 @@
 namespace fslam::corr {
 namespace {
 
+using fslam::testing::relative_error;
 using testing::random_coords;
 using testing::random_normal;
-using fslam::testing::relative_error;
 
 struct Grads {
   at::Tensor out, volume, coords;
@@ -35,8 +35,8 @@ Grads run(F&& lookup, const at::Tensor& volume, const at::Tensor& coords, const 
 void compare(const at::Tensor& volume, const at::Tensor& coords, int64_t radius, double tol_value, double tol_grad) {
   const int64_t M = volume.size(0), h = volume.size(1), w = volume.size(2), D = 2 * radius + 1;
   const at::Tensor grad_out = random_normal({M, D * D, h, w}, volume.scalar_type(), 99);
-  const Grads ours = run([&](const at::Tensor& v, const at::Tensor& c) { return corr_lookup(v, c, radius); },
-                         volume, coords, grad_out);
+  const Grads ours = run([&](const at::Tensor& v, const at::Tensor& c) { return corr_lookup(v, c, radius); }, volume,
+                         coords, grad_out);
   const Grads ref = run([&](const at::Tensor& v, const at::Tensor& c) { return reference_lookup(v, c, radius); },
                         volume, coords, grad_out);
   ASSERT_EQ(ours.out.sizes(), ref.out.sizes());
@@ -66,8 +66,8 @@ TEST(CorrLookup, CoordinatesOnTheBorderAndFarOutside) {
   const at::Tensor volume = random_normal({M, h, w, h2, w2}, at::kDouble, 5);
   // Exact border positions, positions whose window straddles the border, and positions far away.
   const std::vector<std::pair<double, double>> points = {
-      {0, 0},      {w2 - 1, h2 - 1}, {0, h2 - 1},   {w2 - 1, 0},    {-r - 1, 2},  {w2 + r, 3},    {2, -r - 1},
-      {3, h2 + r}, {-0.5, -0.5},     {w2 - 0.5, 2}, {-1e6, 3},      {3, 1e9},     {-2.25, 7.75},  {6.5, -2.5},
+      {0, 0},      {w2 - 1, h2 - 1}, {0, h2 - 1},   {w2 - 1, 0},    {-r - 1, 2}, {w2 + r, 3},    {2, -r - 1},
+      {3, h2 + r}, {-0.5, -0.5},     {w2 - 0.5, 2}, {-1e6, 3},      {3, 1e9},    {-2.25, 7.75},  {6.5, -2.5},
       {1.5, 2.5},  {-r - 1.5, 1},    {0.25, 0.75},  {w2 + 0.1, -1}, {1e7, -1e7}, {-0.999, 5.999}};
   at::Tensor coords = at::zeros({M, h, w, 2}, at::kDouble);
   for (int64_t k = 0; k < h * w; ++k) {
@@ -76,8 +76,8 @@ TEST(CorrLookup, CoordinatesOnTheBorderAndFarOutside) {
     coords.view({-1, 2})[k][1] = y;
   }
   const at::Tensor grad_out = random_normal({M, (2 * r + 1) * (2 * r + 1), h, w}, at::kDouble, 6);
-  const Grads ours = run([&](const at::Tensor& v, const at::Tensor& c) { return corr_lookup(v, c, r); }, volume,
-                         coords, grad_out);
+  const Grads ours =
+      run([&](const at::Tensor& v, const at::Tensor& c) { return corr_lookup(v, c, r); }, volume, coords, grad_out);
   const Grads ref = run([&](const at::Tensor& v, const at::Tensor& c) { return reference_lookup(v, c, r); }, volume,
                         coords, grad_out);
   EXPECT_LT(relative_error(ours.out, ref.out), 1e-10);
@@ -110,8 +110,8 @@ TEST(CorrLookup, ChannelOrderIsXOffsetMajor) {
 TEST(CorrLookup, NonContiguousInputs) {
   const int64_t M = 2, h = 4, w = 6, h2 = 5, w2 = 7;
   const at::Tensor volume = random_normal({M, h2, w2, h, w}, at::kDouble, 8).permute({0, 3, 4, 1, 2});
-  const at::Tensor coords = random_coords({M}, h, w, 3.0, at::kDouble, 9).permute({0, 3, 1, 2}).contiguous()
-                                .permute({0, 2, 3, 1});
+  const at::Tensor coords =
+      random_coords({M}, h, w, 3.0, at::kDouble, 9).permute({0, 3, 1, 2}).contiguous().permute({0, 2, 3, 1});
   ASSERT_FALSE(volume.is_contiguous());
   ASSERT_FALSE(coords.is_contiguous());
   compare(volume, coords, 2, 1e-12, 1e-11);
@@ -133,8 +133,9 @@ TEST(CorrLookup, BackwardIsDeterministicAcrossThreadCounts) {
   const at::Tensor volume = random_normal({2, 8, 8, 8, 8}, at::kFloat, 11);
   const at::Tensor coords = random_coords({2}, 8, 8, 3.0, at::kFloat, 12);
   const at::Tensor grad_out = random_normal({2, 49, 8, 8}, at::kFloat, 13);
-  auto once = [&] { return run([](const at::Tensor& v, const at::Tensor& c) { return corr_lookup(v, c, 3); },
-                               volume, coords, grad_out); };
+  auto once = [&] {
+    return run([](const at::Tensor& v, const at::Tensor& c) { return corr_lookup(v, c, 3); }, volume, coords, grad_out);
+  };
   const int threads = at::get_num_threads();
   at::set_num_threads(1);
   const Grads a = once();

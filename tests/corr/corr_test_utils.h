@@ -7,7 +7,9 @@
 
 namespace fslam::corr::testing {
 
-inline at::Generator generator(uint64_t seed) { return at::detail::createCPUGenerator(seed); }
+inline at::Generator generator(uint64_t seed) {
+  return at::detail::createCPUGenerator(seed);
+}
 
 // Pixel grid of h×w plus a random displacement of `spread` px: [lead..., h, w, 2], many samples outside the
 // image. Coordinates within 1e-3 of an integer are moved off it, so that the one-sided derivative of the bilinear

@@ -20,7 +20,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path sequences_dir() { return testing::shared_data_dir() / "sequences"; }
+fs::path sequences_dir() {
+  return testing::shared_data_dir() / "sequences";
+}
 
 // Expects `f` to throw fslam::Error whose message contains every fragment.
 template <typename F>
@@ -75,8 +77,8 @@ TEST(EurocReader, MicroSequenceHas95FramesWithNanosecondStamps) {
   }
   EXPECT_NEAR(seq->read(1).timestamp - seq->read(0).timestamp, 0.05, 1e-6);  // 20 Hz
   // Undistortion changes the image: the raw PNG differs from the output, mostly near the borders.
-  const cv::Mat raw = cv::imread((root / "mav0/cam0/data" / (std::to_string(ns[0]) + ".png")).string(),
-                                 cv::IMREAD_GRAYSCALE);
+  const cv::Mat raw =
+      cv::imread((root / "mav0/cam0/data" / (std::to_string(ns[0]) + ".png")).string(), cv::IMREAD_GRAYSCALE);
   const at::Tensor raw_t = at::from_blob(raw.data, {480, 752}, at::kByte).to(at::kFloat);
   const at::Tensor out = seq->read(0).image[0].to(at::kFloat);
   EXPECT_GT((raw_t - out).abs().mean().item<double>(), 2.0);
@@ -211,8 +213,7 @@ TEST(EurocReader, GroundTruthIsConvertedFromBodyToCam0WithTBS) {
   // T_WC = T_WB · T_BS with T_BS from sensor.yaml (row-major 4×4), written out here.
   Eigen::Matrix4d t_bs;
   t_bs << 0.0148655429818, -0.999880929698, 0.00414029679422, -0.0216401454975, 0.999557249008, 0.0149672133247,
-      0.025715529948, -0.064676986768, -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949, 0, 0,
-      0, 1;
+      0.025715529948, -0.064676986768, -0.0257744366974, 0.00375618835797, 0.999660727178, 0.00981073058949, 0, 0, 0, 1;
   Eigen::Matrix4d t_wb = Eigen::Matrix4d::Identity();
   t_wb.topLeftCorner<3, 3>() = q_wb.toRotationMatrix();
   t_wb.topRightCorner<3, 1>() = Eigen::Vector3d(1, 2, 3);
@@ -373,9 +374,9 @@ TEST(IclNuimReader, BackProjectedPointsOfTwoFramesAgreeInTheWorld) {
     const Agreement good = world_agreement(*a, *b, false);
     ASSERT_GT(good.overlap, 0.2);
     const double median = good.errors[good.errors.size() / 2];
-    const double within_2cm = static_cast<double>(std::lower_bound(good.errors.begin(), good.errors.end(), 0.02) -
-                                                  good.errors.begin()) /
-                              good.errors.size();
+    const double within_2cm =
+        static_cast<double>(std::lower_bound(good.errors.begin(), good.errors.end(), 0.02) - good.errors.begin()) /
+        good.errors.size();
     EXPECT_LT(median, 0.01);
     EXPECT_GT(within_2cm, 0.85) << "median " << median << " over " << good.errors.size() << " points";
     // Control: the inverse convention does not line the frames up.
@@ -395,8 +396,7 @@ TEST(SevenScenesReader, PosesAreInvertedCameraToWorldMatrices) {
     cv::Mat depth(480, 640, CV_16UC1, cv::Scalar(1500));
     depth.at<uint16_t>(0, 0) = 65535;
     cv::imwrite((root / (std::string(name) + ".depth.png")).string(), depth);
-    std::ofstream(root / (std::string(name) + ".pose.txt"))
-        << "0 -1 0 1\n1 0 0 2\n0 0 1 " << 3 + i << "\n0 0 0 1\n";
+    std::ofstream(root / (std::string(name) + ".pose.txt")) << "0 -1 0 1\n1 0 0 2\n0 0 1 " << 3 + i << "\n0 0 0 1\n";
   }
   ReaderOptions options;
   options.load_depth = true;
@@ -455,7 +455,7 @@ TEST(ResizeCrop, AreaModeKeepsTheAspectRatioAndCropsTheBottomRightToMultiplesOf8
   options.resize = ResizeMode::kArea;
   const ResizeCrop eth3d = make_resize_crop(739, 458, options);  // ETH3D SLAM's camera
   const double s = std::sqrt(384.0 * 512.0 / (739.0 * 458.0));
-  EXPECT_EQ(eth3d.resized_width, static_cast<int64_t>(739 * s));  // 563
+  EXPECT_EQ(eth3d.resized_width, static_cast<int64_t>(739 * s));   // 563
   EXPECT_EQ(eth3d.resized_height, static_cast<int64_t>(458 * s));  // 349
   EXPECT_EQ(std::vector<int64_t>({eth3d.width, eth3d.height, eth3d.x0, eth3d.y0}),
             std::vector<int64_t>({560, 344, 0, 0}));

@@ -30,7 +30,9 @@ SynthOptions small_options(int64_t frames) {
   return options;
 }
 
-at::Tensor pose_tensor(const std::array<double, 7>& p) { return at::tensor(std::vector<double>(p.begin(), p.end()), at::kDouble); }
+at::Tensor pose_tensor(const std::array<double, 7>& p) {
+  return at::tensor(std::vector<double>(p.begin(), p.end()), at::kDouble);
+}
 
 TEST(Synth, TartanAirReaderReturnsTheGeneratorsPosesImagesAndDepths) {
   const fs::path dir = testing::make_temp_dir("synth_layout");
@@ -91,10 +93,10 @@ TEST(Synth, TartanAirReaderReturnsTheGeneratorsPosesImagesAndDepths) {
 }
 
 struct WarpResult {
-  double photometric_error;   // mean |I_i − I_j(warp)| over valid, unoccluded pixels (0..255)
-  double identity_error;      // the same without warping
+  double photometric_error;  // mean |I_i − I_j(warp)| over valid, unoccluded pixels (0..255)
+  double identity_error;     // the same without warping
   double valid_fraction;
-  double mean_flow;           // px
+  double mean_flow;  // px
 };
 
 WarpResult warp(const SynthScene& scene, int64_t i, int64_t j) {
@@ -116,8 +118,8 @@ WarpResult warp(const SynthScene& scene, int64_t i, int64_t j) {
   const at::Tensor z_in_j = proj.points[0][0].select(-1, 2) / disps[0][0];
   const at::Tensor unoccluded = (depth_j - z_in_j).abs() < 0.01 * z_in_j;
   // Keep one pixel away from the image border (bilinear sampling needs both neighbours).
-  const at::Tensor inside = (coords.select(-1, 0) > 0) & (coords.select(-1, 0) < w - 1) &
-                            (coords.select(-1, 1) > 0) & (coords.select(-1, 1) < h - 1);
+  const at::Tensor inside = (coords.select(-1, 0) > 0) & (coords.select(-1, 0) < w - 1) & (coords.select(-1, 1) > 0) &
+                            (coords.select(-1, 1) < h - 1);
   const at::Tensor mask = proj.valid[0][0] & unoccluded & inside;
   const at::Tensor image_i = vi.image.to(at::kFloat);
   const at::Tensor m = mask.unsqueeze(0).expand({3, h, w});
@@ -125,7 +127,8 @@ WarpResult warp(const SynthScene& scene, int64_t i, int64_t j) {
   r.valid_fraction = mask.to(at::kFloat).mean().item<double>();
   r.photometric_error = (warped - image_i).abs().masked_select(m).mean().item<double>();
   r.identity_error = (vj.image.to(at::kFloat) - image_i).abs().masked_select(m).mean().item<double>();
-  r.mean_flow = (coords - geom::pixel_grid(h, w, coords.options())).norm(2, -1).masked_select(mask).mean().item<double>();
+  r.mean_flow =
+      (coords - geom::pixel_grid(h, w, coords.options())).norm(2, -1).masked_select(mask).mean().item<double>();
   return r;
 }
 

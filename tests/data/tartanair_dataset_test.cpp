@@ -4,14 +4,14 @@
 
 #include <ATen/ATen.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
 #include <fstream>
-#include <system_error>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
-#include <unistd.h>
+#include <system_error>
 
 #include "fslam/data/clip_loader.h"
 #include "fslam/data/synth.h"
@@ -32,8 +32,8 @@ class TartanAirDatasetTest : public ::testing::Test {
   // tests write caches and edit pose files.
   static void SetUpTestSuite() {
     const fs::path exe = fs::read_symlink("/proc/self/exe");
-    const std::string stamp = std::to_string(fs::last_write_time(exe).time_since_epoch().count()) + "_" +
-                              std::to_string(fs::file_size(exe));
+    const std::string stamp =
+        std::to_string(fs::last_write_time(exe).time_since_epoch().count()) + "_" + std::to_string(fs::file_size(exe));
     const fs::path base = fs::temp_directory_path() / ("fslam_test_tartanair_base_" + stamp);
     if (!fs::is_regular_file(base / "complete")) {
       const fs::path tmp = base.string() + ".tmp" + std::to_string(::getpid());
@@ -92,16 +92,16 @@ double reference_mean_flow(const TartanAirSequence& seq, int64_t i, int64_t j, i
   for (int64_t f : {i, j}) p.insert(p.end(), seq.cam_from_world[f].begin(), seq.cam_from_world[f].end());
   const at::Tensor poses = at::tensor(p, at::kFloat).view({1, 2, 7});
   const auto& k = seq.intrinsics;
-  const at::Tensor grid_k =
-      at::tensor({static_cast<float>(k[0] / s), static_cast<float>(k[1] / s), static_cast<float>((k[2] - s / 2) / s),
-                  static_cast<float>((k[3] - s / 2) / s)})
-          .view({1, 1, 4})
-          .expand({1, 2, 4});
+  const at::Tensor grid_k = at::tensor({static_cast<float>(k[0] / s), static_cast<float>(k[1] / s),
+                                        static_cast<float>((k[2] - s / 2) / s), static_cast<float>((k[3] - s / 2) / s)})
+                                .view({1, 1, 4})
+                                .expand({1, 2, 4});
   const geom::EdgeProjection projection = geom::project_edges(
       poses, disps, grid_k, at::tensor({int64_t{0}, int64_t{1}}), at::tensor({int64_t{1}, int64_t{0}}), false);
-  const at::Tensor grid = at::stack(at::meshgrid({at::arange(disps.size(2), at::kFloat),
-                                                  at::arange(disps.size(3), at::kFloat)}, "ij")).flip(0)
-                              .permute({1, 2, 0});
+  const at::Tensor grid =
+      at::stack(at::meshgrid({at::arange(disps.size(2), at::kFloat), at::arange(disps.size(3), at::kFloat)}, "ij"))
+          .flip(0)
+          .permute({1, 2, 0});
   const at::Tensor magnitude = (projection.coords[0] - grid).norm(2, -1).clamp_max(100.0);
   const at::Tensor in_front = projection.in_front[0];
   *valid_fraction = in_front.to(at::kDouble).mean().item<double>();
@@ -225,8 +225,8 @@ TEST_F(TartanAirDatasetTest, ClipsHave18EdgesChainedFlowsAndConsistentIntrinsics
     const at::Tensor image0 = clip.images[0].to(at::kFloat);
     at::Tensor mask;
     auto warp_error = [&](const at::Tensor& intrinsics, bool identity) {
-      const geom::EdgeProjection proj = geom::project_edges(clip.poses.unsqueeze(0), clip.disps.unsqueeze(0),
-                                                            intrinsics.unsqueeze(0), ii, jj, false);
+      const geom::EdgeProjection proj =
+          geom::project_edges(clip.poses.unsqueeze(0), clip.disps.unsqueeze(0), intrinsics.unsqueeze(0), ii, jj, false);
       const at::Tensor coords = identity ? geom::pixel_grid(h, w, clip.disps.options()) : proj.coords[0][0];
       const at::Tensor grid =
           at::stack({coords.select(-1, 0) / (w - 1) * 2 - 1, coords.select(-1, 1) / (h - 1) * 2 - 1}, -1).unsqueeze(0);

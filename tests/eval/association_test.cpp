@@ -24,7 +24,7 @@ TEST(AssociateEvo, NearestNeighbourFromTheShorterTrajectoryManyToOne) {
 TEST(AssociateEvo, ReferenceShorterAndBoundaryInclusive) {
   const std::vector<double> ref = {1.0, 2.0};
   const std::vector<double> est = {0.5, 0.9921875, 1.5, 2.0078125, 3.0};  // exact binary fractions
-  const Association a = associate_evo(ref, est, 0.0078125);                 // |Δt| <= max_diff is accepted
+  const Association a = associate_evo(ref, est, 0.0078125);               // |Δt| <= max_diff is accepted
   EXPECT_EQ(a.ref_indices, (Indices{0, 1}));
   EXPECT_EQ(a.est_indices, (Indices{1, 3}));
   EXPECT_THROW(associate_evo(ref, est, 0.0078), Error);  // just below: nothing matches

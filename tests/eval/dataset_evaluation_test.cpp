@@ -82,12 +82,15 @@ TEST(Auc, Eth3dAreaUnderTheCumulativeCurveCountsFailuresAsZero) {
 TEST(DatasetEvaluation, TumTableWithMissingSequences) {
   const fs::path dir = make_temp_dir("tum_dataset");
   const fs::path root = dir / "root", results = dir / "results";
-  copy_into(trajectories_dir() / "freiburg1_xyz-groundtruth.txt", root / "rgbd_dataset_freiburg1_xyz" / "groundtruth.txt");
+  copy_into(trajectories_dir() / "freiburg1_xyz-groundtruth.txt",
+            root / "rgbd_dataset_freiburg1_xyz" / "groundtruth.txt");
   copy_into(trajectories_dir() / "freiburg1_xyz-ORB_kf_mono.txt", results / "xyz.txt");
   copy_into(trajectories_dir() / "fr1_desk2-groundtruth-subsampled.txt",
-       root / "rgbd_dataset_freiburg1_desk2" / "groundtruth.txt");
-  copy_into(trajectories_dir() / "fr1_desk2-vo-estimate.txt", results / "rgbd_dataset_freiburg1_desk2" / "trajectory.txt");
-  copy_into(trajectories_dir() / "freiburg1_xyz-groundtruth.txt", root / "rgbd_dataset_freiburg1_room" / "groundtruth.txt");
+            root / "rgbd_dataset_freiburg1_desk2" / "groundtruth.txt");
+  copy_into(trajectories_dir() / "fr1_desk2-vo-estimate.txt",
+            results / "rgbd_dataset_freiburg1_desk2" / "trajectory.txt");
+  copy_into(trajectories_dir() / "freiburg1_xyz-groundtruth.txt",
+            root / "rgbd_dataset_freiburg1_room" / "groundtruth.txt");
   write_file(results / "room.txt", "1 0 0 0 0 0 0 1\n");  // no common stamps: a failure
   DatasetEvalOptions o;
   o.dataset = "tum";
@@ -137,7 +140,7 @@ TEST(DatasetEvaluation, EurocBodyFrameAndCam0Frame) {
   EXPECT_NEAR(v102.stats.rmse, 0.083841, 5e-7);  // evo_ape euroc V102_groundtruth.csv V102.txt -as
   // With the real cam0 extrinsics (7 cm lever arm) the numbers change, and the conversion is T_WB·T_BS.
   copy_into(shared_data_dir() / "sequences" / "euroc_V1_01_micro" / "mav0" / "cam0" / "sensor.yaml",
-       seq / "mav0" / "cam0" / "sensor.yaml");
+            seq / "mav0" / "cam0" / "sensor.yaml");
   const std::optional<base::Rigid3d> body_from_cam =
       base::read_euroc_body_from_sensor(seq / "mav0" / "cam0" / "sensor.yaml");
   ASSERT_TRUE(body_from_cam.has_value());
@@ -235,8 +238,7 @@ TEST(DatasetEvaluation, SevenScenesPosesKeyframesMapAndFps) {
   ASSERT_TRUE(chess.run.has_value());
   EXPECT_EQ(*chess.run->fps, 17.5);
   const std::string md = to_markdown(ev);
-  EXPECT_NE(md.find("| sequence | pairs | ATE RMSE [m] | scale | Acc. | Comp. | Cf. | FPS |"), std::string::npos)
-      << md;
+  EXPECT_NE(md.find("| sequence | pairs | ATE RMSE [m] | scale | Acc. | Comp. | Cf. | FPS |"), std::string::npos) << md;
   EXPECT_NE(md.find("| chess | 30 | 0.000 | 0.800 | 0.050 | 0.050 | 0.050 | 17.5 |"), std::string::npos) << md;
   EXPECT_NE(md.find("| fire | - | - | - | - | - | - | - |"), std::string::npos) << md;
   EXPECT_NE(md.find("| avg (1/7) | | 0.000 | | 0.050 | 0.050 | 0.050 | 17.5 |"), std::string::npos) << md;

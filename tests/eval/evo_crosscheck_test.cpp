@@ -98,8 +98,7 @@ void generate_case(int k, const std::filesystem::path& dir, std::mt19937& rng, C
   const Eigen::Vector3d w(0.3 * u(rng), 0.2, 0.5 * u(rng));
   // Similarity that maps reference to estimate coordinates (the estimate's gauge) and the noise level.
   const double scale = std::exp(0.7 * u(rng));
-  const Eigen::Matrix3d rotation =
-      Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+  const Eigen::Matrix3d rotation = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
   const Eigen::Vector3d translation(u(rng), u(rng), u(rng));
   const double noise = 0.005 + 0.01 * (k % 4);
   const bool est_denser = k % 4 == 1;  // exercises the other branch of evo's rule
@@ -118,7 +117,8 @@ void generate_case(int k, const std::filesystem::path& dir, std::mt19937& rng, C
     const double t_est = t + 0.012 * u(rng);
     for (int copy = 0; copy < copies; ++copy) {
       const Eigen::Vector3d p_noisy = p + noise * Eigen::Vector3d(g(rng), g(rng), g(rng));
-      const Eigen::Quaterniond dq(Eigen::AngleAxisd(0.01 * g(rng), Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized()));
+      const Eigen::Quaterniond dq(
+          Eigen::AngleAxisd(0.01 * g(rng), Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized()));
       est.push_back(t_est, scale * (rotation * p_noisy) + translation,
                     (Eigen::Quaterniond(rotation) * q * dq).normalized());
     }
@@ -127,7 +127,8 @@ void generate_case(int k, const std::filesystem::path& dir, std::mt19937& rng, C
   // search path, taken when the longer trajectory is unsorted).
   std::vector<std::size_t> order(est.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return est.stamps[a] < est.stamps[b]; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return est.stamps[a] < est.stamps[b]; });
   est = est.subset(order);
   if (k == 5) std::swap(est.stamps[10], est.stamps[11]);
   c.format = "tum";
@@ -220,7 +221,8 @@ TEST(EvoCrossCheck, AteAndRpeAgreeWithEvoOnGeneratedAndRealTrajectories) {
     // Different SVD and summation order than numpy: agreement to ~1e-12 relative; 1e-9 is asserted.
     expect_close(ours.transform.scale, evo[3], 1e-9, "scale");
     const auto named = ours.stats.named();
-    for (std::size_t s = 0; s < named.size(); ++s) expect_close(named[s].second, evo[4 + s], 1e-9, named[s].first.c_str());
+    for (std::size_t s = 0; s < named.size(); ++s)
+      expect_close(named[s].second, evo[4 + s], 1e-9, named[s].first.c_str());
     if (c.rpe) {
       const RpeResult rpe = compute_rpe(ours.ref, ours.est);
       expect_close(rpe.translation.rmse, evo[11], 1e-9, "rpe translation rmse");

@@ -24,8 +24,8 @@ std::vector<FixtureKeyframe> known_keyframes() {
   first.world_from_cam = Eigen::Translation3d(1, 2, 3) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
   first.inverse_depth = 0.5f;
   second.frame_index = 7;
-  second.world_from_cam = Eigen::Translation3d(-0.4, 0.25, 1.5) *
-                          Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -1, 0.2).normalized());
+  second.world_from_cam =
+      Eigen::Translation3d(-0.4, 0.25, 1.5) * Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.3, -1, 0.2).normalized());
   second.inverse_depth = 0.25f;
   second.colour = cv::Vec3b(255, 0, 0);
   return {first, second};
@@ -40,7 +40,7 @@ ColouredCloud known_cloud() {
 
 void expect_same_pose(const Eigen::Isometry3d& actual, const Eigen::Isometry3d& expected) {
   EXPECT_LT((actual.matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12) << actual.matrix() << "\nvs\n"
-                                                                                 << expected.matrix();
+                                                                                << expected.matrix();
 }
 
 std::vector<double> numbers_of_line(const fs::path& path, const std::string& prefix) {

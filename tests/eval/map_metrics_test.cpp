@@ -81,7 +81,9 @@ TEST(MapMetrics, AppliesTheTrajectoryAlignmentAndIcp) {
   std::vector<Eigen::Vector3d> gt;
   for (int i = 0; i < 3000; ++i) {  // three faces of a unit cube corner: constrains all 6 DoF for ICP
     const double a = u(rng), b = u(rng);
-    gt.emplace_back(i % 3 == 0 ? Eigen::Vector3d(a, b, 0) : i % 3 == 1 ? Eigen::Vector3d(a, 0, b) : Eigen::Vector3d(0, a, b));
+    gt.emplace_back(i % 3 == 0   ? Eigen::Vector3d(a, b, 0)
+                    : i % 3 == 1 ? Eigen::Vector3d(a, 0, b)
+                                 : Eigen::Vector3d(0, a, b));
   }
   Similarity3 s;  // est_to_gt
   s.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();

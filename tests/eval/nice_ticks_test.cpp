@@ -16,8 +16,8 @@ TEST(NiceTicks, RoundStepsOfOneTwoOrFiveTimesAPowerOfTen) {
   ASSERT_EQ(ticks.values.size(), 4u);
   EXPECT_EQ(format_tick(ticks, ticks.values[0]), "-1.5");
   EXPECT_EQ(format_tick(ticks, ticks.values[3]), "0.0");
-  EXPECT_EQ(nice_ticks(0, 10).step, 2.0);       // 10 / 5 intervals = 2
-  EXPECT_EQ(nice_ticks(0, 10.5).step, 5.0);     // > 2 per interval: the next nice step
+  EXPECT_EQ(nice_ticks(0, 10).step, 2.0);    // 10 / 5 intervals = 2
+  EXPECT_EQ(nice_ticks(0, 10.5).step, 5.0);  // > 2 per interval: the next nice step
   EXPECT_EQ(nice_ticks(0, 1e-3).step, 2e-4);
   EXPECT_EQ(nice_ticks(0, 1e-3).decimals, 4);
   EXPECT_EQ(nice_ticks(-300, 700).values.front(), -200.0);

@@ -66,9 +66,11 @@ TEST(PointCloudIo, ReadsBinaryWithColoursAndBigEndianDoubles) {
 TEST(PointCloudIo, BadFilesAreErrorsNamingTheFile) {
   const auto dir = make_temp_dir("ply_bad");
   write_file(dir / "not.ply", "hello\n");
-  write_file(dir / "noz.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n");
-  write_file(dir / "short.ply", "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                                "property float z\nend_header\n1 2 3\n");
+  write_file(dir / "noz.ply",
+             "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n1 2\n");
+  write_file(dir / "short.ply",
+             "ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+             "property float z\nend_header\n1 2 3\n");
   write_file(dir / "fmt.ply", "ply\nformat binary_middle_endian 1.0\nend_header\n");
   for (const char* name : {"not.ply", "noz.ply", "short.ply", "fmt.ply", "missing.ply"}) {
     try {

@@ -5,12 +5,11 @@
 #include <ATen/ATen.h>
 
 #include <Eigen/Geometry>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
@@ -23,12 +22,14 @@ namespace fslam::eval::testing {
 struct FixtureKeyframe {
   int64_t frame_index = 0;
   Eigen::Isometry3d world_from_cam = Eigen::Isometry3d::Identity();
-  float inverse_depth = 0.5f;  // the same everywhere on the grid
+  float inverse_depth = 0.5f;   // the same everywhere on the grid
   cv::Vec3b colour{0, 0, 255};  // the image's colour (BGR)
 };
 
 // Grid 6×8 (h×w), working resolution 48×64, fx = fy = 40, cx = 31.5, cy = 23.5; stamps = frame_index / 10.
-inline PinholeCamera fixture_camera() { return {40, 40, 31.5, 23.5, 64, 48}; }
+inline PinholeCamera fixture_camera() {
+  return {40, 40, 31.5, 23.5, 64, 48};
+}
 
 inline std::string tum_line(double stamp, const Eigen::Isometry3d& world_from_cam) {
   const Eigen::Quaterniond q(world_from_cam.rotation());

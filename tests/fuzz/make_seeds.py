@@ -6,6 +6,7 @@ and a training checkpoint (TorchScript modules whose attributes are the archive'
 torch::serialize::OutputArchive writes) with a handful of small weights instead of a whole network, so that every
 seed stays a few KB. The text seeds are heads of real files (docs/fuzzing.md).
 """
+
 import os
 import struct
 import sys
@@ -46,9 +47,11 @@ def write_ply_seeds():
         for p in points:
             f.write("{} {} {}\n".format(*p))
     with open(os.path.join(d, "big_endian_colours_faces.ply"), "wb") as f:
-        f.write(b"ply\nformat binary_big_endian 1.0\ncomment colours\nelement vertex 2\nproperty double x\n"
-                b"property double y\nproperty double z\nproperty uchar red\nproperty uchar green\n"
-                b"property uchar blue\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n")
+        f.write(
+            b"ply\nformat binary_big_endian 1.0\ncomment colours\nelement vertex 2\nproperty double x\n"
+            b"property double y\nproperty double z\nproperty uchar red\nproperty uchar green\n"
+            b"property uchar blue\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        )
         for p in points[:2]:
             f.write(struct.pack(">3d3B", *p, 200, 100, 50))
         f.write(struct.pack(">B3i", 3, 0, 1, 1))
@@ -56,6 +59,7 @@ def write_ply_seeds():
 
 class Exported(torch.nn.Module):
     """The entries of an exported model.fslam (io/model_file.cpp), two small weights, a digest that does not match."""
+
     format: str
     format_version: int
     config: str
@@ -96,6 +100,7 @@ class Model(torch.nn.Module):
 
 class Checkpoint(torch.nn.Module):
     """A training checkpoint (train/trainer.cpp save_checkpoint): the model as a nested module."""
+
     format_version: int
     step: int
     config: str
@@ -118,10 +123,14 @@ def write_model_seeds():
 
 def write_prior_seeds():
     d = target_dir("prior_weights")
-    torch.save({"__format__": PRIOR_FORMAT, "feature.stem.weight": torch.ones(2, 3), "cnet.norm3.bias": torch.zeros(2)},
-               os.path.join(d, "prior.pt"))
-    torch.save({"__format__": PRIOR_FORMAT, "feature.view": torch.arange(12.0).view(3, 4)[:, 1:]},
-               os.path.join(d, "strided_view.pt"))
+    torch.save(
+        {"__format__": PRIOR_FORMAT, "feature.stem.weight": torch.ones(2, 3), "cnet.norm3.bias": torch.zeros(2)},
+        os.path.join(d, "prior.pt"),
+    )
+    torch.save(
+        {"__format__": PRIOR_FORMAT, "feature.view": torch.arange(12.0).view(3, 4)[:, 1:]},
+        os.path.join(d, "strided_view.pt"),
+    )
 
 
 write_npy_seeds()

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "fslam/geom/so3.h"
-#include "lie_test_utils.h"
 #include "fslam/util/check.h"
+#include "lie_test_utils.h"
 #include "test_support.h"
 
 namespace fslam::geom {
@@ -41,8 +41,8 @@ TEST(Se3, LogExpRoundTripIncludingSmallAnglesAndNearPi) {
 }
 
 TEST(Se3, ExpLogRoundTripOnRandomAndNearIdentityPoses) {
-  const at::Tensor poses = at::cat({random_poses(20, 12), se3::exp(1e-9 * at::randn({5, 6}, at::kDouble)),
-                                    se3::identity({2}, at::kDouble)});
+  const at::Tensor poses =
+      at::cat({random_poses(20, 12), se3::exp(1e-9 * at::randn({5, 6}, at::kDouble)), se3::identity({2}, at::kDouble)});
   const at::Tensor back = se3::exp(se3::log(poses));
   EXPECT_LT((se3::matrix(back) - se3::matrix(poses)).abs().max().item<double>(), 1e-12);
 }
@@ -64,10 +64,10 @@ TEST(Se3, ActMatchesMatrixMultiplyFor3And4Vectors) {
   const at::Tensor ph = at::cat({p, at::rand({6, 1}, at::kDouble)}, -1);
   const at::Tensor expected = at::matmul(se3::matrix(poses), ph.unsqueeze(-1)).squeeze(-1);
   EXPECT_LT((se3::act(poses, ph) - expected).abs().max().item<double>(), 1e-13);
-  const at::Tensor expected3 = at::matmul(se3::matrix(poses), at::cat({p, at::ones({6, 1}, at::kDouble)}, -1)
-                                                                  .unsqueeze(-1))
-                                   .squeeze(-1)
-                                   .narrow(-1, 0, 3);
+  const at::Tensor expected3 =
+      at::matmul(se3::matrix(poses), at::cat({p, at::ones({6, 1}, at::kDouble)}, -1).unsqueeze(-1))
+          .squeeze(-1)
+          .narrow(-1, 0, 3);
   EXPECT_LT((se3::act(poses, p) - expected3).abs().max().item<double>(), 1e-13);
 }
 

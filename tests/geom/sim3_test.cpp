@@ -4,8 +4,8 @@
 
 #include "fslam/geom/se3.h"
 #include "fslam/geom/so3.h"
-#include "lie_test_utils.h"
 #include "fslam/util/check.h"
+#include "lie_test_utils.h"
 #include "test_support.h"
 
 namespace fslam::geom {
@@ -49,8 +49,8 @@ TEST(Sim3, LogExpRoundTrip) {
 }
 
 TEST(Sim3, ExpLogRoundTripOnRandomAndNearIdentity) {
-  const at::Tensor s = at::cat({random_transforms(10, 32), sim3::exp(1e-10 * at::randn({3, 7}, at::kDouble)),
-                                sim3::identity({1}, at::kDouble)});
+  const at::Tensor s = at::cat(
+      {random_transforms(10, 32), sim3::exp(1e-10 * at::randn({3, 7}, at::kDouble)), sim3::identity({1}, at::kDouble)});
   EXPECT_LT((sim3::matrix(sim3::exp(sim3::log(s))) - sim3::matrix(s)).abs().max().item<double>(), 1e-11);
 }
 

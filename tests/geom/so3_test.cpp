@@ -2,8 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include "lie_test_utils.h"
 #include "fslam/util/check.h"
+#include "lie_test_utils.h"
 #include "test_support.h"
 
 namespace fslam::geom {
@@ -40,9 +40,9 @@ TEST(So3, RotateMatchesMatrixProduct) {
 
 TEST(So3, FromMatrixInvertsMatrixForEveryShepperdBranch) {
   // Rotations by ~π about each axis select the x, y and z branches; small angles select the w branch.
-  const at::Tensor phi = at::tensor({0.0, 0.0, 0.0, 3.1, 0.0, 0.0, 0.0, 3.1, 0.0, 0.0, 0.0, 3.1, 0.2, -0.4, 0.1},
-                                    at::kDouble)
-                             .view({5, 3});
+  const at::Tensor phi =
+      at::tensor({0.0, 0.0, 0.0, 3.1, 0.0, 0.0, 0.0, 3.1, 0.0, 0.0, 0.0, 3.1, 0.2, -0.4, 0.1}, at::kDouble)
+          .view({5, 3});
   const at::Tensor q = so3::exp(phi);
   const at::Tensor back = so3::from_matrix(so3::matrix(q));
   // q and −q are one rotation: compare up to sign.

@@ -1,8 +1,8 @@
 #include "fslam/io/depth_image.h"
 
+#include <ATen/ATen.h>
 #include <gtest/gtest.h>
 
-#include <ATen/ATen.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -38,7 +38,7 @@ TEST(DepthImage, FullRangeMapsLinearlyOntoTheColourMap) {
 
 TEST(DepthImage, PercentilesIgnoreOutliersAndNonFiniteValuesAreBlack) {
   at::Tensor disps = (at::arange(100, at::kFloat) / 99).view({10, 10}).clone();
-  disps[0][0] = 1e6;   // one outlier
+  disps[0][0] = 1e6;  // one outlier
   disps[9][9] = std::numeric_limits<float>::quiet_NaN();
   const at::Tensor rgb = colorize_inverse_depth(disps);  // 2 / 98 percentiles
   const auto a = rgb.accessor<uint8_t, 3>();

@@ -83,8 +83,7 @@ TEST(ModelConfig, BadKeysAndValuesNameTheKey) {
             std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  corr_scale: big\n", "x"); }).find("model.corr_scale"),
             std::string::npos);
-  EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  ba_steps: 0\n", "x"); }).find("steps"),
-            std::string::npos);
+  EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  ba_steps: 0\n", "x"); }).find("steps"), std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model: [1\n", "broken.yaml"); }).find("broken.yaml"),
             std::string::npos);
   // A model.fslam's config builds the network before its weights are read: sizes beyond any network are errors.

@@ -68,17 +68,17 @@ np.save(f'{d}/scalar.npy', np.float64(2.5))
 np.save(f'{d}/empty.npy', np.zeros((0, 5), np.float32))
 np.save(f'{d}/big.npy', np.arange(480 * 640, dtype=np.float32).reshape(480, 640) / 7)
 )");
-  const at::Tensor base = (at::arange(2).view({2, 1, 1}) * 100 + at::arange(3).view({1, 3, 1}) * 10 +
-                           at::arange(4).view({1, 1, 4}))
-                              .to(at::kDouble);
+  const at::Tensor base =
+      (at::arange(2).view({2, 1, 1}) * 100 + at::arange(3).view({1, 3, 1}) * 10 + at::arange(4).view({1, 1, 4}))
+          .to(at::kDouble);
   const struct {
     const char* tag;
     at::ScalarType type;
     bool is_float;
-  } cases[] = {{"lef4", at::kFloat, true},  {"bef4", at::kFloat, true},  {"lef8", at::kDouble, true},
+  } cases[] = {{"lef4", at::kFloat, true},  {"bef4", at::kFloat, true},   {"lef8", at::kDouble, true},
                {"bef8", at::kDouble, true}, {"leu2", at::kUInt16, false}, {"beu2", at::kUInt16, false},
-               {"nau1", at::kByte, false},  {"lei4", at::kInt, false},   {"bei4", at::kInt, false},
-               {"lei8", at::kLong, false},  {"bei8", at::kLong, false},  {"lei2", at::kShort, false},
+               {"nau1", at::kByte, false},  {"lei4", at::kInt, false},    {"bei4", at::kInt, false},
+               {"lei8", at::kLong, false},  {"bei8", at::kLong, false},   {"lei2", at::kShort, false},
                {"nai1", at::kChar, false}};
   for (const auto& c : cases) {
     const at::Tensor expected = c.is_float ? base + 0.25 : base;

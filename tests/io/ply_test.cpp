@@ -1,9 +1,8 @@
 // PLY writer: what eval's reader (the map metrics' input) reads back, and the colour bytes.
 #include "fslam/io/ply.h"
 
-#include <gtest/gtest.h>
-
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
 
 #include <cstring>
 

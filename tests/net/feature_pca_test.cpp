@@ -25,7 +25,7 @@ TEST(FeaturePca, ColoursAreThePrincipalMapsInOrderOfVariance) {
   const std::vector<at::Tensor> maps = {3.0 * at::sin(2 * pi * x / W), 2.0 * at::sin(2 * pi * y / H),
                                         1.0 * at::sin(4 * pi * x / W) * at::sin(4 * pi * y / H)};
   at::Tensor directions = std::get<0>(at::linalg_qr(at::randn({C, 3}, at::kDouble)));  // orthonormal columns
-  at::Tensor features = 5.0 + 0.001 * at::randn({C, H, W}, at::kDouble);  // an offset, a little noise
+  at::Tensor features = 5.0 + 0.001 * at::randn({C, H, W}, at::kDouble);               // an offset, a little noise
   for (int64_t k = 0; k < 3; ++k) features = features + directions.select(1, k).view({C, 1, 1}) * maps[k];
 
   const at::Tensor rgb = pca_rgb(features.to(at::kFloat));

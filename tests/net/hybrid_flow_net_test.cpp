@@ -102,7 +102,7 @@ TEST(HybridFlowNet, FoundationStereoPriorFeedsDescriptorAndContextAndStaysFrozen
   const FrameFeatures features = net->encode(images);
   EXPECT_EQ(features.descriptor.sizes(), (at::IntArrayRef{1, 3, 128, 8, 8}));
   EXPECT_EQ(features.hidden.sizes(), (at::IntArrayRef{1, 3, 128, 8, 8}));
-  EXPECT_FALSE(features.hidden.requires_grad());  // the context comes from the frozen ContextNet
+  EXPECT_FALSE(features.hidden.requires_grad());     // the context comes from the frozen ContextNet
   EXPECT_TRUE(features.descriptor.requires_grad());  // the fusion and adaptation branch are trainable
   features.descriptor.abs().mean().backward();
   for (const auto& item : net->prior_branch()->named_parameters()) {

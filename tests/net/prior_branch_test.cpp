@@ -1,9 +1,10 @@
 // PriorBranch: half-resolution wrapper shapes, consistency with the full-scale features, frozen semantics.
 #include "fslam/net/prior/prior_branch.h"
-#include "fslam/util/check.h"
-#include "prior_test_support.h"
 
 #include <gtest/gtest.h>
+
+#include "fslam/util/check.h"
+#include "prior_test_support.h"
 
 namespace fslam {
 namespace {
@@ -147,8 +148,7 @@ TEST(PriorBranchAttention, CamScalesTheContextAndSamGivesAMap) {
   const at::Tensor x = at::relu(full.cnet.context[0]);
   const at::Tensor cam = at::sigmoid(fc(x.mean({2, 3}, true)) + fc(x.amax({2, 3}, true)));
   const at::Tensor ctx = cam * x;
-  const at::Tensor att =
-      at::sigmoid(at::conv2d(at::cat({ctx.mean(1, true), ctx.amax(1, true)}, 1), sam, {}, 1, 3));
+  const at::Tensor att = at::sigmoid(at::conv2d(at::cat({ctx.mean(1, true), ctx.amax(1, true)}, 1), sam, {}, 1, 3));
   EXPECT_LT((out.context - ctx).abs().max().item<double>(), 1e-5 * x.abs().max().item<double>());
   EXPECT_LT((out.spatial_attention - att).abs().max().item<double>(), 1e-5);
 }

@@ -1,13 +1,13 @@
 // The prior branch's parameter names, shapes and counts against the official FoundationStereo (ViT-S) checkpoint's
 // key list (../shared/reference/foundationstereo_vits_keys.txt), and the weight rule against its checksums.
-#include "fslam/net/prior/prior_branch.h"
-#include "prior_test_support.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <set>
 #include <sstream>
+
+#include "fslam/net/prior/prior_branch.h"
+#include "prior_test_support.h"
 
 namespace fslam {
 namespace {

@@ -1,11 +1,11 @@
 // Numerical parity of the prior branch with the official FoundationStereo code: the reference's intermediates
 // and outputs at 192×256 under the deterministic weight rule (../shared/reference/parity/README.md).
-#include "fslam/net/prior/prior_branch.h"
-#include "prior_test_support.h"
-
 #include <gtest/gtest.h>
 
 #include <iostream>
+
+#include "fslam/net/prior/prior_branch.h"
+#include "prior_test_support.h"
 
 namespace fslam {
 namespace {
@@ -19,17 +19,23 @@ double parity_error(const at::Tensor& ours, const at::Tensor& ref) {
 }
 
 const std::vector<std::string>& comparison_order() {
-  static const std::vector<std::string> order = {
-      "image_norm", "dino.input_resized", "dino.pos_embed_interp", "dino.patch_embed", "dino.tokens_in",
-      "dino.layer2_prenorm", "dino.layer2_tokens", "dino.layer2_cls", "dino.layer5_prenorm", "dino.layer5_tokens",
-      "dino.layer5_cls", "dino.layer8_prenorm", "dino.layer8_tokens", "dino.layer8_cls", "dino.layer11_prenorm",
-      "dino.layer11_tokens", "dino.layer11_cls", "dpt.projects0", "dpt.resize_layers0", "dpt.projects1",
-      "dpt.resize_layers1", "dpt.projects2", "dpt.resize_layers2", "dpt.projects3", "dpt.resize_layers3",
-      "dpt.path_4", "dpt.path_3", "dpt.path_2", "dpt.path_1", "dpt.output_conv1", "edgenext.stem",
-      "edgenext.stage0", "edgenext.stage1", "edgenext.stage2", "feature.x32", "feature.x16", "feature.x8",
-      "feature.deconv8_4", "feature.vit_feat", "feature.x4", "cnet.layer3", "cnet.conv2", "cnet.outputs04.0",
-      "cnet.outputs04.1", "cnet.layer4", "cnet.outputs08.0", "cnet.outputs08.1", "cnet.layer5",
-      "cnet.outputs16.0", "cnet.outputs16.1"};
+  static const std::vector<std::string> order = {"image_norm",          "dino.input_resized", "dino.pos_embed_interp",
+                                                 "dino.patch_embed",    "dino.tokens_in",     "dino.layer2_prenorm",
+                                                 "dino.layer2_tokens",  "dino.layer2_cls",    "dino.layer5_prenorm",
+                                                 "dino.layer5_tokens",  "dino.layer5_cls",    "dino.layer8_prenorm",
+                                                 "dino.layer8_tokens",  "dino.layer8_cls",    "dino.layer11_prenorm",
+                                                 "dino.layer11_tokens", "dino.layer11_cls",   "dpt.projects0",
+                                                 "dpt.resize_layers0",  "dpt.projects1",      "dpt.resize_layers1",
+                                                 "dpt.projects2",       "dpt.resize_layers2", "dpt.projects3",
+                                                 "dpt.resize_layers3",  "dpt.path_4",         "dpt.path_3",
+                                                 "dpt.path_2",          "dpt.path_1",         "dpt.output_conv1",
+                                                 "edgenext.stem",       "edgenext.stage0",    "edgenext.stage1",
+                                                 "edgenext.stage2",     "feature.x32",        "feature.x16",
+                                                 "feature.x8",          "feature.deconv8_4",  "feature.vit_feat",
+                                                 "feature.x4",          "cnet.layer3",        "cnet.conv2",
+                                                 "cnet.outputs04.0",    "cnet.outputs04.1",   "cnet.layer4",
+                                                 "cnet.outputs08.0",    "cnet.outputs08.1",   "cnet.layer5",
+                                                 "cnet.outputs16.0",    "cnet.outputs16.1"};
   return order;
 }
 
@@ -40,8 +46,7 @@ const std::vector<std::string>& comparison_order() {
 // stage between x8 and x4 (x4 = conv4(cat(deconv8_4, vit_feat))) and gets their tolerance.
 void check_parity(at::ScalarType dtype, net::prior::TensorTaps* taps_out = nullptr) {
   FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE();
-  const auto golden = testing::load_tensor_dict(testing::prior_reference_dir() / "parity" /
-                                                "golden_vits_192x256.pt");
+  const auto golden = testing::load_tensor_dict(testing::prior_reference_dir() / "parity" / "golden_vits_192x256.pt");
   ASSERT_TRUE(golden.count("image_raw"));
   PriorBranch branch;
   branch.to(dtype);
@@ -55,8 +60,8 @@ void check_parity(at::ScalarType dtype, net::prior::TensorTaps* taps_out = nullp
     const at::Tensor& ref = golden.at(name);
     ASSERT_EQ(ours.sizes(), ref.sizes()) << name;
     ASSERT_EQ(ours.scalar_type(), dtype) << name;
-    const bool decoder = name == "feature.x4" || name == "feature.x8" || name == "feature.x16" ||
-                         name == "feature.deconv8_4";
+    const bool decoder =
+        name == "feature.x4" || name == "feature.x8" || name == "feature.x16" || name == "feature.deconv8_4";
     const double tol = decoder ? 2e-3 : 1e-4;
     const double err = parity_error(ours, ref);
     std::cout << "parity[" << at::toString(dtype) << "] " << name << " " << err << "\n";
@@ -68,10 +73,14 @@ void check_parity(at::ScalarType dtype, net::prior::TensorTaps* taps_out = nullp
   if (taps_out != nullptr) *taps_out = std::move(taps);
 }
 
-TEST(PriorParity, Float32MatchesTheReferenceAt192x256) { check_parity(at::kFloat); }
+TEST(PriorParity, Float32MatchesTheReferenceAt192x256) {
+  check_parity(at::kFloat);
+}
 
 // `fslam prior-features --double`: the same port in float64 also matches the (float32) reference.
-TEST(PriorParity, Float64MatchesTheReferenceAt192x256) { check_parity(at::kDouble); }
+TEST(PriorParity, Float64MatchesTheReferenceAt192x256) {
+  check_parity(at::kDouble);
+}
 
 }  // namespace
 }  // namespace fslam

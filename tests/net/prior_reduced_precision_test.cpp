@@ -1,14 +1,14 @@
 // PriorBranch::set_inference_dtype: float16 / bfloat16 inference under CUDA autocast against the float32 run of
 // the same weights (CUDA only, skipped visibly without a device), and its rejection on CPU.
-#include "fslam/net/prior/prior_branch.h"
-#include "fslam/util/check.h"
-#include "prior_test_support.h"
-#include "test_support.h"
-
 #include <gtest/gtest.h>
 #include <torch/cuda.h>
 
 #include <iostream>
+
+#include "fslam/net/prior/prior_branch.h"
+#include "fslam/util/check.h"
+#include "prior_test_support.h"
+#include "test_support.h"
 
 namespace fslam {
 namespace {
@@ -88,4 +88,3 @@ TEST(PriorCuda, Float16AndBFloat16InferenceMatchFloat32) {
 
 }  // namespace
 }  // namespace fslam
-

@@ -1,8 +1,5 @@
 #include "prior_test_support.h"
 
-#include "fslam/util/check.h"
-#include "test_support.h"
-
 #include <ATen/CPUGeneratorImpl.h>
 #include <torch/csrc/jit/serialization/pickle.h>
 
@@ -14,9 +11,14 @@
 #include <set>
 #include <sstream>
 
+#include "fslam/util/check.h"
+#include "test_support.h"
+
 namespace fslam::testing {
 
-std::filesystem::path prior_reference_dir() { return shared_data_dir().parent_path() / "reference"; }
+std::filesystem::path prior_reference_dir() {
+  return shared_data_dir().parent_path() / "reference";
+}
 
 std::vector<KeyEntry> read_key_list(const std::filesystem::path& path) {
   std::ifstream in(path);

@@ -1,8 +1,6 @@
 // Test helpers for the prior branch: the parity goldens' deterministic weight rule and the reference file paths.
 #pragma once
 
-#include "fslam/net/prior/prior_branch.h"
-
 #include <ATen/ATen.h>
 
 #include <filesystem>
@@ -10,14 +8,16 @@
 #include <string>
 #include <vector>
 
+#include "fslam/net/prior/prior_branch.h"
+
 namespace fslam::testing {
 
 // ../shared/reference (FoundationStereo key list, aliases, parity goldens).
 std::filesystem::path prior_reference_dir();
 
 // Skips the current test (reported as skipped, never passed) when the shared reference files are not there.
-#define FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE()                                                       \
-  if (!std::filesystem::is_directory(::fslam::testing::prior_reference_dir()))                      \
+#define FSLAM_SKIP_WITHOUT_PRIOR_REFERENCE()                                   \
+  if (!std::filesystem::is_directory(::fslam::testing::prior_reference_dir())) \
   GTEST_SKIP() << "no reference files at " << ::fslam::testing::prior_reference_dir().string()
 
 struct KeyEntry {

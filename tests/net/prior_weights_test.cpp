@@ -1,10 +1,6 @@
 // tools/convert_foundationstereo.py and the C++ loader: an official-layout checkpoint with random values (written by
 // the project's PyTorch) converts, loads, and every tensor arrives bit-identical; broken inputs give clear errors.
-#include "fslam/net/prior/prior_branch.h"
 #include "fslam/net/prior/prior_weights.h"
-#include "fslam/util/check.h"
-#include "prior_test_support.h"
-#include "test_support.h"
 
 #include <gtest/gtest.h>
 #include <torch/serialize.h>
@@ -13,6 +9,11 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+
+#include "fslam/net/prior/prior_branch.h"
+#include "fslam/util/check.h"
+#include "prior_test_support.h"
+#include "test_support.h"
 
 #ifndef FSLAM_SOURCE_DIR_DEFAULT
 #define FSLAM_SOURCE_DIR_DEFAULT ""
@@ -88,8 +89,8 @@ class PriorWeightsTest : public ::testing::Test {
     const fs::path ref = testing::prior_reference_dir();
     made_ = run_command("'" + python_ + "' '" + (dir_ / "make_checkpoints.py").string() + "' '" +
                             (ref / "foundationstereo_vits_keys.txt").string() + "' '" +
-                            (ref / "foundationstereo_vits_key_aliases.txt").string() + "' '" + dir_.string() +
-                            "' " + (full ? "full" : "small"),
+                            (ref / "foundationstereo_vits_key_aliases.txt").string() + "' '" + dir_.string() + "' " +
+                            (full ? "full" : "small"),
                         dir_ / "make.log", &make_log_);
     converted_ = 0;
     if (made_ == 0 && full) converted_ = convert("ok", &convert_log_);
@@ -105,9 +106,8 @@ class PriorWeightsTest : public ::testing::Test {
     ASSERT_EQ(converted_, 0) << convert_log_;
   }
   static int convert(const std::string& stem, std::string* log) {
-    return run_command("'" + python_ + "' '" + converter_.string() + "' --input '" +
-                           (dir_ / (stem + ".pth")).string() + "' --output '" +
-                           (dir_ / (stem + "_prior.pt")).string() + "'",
+    return run_command("'" + python_ + "' '" + converter_.string() + "' --input '" + (dir_ / (stem + ".pth")).string() +
+                           "' --output '" + (dir_ / (stem + "_prior.pt")).string() + "'",
                        dir_ / (stem + ".log"), log);
   }
   static std::string python_, make_log_, convert_log_;
@@ -155,9 +155,8 @@ TEST_F(PriorWeightsRoundTrip, BitIdenticalAndLoaderErrors) {
   // Without attention the cam/sam entries of the file are ignored.
   PriorBranch plain;
   EXPECT_NO_THROW(net::prior::load_prior_weights(plain, file));
-  EXPECT_TRUE(plain.named_parameters()["cnet.layer2.0.downsample.1.weight"].equal(
-      reference.at("cnet.layer2.0.norm3.weight")));
-
+  EXPECT_TRUE(
+      plain.named_parameters()["cnet.layer2.0.downsample.1.weight"].equal(reference.at("cnet.layer2.0.norm3.weight")));
 
   // Loader errors name the key or the file.
   auto weights = file;
@@ -203,8 +202,7 @@ TEST_F(PriorConverterErrors, NameTheKeyOrFile) {
   EXPECT_NE(convert("missing", &log), 0);
   EXPECT_NE(log.find("lacks the entry 'cnet.layer1.1.conv2.bias'"), std::string::npos) << log;
   EXPECT_NE(convert("shape", &log), 0);
-  EXPECT_NE(log.find("'cnet.conv1.weight' has shape (64, 3, 5, 5), expected (64, 3, 7, 7)"), std::string::npos)
-      << log;
+  EXPECT_NE(log.find("'cnet.conv1.weight' has shape (64, 3, 5, 5), expected (64, 3, 7, 7)"), std::string::npos) << log;
   // A truncated checkpoint.
   fs::copy_file(dir_ / "missing.pth", dir_ / "trunc.pth", fs::copy_options::overwrite_existing);
   fs::resize_file(dir_ / "trunc.pth", fs::file_size(dir_ / "trunc.pth") / 2);

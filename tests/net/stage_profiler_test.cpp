@@ -14,7 +14,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+void sleep_ms(int ms) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
 
 TEST(StageProfiler, ChargesNestedStagesExclusivelyAndIgnoresOtherScopesAndThreads) {
   const StageProfiler profiler{c10::Device(c10::kCPU)};
@@ -47,14 +49,10 @@ TEST(StageProfiler, ChargesNestedStagesExclusivelyAndIgnoresOtherScopesAndThread
 
 TEST(StageProfiler, ResetsAndAllowsOneProfilerPerThread) {
   StageProfiler profiler{c10::Device(c10::kCPU)};
-  {
-    RECORD_USER_SCOPE("fslam::stage");
-  }
+  { RECORD_USER_SCOPE("fslam::stage"); }
   EXPECT_EQ(profiler.stage_ms().size(), 1u);
   EXPECT_THROW(StageProfiler{c10::Device(c10::kCPU)}, fslam::Error);
-  {
-    RECORD_USER_SCOPE("fslam::stage");
-  }
+  { RECORD_USER_SCOPE("fslam::stage"); }
   EXPECT_EQ(profiler.stage_calls().at("stage"), 2);
   profiler.reset();
   EXPECT_TRUE(profiler.stage_ms().empty());

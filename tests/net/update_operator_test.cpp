@@ -1,5 +1,7 @@
 // Tests of the trainable parts of the Hybrid Flow Network: encoders, fusion, update operator, convex up-sampling,
 // gradient gate.
+#include "fslam/net/update_operator.h"
+
 #include <gtest/gtest.h>
 #include <torch/csrc/autograd/autograd.h>
 
@@ -7,7 +9,6 @@
 #include "fslam/net/descriptor_fusion.h"
 #include "fslam/net/gradient_gate.h"
 #include "fslam/net/residual_encoder.h"
-#include "fslam/net/update_operator.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
 

@@ -1,15 +1,15 @@
 // The SLAM driver's device→host reads (fslam/slam/host_sync.h), counted on the CPU as a GPU run would make them:
 // none inside a network update, one per frame that does not become a keyframe, a bounded few per keyframe
 // (docs/slam_gpu.md lists them).
-#include <gtest/gtest.h>
+#include "fslam/slam/host_sync.h"
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <gtest/gtest.h>
 
 #include <vector>
 
 #include "fslam/net/hybrid_flow_net.h"
-#include "fslam/slam/host_sync.h"
 #include "fslam/slam/network_flow_source.h"
 #include "fslam/slam/slam_benchmark.h"
 #include "fslam/slam/slam_options.h"
@@ -17,7 +17,6 @@
 
 namespace fslam::slam {
 namespace {
-
 
 TEST(HostSyncs, ANetworkUpdateReadsNothingAndTheMotionFilterReadsOnce) {
   const std::vector<data::Frame> frames = testing::small_loop_frames(3);

@@ -1,10 +1,10 @@
 // The keyframe buffer's storage (DROID-SLAM's DepthVideo): every slot's encoding is a view of one tensor allocated
 // by the first append, and removing a slot moves the later keyframes' data down.
-#include <gtest/gtest.h>
+#include "fslam/slam/keyframe_buffer.h"
 
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
 
-#include "fslam/slam/keyframe_buffer.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {

@@ -1,9 +1,8 @@
 // The multi-view filtered cloud on a synthetic scene with exact geometry: a tilted plane seen by five cameras.
 #include "fslam/slam/point_cloud.h"
 
-#include <gtest/gtest.h>
-
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
 
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
@@ -34,7 +33,7 @@ Scene make_scene() {
   const double fx = 20, fy = 20, cx = 15.5, cy = 11.5;
   scene.intrinsics = at::tensor({fx, fy, cx, cy}, at::kDouble).repeat({kFrames, 1});
   const at::Tensor rotation = geom::se3::matrix(scene.poses).narrow(1, 0, 3).narrow(2, 0, 3);  // [N, 3, 3]
-  const at::Tensor centre = geom::se3::inv(scene.poses).narrow(1, 0, 3);                        // [N, 3]
+  const at::Tensor centre = geom::se3::inv(scene.poses).narrow(1, 0, 3);                       // [N, 3]
   const at::Tensor ys = at::arange(kHeight, at::kDouble).view({kHeight, 1}).expand({kHeight, kWidth});
   const at::Tensor xs = at::arange(kWidth, at::kDouble).view({1, kWidth}).expand({kHeight, kWidth});
   const at::Tensor rays = at::stack({(xs - cx) / fx, (ys - cy) / fy, at::ones_like(xs)}, -1);  // [h, w, 3]
@@ -127,8 +126,7 @@ TEST(PointCloud, FarPixelsAndBadInputs) {
   EXPECT_THROW(filtered_point_cloud(scene.poses.narrow(0, 0, 4), scene.disps, scene.intrinsics, scene.images),
                fslam::Error);
   options.min_views = 0;
-  EXPECT_THROW(filtered_point_cloud(scene.poses, scene.disps, scene.intrinsics, scene.images, options),
-               fslam::Error);
+  EXPECT_THROW(filtered_point_cloud(scene.poses, scene.disps, scene.intrinsics, scene.images, options), fslam::Error);
 }
 
 }  // namespace

@@ -1,13 +1,13 @@
 // The SLAM driver's benchmark (fslam/slam/slam_benchmark.h) end to end on the CPU at small sizes: its counts follow
 // the interval rule and its times add up. No timed assertions.
-#include <gtest/gtest.h>
+#include "fslam/slam/slam_benchmark.h"
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <gtest/gtest.h>
 
 #include <string>
 
-#include "fslam/slam/slam_benchmark.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {

@@ -1,7 +1,8 @@
 // The files of a SLAM run (slam_outputs.h) against the in-memory result they were written from.
-#include <gtest/gtest.h>
+#include "fslam/slam/slam_outputs.h"
 
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -9,7 +10,6 @@
 #include <sstream>
 
 #include "fslam/io/npy.h"
-#include "fslam/slam/slam_outputs.h"
 #include "oracle_run.h"
 
 namespace fslam::slam {

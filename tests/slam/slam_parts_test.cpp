@@ -1,9 +1,8 @@
 // The SLAM driver's parts against independent references: the frame distance against the analytic flow of a
 // translated plane, the factor graph's renumbering, proximity edges' band and budget, keyframe removal keeping
 // absolute poses, and the shipped configs.
-#include <gtest/gtest.h>
-
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
 
 #include <filesystem>
 
@@ -32,12 +31,12 @@ TEST(FrameDistance, TranslatedFrontoParallelPlaneGivesItsAnalyticFlow) {
   const at::Tensor poses = at::stack({pose(0, 0, 0), pose(-tx, 0, 0)});
   const at::Tensor disps = at::full({2, h, w}, 1.0 / z, at::kFloat);
   const at::Tensor intrinsics = at::tensor({fx, fx, 7.5, 5.5}, at::kFloat).repeat({2, 1});
-  const at::Tensor d = frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong), at::tensor({1}, at::kLong),
-                                      0.3, true);
+  const at::Tensor d =
+      frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong), at::tensor({1}, at::kLong), 0.3, true);
   // Every pixel flows by the same amount, also those whose flow leaves the image (they count, as in DROID-SLAM).
   EXPECT_NEAR(d.item<double>(), fx * tx / z, 1e-4);
-  const at::Tensor same = frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong),
-                                         at::tensor({0}, at::kLong), 0.3, true);
+  const at::Tensor same =
+      frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong), at::tensor({0}, at::kLong), 0.3, true);
   EXPECT_NEAR(same.item<double>(), 0.0, 1e-6);
 }
 
@@ -217,7 +216,7 @@ TEST(FactorGraph, RemovedEdgesStayInactiveWithTheirTargetsAndAreNotAddedAgain) {
   ASSERT_EQ(graph.inactive().size(), 0u) << "every stored edge touched slot 1";
   ASSERT_EQ(graph.size(), 2);
   graph.edges()[1].state = state_marked(12.0);  // (2, 3) renumbered to (1, 2)
-  graph.keep_youngest(1);  // equal ages: the later one goes, stored
+  graph.keep_youngest(1);                       // equal ages: the later one goes, stored
   ASSERT_EQ(graph.inactive().size(), 1u);
   EXPECT_EQ(graph.inactive()[0].i, 1);
   EXPECT_EQ(graph.inactive()[0].j, 2);
@@ -329,7 +328,9 @@ TEST(TrajectoryFiller, RemovedKeyframeKeepsItsAndItsFramesAbsolutePoses) {
 }
 
 TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
-  const std::filesystem::path dir = std::filesystem::path(std::getenv("FSLAM_SOURCE_DIR") ? std::getenv("FSLAM_SOURCE_DIR") : ".") / "configs" / "slam";
+  const std::filesystem::path dir =
+      std::filesystem::path(std::getenv("FSLAM_SOURCE_DIR") ? std::getenv("FSLAM_SOURCE_DIR") : ".") / "configs" /
+      "slam";
   int64_t found = 0;
   for (const char* name : {"tum", "euroc", "eth3d", "7scenes", "tartanair", "demo"}) {
     const std::filesystem::path file = dir / (std::string(name) + ".yaml");

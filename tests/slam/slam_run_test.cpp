@@ -55,13 +55,13 @@ TEST(SlamRun, RunsALoopReportingEveryFrameAndWritesItsOutputs) {
   options.plot = true;
   FrameInput input(std::make_unique<RenderedLoop>(short_loop(), 48));
   int64_t reports = 0, last = 0;
-  const SlamRunSummary summary = run_slam(options, input, std::make_shared<OracleFlowSource>(),
-                                          [&](const SlamProgress& p) {
-                                            ++reports;
-                                            EXPECT_EQ(p.frames, last + 1);
-                                            EXPECT_EQ(p.total, 48);
-                                            last = p.frames;
-                                          });
+  const SlamRunSummary summary =
+      run_slam(options, input, std::make_shared<OracleFlowSource>(), [&](const SlamProgress& p) {
+        ++reports;
+        EXPECT_EQ(p.frames, last + 1);
+        EXPECT_EQ(p.total, 48);
+        last = p.frames;
+      });
   EXPECT_EQ(reports, 48);
   EXPECT_TRUE(summary.complete);
   EXPECT_FALSE(summary.interrupted);

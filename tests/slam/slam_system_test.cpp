@@ -1,8 +1,7 @@
 // The SLAM driver end to end: the oracle flow source on rendered sequences with exact ground truth (accuracy,
 // every frame posed, keyframe counts), the buffer-full stop, a static real camera, and the network flow source.
-#include <gtest/gtest.h>
-
 #include <ATen/ATen.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
@@ -62,8 +61,8 @@ TEST(SlamOracle, LoopWithPureRotationIsAccurateAndEveryFramePosed) {
   const AteSummary keyframe_ate = testing::sim3_ate(keyframes, run.truth);
   std::printf("oracle loop: ATE %.5f m (keyframes %.5f m) over %.3f m, %lld keyframes, %.2f s\n", ate.rmse,
               keyframe_ate.rmse, ate.path_length, static_cast<long long>(r.stats.keyframes), r.stats.seconds);
-  EXPECT_LT(ate.rmse, 0.01 * ate.path_length) << "ATE " << ate.rmse << " m over a " << ate.path_length
-                                              << " m path, " << r.stats.keyframes << " keyframes";
+  EXPECT_LT(ate.rmse, 0.01 * ate.path_length)
+      << "ATE " << ate.rmse << " m over a " << ate.path_length << " m path, " << r.stats.keyframes << " keyframes";
 }
 
 // Camera-0 → camera-f rotation of a world→camera pose [7] (independent of the world's gauge and scale).
@@ -97,9 +96,10 @@ TEST(SlamOracle, FastPureRotationKeepsEveryFramesOrientation) {
     worst = std::max(worst, Eigen::AngleAxisd(est.transpose() * ref).angle() * 180 / M_PI);
   }
   const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
-  std::printf("fast rotation: worst orientation error %.4f deg rotating, %.4f deg on the circle; ATE %.5f m over "
-              "%.3f m, %lld keyframes\n", worst_rotating, worst_circle, ate.rmse, ate.path_length,
-              static_cast<long long>(r.stats.keyframes));
+  std::printf(
+      "fast rotation: worst orientation error %.4f deg rotating, %.4f deg on the circle; ATE %.5f m over "
+      "%.3f m, %lld keyframes\n",
+      worst_rotating, worst_circle, ate.rmse, ate.path_length, static_cast<long long>(r.stats.keyframes));
   EXPECT_LT(worst_rotating, 0.02);
   // On the circle the motion-only filler's frames far from both keyframes are off by up to ~0.8° (keyframe depths
   // the keyframe graph leaves unconstrained, which the oracle still weighs fully: docs/slam.md, the filler).
@@ -125,8 +125,8 @@ TEST(SlamOracle, TheBackendConnectsTheLoopsEndToItsStart) {
                                      options.backend.edges_per_keyframe * n);
   int64_t widest = 0;
   for (const auto& [i, j] : edges) widest = std::max(widest, std::abs(i - j));
-  std::printf("backend graph on the final map: %zu edges over %lld keyframes, widest span %lld slots\n",
-              edges.size(), static_cast<long long>(n), static_cast<long long>(widest));
+  std::printf("backend graph on the final map: %zu edges over %lld keyframes, widest span %lld slots\n", edges.size(),
+              static_cast<long long>(n), static_cast<long long>(widest));
   EXPECT_GT(widest, options.frontend.window);
   const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
   EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
@@ -172,14 +172,12 @@ TEST(SlamStatic, EurocMicroSequenceDoesNotDriftAndMakesFewKeyframes) {
   EXPECT_LT(drift, 0.01);
 }
 
-
 TEST(SlamNetwork, UntrainedNetworkRunsOnBlackBlurredAndRepeatedFrames) {
   std::vector<data::Frame> frames = testing::small_loop_frames(8);
   frames[2].image = at::zeros_like(frames[2].image);  // black
-  frames[4].image = at::avg_pool2d(frames[4].image.to(at::kFloat).unsqueeze(0), 9, 1, 4)
-                        .squeeze(0)
-                        .to(at::kByte);  // blurred
-  frames[6].image = frames[5].image.clone();  // repeated
+  frames[4].image =
+      at::avg_pool2d(frames[4].image.to(at::kFloat).unsqueeze(0), 9, 1, 4).squeeze(0).to(at::kByte);  // blurred
+  frames[6].image = frames[5].image.clone();                                                          // repeated
   at::manual_seed(0);
   at::set_num_threads(1);  // small problems: thread barriers cost more than they save on a loaded machine
   net::HybridFlowNet network{net::HybridFlowNetOptions{}};

@@ -6,21 +6,20 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
+#include <Eigen/SVD>
 #include <cmath>
 #include <vector>
 
 #include "fslam/data/frame.h"
 #include "fslam/data/synth.h"
 #include "fslam/slam/slam_system.h"
-#include <Eigen/SVD>
 
 namespace fslam::slam::testing {
 
 struct LoopPathOptions {
-  int64_t loop_frames = 60;      // one full circle, ending where it started
-  int64_t rotation_frames = 0;   // then a pure rotation (yaw out and back) at the start position
-  double radius = 0.3;           // metres
+  int64_t loop_frames = 60;          // one full circle, ending where it started
+  int64_t rotation_frames = 0;       // then a pure rotation (yaw out and back) at the start position
+  double radius = 0.3;               // metres
   double rotation_amplitude = 0.35;  // radians of the pure rotation's yaw swing
   int64_t height = 96, width = 128;
 };
@@ -35,8 +34,8 @@ inline std::vector<std::array<double, 7>> loop_path(const data::SynthScene& scen
   std::vector<std::array<double, 7>> poses;
   auto push = [&](const Eigen::Vector3d& centre, double yaw) {
     // Yaw about the world's vertical (y, down) axis.
-    const Eigen::Matrix3d world_from_cam = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                                           world_from_cam0;
+    const Eigen::Matrix3d world_from_cam =
+        Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix() * world_from_cam0;
     const Eigen::Matrix3d r = world_from_cam.transpose();
     const Eigen::Vector3d t = -(r * centre);
     const Eigen::Quaterniond q(r);
@@ -130,7 +129,8 @@ inline AteSummary sim3_ate(const std::vector<FramePose>& estimate, const std::ve
   const Eigen::Vector3d translation = mu_ref - scale * rotation * mu_est;
   AteSummary out;
   double sum = 0;
-  for (Eigen::Index k = 0; k < n; ++k) sum += (ref.col(k) - (scale * rotation * est.col(k) + translation)).squaredNorm();
+  for (Eigen::Index k = 0; k < n; ++k)
+    sum += (ref.col(k) - (scale * rotation * est.col(k) + translation)).squaredNorm();
   out.rmse = std::sqrt(sum / n);
   for (size_t k = 1; k < truth.size(); ++k) out.path_length += (centre_of(truth[k]) - centre_of(truth[k - 1])).norm();
   out.scale = scale;

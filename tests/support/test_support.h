@@ -10,8 +10,8 @@
 #include <string>
 
 // Skips the test, visibly, when no CUDA device is present (scripts/device_check.sh fails on such a skip).
-#define FSLAM_REQUIRE_CUDA()                                                              \
-  do {                                                                                    \
+#define FSLAM_REQUIRE_CUDA()                                                               \
+  do {                                                                                     \
     if (!torch::cuda::is_available()) GTEST_SKIP() << "no CUDA device: CUDA test not run"; \
   } while (false)
 

@@ -7,8 +7,6 @@
 // agreement over a few steps is reported, not asserted: its first updates are ±lr whatever the gradient's size, so
 // the rounding of near-zero gradient entries decides their sign and the difference depends on the CPU's summation
 // order (it exceeded any fixed limit on an Intel Xeon).
-#include "fslam/train/distributed.h"
-
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <torch/serialize.h>
@@ -19,6 +17,7 @@
 #include <iostream>
 
 #include "fslam/geom/se3.h"
+#include "fslam/train/distributed.h"
 #include "fslam/train/trainer.h"
 #include "fslam/train/worker_launcher.h"
 #include "test_support.h"
@@ -47,7 +46,7 @@ TrainBatch make_clip(int64_t index, bool non_finite = false) {
   batch.intrinsics = at::tensor({50.0f, 50.0f, 31.5f, 31.5f}).repeat({1, kFrames, 1});
   if (non_finite) batch.disps[0][1][10][10] = std::numeric_limits<float>::quiet_NaN();
   std::tie(batch.ii, batch.jj) = std::pair<at::Tensor, at::Tensor>(at::tensor({0, 1, 1, 2, 0, 2}, at::kLong),
-                                                                    at::tensor({1, 0, 2, 1, 2, 0}, at::kLong));
+                                                                   at::tensor({1, 0, 2, 1, 2, 0}, at::kLong));
   return batch;
 }
 
@@ -66,10 +65,10 @@ using trainer_testing::small_trainer_options;
 
 struct RankResult {
   std::vector<at::Tensor> per_rank_gradients;  // per_rank, step 0, unclipped: averaged over the ranks
-  std::vector<at::Tensor> sgd_parameters;   // global_batch: after one plain SGD step
-  std::vector<at::Tensor> first_gradients;  // of that step: summed over the ranks and clipped
+  std::vector<at::Tensor> sgd_parameters;      // global_batch: after one plain SGD step
+  std::vector<at::Tensor> first_gradients;     // of that step: summed over the ranks and clipped
   StepReport sgd_report;
-  std::vector<at::Tensor> parameters;       // after kSteps AdamW steps
+  std::vector<at::Tensor> parameters;  // after kSteps AdamW steps
   std::vector<StepReport> reports;
 };
 
@@ -130,8 +129,8 @@ std::vector<at::Tensor> gradients_of(net::HybridFlowNet& model) {
 // Rank `rank` of 2 on its own clip (rank r reads clip r), from models initialised differently on each rank (the
 // broadcast must make them equal): one per_rank SGD step, one global_batch SGD step, then kSteps AdamW steps.
 RankResult run_rank(const std::filesystem::path& dir, int64_t rank) {
-  auto parallel = std::make_shared<DataParallel>(dir / "store", rank, 2, c10::Device(c10::kCPU),
-                                                 std::chrono::seconds(120));
+  auto parallel =
+      std::make_shared<DataParallel>(dir / "store", rank, 2, c10::Device(c10::kCPU), std::chrono::seconds(120));
   EXPECT_EQ(parallel->backend_name(), "gloo");
   RankResult result;
   Trainer per_rank(seeded_model(rank == 0 ? 1 : 99), per_rank_options(), parallel);

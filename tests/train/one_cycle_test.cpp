@@ -36,9 +36,9 @@ std::vector<std::vector<double>> pytorch_one_cycle(const std::vector<OneCycleOpt
     script << "p = torch.nn.Parameter(torch.zeros(1))\n"
            << "opt = torch.optim.AdamW([p], lr=" << o.max_lr << ")\n"
            << "s = torch.optim.lr_scheduler.OneCycleLR(opt, max_lr=" << o.max_lr << ", total_steps=" << o.total_steps
-           << ", pct_start=" << o.pct_start << ", div_factor=" << o.div_factor << ", final_div_factor="
-           << o.final_div_factor << ", anneal_strategy='" << (o.anneal == Anneal::kLinear ? "linear" : "cos")
-           << "', cycle_momentum=False)\n"
+           << ", pct_start=" << o.pct_start << ", div_factor=" << o.div_factor
+           << ", final_div_factor=" << o.final_div_factor << ", anneal_strategy='"
+           << (o.anneal == Anneal::kLinear ? "linear" : "cos") << "', cycle_momentum=False)\n"
            << "for k in range(" << kSteps.back() + 1 << "):\n"
            << "    if k in want: print(repr(s.get_last_lr()[0]))\n"
            << "    opt.step(); s.step()\n";

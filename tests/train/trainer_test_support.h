@@ -16,7 +16,8 @@ inline TrainerOptions small_trainer_options() {
   TrainerOptions options;
   options.iterations = 2;
   options.restart_probability = 0.3;
-  options.seed = 2;  // with p = 0.3 this seed restarts step 0 once and not step 1 (the draws depend on seed and step only)
+  options.seed =
+      2;  // with p = 0.3 this seed restarts step 0 once and not step 1 (the draws depend on seed and step only)
   options.schedule.total_steps = 100;
   options.schedule.pct_start = 0.1;
   return options;

@@ -23,8 +23,8 @@ WorkerLaunchOptions shell_workers(int64_t workers) {
 
 TEST(WorkerLauncher, EveryWorkerGetsItsRankEnvironment) {
   const auto dir = testing::make_temp_dir("worker_launcher");
-  const std::string script = "echo \"$RANK $LOCAL_RANK $WORLD_SIZE $MASTER_ADDR $MASTER_PORT\" > " + dir.string() +
-                             "/rank_$RANK.txt";
+  const std::string script =
+      "echo \"$RANK $LOCAL_RANK $WORLD_SIZE $MASTER_ADDR $MASTER_PORT\" > " + dir.string() + "/rank_$RANK.txt";
   run_local_workers({"sh", "-c", script}, shell_workers(3));
   std::string port;
   for (int rank = 0; rank < 3; ++rank) {

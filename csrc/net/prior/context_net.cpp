@@ -56,14 +56,14 @@ ContextNet::ContextNet() : layers_(std::make_shared<Layers>()) {
 
 ContextNetOutput ContextNet::forward(const at::Tensor& image, const at::Tensor& vit_feat, int levels,
                                      std::map<std::string, at::Tensor>* taps) const {
-  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "ContextNet: image must be [B, 3, H, W], got ",
-              image.sizes());
-  FSLAM_CHECK(image.size(2) % 16 == 0 && image.size(3) % 16 == 0, "ContextNet: image height and width must be "
-              "multiples of 16, got ", image.size(2), "x", image.size(3));
+  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "ContextNet: image must be [B, 3, H, W], got ", image.sizes());
+  FSLAM_CHECK(image.size(2) % 16 == 0 && image.size(3) % 16 == 0,
+              "ContextNet: image height and width must be "
+              "multiples of 16, got ",
+              image.size(2), "x", image.size(3));
   FSLAM_CHECK(vit_feat.dim() == 4 && vit_feat.size(0) == image.size(0) && vit_feat.size(1) == 32 &&
                   vit_feat.size(2) == image.size(2) / 4 && vit_feat.size(3) == image.size(3) / 4,
-              "ContextNet: vit_feat must be [B, 32, H/4, W/4] for image ", image.sizes(), ", got ",
-              vit_feat.sizes());
+              "ContextNet: vit_feat must be [B, 32, H/4, W/4] for image ", image.sizes(), ", got ", vit_feat.sizes());
   FSLAM_CHECK(levels >= 1 && levels <= 3, "ContextNet: levels must be 1, 2 or 3, got ", levels);
   const Layers& l = *layers_;
   at::Tensor x = at::relu(l.norm1->forward(l.conv1->forward(image)));

@@ -104,8 +104,7 @@ FeatureFusionBlock::FeatureFusionBlock(int64_t features) {
   unit2 = register_module("resConfUnit2", std::make_shared<ResidualConvUnit>(features));
 }
 
-at::Tensor FeatureFusionBlock::forward(const at::Tensor& x0, const at::Tensor* x1, int64_t out_h,
-                                       int64_t out_w) const {
+at::Tensor FeatureFusionBlock::forward(const at::Tensor& x0, const at::Tensor* x1, int64_t out_h, int64_t out_w) const {
   at::Tensor y = x0;
   if (x1 != nullptr) y = y + unit1->forward(*x1);
   y = unit2->forward(y);
@@ -144,8 +143,8 @@ DptHead::DptHead() {
   tail->add("2", std::make_shared<Conv2d>(32, 1, 1));
 }
 
-at::Tensor DptHead::forward(const std::vector<std::pair<at::Tensor, at::Tensor>>& features, int64_t ph,
-                            int64_t pw, Taps* taps) const {
+at::Tensor DptHead::forward(const std::vector<std::pair<at::Tensor, at::Tensor>>& features, int64_t ph, int64_t pw,
+                            Taps* taps) const {
   std::vector<at::Tensor> layers;
   for (int i = 0; i < 4; ++i) {
     const at::Tensor& tokens = features[i].first;  // [B, ph·pw, C]

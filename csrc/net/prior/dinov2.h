@@ -3,9 +3,9 @@
 // Names follow the official checkpoint under `feature.dino.depth_anything.{pretrained,depth_head}`.
 #pragma once
 
-#include "layers.h"
-
 #include <vector>
+
+#include "layers.h"
 
 namespace fslam::net::prior::detail {
 
@@ -25,8 +25,8 @@ struct VisionTransformer : torch::nn::Module {
   // The class token and patch tokens after blocks `layers` (each passed through the final norm):
   // image [B, 3, H, W] with H, W multiples of 14 → per layer {patch tokens [B, H/14·W/14, 384], cls [B, 384]}.
   std::vector<std::pair<at::Tensor, at::Tensor>> intermediate_layers(const at::Tensor& image,
-                                                                    const std::vector<int64_t>& layers,
-                                                                    Taps* taps) const;
+                                                                     const std::vector<int64_t>& layers,
+                                                                     Taps* taps) const;
   // DINOv2's interpolate_pos_encoding: bicubic with scale factors ((h+0.1)/37, (w+0.1)/37) → [1, 1+h·w, 384].
   at::Tensor interpolate_pos_encoding(int64_t patches_h, int64_t patches_w) const;
 

@@ -60,8 +60,7 @@ at::Tensor PositionalEncodingFourier::forward(int64_t B, int64_t H, int64_t W) c
   return token_projection->forward(pos.contiguous());
 }
 
-SplitTransposeBlock::SplitTransposeBlock(int64_t dim, int64_t scales, int64_t heads_, bool pos_emb)
-    : heads(heads_) {
+SplitTransposeBlock::SplitTransposeBlock(int64_t dim, int64_t scales, int64_t heads_, bool pos_emb) : heads(heads_) {
   const auto width = static_cast<int64_t>(std::ceil(static_cast<double>(dim) / scales));
   const int64_t n_convs = std::max<int64_t>(1, scales - 1);
   gamma_xca = register_parameter("gamma_xca", at::ones({dim}));
@@ -123,8 +122,8 @@ EdgeNextStage::EdgeNextStage(int i) {
     if (j < kDepths[i] - kGlobalBlocks[i]) {
       conv_blocks.push_back(blocks->add(std::to_string(j), std::make_shared<EdgeConvBlock>(dim, kKernels[i])));
     } else {
-      global_block = blocks->add(std::to_string(j),
-                                 std::make_shared<SplitTransposeBlock>(dim, kScales[i], kHeads, kPosEmb[i]));
+      global_block =
+          blocks->add(std::to_string(j), std::make_shared<SplitTransposeBlock>(dim, kScales[i], kHeads, kPosEmb[i]));
     }
   }
 }

@@ -3,9 +3,9 @@
 // Names follow the official checkpoint under `feature.stem` / `feature.stages`.
 #pragma once
 
-#include "layers.h"
-
 #include <vector>
+
+#include "layers.h"
 
 namespace fslam::net::prior::detail {
 

@@ -1,11 +1,11 @@
 #include "fslam/net/prior/feature_net.h"
 
+#include <cmath>
+
 #include "dinov2.h"
 #include "edgenext.h"
 #include "fslam/util/check.h"
 #include "layers.h"
-
-#include <cmath>
 
 namespace fslam::net::prior {
 namespace {
@@ -96,8 +96,7 @@ std::pair<int64_t, int64_t> FeatureNet::vit_input_size(int64_t H, int64_t W) {
 }
 
 FeatureNetOutput FeatureNet::forward(const at::Tensor& image, TensorTaps* taps) const {
-  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "FeatureNet: image must be [B, 3, H, W], got ",
-              image.sizes());
+  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "FeatureNet: image must be [B, 3, H, W], got ", image.sizes());
   FSLAM_CHECK(image.size(2) % 32 == 0 && image.size(3) % 32 == 0 && image.size(2) > 0 && image.size(3) > 0,
               "FeatureNet: image height and width must be positive multiples of 32, got ", image.size(2), "x",
               image.size(3));

@@ -29,7 +29,9 @@ Linear::Linear(int64_t in, int64_t out, bool with_bias) {
   if (with_bias) bias = register_parameter("bias", at::zeros({out}));
 }
 
-at::Tensor Linear::forward(const at::Tensor& x) const { return at::linear(x, weight, bias); }
+at::Tensor Linear::forward(const at::Tensor& x) const {
+  return at::linear(x, weight, bias);
+}
 
 LayerNorm::LayerNorm(int64_t dim, double eps_) : eps(eps_) {
   weight = register_parameter("weight", at::ones({dim}));
@@ -62,7 +64,9 @@ at::Tensor instance_norm2d(const at::Tensor& x) {
                            /*cudnn_enabled=*/true);
 }
 
-at::Tensor leaky_relu_01(const at::Tensor& x) { return at::leaky_relu(x, 0.01); }
+at::Tensor leaky_relu_01(const at::Tensor& x) {
+  return at::leaky_relu(x, 0.01);
+}
 
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t h, int64_t w, bool align_corners) {
   return at::upsample_bilinear2d(x, {h, w}, align_corners);

@@ -40,7 +40,9 @@ PriorBranch::PriorBranch(PriorBranchOptions options) : options_(options) {
   freeze(*this);
 }
 
-void PriorBranch::train(bool /*on*/) { torch::nn::Module::train(false); }
+void PriorBranch::train(bool /*on*/) {
+  torch::nn::Module::train(false);
+}
 
 void PriorBranch::set_inference_dtype(at::ScalarType dtype) {
   FSLAM_CHECK(dtype == at::kFloat || dtype == at::kHalf || dtype == at::kBFloat16,
@@ -74,8 +76,8 @@ at::Tensor PriorBranch::normalize_image(const at::Tensor& image) {
 
 PriorFeatures PriorBranch::features(const at::Tensor& image_half, TensorTaps* taps) const {
   at::NoGradGuard no_grad;
-  FSLAM_CHECK(image_half.dim() == 4 && image_half.size(1) == 3,
-              "PriorBranch: image must be [B, 3, h, w], got ", image_half.sizes());
+  FSLAM_CHECK(image_half.dim() == 4 && image_half.size(1) == 3, "PriorBranch: image must be [B, 3, h, w], got ",
+              image_half.sizes());
   FSLAM_CHECK(at::isFloatingType(image_half.scalar_type()), "PriorBranch::features: image must be floating point");
   check_inference_dtype();
   const CudaAutocastScope autocast(inference_dtype_);
@@ -85,8 +87,8 @@ PriorFeatures PriorBranch::features(const at::Tensor& image_half, TensorTaps* ta
   out.feature = feature_->forward(norm, taps);
   out.cnet = cnet_->forward(norm, out.feature.vit_feat, 3, taps);
   if (inference_dtype_ != at::kFloat) {
-    for (at::Tensor* t : {&out.feature.x4, &out.feature.x8, &out.feature.x16, &out.feature.x32,
-                          &out.feature.vit_feat}) {
+    for (at::Tensor* t :
+         {&out.feature.x4, &out.feature.x8, &out.feature.x16, &out.feature.x32, &out.feature.vit_feat}) {
       to_float(*t);
     }
     for (at::Tensor& t : out.cnet.hidden) to_float(t);
@@ -107,12 +109,13 @@ PriorPadding PriorPadding::for_half_size(int64_t half_height, int64_t half_width
   return p;
 }
 
-PriorOutput PriorBranch::forward(const at::Tensor& image) const { return forward_context(forward_features(image)); }
+PriorOutput PriorBranch::forward(const at::Tensor& image) const {
+  return forward_context(forward_features(image));
+}
 
 PriorFeatureStage PriorBranch::forward_features(const at::Tensor& image) const {
   at::NoGradGuard no_grad;
-  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "PriorBranch: image must be [B, 3, H, W], got ",
-              image.sizes());
+  FSLAM_CHECK(image.dim() == 4 && image.size(1) == 3, "PriorBranch: image must be [B, 3, H, W], got ", image.sizes());
   FSLAM_CHECK(image.size(2) % 8 == 0 && image.size(3) % 8 == 0 && image.size(2) > 0 && image.size(3) > 0,
               "PriorBranch: image height and width must be positive multiples of 8, got ", image.size(2), "x",
               image.size(3));
@@ -155,9 +158,9 @@ PriorOutput PriorBranch::forward_context(const PriorFeatureStage& stage) const {
     spatial_attention = attention_->spatial(context);
   }
   const auto to_grid = [&](const at::Tensor& t) {
-    return t.defined() ? t.narrow(2, stage.grid_top, stage.features.size(2))
-                             .narrow(3, stage.grid_left, stage.features.size(3))
-                       : t;
+    return t.defined()
+               ? t.narrow(2, stage.grid_top, stage.features.size(2)).narrow(3, stage.grid_left, stage.features.size(3))
+               : t;
   };
   out.hidden = to_grid(hidden);
   out.context = to_grid(context);

@@ -1,13 +1,13 @@
 #include "fslam/net/prior/prior_weights.h"
 
-#include "fslam/net/prior/prior_branch.h"
-#include "fslam/util/check.h"
-
 #include <caffe2/serialize/inline_container.h>
 #include <torch/csrc/jit/serialization/import_read.h>
 
 #include <fstream>
 #include <set>
+
+#include "fslam/net/prior/prior_branch.h"
+#include "fslam/util/check.h"
 
 namespace fslam::net::prior {
 
@@ -21,9 +21,9 @@ std::map<std::string, at::Tensor> read_prior_weights(const std::filesystem::path
     caffe2::serialize::PyTorchStreamReader reader(path.string());
     value = torch::jit::readArchiveAndTensors("data", "", "", std::nullopt, std::nullopt, std::nullopt, reader);
   } catch (const std::exception& e) {
-    throw Error(detail::concat("prior weights: '", path.string(),
-                               "' is not a readable torch.save archive (truncated or wrong file?): ",
-                               std::string(e.what()).substr(0, 300)));
+    throw Error(detail::concat(
+        "prior weights: '", path.string(),
+        "' is not a readable torch.save archive (truncated or wrong file?): ", std::string(e.what()).substr(0, 300)));
   }
   FSLAM_CHECK(value.isGenericDict(), "prior weights: '", path.string(), "' does not hold a dict");
   std::map<std::string, at::Tensor> out;
@@ -36,12 +36,12 @@ std::map<std::string, at::Tensor> read_prior_weights(const std::filesystem::path
       format = item.value().toStringRef();
       continue;
     }
-    FSLAM_CHECK(item.value().isTensor(), "prior weights: '", path.string(), "': entry '", name,
-                "' is not a tensor");
+    FSLAM_CHECK(item.value().isTensor(), "prior weights: '", path.string(), "': entry '", name, "' is not a tensor");
     out.emplace(name, item.value().toTensor());
   }
   FSLAM_CHECK(format == kPriorWeightFormat, "prior weights: '", path.string(), "' has format '", format,
-              "', expected '", kPriorWeightFormat, "' (convert the official checkpoint with "
+              "', expected '", kPriorWeightFormat,
+              "' (convert the official checkpoint with "
               "tools/convert_foundationstereo.py)");
   return out;
 }

@@ -14,7 +14,7 @@ struct BaBenchOptions {
   std::vector<int64_t> keyframes{8, 16, 32, 64, 128};  // graph sizes
   int64_t height = 24;                                 // SLAM grid (the paper's is 48×64)
   int64_t width = 32;
-  int64_t repeats = 3;  // timed steps per configuration (median reported), after one warm-up step
+  int64_t repeats = 3;   // timed steps per configuration (median reported), after one warm-up step
   bool geometry = true;  // with the geometry residual (Bi-Consistent BA)
   std::vector<std::string> implementations{"torch", "fused"};
   std::string device = "cpu";  // "cpu" | "cuda" (the fused implementation's CUDA kernels, or ATen ops on the GPU)

@@ -23,9 +23,9 @@ struct ReliabilityOptions {
 };
 
 struct ReliabilityMasks {
-  at::Tensor edge;  // [B, E, h, w] float 0/1, dtype of disps
-  at::Tensor node;  // [B, N, h, w] float 0/1
-  at::Tensor mask;  // [B, E, h, w] edge · node[ii]
+  at::Tensor edge;                    // [B, E, h, w] float 0/1, dtype of disps
+  at::Tensor node;                    // [B, N, h, w] float 0/1
+  at::Tensor mask;                    // [B, E, h, w] edge · node[ii]
   at::Tensor flow_residual_norm;      // [B, E, h, w] ‖r_flow‖₁ (0 where invalid)
   at::Tensor mean_geometry_residual;  // [B, N, h, w] mean un-gated ‖r_geo‖ over valid edges (0 where none)
 };

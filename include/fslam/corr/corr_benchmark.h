@@ -17,11 +17,11 @@ namespace fslam::corr {
 struct CorrBenchOptions {
   std::vector<int64_t> edges = {18, 48};  // edge counts to run (frames: the fewest with that many ordered pairs)
   int64_t height = 48, width = 64, channels = 128;
-  int64_t repeats = 3;          // timed repetitions after one warm-up; the median is reported
-  std::string device = "cpu";   // "cpu" or "cuda"
+  int64_t repeats = 3;            // timed repetitions after one warm-up; the median is reported
+  std::string device = "cpu";     // "cpu" or "cuda"
   std::string dtype = "float32";  // float32, float16, bfloat16 (the last two: CUDA only)
-  bool composite = true;        // include the composite reference (slow and memory-hungry at 48 edges)
-  std::string scope = "all";    // "lookup" (pyramid given), "full" (from the feature maps) or "all"
+  bool composite = true;          // include the composite reference (slow and memory-hungry at 48 edges)
+  std::string scope = "all";      // "lookup" (pyramid given), "full" (from the feature maps) or "all"
   uint64_t seed = 0;
 
   void check() const;  // throws fslam::Error naming the field
@@ -32,8 +32,8 @@ struct CorrBenchRow {
   std::string scope;   // "lookup" (pyramid given) or "full" (volume or pyramid built + lookup)
   std::string pass;    // "fwd" or "fwd+bwd"
   int64_t edges = 0;
-  double ms = 0;       // median wall time of one call
-  double peak_mib = 0; // peak memory of one call, MiB
+  double ms = 0;        // median wall time of one call
+  double peak_mib = 0;  // peak memory of one call, MiB
 };
 
 struct CorrBenchResult {

@@ -12,8 +12,8 @@ enum class CorrScale {
 };
 
 struct CorrOptions {
-  int64_t radius = 3;               // window half-size r: (2r+1)² samples per level; ≥ 0
-  int64_t levels = 4;               // pyramid levels (level l: the second map average-pooled by 2^l); ≥ 1
+  int64_t radius = 3;  // window half-size r: (2r+1)² samples per level; ≥ 0
+  int64_t levels = 4;  // pyramid levels (level l: the second map average-pooled by 2^l); ≥ 1
   CorrScale scale = CorrScale::kDroid;
 
   // Throws fslam::Error naming the field when a value is out of range.

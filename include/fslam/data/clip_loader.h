@@ -17,8 +17,8 @@
 namespace fslam::data {
 
 struct LoaderOptions {
-  int64_t workers = 2;      // worker threads (≥ 1)
-  int64_t queue_size = 8;   // clips prepared ahead of the consumer at most (≥ 1)
+  int64_t workers = 2;     // worker threads (≥ 1)
+  int64_t queue_size = 8;  // clips prepared ahead of the consumer at most (≥ 1)
   uint64_t seed = 0;
   int64_t rank = 0;         // data-parallel rank: ranks draw different clips
   int64_t start_index = 0;  // first clip index (resume)

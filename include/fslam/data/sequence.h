@@ -32,19 +32,19 @@ namespace fslam::data {
 enum class ResizeMode { kCover, kStretch, kArea };
 
 struct ReaderOptions {
-  int64_t height = 0;        // working height (multiple of 8); 0 with width 0: native size cropped to /8
-  int64_t width = 0;         // working width (multiple of 8)
+  int64_t height = 0;  // working height (multiple of 8); 0 with width 0: native size cropped to /8
+  int64_t width = 0;   // working width (multiple of 8)
   ResizeMode resize = ResizeMode::kCover;
   int64_t crop_x = 0, crop_y = 0;  // working-resolution pixels removed at each side after the resize (≥ 0)
   std::optional<std::array<double, 4>> undistort_to;   // pinhole fx, fy, cx, cy (native pixels) to undistort to
   std::optional<std::array<double, 9>> rectification;  // row-major rotation, camera → rectified camera
-  int64_t stride = 1;        // every stride-th image of the dataset's list (≥ 1)
-  int64_t start = 0;         // first image of the list (≥ 0)
-  int64_t max_frames = -1;   // at most this many frames (−1: all)
-  bool load_depth = false;   // read ground-truth depth where the dataset has it
+  int64_t stride = 1;                                  // every stride-th image of the dataset's list (≥ 1)
+  int64_t start = 0;                                   // first image of the list (≥ 0)
+  int64_t max_frames = -1;                             // at most this many frames (−1: all)
+  bool load_depth = false;                             // read ground-truth depth where the dataset has it
   double max_time_diff = 0.02;  // seconds: association tolerance of depth/pose stamps to image stamps (TUM, ETH3D)
-  double fps = 30.0;         // timestamps = index / fps for datasets without stamps (image folder, 7-Scenes)
-  void check() const;        // throws fslam::Error naming the bad field
+  double fps = 30.0;            // timestamps = index / fps for datasets without stamps (image folder, 7-Scenes)
+  void check() const;           // throws fslam::Error naming the bad field
 };
 
 // Pinhole intrinsics (fx, fy, cx, cy) plus optional radial-tangential distortion (k1, k2, p1, p2, k3).
@@ -68,8 +68,8 @@ struct FrameRecord {
   std::filesystem::path image;
   double timestamp = 0;
   std::optional<std::array<double, 7>> cam_from_world;
-  std::filesystem::path depth;   // "" when none
-  double depth_scale = 1.0;      // stored value / depth_scale = metres (PNG: 5000 TUM, 1000 7-Scenes; .npy: 1)
+  std::filesystem::path depth;  // "" when none
+  double depth_scale = 1.0;     // stored value / depth_scale = metres (PNG: 5000 TUM, 1000 7-Scenes; .npy: 1)
   // Depth values to treat as invalid (besides 0, NaN, Inf): e.g. 65535 in 7-Scenes.
   std::optional<double> depth_invalid_value;
 };

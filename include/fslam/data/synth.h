@@ -26,8 +26,8 @@ namespace fslam::data {
 struct SynthOptions {
   int64_t width = 640, height = 480;
   std::array<double, 4> intrinsics{320.0, 320.0, 320.0, 240.0};  // fx fy cx cy (TartanAir's)
-  int64_t frames = 100;               // frames per scene (≥ 1)
-  uint64_t seed = 0;                  // scene and path come from (seed, scene index) alone
+  int64_t frames = 100;                                          // frames per scene (≥ 1)
+  uint64_t seed = 0;                                             // scene and path come from (seed, scene index) alone
   std::filesystem::path texture_dir;  // optional: images to use as surface textures ("" = procedural only)
   double step = 0.04;                 // mean camera-centre travel per frame, metres
   double exposure_variation = 0.1;    // relative per-frame exposure change amplitude (0 = constant)
@@ -68,7 +68,7 @@ std::vector<std::array<double, 7>> write_synth_scene(const std::filesystem::path
                                                      int64_t scene_index);
 
 // Writes `scenes` scenes to output/scene_NNN/ (each as write_synth_scene) and returns the scene directories.
-std::vector<std::filesystem::path> write_synth_dataset(const std::filesystem::path& output,
-                                                       const SynthOptions& options, int64_t scenes);
+std::vector<std::filesystem::path> write_synth_dataset(const std::filesystem::path& output, const SynthOptions& options,
+                                                       int64_t scenes);
 
 }  // namespace fslam::data

@@ -34,13 +34,13 @@
 namespace fslam::data {
 
 struct TartanAirOptions {
-  double depth_scale = 5.0;           // depth and translations divided by this
-  int64_t graph_subsample = 16;       // pixel stride of the depth used for the frame graph (DROID-SLAM's f = 16)
-  double min_valid_fraction = 0.7;    // pairs with fewer in-front subsampled pixels (both directions) are left out
+  double depth_scale = 5.0;         // depth and translations divided by this
+  int64_t graph_subsample = 16;     // pixel stride of the depth used for the frame graph (DROID-SLAM's f = 16)
+  double min_valid_fraction = 0.7;  // pairs with fewer in-front subsampled pixels (both directions) are left out
   // Held-out sequences: relative paths under the root ("scene/Easy/P001") or their prefixes. Also read from
   // <root>/validation.txt (one per line) when that file exists.
   std::vector<std::string> validation;
-  bool rebuild_graph = false;         // ignore the cache
+  bool rebuild_graph = false;  // ignore the cache
   void check() const;
 };
 
@@ -76,10 +76,10 @@ at::Tensor compute_frame_graph(const TartanAirSequence& sequence, const TartanAi
 
 struct ClipOptions {
   int64_t frames = 6;
-  double min_flow = 8, max_flow = 96;  // px between consecutive clip frames
-  int64_t height = 384, width = 512;   // crop size (multiples of 8)
+  double min_flow = 8, max_flow = 96;       // px between consecutive clip frames
+  int64_t height = 384, width = 512;        // crop size (multiples of 8)
   double min_scale = 0.8, max_scale = 1.2;  // random resize of the native image before the centre crop
-  bool augment = true;                 // colour jitter, grayscale and random scale (false: scale = cover, no jitter)
+  bool augment = true;  // colour jitter, grayscale and random scale (false: scale = cover, no jitter)
   double brightness = 0.25, contrast = 0.25, saturation = 0.25, hue = 0.4 / 3.14159;  // jitter ranges
   double grayscale_probability = 0.1;
   bool normalize_by_quantile = false;  // clip_scale's DROID-SLAM rule (default) or DPVO's quantile rule
@@ -101,12 +101,12 @@ struct Clip {
   at::Tensor ii, jj;      // [E] int64 edges with 1 ≤ |i − j| ≤ 2 (18 for 6 frames)
   std::string sequence;
   std::vector<int64_t> frame_ids;
-  double scale = 1;       // normalisation: disps were divided by it and translations multiplied by it
+  double scale = 1;  // normalisation: disps were divided by it and translations multiplied by it
 };
 
 struct SamplerStats {
   std::atomic<int64_t> clips{0};
-  std::atomic<int64_t> rejected_repeated{0};   // clips with a repeated frame
+  std::atomic<int64_t> rejected_repeated{0};     // clips with a repeated frame
   std::atomic<int64_t> skipped_no_neighbour{0};  // start/chain frames without a neighbour in the flow range
 };
 

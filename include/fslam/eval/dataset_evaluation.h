@@ -29,7 +29,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -44,19 +43,19 @@
 namespace fslam::eval {
 
 struct DatasetEvalOptions {
-  std::string dataset;                 // tum | euroc | eth3d | 7scenes | tartanair
-  std::filesystem::path root;          // dataset root (ground truth)
-  std::filesystem::path results;       // one folder per sequence (see above)
-  std::vector<std::string> sequences;  // sub-directories of root to evaluate; empty: the dataset's list
-  TrajectoryEvalOptions trajectory;    // Sim(3) + evo association by default
-  bool keyframes = false;              // evaluate keyframes.txt instead of trajectory.txt
-  double frame_rate = 30.0;            // 7-Scenes / TartanAir ground-truth stamps: frame index / frame_rate
-  bool euroc_cam0 = false;             // EuRoC: evaluate in the cam0 frame (T_BS) when sensor.yaml exists
-  bool map = false;                    // map metrics for every sequence (also on when any results hold cloud.ply)
+  std::string dataset;                    // tum | euroc | eth3d | 7scenes | tartanair
+  std::filesystem::path root;             // dataset root (ground truth)
+  std::filesystem::path results;          // one folder per sequence (see above)
+  std::vector<std::string> sequences;     // sub-directories of root to evaluate; empty: the dataset's list
+  TrajectoryEvalOptions trajectory;       // Sim(3) + evo association by default
+  bool keyframes = false;                 // evaluate keyframes.txt instead of trajectory.txt
+  double frame_rate = 30.0;               // 7-Scenes / TartanAir ground-truth stamps: frame index / frame_rate
+  bool euroc_cam0 = false;                // EuRoC: evaluate in the cam0 frame (T_BS) when sensor.yaml exists
+  bool map = false;                       // map metrics for every sequence (also on when any results hold cloud.ply)
   std::filesystem::path reference_cloud;  // relative to each sequence folder; empty: the dataset's default
   MapMetricsOptions map_metrics;
-  DepthFusionOptions fusion;           // 7-Scenes reference clouds
-  double auc_tau = 0.08;               // metres (ETH3D: 8 cm)
+  DepthFusionOptions fusion;  // 7-Scenes reference clouds
+  double auc_tau = 0.08;      // metres (ETH3D: 8 cm)
   AucDefinition auc_definition = AucDefinition::kEth3d;
   void check() const;
 };
@@ -65,7 +64,7 @@ struct SequenceResult {
   std::string name;       // short name shown in the table
   std::string directory;  // sub-directory of the root
   bool ok = false;
-  std::string error;      // why the trajectory evaluation failed
+  std::string error;  // why the trajectory evaluation failed
   std::size_t pairs = 0;
   double scale = 1;
   ErrorStatistics stats;
@@ -87,7 +86,7 @@ struct DatasetEvaluation {
   int icp_iterations = 0;
   std::size_t map_succeeded = 0;
   double mean_accuracy = 0, mean_completion = 0, mean_chamfer = 0;  // over the sequences with a map result
-  bool has_fps = false;       // some sequence has stats.json with fps
+  bool has_fps = false;                                             // some sequence has stats.json with fps
   std::size_t fps_count = 0;
   double mean_fps = 0;
   std::optional<double> auc;  // eth3d only

@@ -2,7 +2,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <cstddef>
 #include <vector>
 
@@ -23,7 +22,7 @@ class KdTree3 {
     std::size_t begin, end;  // range in order_; leaves when end − begin <= kLeafSize
     int axis;                // split axis, −1 for a leaf
     double split;
-    int left, right;         // child nodes, −1 for a leaf
+    int left, right;  // child nodes, −1 for a leaf
   };
   static constexpr std::size_t kLeafSize = 8;
 

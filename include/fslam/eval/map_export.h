@@ -20,7 +20,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <filesystem>
 #include <map>
 #include <string>

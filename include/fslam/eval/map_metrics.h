@@ -10,7 +10,6 @@
 #pragma once
 
 #include <Eigen/Core>
-
 #include <vector>
 
 #include "fslam/eval/umeyama.h"
@@ -18,8 +17,8 @@
 namespace fslam::eval {
 
 struct MapMetricsOptions {
-  double max_distance = 0.5;  // metres; distances are clipped here (> 0)
-  int icp_iterations = 0;     // 0: no ICP refinement after the alignment
+  double max_distance = 0.5;           // metres; distances are clipped here (> 0)
+  int icp_iterations = 0;              // 0: no ICP refinement after the alignment
   double icp_max_pair_distance = 0.1;  // metres; ICP pairs farther apart are ignored
   void check() const;
 };
@@ -36,7 +35,7 @@ std::vector<double> nearest_distances(const std::vector<Eigen::Vector3d>& querie
 
 // Throws fslam::Error when either cloud is empty or has non-finite points.
 MapMetrics compute_map_metrics(const std::vector<Eigen::Vector3d>& estimate,
-                               const std::vector<Eigen::Vector3d>& ground_truth,
-                               const Similarity3& est_to_gt = {}, const MapMetricsOptions& options = {});
+                               const std::vector<Eigen::Vector3d>& ground_truth, const Similarity3& est_to_gt = {},
+                               const MapMetricsOptions& options = {});
 
 }  // namespace fslam::eval

@@ -38,9 +38,9 @@ struct ResultKeyframe {
 
 struct SlamResults {
   std::filesystem::path dir;
-  base::Trajectory trajectory;           // every frame, camera→world
-  std::vector<ResultKeyframe> keyframes; // in keyframes.txt's order
-  ColouredCloud cloud;                   // empty without cloud.ply
+  base::Trajectory trajectory;            // every frame, camera→world
+  std::vector<ResultKeyframe> keyframes;  // in keyframes.txt's order
+  ColouredCloud cloud;                    // empty without cloud.ply
 };
 
 SlamResults read_slam_results(const std::filesystem::path& dir);

@@ -20,11 +20,11 @@
 namespace fslam::eval {
 
 struct TrajectoryEvalOptions {
-  Alignment alignment = Alignment::kSim3;          // monocular protocol (DESIGN.md §7)
+  Alignment alignment = Alignment::kSim3;               // monocular protocol (DESIGN.md §7)
   AssociationRule association = AssociationRule::kEvo;  // kIndex is used automatically when a file has no stamps
-  double max_diff = -1;                            // seconds; < 0: the rule's default (0.01 evo, 0.02 TUM)
-  double est_offset = 0;                           // seconds added to the estimate's stamps
-  int n_align = -1;                                // align on the first n pairs only; < 0: all pairs
+  double max_diff = -1;                                 // seconds; < 0: the rule's default (0.01 evo, 0.02 TUM)
+  double est_offset = 0;                                // seconds added to the estimate's stamps
+  int n_align = -1;                                     // align on the first n pairs only; < 0: all pairs
 
   void check() const;
 };
@@ -35,9 +35,9 @@ struct AteResult {
   Alignment alignment = Alignment::kSim3;
   std::size_t ref_poses = 0, est_poses = 0;
   Association pairs;
-  Similarity3 transform;  // est → ref
-  base::Trajectory ref;   // associated reference poses
-  base::Trajectory est;   // associated estimated poses after the alignment
+  Similarity3 transform;       // est → ref
+  base::Trajectory ref;        // associated reference poses
+  base::Trajectory est;        // associated estimated poses after the alignment
   std::vector<double> errors;  // per pair, metres
   ErrorStatistics stats;
 };
@@ -49,10 +49,10 @@ enum class DeltaUnit { kFrames, kMeters, kDegrees };
 DeltaUnit parse_delta_unit(const std::string& name);  // "f"/"frames", "m"/"meters", "d"/"degrees"
 
 struct RpeOptions {
-  double delta = 1;               // frames (an integer), metres, or degrees
+  double delta = 1;  // frames (an integer), metres, or degrees
   DeltaUnit unit = DeltaUnit::kFrames;
-  bool all_pairs = false;         // every start pose instead of consecutive, non-overlapping segments
-  double rel_tolerance = 0.1;     // all_pairs in metres: accept |path − delta| <= rel_tolerance · delta
+  bool all_pairs = false;      // every start pose instead of consecutive, non-overlapping segments
+  double rel_tolerance = 0.1;  // all_pairs in metres: accept |path − delta| <= rel_tolerance · delta
   void check() const;
 };
 

@@ -34,11 +34,11 @@ at::Tensor pixel_grid(int64_t h, int64_t w, const at::TensorOptions& options);
 
 // The projection of every pixel of frame ii[e] into frame jj[e].
 struct EdgeProjection {
-  at::Tensor coords;    // [B, E, h, w, 2] pixels in frame j
-  at::Tensor points;    // [B, E, h, w, 4] X = T_ji·π⁻¹(u_i, d_i) in camera j
-  at::Tensor in_front;  // [B, E, h, w] bool: Z > kMinDepth
-  at::Tensor inside;    // [B, E, h, w] bool: coords within [0, w−1] × [0, h−1]
-  at::Tensor valid;     // [B, E, h, w] bool: in_front && inside
+  at::Tensor coords;      // [B, E, h, w, 2] pixels in frame j
+  at::Tensor points;      // [B, E, h, w, 4] X = T_ji·π⁻¹(u_i, d_i) in camera j
+  at::Tensor in_front;    // [B, E, h, w] bool: Z > kMinDepth
+  at::Tensor inside;      // [B, E, h, w] bool: coords within [0, w−1] × [0, h−1]
+  at::Tensor valid;       // [B, E, h, w] bool: in_front && inside
   at::Tensor jac_pose_i;  // [B, E, h, w, 2, 6] ∂u_j/∂ξ_i (only when requested)
   at::Tensor jac_pose_j;  // [B, E, h, w, 2, 6] ∂u_j/∂ξ_j
   at::Tensor jac_disp;    // [B, E, h, w, 2]    ∂u_j/∂d_i

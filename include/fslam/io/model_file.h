@@ -36,11 +36,11 @@ enum class ModelFileKind { kExported, kTrainingCheckpoint };
 
 struct ModelMetadata {
   ModelFileKind kind = ModelFileKind::kExported;
-  int64_t format_version = 0;     // of the file that was read
-  int64_t step = 0;               // training steps behind the weights
-  std::string source_checkpoint;  // the training checkpoint the weights came from
-  std::string project_version;    // fslam version that exported it ("" for a training checkpoint)
-  std::string created_utc;        // ISO 8601, e.g. 2026-12-12T19:30:00Z ("" for a training checkpoint)
+  int64_t format_version = 0;             // of the file that was read
+  int64_t step = 0;                       // training steps behind the weights
+  std::string source_checkpoint;          // the training checkpoint the weights came from
+  std::string project_version;            // fslam version that exported it ("" for a training checkpoint)
+  std::string created_utc;                // ISO 8601, e.g. 2026-12-12T19:30:00Z ("" for a training checkpoint)
   std::string storage_dtype = "float32";  // how the weights are stored in the file
 };
 
@@ -49,7 +49,7 @@ struct LoadedModel {
   net::HybridFlowNetOptions options;  // as built from the stored config
   std::string config_yaml;            // the `model:` section (model_config_yaml(options))
   ModelMetadata metadata;
-  int64_t parameter_count = 0;        // elements of all parameters (buffers excluded)
+  int64_t parameter_count = 0;  // elements of all parameters (buffers excluded)
 };
 
 // Detects the file's kind, builds the network from its stored config, loads and checks every weight, moves it to
@@ -61,7 +61,7 @@ LoadedModel load_inference_model(const std::filesystem::path& path, const c10::D
                                  c10::ScalarType dtype = c10::kFloat);
 
 struct ModelWriteOptions {
-  bool half = false;            // store floating-point weights as float16
+  bool half = false;  // store floating-point weights as float16
   int64_t step = 0;
   std::string source_checkpoint;
   std::string project_version;

@@ -21,12 +21,12 @@ namespace fslam::io {
 
 // What the header of a `.npy` file says.
 struct NpyHeader {
-  int major_version = 1;      // 1, 2 or 3
+  int major_version = 1;  // 1, 2 or 3
   int minor_version = 0;
-  std::string descr;          // e.g. "<f4"
+  std::string descr;  // e.g. "<f4"
   bool fortran_order = false;
-  std::vector<int64_t> shape; // empty for a 0-d array
-  int64_t data_offset = 0;    // byte offset of the array data in the file
+  std::vector<int64_t> shape;  // empty for a 0-d array
+  int64_t data_offset = 0;     // byte offset of the array data in the file
 };
 
 // Parses only the header. Throws fslam::Error naming `path` when the file is missing, not a `.npy` file, or its
@@ -39,9 +39,9 @@ NpyHeader read_npy_header(const std::filesystem::path& path);
 at::Tensor read_npy(const std::filesystem::path& path);
 
 struct NpyWriteOptions {
-  bool big_endian = false;    // write the data (and descr) big-endian instead of little-endian
-  bool fortran_order = false; // write column-major data with 'fortran_order': True
-  int major_version = 1;      // 1 (header ≤ 65535 bytes) or 2; 1 is promoted to 2 when the header does not fit
+  bool big_endian = false;     // write the data (and descr) big-endian instead of little-endian
+  bool fortran_order = false;  // write column-major data with 'fortran_order': True
+  int major_version = 1;       // 1 (header ≤ 65535 bytes) or 2; 1 is promoted to 2 when the header does not fit
 };
 
 // Writes `tensor` (any CPU/CUDA tensor of a supported dtype, any strides) to `path` atomically (temporary file +

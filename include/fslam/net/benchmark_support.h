@@ -5,12 +5,11 @@
 
 #include <ATen/core/Tensor.h>
 #include <c10/core/Device.h>
+#include <torch/nn/module.h>
 
 #include <cstdint>
 #include <functional>
 #include <string>
-
-#include <torch/nn/module.h>
 
 namespace fslam::net {
 

@@ -58,7 +58,7 @@ struct FrameFeatures {
 
 // encode()'s first half: the matching descriptor, and what the context needs of its computation.
 struct DescriptorEncoding {
-  at::Tensor descriptor;          // [B, N, 128, h, w]
+  at::Tensor descriptor;           // [B, N, 128, h, w]
   prior::PriorFeatureStage prior;  // prior: foundationstereo (FeatureNet's outputs, flattened over B·N)
 };
 
@@ -74,23 +74,23 @@ struct GraphState {
 };
 
 struct StepOutput {
-  at::Tensor coords;   // [B, E, h, w, 2] induced coordinates the update started from
-  at::Tensor target;   // [B, E, h, w, 2]
-  at::Tensor weight;   // [B, E, h, w, 2]
-  at::Tensor eta;      // [B, N, h, w] (0 for frames without outgoing edges)
-  at::Tensor upmask;   // [B, N, 576, h, w] (0 for frames without outgoing edges)
+  at::Tensor coords;  // [B, E, h, w, 2] induced coordinates the update started from
+  at::Tensor target;  // [B, E, h, w, 2]
+  at::Tensor weight;  // [B, E, h, w, 2]
+  at::Tensor eta;     // [B, N, h, w] (0 for frames without outgoing edges)
+  at::Tensor upmask;  // [B, N, 576, h, w] (0 for frames without outgoing edges)
   ba::ReliabilityMasks masks;
   ba::BaSummary ba_summary;
 };
 
 // The update operator's part of one iteration, without BA and masks.
 struct FlowPrediction {
-  at::Tensor coords;   // [B, E, h, w, 2] induced coordinates the update started from
-  at::Tensor target;   // [B, E, h, w, 2] coords + ΔF
-  at::Tensor weight;   // [B, E, h, w, 2]
-  at::Tensor eta;      // [B, N, h, w]
-  at::Tensor upmask;   // [B, N, 576, h, w]
-  at::Tensor hidden;   // [B, E, 128, h, w] the GRU's new state
+  at::Tensor coords;  // [B, E, h, w, 2] induced coordinates the update started from
+  at::Tensor target;  // [B, E, h, w, 2] coords + ΔF
+  at::Tensor weight;  // [B, E, h, w, 2]
+  at::Tensor eta;     // [B, N, h, w]
+  at::Tensor upmask;  // [B, N, 576, h, w]
+  at::Tensor hidden;  // [B, E, 128, h, w] the GRU's new state
 };
 
 // Edges that join a step's BA with given targets and confidences and no update (DROID-SLAM's inactive edges).

@@ -15,10 +15,10 @@
 //                           reduced dtype on CUDA), the correlation volume, one step, backward.
 //
 // CPU time (user + system of the whole process, all threads) is reported beside the wall time: on a shared machine
-// it is the steadier measure of the work. Peak memory: on CPU the process's resident-set high-water mark (VmHWM, reset through /proc/self/clear_refs)
-// above its resident set before the call, after returning freed heap pages to the system (malloc_trim), so it
-// includes what BLAS/oneDNN allocate; on CUDA the caching allocator's peak allocated bytes above those allocated
-// before the call.
+// it is the steadier measure of the work. Peak memory: on CPU the process's resident-set high-water mark (VmHWM, reset
+// through /proc/self/clear_refs) above its resident set before the call, after returning freed heap pages to the system
+// (malloc_trim), so it includes what BLAS/oneDNN allocate; on CUDA the caching allocator's peak allocated bytes above
+// those allocated before the call.
 #pragma once
 
 #include <cstdint>
@@ -43,9 +43,9 @@ struct NetBenchOptions {
 
 struct NetBenchRow {
   std::string part;
-  std::string pass;   // "fwd" or "fwd+bwd"
-  std::string dtype;  // the prior's inference dtype (float32 for the trainable parts)
-  std::string input;  // e.g. "1×3×192×256" or "6 frames, 18 edges"
+  std::string pass;     // "fwd" or "fwd+bwd"
+  std::string dtype;    // the prior's inference dtype (float32 for the trainable parts)
+  std::string input;    // e.g. "1×3×192×256" or "6 frames, 18 edges"
   double ms = 0;        // median wall time of one call
   double cpu_ms = 0;    // median process CPU time (user + system, all threads) of one call
   double peak_mib = 0;  // negative: not measurable here

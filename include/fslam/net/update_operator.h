@@ -25,12 +25,12 @@ inline constexpr int64_t kContextDim = 128;
 inline constexpr int64_t kUpsampleChannels = 8 * 8 * 9;
 
 struct UpdateOutput {
-  at::Tensor hidden;         // [B, E, 128, h, w] new GRU state per edge
-  at::Tensor delta;          // [B, E, h, w, 2]  flow revision ΔF (grid pixels)
-  at::Tensor weight;         // [B, E, h, w, 2]  confidence ω ∈ (0, 1)
-  at::Tensor eta;            // [B, U, h, w]     depth damping of the U distinct source frames (sorted ii)
-  at::Tensor upmask;         // [B, U, 576, h, w] convex up-sampling logits per source frame
-  at::Tensor frames;         // [U] int64: the source frame of each row of eta / upmask
+  at::Tensor hidden;  // [B, E, 128, h, w] new GRU state per edge
+  at::Tensor delta;   // [B, E, h, w, 2]  flow revision ΔF (grid pixels)
+  at::Tensor weight;  // [B, E, h, w, 2]  confidence ω ∈ (0, 1)
+  at::Tensor eta;     // [B, U, h, w]     depth damping of the U distinct source frames (sorted ii)
+  at::Tensor upmask;  // [B, U, 576, h, w] convex up-sampling logits per source frame
+  at::Tensor frames;  // [U] int64: the source frame of each row of eta / upmask
 };
 
 class UpdateOperatorImpl : public torch::nn::Module {

@@ -58,7 +58,7 @@ class FactorGraph {
 
   at::Tensor ii() const;  // [E] int64
   at::Tensor jj() const;
-  int64_t min_i() const;  // smallest i (the graph must not be empty)
+  int64_t min_i() const;     // smallest i (the graph must not be empty)
   int64_t min_slot() const;  // smallest i or j
 
  private:

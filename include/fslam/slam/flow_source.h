@@ -44,8 +44,8 @@ struct GraphUpdate {
   // factor_graph.py update(use_inactive=True)): inactive_ii/jj [F] int64 in [0, n) on the host,
   // inactive_target/weight [1, F, h, w, 2]; F = 0 (or undefined) for none.
   at::Tensor inactive_ii, inactive_jj, inactive_target, inactive_weight;
-  ba::BaOptions ba;                             // with fixed_poses
-  bool memory_efficient = false;                // correlation without the stored volume (global BA)
+  ba::BaOptions ba;               // with fixed_poses
+  bool memory_efficient = false;  // correlation without the stored volume (global BA)
 };
 
 class FlowSource {

@@ -24,8 +24,7 @@ class OracleFlowSource final : public FlowSource {
   // Needs frame.cam_from_world for a weighted flow; frame.depth (or fallback_depth) for the inverse depth.
   FrameEncoding encode(const data::Frame& frame, const at::Tensor& grid_intrinsics) override;
   void encode_keyframe(const data::Frame&, FrameEncoding&) override {}  // every frame's truth is in encode()
-  double motion(const FrameEncoding& keyframe, const FrameEncoding& frame,
-                const at::Tensor& grid_intrinsics) override;
+  double motion(const FrameEncoding& keyframe, const FrameEncoding& frame, const at::Tensor& grid_intrinsics) override;
   void update(GraphUpdate& update) override;
   std::string name() const override { return "oracle"; }
 

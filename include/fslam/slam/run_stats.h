@@ -21,11 +21,11 @@ struct SlamStats {
   int64_t edges = 0;              // frontend graph edges at the end
   double seconds = 0;             // first track() to the end of finish()
   StageTimes times;
-  int64_t peak_rss_bytes = 0;     // resident set high-water mark of the process
-  int64_t peak_cuda_bytes = -1;   // CUDA max allocated (−1 without a device)
-  int64_t host_syncs = 0;         // device→host reads of the driver during the run (host_sync.h)
+  int64_t peak_rss_bytes = 0;    // resident set high-water mark of the process
+  int64_t peak_cuda_bytes = -1;  // CUDA max allocated (−1 without a device)
+  int64_t host_syncs = 0;        // device→host reads of the driver during the run (host_sync.h)
   std::string flow_source;
-  std::string message;            // why the run stopped early ("" when it ran to the end)
+  std::string message;  // why the run stopped early ("" when it ran to the end)
 
   double fps() const { return seconds > 0 ? frames / seconds : 0; }
   // Frames per second of one stage alone (frames / its seconds; 0 when it took no time).

@@ -26,7 +26,7 @@
 namespace fslam::slam {
 
 struct SlamBenchOptions {
-  std::string device = "cpu";        // cpu | cuda | cuda:N
+  std::string device = "cpu";         // cpu | cuda | cuda:N
   int64_t height = 384, width = 512;  // multiples of 64 with the prior, of 8 without
   int64_t frames = 120;               // frames of the timed run (≥ 2)
   int64_t warmup_frames = 16;         // frames of the untimed warm-up run (0: none)
@@ -34,15 +34,15 @@ struct SlamBenchOptions {
   // on the project's 384×512 synthetic demo sequence (docs/slam.md: 40 made, 23 of them removed, over 150 frames);
   // a made keyframe costs its frontend updates whether it is removed afterwards or not.
   int64_t keyframe_interval = 4;
-  bool prior = true;                  // the FoundationStereo-shaped prior (random weights), else prior none
+  bool prior = true;  // the FoundationStereo-shaped prior (random weights), else prior none
   // The prior's inference dtype and the trainable convolutions' autocast dtype: float32 | bfloat16 | float16 (also
   // fp32 | bf16 | fp16); the reduced ones need a CUDA device.
   std::string prior_dtype = "float32";
   std::string network_dtype = "float32";
-  bool half_features = true;          // keyframe features stored in fp16 on CUDA (network.half_features)
-  bool count_cuda_syncs = true;       // on CUDA: a third run counting every CUDA synchronisation
+  bool half_features = true;     // keyframe features stored in fp16 on CUDA (network.half_features)
+  bool count_cuda_syncs = true;  // on CUDA: a third run counting every CUDA synchronisation
   uint64_t seed = 0;
-  void check() const;                 // throws fslam::Error naming the option
+  void check() const;  // throws fslam::Error naming the option
 };
 
 // Synchronisations over the tracked frames of one kind.
@@ -65,12 +65,12 @@ struct SyncProfile {
 struct SlamBenchResult {
   std::string device_name;
   int threads = 0;
-  int64_t frames = 0;            // frames the driver counted (SlamStats::frames)
-  int64_t keyframes_made = 0;    // keyframes the interval rule made
-  int64_t keyframes = 0;         // kept at the end
+  int64_t frames = 0;          // frames the driver counted (SlamStats::frames)
+  int64_t keyframes_made = 0;  // keyframes the interval rule made
+  int64_t keyframes = 0;       // kept at the end
   int64_t removed_keyframes = 0;
-  double track_seconds = 0;      // the track() calls of the unobserved run
-  double finish_seconds = 0;     // its finish(): global BA, filler, results on the host
+  double track_seconds = 0;   // the track() calls of the unobserved run
+  double finish_seconds = 0;  // its finish(): global BA, filler, results on the host
   double total_seconds() const { return track_seconds + finish_seconds; }
   double fps() const { return total_seconds() > 0 ? frames / total_seconds() : 0; }
   double tracking_fps() const { return track_seconds > 0 ? frames / track_seconds : 0; }
@@ -84,7 +84,7 @@ struct SlamBenchResult {
   SyncProfile host_syncs;        // the driver's reads (host_sync.h) in the unobserved run
   int64_t stats_host_syncs = 0;  // SlamStats::host_syncs of that run (the same total)
   bool cuda_syncs_counted = false;
-  SyncProfile cuda_syncs;        // every CUDA synchronisation (LibTorch's sync debug mode), CUDA only
+  SyncProfile cuda_syncs;  // every CUDA synchronisation (LibTorch's sync debug mode), CUDA only
 };
 
 SlamBenchResult run_slam_benchmark(const SlamBenchOptions& options);

@@ -32,11 +32,11 @@ struct ProximityOptions {
 };
 
 struct FrontendOptions {
-  int64_t window = 25;        // keyframes the new keyframe may connect to (≥ 2)
+  int64_t window = 25;  // keyframes the new keyframe may connect to (≥ 2)
   ProximityOptions proximity;
-  int64_t max_age = 20;       // edges older than this many updates become inactive (≥ 1; DROID-SLAM's 20)
-  int64_t max_edges = 48;     // the oldest edges go when a new keyframe would exceed this (≥ 2)
-  int64_t iterations = 3;     // updates after adding a keyframe (DROID-SLAM's iters1)
+  int64_t max_age = 20;          // edges older than this many updates become inactive (≥ 1; DROID-SLAM's 20)
+  int64_t max_edges = 48;        // the oldest edges go when a new keyframe would exceed this (≥ 2)
+  int64_t iterations = 3;        // updates after adding a keyframe (DROID-SLAM's iters1)
   int64_t extra_iterations = 2;  // updates when the keyframe before the previous one is kept (iters2)
   int64_t init_iterations = 8;   // updates in each of the two passes of the initialisation
   ba::BaOptions ba = inference_ba_options(0.1, 1e-4, 0.2);  // fixed_poses is set per window
@@ -44,9 +44,9 @@ struct FrontendOptions {
 
 struct BackendOptions {
   ProximityOptions proximity{2, 3, 22.0};
-  int64_t edges_per_keyframe = 16;  // edge budget: this times the keyframe count (≥ 2)
+  int64_t edges_per_keyframe = 16;     // edge budget: this times the keyframe count (≥ 2)
   std::vector<int64_t> passes{7, 12};  // updates of each global pass at the end (each ≥ 1; empty: no backend)
-  int64_t every = 0;          // also run one pass of passes.back() updates every `every` keyframes (0: never)
+  int64_t every = 0;                   // also run one pass of passes.back() updates every `every` keyframes (0: never)
   ba::BaOptions ba = inference_ba_options(1e-2, 1e-5, 0.2);
 };
 
@@ -62,8 +62,8 @@ struct FillerOptions {
   // DROID-SLAM's rule: the keyframes' depths are constants of the filler's BA. false: the filler's BA also adjusts
   // them (locally; the map keeps its own), which fits the frames better where the map's depths are poor.
   bool motion_only = true;
-  int64_t iterations = 6;     // updates per batch of non-keyframes
-  int64_t max_pending = 64;   // non-keyframes held before they are posed against the last keyframe alone (≥ 1)
+  int64_t iterations = 6;    // updates per batch of non-keyframes
+  int64_t max_pending = 64;  // non-keyframes held before they are posed against the last keyframe alone (≥ 1)
   ba::BaOptions ba = inference_ba_options(0.1, 1e-4, 0.2);
 };
 
@@ -76,9 +76,9 @@ struct SlamOptions {
   // The next keyframe's initial state (DROID-SLAM droid_frontend.py _init_next_state): inverse depth the
   // `depth_quantile` of the `depth_window` keyframes before the newest one; pose exp(motion_damping·v)·T_newest with
   // v = log(T_newest·T_previous⁻¹) (0: the newest keyframe's pose).
-  int64_t depth_window = 2;      // ≥ 1
-  double depth_quantile = 0.5;   // [0, 1]
-  double motion_damping = 0.0;   // [0, 1]
+  int64_t depth_window = 2;     // ≥ 1
+  double depth_quantile = 0.5;  // [0, 1]
+  double motion_damping = 0.0;  // [0, 1]
   // Track every track_stride-th frame of a sequence and pose all of them (DROID-SLAM's EuRoC protocol: track [::2],
   // fill and evaluate every frame); the others are posed by the final filler only (filler.mode final). ≥ 1.
   int64_t track_stride = 1;

@@ -36,7 +36,6 @@ struct SlamOutputFiles {
 using KeyframeImageSource = std::function<at::Tensor(int64_t frame_index)>;
 
 SlamOutputFiles write_slam_outputs(const std::filesystem::path& dir, const SlamResult& result,
-                                   const PointCloudOptions& cloud = {},
-                                   const KeyframeImageSource& keyframe_image = {});
+                                   const PointCloudOptions& cloud = {}, const KeyframeImageSource& keyframe_image = {});
 
 }  // namespace fslam::slam

@@ -59,11 +59,11 @@ struct SlamRunOptions {
 };
 
 struct SlamProgress {
-  int64_t frames = 0;       // tracked so far
-  int64_t total = -1;       // the input's length (−1: live)
+  int64_t frames = 0;  // tracked so far
+  int64_t total = -1;  // the input's length (−1: live)
   int64_t keyframes = 0;
-  double fps = 0;           // frames per second since the first frame
-  double eta_seconds = 0;   // 0 when the length is unknown
+  double fps = 0;          // frames per second since the first frame
+  double eta_seconds = 0;  // 0 when the length is unknown
 };
 
 struct SlamRunSummary {
@@ -71,7 +71,7 @@ struct SlamRunSummary {
   bool complete = true;      // false: the keyframe buffer filled up (stats.message says why); outputs are written
   bool interrupted = false;  // the stop flag ended the input early
   std::vector<std::string> skipped;  // the reader's error for each frame that could not be read (FrameInput::next)
-  SlamOutputFiles files;     // config.yaml and trajectory.png included
+  SlamOutputFiles files;             // config.yaml and trajectory.png included
   // options.plot with ≥ 3 ground-truth poses: the Sim(3) ATE RMSE (m) and the frames it aligned.
   std::optional<double> ate_rmse;
   int64_t ate_frames = 0;

@@ -57,11 +57,11 @@ class TrajectoryFiller {
   struct Record {
     int64_t frame_index = 0;
     double timestamp = 0;
-    int64_t anchor = -1;      // frame index of the anchor keyframe (itself for a keyframe)
-    at::Tensor relative;      // [7] float64 on the host, T_frame·T_anchor⁻¹ (identity for a keyframe)
+    int64_t anchor = -1;  // frame index of the anchor keyframe (itself for a keyframe)
+    at::Tensor relative;  // [7] float64 on the host, T_frame·T_anchor⁻¹ (identity for a keyframe)
     bool keyframe = false;
-    int64_t after = -1;       // frame index of the keyframe after the frame (−1: none)
-    double baseline = 0;      // distance between the anchor's and `after`'s centres when `relative` was set
+    int64_t after = -1;   // frame index of the keyframe after the frame (−1: none)
+    double baseline = 0;  // distance between the anchor's and `after`'s centres when `relative` was set
   };
   // `relative` in the current scale of the map (see the header comment); keyframe_poses: the buffer's poses
   // [size, 7] float64 on the host.

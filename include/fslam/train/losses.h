@@ -12,9 +12,9 @@
 namespace fslam::train {
 
 struct PoseLoss {
-  at::Tensor loss;             // scalar
-  double rotation_error_deg;   // mean over edges
-  double translation_error;    // mean over edges
+  at::Tensor loss;            // scalar
+  double rotation_error_deg;  // mean over edges
+  double translation_error;   // mean over edges
 };
 PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_poses, const at::Tensor& ii,
                             const at::Tensor& jj);
@@ -23,9 +23,9 @@ PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_po
 at::Tensor residual_loss(const at::Tensor& target, const at::Tensor& coords, const at::Tensor& valid);
 
 struct FlowLoss {
-  at::Tensor loss;      // scalar
-  double epe;           // mean end-point error over the valid pixels (px)
-  double within_1px;    // fraction of valid pixels with error < 1 px
+  at::Tensor loss;    // scalar
+  double epe;         // mean end-point error over the valid pixels (px)
+  double within_1px;  // fraction of valid pixels with error < 1 px
 };
 // gt_disps / est_disps [B, N, H, W] at full resolution; intrinsics [B, N, 4] at full resolution.
 FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const at::Tensor& est_poses,

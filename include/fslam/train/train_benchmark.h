@@ -20,10 +20,10 @@
 namespace fslam::train {
 
 struct TrainBenchOptions {
-  int64_t height = 384, width = 512;  // multiples of 8 (of 64 with the prior)
-  int64_t frames = 6;                 // clip length (≥ 2)
-  int64_t radius = 2;                 // edges i ≠ j with |i − j| ≤ radius, both directions (18 for 6 frames)
-  int64_t iterations = 15;            // update iterations per step
+  int64_t height = 384, width = 512;       // multiples of 8 (of 64 with the prior)
+  int64_t frames = 6;                      // clip length (≥ 2)
+  int64_t radius = 2;                      // edges i ≠ j with |i − j| ≤ radius, both directions (18 for 6 frames)
+  int64_t iterations = 15;                 // update iterations per step
   std::string prior = "foundationstereo";  // none | foundationstereo
   std::string device = "cpu";              // cpu | cuda
   std::vector<std::string> precisions = {"none"};  // train.amp values: none, bf16, fp16 (the reduced ones: cuda)
@@ -34,10 +34,10 @@ struct TrainBenchOptions {
 
 struct TrainBenchRow {
   std::string amp;
-  double step_ms = 0, cpu_ms = 0;  // median of the unobserved steps
-  double peak_mib = 0;             // negative: not measurable here
+  double step_ms = 0, cpu_ms = 0;          // median of the unobserved steps
+  double peak_mib = 0;                     // negative: not measurable here
   std::map<std::string, double> stage_ms;  // median per stage of the observed steps, "other" included
-  double profiled_step_ms = 0;     // median wall time of the observed steps
+  double profiled_step_ms = 0;             // median wall time of the observed steps
 };
 
 struct TrainBenchResult {

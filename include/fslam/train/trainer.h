@@ -8,10 +8,10 @@
 // iteration's up-sampled disparity, restart_disparity), the gradients accumulating. Then gradient-norm clipping,
 // AdamW (or plain SGD, whose step is linear in the gradient), and the one-cycle learning rate of the next step. The
 // restart draws come from an RNG seeded by (seed, step), so a resumed run makes the same decisions. A step whose
-// loss or gradient is not finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group): every rank runs its own
-// clips, the gradients are combined across ranks before clipping into the gradient of the mean over all ranks' clips
-// (how each rank's backward is scaled: DdpGradients), and a step is skipped on every rank when any rank's loss or
-// gradient is not finite, so the ranks' parameters stay identical.
+// loss or gradient is not finite is skipped (no parameter update) and counted. Data-parallel (a DataParallel group):
+// every rank runs its own clips, the gradients are combined across ranks before clipping into the gradient of the mean
+// over all ranks' clips (how each rank's backward is scaled: DdpGradients), and a step is skipped on every rank when
+// any rank's loss or gradient is not finite, so the ranks' parameters stay identical.
 #pragma once
 
 #include <ATen/core/Tensor.h>
@@ -53,12 +53,12 @@ MixedPrecision parse_mixed_precision(const std::string& name);  // "none" | "bf1
 const char* mixed_precision_name(MixedPrecision amp);
 
 struct TrainerOptions {
-  int64_t iterations = 15;            // update iterations per run of a clip (≥ 1)
-  double gamma = 0.9;                 // weight γ^(n−k−1) of iteration k of n, in (0, 1]
+  int64_t iterations = 15;  // update iterations per run of a clip (≥ 1)
+  double gamma = 0.9;       // weight γ^(n−k−1) of iteration k of n, in (0, 1]
   double pose_weight = 10.0, residual_weight = 0.01, flow_weight = 0.05;  // ≥ 0
-  double restart_probability = 0.2;   // in [0, 1)
-  double clip_norm = 2.5;             // gradient-norm clip (> 0)
-  double weight_decay = 1e-5;         // ≥ 0; the learning rate comes from `schedule`
+  double restart_probability = 0.2;                                       // in [0, 1)
+  double clip_norm = 2.5;                                                 // gradient-norm clip (> 0)
+  double weight_decay = 1e-5;  // ≥ 0; the learning rate comes from `schedule`
   OptimizerKind optimizer = OptimizerKind::kAdamW;
   DdpGradients ddp_gradients = DdpGradients::kPerRank;
   MixedPrecision amp = MixedPrecision::kNone;  // not kNone: the model must be on a CUDA device
@@ -98,13 +98,13 @@ at::Tensor restart_disparity(const at::Tensor& upsampled);
 class DataParallel;
 
 struct StepReport {
-  int64_t step = 0;          // optimiser steps done after this one
+  int64_t step = 0;  // optimiser steps done after this one
   double loss = 0, pose_loss = 0, residual_loss = 0, flow_loss = 0;
   double rotation_error_deg = 0, translation_error = 0, flow_epe = 0;
-  double lr = 0;             // learning rate used by this step
+  double lr = 0;  // learning rate used by this step
   // Data-parallel: the losses and errors are the means over the ranks (as one process with all clips as a batch).
-  int64_t runs = 1;          // 1 + restarts
-  bool skipped = false;      // non-finite loss or gradient: no update
+  int64_t runs = 1;      // 1 + restarts
+  bool skipped = false;  // non-finite loss or gradient: no update
 };
 
 class Trainer {

@@ -1,7 +1,7 @@
 // A whole training run: data loading, optimiser steps, progress, the CSV log and periodic atomic checkpoints, with
-// resumption from the newest checkpoint (what `fslam train` runs; DESIGN.md §4 train/). Data-parallel (options.parallel):
-// every rank runs this with its own clips (the loader's rank); only rank 0 writes files, validates and reports
-// progress; all ranks resume from the same newest checkpoint (output_dir must be visible to every rank).
+// resumption from the newest checkpoint (what `fslam train` runs; DESIGN.md §4 train/). Data-parallel
+// (options.parallel): every rank runs this with its own clips (the loader's rank); only rank 0 writes files, validates
+// and reports progress; all ranks resume from the same newest checkpoint (output_dir must be visible to every rank).
 //
 // Output directory layout:
 //   config.yaml                      the resolved config of the run
@@ -25,30 +25,30 @@
 namespace fslam::train {
 
 struct TrainingRunOptions {
-  std::filesystem::path data_root;   // TartanAir layout (real or `fslam synth`)
+  std::filesystem::path data_root;  // TartanAir layout (real or `fslam synth`)
   std::filesystem::path output_dir;
-  int64_t batch = 1;                 // clips per optimiser step (≥ 1)
-  int64_t checkpoint_every = 1000;   // steps between checkpoints (≥ 1); one is also written at the end
-  int64_t log_every = 10;            // steps between progress reports and CSV rows (≥ 1)
-  bool resume = false;               // continue from the newest checkpoint in output_dir/checkpoints
+  int64_t batch = 1;                // clips per optimiser step (≥ 1)
+  int64_t checkpoint_every = 1000;  // steps between checkpoints (≥ 1); one is also written at the end
+  int64_t log_every = 10;           // steps between progress reports and CSV rows (≥ 1)
+  bool resume = false;              // continue from the newest checkpoint in output_dir/checkpoints
   // Training stops with an error after this many skipped (non-finite) steps in a row (≥ 1).
   int64_t max_skipped_in_row = 20;
   // Validation on the dataset's validation sequences every this many steps and at step 0 of a fresh run (0: never).
   int64_t validate_every = 0;
-  int64_t validation_clips = 8;      // clips of the fixed validation set (≥ 1)
+  int64_t validation_clips = 8;  // clips of the fixed validation set (≥ 1)
   // Where the model, the optimiser state, the batches and the losses live (runtime.device); clips are prepared on
   // CPU worker threads and copied over (batch_on_device). A CUDA device must be present.
   c10::Device device = c10::Device(c10::kCPU);
-  std::shared_ptr<DataParallel> parallel;  // data-parallel group, or nullptr for a single process
+  std::shared_ptr<DataParallel> parallel;       // data-parallel group, or nullptr for a single process
   std::function<void(TrainBatch&)> batch_hook;  // applied to every batch before its step (tests: corrupt data)
-  std::string config_yaml;           // the resolved config, stored with every checkpoint
+  std::string config_yaml;                      // the resolved config, stored with every checkpoint
   // Weight file of the frozen prior (tools/convert_foundationstereo.py); required with prior: foundationstereo.
   std::filesystem::path prior_weights;
   net::HybridFlowNetOptions model;
-  TrainerOptions trainer;            // trainer.schedule.total_steps is the run's length
+  TrainerOptions trainer;  // trainer.schedule.total_steps is the run's length
   data::TartanAirOptions dataset;
   data::ClipOptions clip;
-  data::LoaderOptions loader;        // start_index is set from the checkpoint on resume
+  data::LoaderOptions loader;  // start_index is set from the checkpoint on resume
   void Check() const;
 };
 
@@ -68,7 +68,7 @@ struct TrainingProgress {
 struct TrainingRunSummary {
   int64_t start_step = 0, end_step = 0;
   int64_t skipped_steps = 0;
-  bool interrupted = false;              // stopped by `stop` before total_steps
+  bool interrupted = false;  // stopped by `stop` before total_steps
   std::filesystem::path last_checkpoint;
   int64_t removed_temporaries = 0;  // of writes that a killed run left (partial checkpoints, config.yaml)
   double seconds = 0;

@@ -11,11 +11,11 @@
 namespace fslam::train {
 
 struct WorkerLaunchOptions {
-  int64_t workers = 2;                     // ≥ 1
+  int64_t workers = 2;  // ≥ 1
   std::string master_addr = "127.0.0.1";
-  int64_t master_port = 0;                 // 0: a free port of this machine
+  int64_t master_port = 0;                                    // 0: a free port of this machine
   std::chrono::milliseconds grace{std::chrono::seconds(20)};  // SIGTERM → SIGKILL of the survivors
-  std::string executable = "/proc/self/exe";  // what the workers run (command[0] is only their argv[0])
+  std::string executable = "/proc/self/exe";                  // what the workers run (command[0] is only their argv[0])
 };
 
 // This process's command line (/proc/self/cmdline).

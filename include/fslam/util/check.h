@@ -28,7 +28,7 @@ std::string concat(const Args&... args) {
 }  // namespace fslam
 
 // Throws fslam::Error("<message parts>") when cond is false.
-#define FSLAM_CHECK(cond, ...)                                    \
-  do {                                                            \
+#define FSLAM_CHECK(cond, ...)                                               \
+  do {                                                                       \
     if (!(cond)) throw ::fslam::Error(::fslam::detail::concat(__VA_ARGS__)); \
   } while (false)

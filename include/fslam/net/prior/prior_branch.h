@@ -6,13 +6,13 @@
 // `cnet` (and `cam`, `sam` when enabled), so named_parameters() gives the official checkpoint's names.
 #pragma once
 
-#include "fslam/net/prior/context_net.h"
-#include "fslam/net/prior/feature_net.h"
-
 #include <ATen/ATen.h>
 #include <torch/nn/module.h>
 
 #include <memory>
+
+#include "fslam/net/prior/context_net.h"
+#include "fslam/net/prior/feature_net.h"
 
 namespace fslam::net::prior {
 
@@ -33,9 +33,9 @@ struct PriorOutput {
 // forward()'s first half: FeatureNet's output and what ContextNet needs of it (the SLAM driver runs ContextNet for
 // keyframes only). norm and vit_feat cover the padded half-resolution image (see PriorBranch::forward).
 struct PriorFeatureStage {
-  at::Tensor features;  // [B, 128, H/8, W/8] as PriorOutput::features (cropped back to the grid)
-  at::Tensor vit_feat;  // [B, 32, Hp/8, Wp/8] FeatureNet's DPT feature map (the inference dtype)
-  at::Tensor norm;      // [B, 3, Hp/2, Wp/2] the normalised, padded half-resolution image
+  at::Tensor features;                  // [B, 128, H/8, W/8] as PriorOutput::features (cropped back to the grid)
+  at::Tensor vit_feat;                  // [B, 32, Hp/8, Wp/8] FeatureNet's DPT feature map (the inference dtype)
+  at::Tensor norm;                      // [B, 3, Hp/2, Wp/2] the normalised, padded half-resolution image
   int64_t grid_top = 0, grid_left = 0;  // where the H/8 × W/8 grid starts in the padded 1/4-scale maps
 };
 
