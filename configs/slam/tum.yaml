@@ -1,4 +1,6 @@
-# fslam slam: TUM RGB-D, DROID-SLAM's evaluation_scripts/test_tum.py (HEAD): every key below is its value.
+# fslam slam: TUM RGB-D, DROID-SLAM's evaluation_scripts/test_tum.py (HEAD). Only what differs from the defaults is
+# listed (`fslam config --for slam` prints them all); test_tum.py's other values are the defaults (--buffer 512
+# --beta 0.3 --frontend_window 25 --frontend_radius 2 --frontend_nms 1 --backend_radius 2 --backend_nms 3).
 # Thresholds are in pixels of the 1/8 grid at this resolution.
 input:
   stride: 2                 # images_list[::2]: tracked, filled and evaluated
@@ -9,19 +11,12 @@ input:
                             # undistortion: cv2.undistort(image, K_l, d_l) to the same K (the reader's default;
                             #   ours takes the freiburg1/2/3 calibration of the sequence, test_tum.py fr1's)
 slam:
-  buffer: 512               # --buffer 512
   warmup: 12                # --warmup 12
   keyframe_thresh: 2.0      # --keyframe_thresh 2.0
-  beta: 0.3                 # --beta 0.3
   motion_damping: 0.5       # --motion_damping 0.5
 motion_filter:
   thresh: 1.5               # --filter_thresh 1.5
 frontend:
-  window: 25                # --frontend_window 25
-  radius: 2                 # --frontend_radius 2
-  nms: 1                    # --frontend_nms 1
   thresh: 12.0              # --frontend_thresh 12.0
 backend:
-  radius: 2                 # --backend_radius 2
-  nms: 3                    # --backend_nms 3
   thresh: 20.0              # --backend_thresh 20.0

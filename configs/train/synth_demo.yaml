@@ -16,4 +16,3 @@ data:
   width: 192
   min_flow: 2.0
   max_flow: 60.0
-  workers: 2

@@ -91,7 +91,7 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-void BaBenchOptions::Check() const {
+void BaBenchOptions::check() const {
   FSLAM_CHECK(!keyframes.empty(), "bench ba: --keyframes is empty");
   for (int64_t k : keyframes) FSLAM_CHECK(k >= 2, "bench ba: every keyframe count must be ≥ 2, got ", k);
   FSLAM_CHECK(height >= 4 && width >= 4, "bench ba: the grid must be at least 4×4, got ", height, "×", width);
@@ -109,7 +109,7 @@ void BaBenchOptions::Check() const {
 }
 
 std::vector<BaBenchRow> run_ba_benchmark(const BaBenchOptions& options) {
-  options.Check();
+  options.check();
   at::NoGradGuard no_grad;
   std::vector<BaBenchRow> rows;
   for (int64_t n : options.keyframes) {

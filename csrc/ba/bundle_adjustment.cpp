@@ -82,7 +82,7 @@ std::string BaSummary::BriefReport() const {
 }
 
 BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
-  options.Check();
+  options.check();
   check_problem(problem);
   const bool fused = options.implementation == Implementation::kFused;
   if (fused) {

@@ -90,7 +90,7 @@ std::vector<EdgeGeometry> edge_geometry(const at::Tensor& poses, const at::Tenso
 Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                               const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
                               const at::Tensor& weight, const BaOptions& options) {
-  options.Check();
+  options.check();
   FSLAM_CHECK(fused_supports(disps.device()), "the fused BA linearisation runs on CPU tensors",
               fused_cuda_compiled() ? " or CUDA tensors" : "", " (got ", disps.device(), ")");
   FSLAM_CHECK(poses.dim() == 3 && disps.dim() == 4 && target.dim() == 5 && weight.sizes() == target.sizes() &&

@@ -9,7 +9,7 @@
 
 namespace fslam::ba {
 
-void ReliabilityOptions::Check() const {
+void ReliabilityOptions::check() const {
   FSLAM_CHECK(std::isfinite(tau_edge) && tau_edge > 0, "reliability option tau_edge = ", tau_edge, " must be > 0");
   FSLAM_CHECK(std::isfinite(tau_node) && tau_node > 0, "reliability option tau_node = ", tau_node, " must be > 0");
 }
@@ -17,7 +17,7 @@ void ReliabilityOptions::Check() const {
 ReliabilityMasks reliability_masks(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                                    const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
                                    const ReliabilityOptions& options) {
-  options.Check();
+  options.check();
   at::NoGradGuard no_grad;
   const at::Tensor p = poses.detach(), d = disps.detach(), k = intrinsics.detach(), t = target.detach();
   const ResidualTerms flow = flow_residual(p, d, k, ii, jj, t);

@@ -148,7 +148,7 @@ ResidualTerms geometry_residual(const at::Tensor& poses, const at::Tensor& disps
 Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                         const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target, const at::Tensor& weight,
                         const BaOptions& options) {
-  options.Check();
+  options.check();
   const int64_t b = disps.size(0), e = ii.size(0), hw = disps.size(2) * disps.size(3);
   check_edge_field(weight, "weight", disps, e, 2);
   const ResidualTerms flow = flow_residual(poses, disps, intrinsics, ii, jj, target);

@@ -1,5 +1,6 @@
-// `fslam config [--for train|slam] [--config F] [overrides]`: resolve and validate a config (defaults + file +
-// overrides) against the schema of the command it is for, and print or write it.
+// `fslam config [--for train|slam] [--config F] [overrides] [--redundant]`: resolve and validate a config (defaults +
+// file + overrides) against the schema of the command it is for, and print or write it; --redundant lists the keys
+// of F that only repeat a default (configs/*.yaml hold what differs from the defaults, and nothing else).
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "command.h"
+#include "fslam/io/runtime.h"
 #include "fslam/slam/slam_config.h"
 #include "fslam/util/check.h"
 
@@ -74,6 +76,41 @@ std::string choose_command(const std::string& for_command, const ConfigOptions& 
   return best ? best->defaults_yaml : "";
 }
 
+// Scalars are equal as text or, both numbers, as values ("4.0" and "4"); sequences element by element.
+bool same_value(const YAML::Node& a, const YAML::Node& b) {
+  if (a.IsScalar() && b.IsScalar()) {
+    if (a.Scalar() == b.Scalar()) return true;
+    try {
+      return a.as<double>() == b.as<double>();
+    } catch (const YAML::Exception&) {
+      return false;
+    }
+  }
+  if (a.IsSequence() && b.IsSequence()) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t k = 0; k < a.size(); ++k)
+      if (!same_value(a[k], b[k])) return false;
+    return true;
+  }
+  return a.IsNull() && b.IsNull();
+}
+
+// The keys of `node` below `prefix` whose value equals the one `defaults` has at the same key.
+void find_redundant(const YAML::Node& node, const YAML::Node& defaults, const std::string& prefix,
+                    std::vector<std::string>& out) {
+  for (const auto& entry : node) {
+    const std::string key = prefix + entry.first.Scalar();
+    const YAML::Node value = entry.second;
+    const YAML::Node reference = defaults.IsMap() ? defaults[entry.first.Scalar()] : YAML::Node();
+    if (!reference.IsDefined()) continue;  // not in the schema: resolve_config has reported it already
+    if (value.IsMap()) {
+      find_redundant(value, reference, key + ".", out);
+    } else if (same_value(value, reference)) {
+      out.push_back(key + ": " + YAML::Dump(value));
+    }
+  }
+}
+
 }  // namespace
 
 void add_config_command(CLI::App& app) {
@@ -87,8 +124,24 @@ void add_config_command(CLI::App& app) {
   command->add_option("--for", *for_command,
                       "the command whose schema applies: train or slam (default: the one whose sections the config "
                       "uses; runtime only when it sets nothing else)");
-  command->callback([options, output, for_command] {
-    const io::Config config = resolve_config(choose_command(*for_command, *options), "config", *options);
+  auto redundant = std::make_shared<bool>(false);
+  command->add_flag("--redundant", *redundant,
+                    "list the keys of --config that repeat their default and fail when there are any (print nothing "
+                    "else)");
+  command->callback([options, output, for_command, redundant] {
+    const std::string defaults_yaml = choose_command(*for_command, *options);
+    const io::Config config = resolve_config(defaults_yaml, "config", *options);
+    if (*redundant) {
+      FSLAM_CHECK(!options->config_path.empty(), "fslam config --redundant: give the file to check with --config");
+      std::vector<std::string> keys;
+      const YAML::Node defaults = YAML::Load(std::string(io::runtime_config_defaults()) + defaults_yaml);
+      find_redundant(YAML::LoadFile(options->config_path), defaults, "", keys);
+      for (const std::string& key : keys) std::cout << key << "\n";
+      FSLAM_CHECK(keys.empty(), options->config_path, ": ", keys.size(), " key(s) repeat their default (",
+                  keys.front().substr(0, keys.front().find(':')), (keys.size() > 1 ? ", ..." : ""),
+                  "): a config holds what differs from the defaults (fslam config --for <command> prints them)");
+      return;
+    }
     if (output->empty()) {
       std::cout << config.dump();
     } else {

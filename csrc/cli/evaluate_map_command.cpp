@@ -6,9 +6,9 @@
 #include <string>
 
 #include "command.h"
+#include "fslam/base/ply.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/eval/map_metrics.h"
-#include "fslam/eval/point_cloud_io.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/util/check.h"
 
@@ -38,8 +38,8 @@ void run(const EvaluateMapOptions& o) {
   options.max_distance = o.max_distance;
   options.icp_iterations = o.icp;
   options.icp_max_pair_distance = o.icp_max_pair_distance;
-  const eval::MapMetrics m = eval::compute_map_metrics(eval::read_ply_points(o.est_cloud),
-                                                       eval::read_ply_points(o.gt_cloud), est_to_gt, options);
+  const eval::MapMetrics m = eval::compute_map_metrics(base::read_ply(o.est_cloud).points,
+                                                       base::read_ply(o.gt_cloud).points, est_to_gt, options);
   const std::pair<const char*, double> values[] = {
       {"accuracy", m.accuracy},           {"completion", m.completion},           {"chamfer", m.chamfer},
       {"accuracy_rmse", m.accuracy_rmse}, {"completion_rmse", m.completion_rmse}, {"chamfer_rmse", m.chamfer_rmse},

@@ -34,14 +34,13 @@ struct SlamCommandOptions {
 std::unique_ptr<data::Sequence> open_input(const std::string& dataset, const fs::path& input,
                                            const data::ReaderOptions& reader, const fs::path& calibration) {
   if (dataset.empty()) return data::open_sequence(input, reader, calibration);
-  if (dataset == "tum") return data::open_tum(input, reader);
-  if (dataset == "euroc") return data::open_euroc(input, reader);
-  if (dataset == "eth3d") return data::open_eth3d(input, reader);
-  if (dataset == "7scenes") return data::open_7scenes(input, reader);
-  if (dataset == "tartanair") return data::open_tartanair(input, reader);
   if (dataset == "folder") return data::open_image_folder(input, calibration, reader);
   if (dataset == "video") return data::open_video(input, calibration, reader);
-  throw Error("--dataset must be tum, euroc, eth3d, 7scenes, tartanair, folder or video, got '" + dataset + "'");
+  for (const base::DatasetInfo& known : base::datasets())
+    if (known.name == dataset) return data::open_dataset(known, input, reader);
+  std::string names;
+  for (const base::DatasetInfo& known : base::datasets()) names += known.name + ", ";
+  throw Error("--dataset must be " + names + "folder or video, got '" + dataset + "'");
 }
 
 // A dataset sequence, or a live stream (camera:N, a stream URL) when no --dataset is given.
@@ -87,7 +86,7 @@ void run_slam_command(const SlamCommandOptions& o) {
         }
       },
       stop.flag());
-  const slam::SlamStats& s = summary.stats;
+  const base::RunStats& s = summary.stats;
   for (const std::string& reason : summary.skipped) spdlog::warn("slam: frame skipped: {}", reason);
   if (summary.interrupted) spdlog::warn("slam: stopped by a signal after {} frames; finished with those", s.frames);
   spdlog::info(

@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "fslam/base/dataset_registry.h"
 #include "fslam/base/euroc_sensor.h"
 #include "fslam/base/text_table.h"
 #include "fslam/base/trajectory_io.h"
@@ -152,7 +153,7 @@ std::vector<FrameRecord> tum_records(const fs::path& root, const ReaderOptions& 
       }
     }
   }
-  const fs::path gt = root / "groundtruth.txt";
+  const fs::path gt = base::ground_truth_path(base::dataset_info(base::Dataset::kTum), root);
   const fs::path per_image = root / "truth_cam_poses.txt";
   if (fs::is_regular_file(gt)) {
     const base::Trajectory poses = read_ground_truth(gt);
@@ -162,14 +163,14 @@ std::vector<FrameRecord> tum_records(const fs::path& root, const ReaderOptions& 
     for (FrameRecord& r : records) {
       const int64_t k = nearest(
           order, [&](size_t i) { return poses.stamps[i]; }, r.timestamp, options.max_time_diff);
-      if (k >= 0) r.cam_from_world = poses.world_from_cam(order[static_cast<size_t>(k)]).inverse().to_array();
+      if (k >= 0) r.cam_from_world = poses.world_from_cam(order[static_cast<size_t>(k)]).inverse();
     }
   } else if (fs::is_regular_file(per_image)) {
     const base::Trajectory poses = read_ground_truth(per_image);
     FSLAM_CHECK(poses.size() == records.size(), per_image.string(), ": ", poses.size(), " poses for ", records.size(),
                 " images in ", rgb_list.string(), " (one row per image expected)");
     for (size_t i = 0; i < records.size(); ++i) {
-      records[i].cam_from_world = poses.world_from_cam(i).inverse().to_array();
+      records[i].cam_from_world = poses.world_from_cam(i).inverse();
       records[i].timestamp = poses.stamps[i];
     }
   }
@@ -249,7 +250,7 @@ Camera read_calibration_file(const fs::path& path, int64_t width, int64_t height
 
 std::unique_ptr<Sequence> open_tum(const fs::path& root, const ReaderOptions& options) {
   options.check();
-  std::vector<FrameRecord> records = tum_records(root, options, 5000.0);
+  std::vector<FrameRecord> records = tum_records(root, options, base::dataset_info(base::Dataset::kTum).depth_scale);
   Camera camera = tum_camera(root, records.front().image);
   return make_file_sequence("tum/" + sequence_name(root), camera, std::move(records), options);
 }
@@ -257,7 +258,7 @@ std::unique_ptr<Sequence> open_tum(const fs::path& root, const ReaderOptions& op
 std::unique_ptr<Sequence> open_eth3d(const fs::path& root, const ReaderOptions& options) {
   options.check();
   FSLAM_CHECK(fs::is_regular_file(root / "calibration.txt"), root.string(), ": no calibration.txt (ETH3D SLAM)");
-  std::vector<FrameRecord> records = tum_records(root, options, 5000.0);
+  std::vector<FrameRecord> records = tum_records(root, options, base::dataset_info(base::Dataset::kEth3d).depth_scale);
   const cv::Size size = image_size(records.front().image);
   Camera camera = read_calibration_file(root / "calibration.txt", size.width, size.height);
   return make_file_sequence("eth3d/" + sequence_name(root), camera, std::move(records), options);
@@ -265,7 +266,7 @@ std::unique_ptr<Sequence> open_eth3d(const fs::path& root, const ReaderOptions& 
 
 std::unique_ptr<Sequence> open_euroc(const fs::path& root, const ReaderOptions& options) {
   options.check();
-  const fs::path mav0 = fs::is_directory(root / "mav0") ? root / "mav0" : root;
+  const fs::path mav0 = base::euroc_mav0(root);
   const fs::path cam0 = mav0 / "cam0";
   const fs::path csv = cam0 / "data.csv", yaml = cam0 / "sensor.yaml";
   FSLAM_CHECK(fs::is_regular_file(csv), root.string(), ": no mav0/cam0/data.csv (not a EuRoC sequence)");
@@ -290,20 +291,20 @@ std::unique_ptr<Sequence> open_euroc(const fs::path& root, const ReaderOptions& 
   }
   FSLAM_CHECK(!records.empty(), csv.string(), ": empty sequence (no images listed)");
 
-  const fs::path gt = mav0 / "state_groundtruth_estimate0" / "data.csv";
+  const base::DatasetInfo& euroc = base::dataset_info(base::Dataset::kEuroc);
+  const fs::path gt = base::ground_truth_path(euroc, root);
   if (fs::is_regular_file(gt)) {
-    const base::Trajectory world_from_body = base::read_euroc_trajectory(gt);
-    std::vector<size_t> order(world_from_body.size());
+    const base::Trajectory world_from_cam =
+        base::euroc_world_from_cam(base::read_euroc_trajectory(gt), sensor.body_from_cam);
+    std::vector<size_t> order(world_from_cam.size());
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    sort_by(order, [&](size_t i) { return world_from_body.stamps[i]; });
+    sort_by(order, [&](size_t i) { return world_from_cam.stamps[i]; });
     for (size_t i = 0; i < records.size(); ++i) {
       const int64_t k = nearest(
-          order, [&](size_t j) { return world_from_body.stamps[j]; }, static_cast<double>(stamps_ns[i]) * 1e-9,
+          order, [&](size_t j) { return world_from_cam.stamps[j]; }, static_cast<double>(stamps_ns[i]) * 1e-9,
           options.max_time_diff);
       if (k >= 0) {
-        const base::Rigid3d world_from_cam =
-            world_from_body.world_from_cam(order[static_cast<size_t>(k)]) * sensor.body_from_cam;
-        records[i].cam_from_world = world_from_cam.inverse().to_array();
+        records[i].cam_from_world = world_from_cam.world_from_cam(order[static_cast<size_t>(k)]).inverse();
       }
     }
   }
@@ -327,13 +328,13 @@ std::unique_ptr<Sequence> open_7scenes(const fs::path& seq_dir, const ReaderOpti
       const Eigen::Matrix4d m = base::read_pose_matrix(pose);  // camera→world, as `fslam evaluate` reads it
       const base::Rigid3d world_from_cam(Eigen::Quaterniond(Eigen::Matrix3d(m.topLeftCorner<3, 3>())),
                                          m.topRightCorner<3, 1>());
-      r.cam_from_world = world_from_cam.inverse().to_array();
+      r.cam_from_world = world_from_cam.inverse();
     }
     const fs::path depth = seq_dir / (stem + ".depth.png");
     if (fs::is_regular_file(depth)) {
       r.depth = depth;
-      r.depth_scale = 1000.0;
-      r.depth_invalid_value = 65535.0;
+      r.depth_scale = base::dataset_info(base::Dataset::kSevenScenes).depth_scale;
+      r.depth_invalid_value = base::kSevenScenesInvalidDepth;
     }
     records.push_back(r);
   }
@@ -341,7 +342,7 @@ std::unique_ptr<Sequence> open_7scenes(const fs::path& seq_dir, const ReaderOpti
   const cv::Size size = image_size(records.front().image);
   camera.width = size.width;
   camera.height = size.height;
-  camera.intrinsics = {585.0, 585.0, 320.0, 240.0};
+  camera.intrinsics = base::seven_scenes_intrinsics();
   return make_file_sequence("7scenes/" + sequence_name(seq_dir), camera, std::move(records), options);
 }
 
@@ -349,7 +350,7 @@ std::unique_ptr<Sequence> open_tartanair(const fs::path& root, const ReaderOptio
   options.check();
   const std::vector<fs::path> images = list_images(root / "image_left", "_left.png");
   FSLAM_CHECK(!images.empty(), root.string(), ": empty sequence (no image_left/*_left.png)");
-  const fs::path pose_file = root / "pose_left.txt";
+  const fs::path pose_file = base::ground_truth_path(base::dataset_info(base::Dataset::kTartanAir), root);
   base::Trajectory poses;
   if (fs::is_regular_file(pose_file)) {
     poses = base::read_tartanair_trajectory(pose_file);
@@ -361,7 +362,7 @@ std::unique_ptr<Sequence> open_tartanair(const fs::path& root, const ReaderOptio
     FrameRecord r;
     r.image = images[i];
     r.timestamp = static_cast<double>(i) / options.fps;
-    if (!poses.empty()) r.cam_from_world = poses.world_from_cam(i).inverse().to_array();
+    if (!poses.empty()) r.cam_from_world = poses.world_from_cam(i).inverse();
     const std::string fname = images[i].filename().string();
     const fs::path depth = root / "depth_left" / (fname.substr(0, fname.size() - 4) + "_depth.npy");
     if (fs::is_regular_file(depth)) r.depth = depth;
@@ -371,10 +372,7 @@ std::unique_ptr<Sequence> open_tartanair(const fs::path& root, const ReaderOptio
   const cv::Size size = image_size(records.front().image);
   camera.width = size.width;
   camera.height = size.height;
-  // TartanAir's camera: fx = fy = 320, cx = 320, cy = 240 at 640×480 (a 90° horizontal field of view). Images of
-  // another size (`fslam synth --width/--height`) keep that camera scaled to their width, as the training dataset
-  // reads them (tartanair_dataset.cpp).
-  camera.intrinsics = {size.width / 2.0, size.width / 2.0, size.width / 2.0, size.height / 2.0};
+  camera.intrinsics = base::tartanair_intrinsics(size.width, size.height);
   return make_file_sequence("tartanair/" + sequence_name(root), camera, std::move(records), options);
 }
 
@@ -406,7 +404,7 @@ std::unique_ptr<Sequence> open_icl_nuim(const fs::path& root, const ReaderOption
       for (size_t k = 0; k < 7; ++k) v[k] = base::parse_number(pose_file, rows[i], k);
       const base::Rigid3d world_from_cam(base::checked_quaternion(v[6], v[3], v[4], v[5], pose_file, rows[i].line),
                                          Eigen::Vector3d(v[0], v[1], v[2]));
-      r.cam_from_world = world_from_cam.inverse().to_array();
+      r.cam_from_world = world_from_cam.inverse();
     }
     const fs::path depth = root / "depth" / images[i].filename();
     if (fs::is_regular_file(depth)) {
@@ -525,6 +523,23 @@ class VideoSequence final : public Sequence {
 
 std::unique_ptr<Sequence> open_video(const fs::path& path, const fs::path& calibration, const ReaderOptions& options) {
   return std::make_unique<VideoSequence>(path, calibration, options);
+}
+
+std::unique_ptr<Sequence> open_dataset(const base::DatasetInfo& dataset, const fs::path& sequence_dir,
+                                       const ReaderOptions& options) {
+  switch (dataset.id) {
+    case base::Dataset::kTum:
+      return open_tum(sequence_dir, options);
+    case base::Dataset::kEuroc:
+      return open_euroc(sequence_dir, options);
+    case base::Dataset::kEth3d:
+      return open_eth3d(sequence_dir, options);
+    case base::Dataset::kSevenScenes:
+      return open_7scenes(sequence_dir, options);
+    case base::Dataset::kTartanAir:
+      return open_tartanair(sequence_dir, options);
+  }
+  throw Error("open_dataset: unknown dataset '" + dataset.name + "'");
 }
 
 std::unique_ptr<Sequence> open_sequence(const fs::path& path, const ReaderOptions& options,

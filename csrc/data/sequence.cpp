@@ -159,7 +159,7 @@ class FileSequence final : public Sequence {
     const auto k = intrinsics();
     frame.intrinsics = at::tensor(std::vector<double>(k.begin(), k.end()), at::kDouble);
     if (record.cam_from_world) {
-      const auto& p = *record.cam_from_world;
+      const std::array<double, 7> p = record.cam_from_world->to_array();  // the core's [7] layout
       frame.cam_from_world = at::tensor(std::vector<double>(p.begin(), p.end()), at::kDouble);
     }
     if (options_.load_depth && !record.depth.empty()) {

@@ -357,10 +357,9 @@ SynthScene::SynthScene(const SynthOptions& options, int64_t scene_index) : impl_
 SynthScene::~SynthScene() = default;
 SynthScene::SynthScene(SynthScene&&) noexcept = default;
 
-std::array<double, 7> SynthScene::cam_from_world(int64_t frame) const {
+base::Rigid3d SynthScene::cam_from_world(int64_t frame) const {
   const Eigen::Isometry3d c = impl_->world_from_cam(frame).inverse();
-  const Eigen::Quaterniond q(c.linear());
-  return {c.translation().x(), c.translation().y(), c.translation().z(), q.x(), q.y(), q.z(), q.w()};
+  return base::Rigid3d(Eigen::Quaterniond(c.linear()), c.translation());
 }
 
 SynthView SynthScene::render(int64_t frame) const {
@@ -370,13 +369,12 @@ SynthView SynthScene::render(int64_t frame) const {
   return render_pose(cam_from_world(frame), exposure);
 }
 
-SynthView SynthScene::render_pose(const std::array<double, 7>& pose, double exposure) const {
+SynthView SynthScene::render_pose(const base::Rigid3d& cam_from_world, double exposure) const {
   const Impl& s = *impl_;
   const int64_t h = s.options.height, w = s.options.width;
   const auto& k = s.options.intrinsics;
-  const Eigen::Quaterniond q(pose[6], pose[3], pose[4], pose[5]);
-  const Eigen::Matrix3d world_from_cam_r = q.normalized().toRotationMatrix().transpose();
-  const Vec3 origin = -(world_from_cam_r * Vec3(pose[0], pose[1], pose[2]));
+  const Eigen::Matrix3d world_from_cam_r = cam_from_world.rotation.normalized().toRotationMatrix().transpose();
+  const Vec3 origin = -(world_from_cam_r * cam_from_world.translation);
   SynthView view;
   view.image = at::empty({h, w, 3}, at::kByte);
   view.depth = at::empty({h, w}, at::kFloat);
@@ -415,11 +413,10 @@ namespace {
 constexpr int64_t kCloudFrameStride = 10;
 constexpr int64_t kCloudPixelStride = 4;
 
-void append_world_points(const at::Tensor& depth, const std::array<double, 7>& cam_from_world,
-                         const std::array<double, 4>& k, std::vector<float>& out) {
-  const Eigen::Quaterniond q(cam_from_world[6], cam_from_world[3], cam_from_world[4], cam_from_world[5]);
-  const Eigen::Matrix3d world_from_cam_r = q.normalized().toRotationMatrix().transpose();
-  const Vec3 origin = -(world_from_cam_r * Vec3(cam_from_world[0], cam_from_world[1], cam_from_world[2]));
+void append_world_points(const at::Tensor& depth, const base::Rigid3d& cam_from_world, const std::array<double, 4>& k,
+                         std::vector<float>& out) {
+  const Eigen::Matrix3d world_from_cam_r = cam_from_world.rotation.normalized().toRotationMatrix().transpose();
+  const Vec3 origin = -(world_from_cam_r * cam_from_world.translation);
   const int64_t h = depth.size(0), w = depth.size(1);
   const float* z = depth.data_ptr<float>();
   for (int64_t v = 0; v < h; v += kCloudPixelStride) {
@@ -433,12 +430,11 @@ void append_world_points(const at::Tensor& depth, const std::array<double, 7>& c
 
 }  // namespace
 
-std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const SynthOptions& options,
-                                                     int64_t scene_index) {
+std::vector<base::Rigid3d> write_synth_scene(const fs::path& dir, const SynthOptions& options, int64_t scene_index) {
   const SynthScene scene(options, scene_index);
   fs::create_directories(dir / "image_left");
   fs::create_directories(dir / "depth_left");
-  std::vector<std::array<double, 7>> poses;
+  std::vector<base::Rigid3d> poses;
   base::Trajectory world_from_cam;
   std::vector<float> cloud;  // world points of the reference cloud, x y z
   for (int64_t f = 0; f < options.frames; ++f) {
@@ -461,9 +457,9 @@ std::vector<std::array<double, 7>> write_synth_scene(const fs::path& dir, const 
       FSLAM_CHECK(written == buffer.size(), tmp.string(), ": short write");
     });
     io::write_npy(dir / "depth_left" / (std::string(stem) + "_left_depth.npy"), view.depth);
-    const std::array<double, 7> cam_from_world = scene.cam_from_world(f);
+    const base::Rigid3d cam_from_world = scene.cam_from_world(f);
     poses.push_back(cam_from_world);
-    world_from_cam.push_back(NAN, base::Rigid3d::from_array(cam_from_world).inverse());
+    world_from_cam.push_back(NAN, cam_from_world.inverse());
   }
   base::write_tartanair_trajectory(dir / "pose_left.txt", world_from_cam);
   const int64_t points = static_cast<int64_t>(cloud.size() / 3);

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "fslam/base/dataset_registry.h"
 #include "fslam/base/fnv1a.h"
 #include "fslam/base/text_table.h"
 #include "fslam/base/trajectory_io.h"
@@ -38,9 +39,15 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// A sequence folder: image_left/ beside the dataset's ground truth (pose_left.txt).
+bool is_sequence_dir(const fs::path& dir) {
+  return fs::is_directory(dir / "image_left") &&
+         fs::is_regular_file(base::ground_truth_path(base::dataset_info(base::Dataset::kTartanAir), dir));
+}
+
 std::vector<fs::path> find_sequence_dirs(const fs::path& root) {
   std::vector<fs::path> dirs;
-  if (fs::is_directory(root / "image_left") && fs::is_regular_file(root / "pose_left.txt")) dirs.push_back(root);
+  if (is_sequence_dir(root)) dirs.push_back(root);
   for (auto it = fs::recursive_directory_iterator(root, fs::directory_options::follow_directory_symlink);
        it != fs::recursive_directory_iterator(); ++it) {
     if (!it->is_directory()) continue;
@@ -49,7 +56,7 @@ std::vector<fs::path> find_sequence_dirs(const fs::path& root) {
       it.disable_recursion_pending();
       continue;
     }
-    if (fs::is_directory(p / "image_left") && fs::is_regular_file(p / "pose_left.txt")) dirs.push_back(p);
+    if (is_sequence_dir(p)) dirs.push_back(p);
   }
   std::sort(dirs.begin(), dirs.end());
   return dirs;
@@ -72,26 +79,25 @@ TartanAirSequence load_sequence(const fs::path& root, const fs::path& dir, const
     FSLAM_CHECK(fs::is_regular_file(depth), depth.string(), ": depth file missing (for ", image.string(), ")");
     seq.depths.push_back(depth);
   }
-  const fs::path pose_file = dir / "pose_left.txt";
+  const fs::path pose_file = base::ground_truth_path(base::dataset_info(base::Dataset::kTartanAir), dir);
   const base::Trajectory poses = base::read_tartanair_trajectory(pose_file);
   FSLAM_CHECK(poses.size() == seq.images.size(), pose_file.string(), ": ", poses.size(), " poses for ",
               seq.images.size(), " images");
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    std::array<double, 7> pose = poses.world_from_cam(i).inverse().to_array();
-    for (int k = 0; k < 3; ++k) pose[k] /= options.depth_scale;
+    base::Rigid3d pose = poses.world_from_cam(i).inverse();
+    pose.translation /= options.depth_scale;
     seq.cam_from_world.push_back(pose);
   }
   const cv::Mat first = load_color_image(seq.images.front(), 0, 0);
   seq.width = first.cols;
   seq.height = first.rows;
-  // TartanAir's camera (and the generator's default): f = width/2, principal point at the centre.
-  seq.intrinsics = {320.0 * seq.width / 640.0, 320.0 * seq.width / 640.0, seq.width / 2.0, seq.height / 2.0};
+  seq.intrinsics = base::tartanair_intrinsics(seq.width, seq.height);
   return seq;
 }
 
 std::string graph_key(const TartanAirSequence& seq, const TartanAirOptions& options) {
   std::ostringstream key;
-  uint64_t h = base::fnv1a(read_all(seq.dir / "pose_left.txt"));
+  uint64_t h = base::fnv1a(read_all(base::ground_truth_path(base::dataset_info(base::Dataset::kTartanAir), seq.dir)));
   for (const fs::path& d : seq.depths) h = base::fnv1a(d.filename().string() + std::to_string(fs::file_size(d)), h);
   key << kGraphVersion << " frames=" << seq.images.size() << " subsample=" << options.graph_subsample
       << " min_valid=" << options.min_valid_fraction << " depth_scale=" << options.depth_scale << " hash=" << std::hex
@@ -175,10 +181,10 @@ at::Tensor compute_frame_graph(const TartanAirSequence& seq, const TartanAirOpti
   }
   std::vector<Eigen::Isometry3d> cam_from_world(static_cast<size_t>(n));
   for (int64_t f = 0; f < n; ++f) {
-    const auto& p = seq.cam_from_world[static_cast<size_t>(f)];
+    const base::Rigid3d& p = seq.cam_from_world[static_cast<size_t>(f)];
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-    t.linear() = Eigen::Quaterniond(p[6], p[3], p[4], p[5]).normalized().toRotationMatrix();
-    t.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+    t.linear() = p.rotation.normalized().toRotationMatrix();
+    t.translation() = p.translation;
     cam_from_world[static_cast<size_t>(f)] = t;
   }
   // DROID-SLAM clamps each pixel's flow at MAX_FLOW = 100 pixels of the subsampled grid.
@@ -400,7 +406,7 @@ Clip sample_clip(const TartanAirDataset& dataset, const ClipOptions& options, st
     float* c = cropped.data_ptr<float>();
     for (int64_t e = 0; e < cropped.numel(); ++e) c[e] = c[e] > 0 ? 1.f / c[e] : 0.f;
     disps.push_back(cropped);
-    const auto& p = seq->cam_from_world[static_cast<size_t>(f)];
+    const std::array<double, 7> p = seq->cam_from_world[static_cast<size_t>(f)].to_array();  // the core's layout
     poses.insert(poses.end(), p.begin(), p.end());
   }
   Clip clip;

@@ -12,8 +12,6 @@ fslam_add_library(NAME fslam_eval WITHOUT_TORCH
     auc.cpp
     dataset_evaluation.cpp
     depth_fusion.cpp
-    run_stats.cpp
-    point_cloud_io.cpp
   DEPS fslam_base Eigen3::Eigen
   PRIVATE_DEPS fslam::opencv)
 
@@ -22,8 +20,6 @@ fslam_add_library(NAME fslam_eval WITHOUT_TORCH
 # fslam_eval does without.
 fslam_add_library(NAME fslam_results
   SOURCES
-    coloured_cloud.cpp
-    json_value.cpp
     map_export.cpp
     slam_results.cpp
     viewer_page.cpp

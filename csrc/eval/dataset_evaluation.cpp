@@ -8,9 +8,10 @@
 #include <optional>
 #include <sstream>
 
+#include "fslam/base/dataset_registry.h"
 #include "fslam/base/euroc_sensor.h"
+#include "fslam/base/ply.h"
 #include "fslam/base/trajectory_io.h"
-#include "fslam/eval/point_cloud_io.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -18,9 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct SequenceSpec {
-  std::string name, directory;
-};
+using SequenceSpec = base::BenchmarkSequence;
 
 // Directories below `dir` (down to `depth` levels) that hold `file`, as paths relative to `root`.
 void find_sequence_dirs(const fs::path& root, const fs::path& dir, const std::string& file, int depth,
@@ -36,30 +35,9 @@ void find_sequence_dirs(const fs::path& root, const fs::path& dir, const std::st
   }
 }
 
-// The dataset's fixed list (tum, euroc, 7scenes), empty for the discovered ones.
-std::vector<SequenceSpec> fixed_sequences(const std::string& dataset) {
-  std::vector<SequenceSpec> out;
-  if (dataset == "tum") {
-    for (const char* s : {"360", "desk", "desk2", "floor", "plant", "room", "rpy", "teddy", "xyz"})
-      out.push_back({s, std::string("rgbd_dataset_freiburg1_") + s});
-  } else if (dataset == "euroc") {
-    for (const char* s :
-         {"MH_01_easy", "MH_02_easy", "MH_03_medium", "MH_04_difficult", "MH_05_difficult", "V1_01_easy",
-          "V1_02_medium", "V1_03_difficult", "V2_01_easy", "V2_02_medium", "V2_03_difficult"}) {
-      std::string name = s;
-      name = name.substr(0, name.find('_', 3));                            // MH_01, V1_02 ...
-      name.erase(std::remove(name.begin(), name.end(), '_'), name.end());  // MH01, V102
-      out.push_back({name, s});
-    }
-  } else if (dataset == "7scenes") {
-    for (const char* s : {"chess", "fire", "heads", "office", "pumpkin", "redkitchen", "stairs"})
-      out.push_back({s, std::string(s) + "/seq-01"});
-  }
-  return out;
-}
-
 std::vector<SequenceSpec> sequences_of(const DatasetEvalOptions& o) {
-  std::vector<SequenceSpec> out = fixed_sequences(o.dataset);
+  const base::DatasetInfo& dataset = base::dataset_info(o.dataset);
+  std::vector<SequenceSpec> out = dataset.sequences;
   if (!o.sequences.empty()) {
     // An entry of the fixed list (by directory or short name) keeps its short name.
     std::vector<SequenceSpec> chosen;
@@ -71,9 +49,8 @@ std::vector<SequenceSpec> sequences_of(const DatasetEvalOptions& o) {
     return chosen;
   }
   if (!out.empty()) return out;
-  const bool eth3d = o.dataset == "eth3d";
-  const std::string file = eth3d ? "groundtruth.txt" : "pose_left.txt";
-  find_sequence_dirs(o.root, o.root, file, eth3d ? 1 : 3, out);
+  const std::string& file = dataset.sequence_marker;
+  find_sequence_dirs(o.root, o.root, file, dataset.marker_depth, out);
   std::sort(out.begin(), out.end(), [](const SequenceSpec& a, const SequenceSpec& b) { return a.name < b.name; });
   FSLAM_CHECK(!out.empty(), "evaluate: no directory below ", o.root.string(), " holds a ", file);
   return out;
@@ -85,68 +62,30 @@ fs::path first_existing(const std::vector<fs::path>& candidates) {
   return {};
 }
 
-// T_WC = T_WB · T_BS for every pose.
-base::Trajectory to_cam0(const base::Trajectory& world_from_body, const base::Rigid3d& body_from_cam) {
-  base::Trajectory cam;
-  cam.source = world_from_body.source;
-  for (std::size_t i = 0; i < world_from_body.size(); ++i) {
-    cam.push_back(world_from_body.has_stamps() ? world_from_body.stamps[i] : NAN,
-                  world_from_body.world_from_cam(i) * body_from_cam);
-  }
-  return cam;
-}
-
 base::Trajectory read_ground_truth(const DatasetEvalOptions& o, const fs::path& seq, bool est_has_stamps) {
-  FSLAM_CHECK(fs::is_directory(seq), "no sequence folder ", seq.string());
-  if (o.dataset == "7scenes") return base::read_7scenes_trajectory(seq, o.frame_rate);
-  if (o.dataset == "euroc") {
-    const fs::path csv = seq / "mav0" / "state_groundtruth_estimate0" / "data.csv";
-    FSLAM_CHECK(fs::is_regular_file(csv), "no ground truth ", csv.string());
-    base::Trajectory gt = base::read_euroc_trajectory(csv);
-    const fs::path sensor = seq / "mav0" / "cam0" / "sensor.yaml";
-    if (o.euroc_cam0 && fs::exists(sensor)) {
-      const std::optional<base::Rigid3d> body_from_cam = base::read_euroc_body_from_sensor(sensor);
-      FSLAM_CHECK(body_from_cam.has_value(), sensor.string(), ": no T_BS entry");
-      gt = to_cam0(gt, *body_from_cam);
-    }
-    return gt;
-  }
-  if (o.dataset == "tartanair") {
-    const fs::path poses = seq / "pose_left.txt";
-    FSLAM_CHECK(fs::is_regular_file(poses), "no ground truth ", poses.string());
-    base::Trajectory gt = base::read_tartanair_trajectory(poses);
-    if (est_has_stamps) {
-      for (std::size_t k = 0; k < gt.size(); ++k) gt.stamps.push_back(static_cast<double>(k) / o.frame_rate);
-    }
-    return gt;
-  }
-  const fs::path tum = seq / "groundtruth.txt";
-  FSLAM_CHECK(fs::is_regular_file(tum), "no ground truth ", tum.string());
-  return base::read_tum_trajectory(tum);
+  base::GroundTruthOptions options;
+  options.frame_rate = o.frame_rate;
+  options.index_stamps = est_has_stamps;
+  options.euroc_cam0 = o.euroc_cam0;
+  return base::read_ground_truth(base::dataset_info(o.dataset), seq, options);
 }
 
 std::vector<Eigen::Vector3d> read_reference_cloud(const DatasetEvalOptions& o, const fs::path& seq) {
-  if (!o.reference_cloud.empty()) {
-    const fs::path path = seq / o.reference_cloud;
-    FSLAM_CHECK(fs::is_regular_file(path), "no reference cloud ", path.string());
-    return read_ply_points(path);
+  const base::DatasetInfo& dataset = base::dataset_info(o.dataset);
+  if (o.reference_cloud.empty() && dataset.id == base::Dataset::kSevenScenes) return fuse_7scenes_depth(seq, o.fusion);
+  const fs::path path = seq / (o.reference_cloud.empty() ? dataset.reference_cloud : o.reference_cloud);
+  FSLAM_CHECK(fs::is_regular_file(path), "no reference cloud ", path.string(),
+              dataset.id == base::Dataset::kEuroc && o.reference_cloud.empty()
+                  ? " (EuRoC's laser scans exist for the Vicon rooms V1 and V2 only)"
+                  : "");
+  std::vector<Eigen::Vector3d> cloud = base::read_ply(path).points;
+  const fs::path sensor = path.parent_path() / "sensor.yaml";
+  if (dataset.id == base::Dataset::kEuroc && o.reference_cloud.empty() && fs::exists(sensor)) {
+    // The scan is in its sensor's frame: T_BS of mav0/pointcloud0/sensor.yaml moves it into the body frame.
+    if (const std::optional<base::Rigid3d> body_from_sensor = base::read_euroc_body_from_sensor(sensor))
+      for (auto& p : cloud) p = *body_from_sensor * p;
   }
-  if (o.dataset == "7scenes") return fuse_7scenes_depth(seq, o.fusion);
-  if (o.dataset == "euroc") {
-    const fs::path path = seq / "mav0" / "pointcloud0" / "data.ply";
-    FSLAM_CHECK(fs::is_regular_file(path), "no reference cloud ", path.string(),
-                " (EuRoC's laser scans exist for the Vicon rooms V1 and V2 only)");
-    std::vector<Eigen::Vector3d> cloud = read_ply_points(path);
-    const fs::path sensor = seq / "mav0" / "pointcloud0" / "sensor.yaml";
-    if (fs::exists(sensor)) {
-      if (const std::optional<base::Rigid3d> body_from_sensor = base::read_euroc_body_from_sensor(sensor))
-        for (auto& p : cloud) p = *body_from_sensor * p;
-    }
-    return cloud;
-  }
-  const fs::path path = seq / "gt_cloud.ply";
-  FSLAM_CHECK(fs::is_regular_file(path), "no reference cloud ", path.string());
-  return read_ply_points(path);
+  return cloud;
 }
 
 // Candidate result folders of a sequence: RESULTS/D, RESULTS/S, RESULTS/F (F = D with '/' → '_').
@@ -195,9 +134,11 @@ std::string metres(double v) {
 }  // namespace
 
 void DatasetEvalOptions::check() const {
-  FSLAM_CHECK(
-      dataset == "tum" || dataset == "euroc" || dataset == "eth3d" || dataset == "7scenes" || dataset == "tartanair",
-      "evaluate: unknown dataset '", dataset, "' (expected tum, euroc, eth3d, 7scenes or tartanair)");
+  try {
+    base::dataset_info(dataset);
+  } catch (const Error& e) {
+    throw Error(std::string("evaluate: ") + e.what());
+  }
   FSLAM_CHECK(fs::is_directory(root), "evaluate: dataset root ", root.string(), " is not a directory");
   FSLAM_CHECK(fs::is_directory(results), "evaluate: results ", results.string(), " is not a directory");
   FSLAM_CHECK(auc_tau > 0, "evaluate: auc_tau must be > 0");
@@ -254,7 +195,8 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
         FSLAM_CHECK(r.ok, "no trajectory alignment (the ATE failed)");
         const fs::path cloud = result_file(dirs, "cloud.ply");
         FSLAM_CHECK(!cloud.empty(), "no cloud.ply for ", spec.name, " under ", o.results.string());
-        r.map = compute_map_metrics(read_ply_points(cloud), read_reference_cloud(o, seq), ate.transform, o.map_metrics);
+        r.map = compute_map_metrics(base::read_ply(cloud).points, read_reference_cloud(o, seq), ate.transform,
+                                    o.map_metrics);
         sum_acc += r.map->accuracy;
         sum_comp += r.map->completion;
         sum_cf += r.map->chamfer;
@@ -266,7 +208,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
     const fs::path stats = result_file(dirs, "stats.json");
     if (!stats.empty()) {
       try {
-        r.run = read_run_stats(stats);
+        r.run = base::read_run_stats(stats);
         if (r.run->fps) {
           ev.has_fps = true;
           sum_fps += *r.run->fps;
@@ -284,7 +226,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
   ev.mean_completion = mean(sum_comp, ev.map_succeeded);
   ev.mean_chamfer = mean(sum_cf, ev.map_succeeded);
   ev.mean_fps = mean(sum_fps, ev.fps_count);
-  if (o.dataset == "eth3d") ev.auc = ate_auc(errors, o.auc_tau, o.auc_definition);
+  if (base::dataset_info(o.dataset).id == base::Dataset::kEth3d) ev.auc = ate_auc(errors, o.auc_tau, o.auc_definition);
   return ev;
 }
 
@@ -375,9 +317,12 @@ std::string to_csv(const DatasetEvaluation& ev) {
         out << ",,,,,,";
     }
     if (ev.has_fps) {
-      const RunStats run = r.run.value_or(RunStats{});
-      cell(run.frames);
-      cell(run.keyframes);
+      const base::RunStatsFile run = r.run.value_or(base::RunStatsFile{});
+      const auto count = [&](const char* key, int64_t value) {
+        return run.has(key) ? std::optional<double>(static_cast<double>(value)) : std::nullopt;
+      };
+      cell(count("frames", run.stats.frames));
+      cell(count("keyframes", run.stats.keyframes));
       cell(run.fps);
     }
     out << "\n";

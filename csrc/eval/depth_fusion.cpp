@@ -7,6 +7,7 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fslam/base/dataset_registry.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 
@@ -45,8 +46,8 @@ std::vector<Eigen::Vector3d> fuse_7scenes_depth(const std::filesystem::path& seq
                                                 const DepthFusionOptions& options) {
   options.check();
   FSLAM_CHECK(std::filesystem::is_directory(seq_dir), "7-Scenes: ", seq_dir.string(), " is not a directory");
-  constexpr double kFocal = 585.0, kCx = 320.0, kCy = 240.0;
-  constexpr unsigned kInvalid = 65535;
+  const auto [fx, fy, cx, cy] = base::seven_scenes_intrinsics();
+  const double depth_scale = base::dataset_info(base::Dataset::kSevenScenes).depth_scale;
   const std::string suffix = ".depth.png";
   std::vector<std::filesystem::path> depths;
   for (const auto& entry : std::filesystem::directory_iterator(seq_dir)) {
@@ -72,10 +73,10 @@ std::vector<Eigen::Vector3d> fuse_7scenes_depth(const std::filesystem::path& seq
       const auto* row = depth.ptr<std::uint16_t>(v);
       for (int u = 0; u < depth.cols; u += options.pixel_stride) {
         const unsigned raw = row[u];
-        if (raw == 0 || raw == kInvalid) continue;
-        const double z = raw / 1000.0;
+        if (raw == 0 || raw == base::kSevenScenesInvalidDepth) continue;
+        const double z = raw / depth_scale;
         if (z > options.max_depth) continue;
-        points.push_back(r * Eigen::Vector3d((u - kCx) / kFocal * z, (v - kCy) / kFocal * z, z) + t);
+        points.push_back(r * Eigen::Vector3d((u - cx) / fx * z, (v - cy) / fy * z, z) + t);
       }
     }
   }

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <tuple>
 
-#include "fslam/eval/json_value.h"
+#include "fslam/base/json_value.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
@@ -105,7 +105,7 @@ MapExportSummary export_colmap(const SlamResults& results, const fs::path& dir) 
          << "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
          << "# Number of points: " << results.cloud.points.size() << "\n";
   for (std::size_t i = 0; i < results.cloud.points.size(); ++i) {
-    const Eigen::Vector3f& p = results.cloud.points[i];
+    const Eigen::Vector3d& p = results.cloud.points[i];
     const auto& c = results.cloud.colours[i];
     points << i + 1 << " " << p.x() << " " << p.y() << " " << p.z() << " " << int{c[0]} << " " << int{c[1]} << " "
            << int{c[2]} << " 0\n";
@@ -127,7 +127,7 @@ MapExportSummary export_nerfstudio(const SlamResults& results, const fs::path& d
   std::ostringstream json;
   json << std::setprecision(17) << "{\n  \"camera_model\": \"OPENCV\",\n";
   if (!results.cloud.points.empty()) {
-    write_coloured_ply(dir / "cloud.ply", results.cloud);
+    base::write_ply(dir / "cloud.ply", results.cloud);
     summary.written.push_back(dir / "cloud.ply");
     json << "  \"ply_file_path\": \"cloud.ply\",\n";
   }
@@ -167,7 +167,7 @@ MapExportSummary export_ply(const SlamResults& results, const fs::path& dir) {
   FSLAM_CHECK(!results.cloud.points.empty(), "export-map: ", (results.dir / "cloud.ply").string(),
               " is missing or empty: no cloud to export");
   make_directories(dir);
-  write_coloured_ply(dir / "cloud.ply", results.cloud);
+  base::write_ply(dir / "cloud.ply", results.cloud);
   MapExportSummary summary;
   summary.written.push_back(dir / "cloud.ply");
   summary.points = results.cloud.points.size();
@@ -247,7 +247,7 @@ ColmapModel read_colmap_model(const fs::path& dir) {
     double error;
     FSLAM_CHECK(fields >> id >> p.x() >> p.y() >> p.z() >> r >> g >> b >> error, points.string(), ":", n + 1,
                 ": expected 'POINT3D_ID X Y Z R G B ERROR TRACK[]'");
-    model.points.points.push_back(p);
+    model.points.points.push_back(p.cast<double>());
     model.points.colours.push_back({static_cast<uint8_t>(r), static_cast<uint8_t>(g), static_cast<uint8_t>(b)});
   }
   return model;
@@ -258,11 +258,11 @@ std::vector<NerfstudioFrame> read_nerfstudio_transforms(const fs::path& path) {
   FSLAM_CHECK(in, "nerfstudio: cannot open ", path.string());
   std::stringstream text;
   text << in.rdbuf();
-  const JsonValue root = parse_json(text.str(), path.string());
+  const base::JsonValue root = base::parse_json(text.str(), path.string());
   std::vector<NerfstudioFrame> frames;
-  const JsonValue& list = root.at("frames", path.string());
+  const base::JsonValue& list = root.at("frames", path.string());
   for (std::size_t i = 0; i < list.array.size(); ++i) {
-    const JsonValue& f = list.array[i];
+    const base::JsonValue& f = list.array[i];
     const std::string context = path.string() + ": frames[" + std::to_string(i) + "]";
     NerfstudioFrame frame;
     frame.file_path = f.at("file_path", context).as_string(context + ".file_path");
@@ -277,7 +277,7 @@ std::vector<NerfstudioFrame> read_nerfstudio_transforms(const fs::path& path) {
     frame.camera.cy = number("cy");
     frame.camera.width = static_cast<int>(number("w"));
     frame.camera.height = static_cast<int>(number("h"));
-    const JsonValue& m = f.at("transform_matrix", context);
+    const base::JsonValue& m = f.at("transform_matrix", context);
     FSLAM_CHECK(m.array.size() == 4, context, ".transform_matrix: expected 4 rows");
     for (int r = 0; r < 4; ++r) {
       FSLAM_CHECK(m.array[r].array.size() == 4, context, ".transform_matrix: row ", r, " needs 4 numbers");

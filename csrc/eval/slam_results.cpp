@@ -79,7 +79,10 @@ SlamResults read_slam_results(const fs::path& dir) {
     check_file(k.depth, "keyframe inverse depth");
     results.keyframes.push_back(k);
   }
-  if (fs::exists(dir / "cloud.ply")) results.cloud = read_coloured_ply(dir / "cloud.ply");
+  if (fs::exists(dir / "cloud.ply")) {
+    results.cloud = base::read_ply(dir / "cloud.ply");
+    if (!results.cloud.has_colours()) results.cloud.colours.assign(results.cloud.points.size(), {128, 128, 128});
+  }
   return results;
 }
 

@@ -99,7 +99,7 @@ std::string viewer_page_html(const SlamResults& results, const ViewerOptions& op
   colours.reserve(3 * shown);
   for (std::size_t k = 0; k < shown; ++k) {
     const std::size_t i = static_cast<std::size_t>(static_cast<unsigned __int128>(k) * total / shown);
-    points.insert(points.end(), results.cloud.points[i].data(), results.cloud.points[i].data() + 3);
+    for (int axis = 0; axis < 3; ++axis) points.push_back(static_cast<float>(results.cloud.points[i][axis]));
     colours.insert(colours.end(), results.cloud.colours[i].begin(), results.cloud.colours[i].end());
   }
   std::vector<float> trajectory;

@@ -5,7 +5,7 @@ target_include_directories(fslam_atomic_file PUBLIC $<BUILD_INTERFACE:${PROJECT_
 target_compile_options(fslam_atomic_file PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
 
 fslam_add_library(NAME fslam_io
-  SOURCES config.cpp runtime.cpp torch_runtime.cpp cpu_block_cache.cpp npy.cpp model_config.cpp model_file.cpp archive_file.cpp ply.cpp depth_image.cpp
+  SOURCES config.cpp runtime.cpp torch_runtime.cpp cpu_block_cache.cpp npy.cpp model_config.cpp model_file.cpp archive_file.cpp training_checkpoint.cpp ply.cpp depth_image.cpp
   DEPS fslam_torch fslam_net fslam_base
   PRIVATE_DEPS yaml-cpp fslam::opencv)
 fslam_use_spdlog(fslam_io)

@@ -95,7 +95,7 @@ net::HybridFlowNetOptions model_options_from_config(const Config& c) {
   o.ba.fixed_poses = c.get_int("model.fixed_poses");
   try {
     o.ba.implementation = ba::parse_implementation(c.get_string("model.ba_implementation"));
-    o.Check();
+    o.check();
   } catch (const Error& error) {
     throw Error(std::string("config section 'model': ") + error.what());
   }

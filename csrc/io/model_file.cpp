@@ -14,6 +14,7 @@
 #include "fslam/base/fnv1a.h"
 #include "fslam/io/archive_file.h"
 #include "fslam/io/model_config.h"
+#include "fslam/io/training_checkpoint.h"
 #include "fslam/util/check.h"
 
 namespace fslam::io {
@@ -202,24 +203,20 @@ LoadedModel load_exported(torch::serialize::InputArchive& archive, const std::fi
 
 LoadedModel load_training_checkpoint(torch::serialize::InputArchive& archive, const std::filesystem::path& path,
                                      const c10::Device& device, c10::ScalarType dtype) {
-  const int64_t version = read_int(archive, "format_version", path);
-  FSLAM_CHECK(version == kTrainingCheckpointVersion, "training checkpoint ", quoted(path), " has format version ",
-              version, ", this fslam reads version ", kTrainingCheckpointVersion);
+  const TrainingCheckpointHeader header = read_training_checkpoint_header(archive, path);
   ModelMetadata metadata;
   metadata.kind = ModelFileKind::kTrainingCheckpoint;
-  metadata.format_version = version;
-  metadata.step = read_int(archive, "step", path);
+  metadata.format_version = kTrainingCheckpointVersion;
+  metadata.step = header.step;
   metadata.source_checkpoint = std::filesystem::absolute(path).string();
   const net::HybridFlowNetOptions options =
-      model_options_from_yaml(read_string(archive, "config", path), "the config stored in " + quoted(path));
-  const std::string prior = read_string(archive, "prior", path);
-  FSLAM_CHECK(prior == net::prior_kind_name(options.prior), "training checkpoint ", quoted(path),
-              " was trained with prior '", prior, "' but its config says '", net::prior_kind_name(options.prior), "'");
-  torch::serialize::InputArchive model_archive;
+      model_options_from_yaml(header.config_yaml, "the config stored in " + quoted(path));
+  FSLAM_CHECK(header.prior == net::prior_kind_name(options.prior), "training checkpoint ", quoted(path),
+              " was trained with prior '", header.prior, "' but its config says '", net::prior_kind_name(options.prior),
+              "'");
+  torch::serialize::InputArchive model_archive = read_training_checkpoint_model(archive, path);
   NamedTensors weights;
   try {
-    FSLAM_CHECK(archive.try_read("model", model_archive), "training checkpoint ", quoted(path),
-                " has no 'model' entry");
     flatten_module_archive(model_archive, "", weights);
   } catch (const c10::Error& error) {
     throw Error("training checkpoint " + quoted(path) +

@@ -2,24 +2,11 @@
 
 #include <ATen/ATen.h>
 
-#include <cstdio>
 #include <cstring>
-#include <string>
 
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::io {
-namespace {
-
-bool little_endian_host() {
-  const uint16_t one = 1;
-  unsigned char first;
-  std::memcpy(&first, &one, 1);
-  return first == 1;
-}
-
-}  // namespace
 
 void write_ply(const std::filesystem::path& path, const at::Tensor& points, const at::Tensor& colors,
                PlyEncoding encoding) {
@@ -30,46 +17,18 @@ void write_ply(const std::filesystem::path& path, const at::Tensor& points, cons
                               colors.scalar_type() == at::kByte),
               "write_ply ", path.string(), ": colors must be a uint8 [", points.size(0), ", 3] tensor");
   const at::Tensor xyz = points.detach().to(at::kCPU, at::kFloat).contiguous();
-  const at::Tensor rgb = with_color ? colors.to(at::kCPU).contiguous() : at::Tensor();
-  const at::Tensor finite = at::isfinite(xyz).all(1);
-  if (!finite.all().item<bool>()) {
-    const int64_t first_bad = at::logical_not(finite).nonzero()[0][0].item<int64_t>();
-    throw Error("write_ply " + path.string() + ": vertex " + std::to_string(first_bad) + " is not finite");
-  }
   const int64_t count = xyz.size(0);
-  const bool ascii = encoding == PlyEncoding::kAscii;
-  FSLAM_CHECK(ascii || little_endian_host(), "write_ply: binary output needs a little-endian host");
-
-  std::string out = "ply\nformat ";
-  out += ascii ? "ascii" : "binary_little_endian";
-  out += " 1.0\ncomment written by fslam\nelement vertex " + std::to_string(count) +
-         "\nproperty float x\nproperty float y\nproperty float z\n";
-  if (with_color) out += "property uchar red\nproperty uchar green\nproperty uchar blue\n";
-  out += "end_header\n";
+  base::PointCloud cloud;
+  cloud.points.resize(static_cast<size_t>(count));
   const float* p = xyz.data_ptr<float>();
-  const uint8_t* c = with_color ? rgb.data_ptr<uint8_t>() : nullptr;
-  if (ascii) {
-    char line[128];
-    for (int64_t v = 0; v < count; ++v) {
-      // 9 significant digits read back as the same float.
-      int n = std::snprintf(line, sizeof(line), "%.9g %.9g %.9g", p[3 * v], p[3 * v + 1], p[3 * v + 2]);
-      if (with_color) {
-        n += std::snprintf(line + n, sizeof(line) - n, " %u %u %u", c[3 * v], c[3 * v + 1], c[3 * v + 2]);
-      }
-      out.append(line, static_cast<size_t>(n));
-      out += '\n';
-    }
-  } else {
-    const size_t stride = with_color ? 15 : 12;
-    const size_t header = out.size();
-    out.resize(header + stride * static_cast<size_t>(count));
-    char* dst = out.data() + header;
-    for (int64_t v = 0; v < count; ++v, dst += stride) {
-      std::memcpy(dst, p + 3 * v, 12);
-      if (with_color) std::memcpy(dst + 12, c + 3 * v, 3);
-    }
+  for (int64_t v = 0; v < count; ++v) cloud.points[v] = Eigen::Map<const Eigen::Vector3f>(p + 3 * v).cast<double>();
+  if (with_color) {
+    const at::Tensor rgb = colors.to(at::kCPU).contiguous();
+    cloud.colours.resize(static_cast<size_t>(count));
+    static_assert(sizeof(cloud.colours[0]) == 3, "std::array<uint8_t, 3> is 3 packed bytes");
+    std::memcpy(cloud.colours.data(), rgb.data_ptr<uint8_t>(), static_cast<size_t>(3 * count));
   }
-  write_file_atomic(path, out);
+  base::write_ply(path, cloud, encoding, base::PlyScalar::kFloat);
 }
 
 }  // namespace fslam::io

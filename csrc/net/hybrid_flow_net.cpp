@@ -40,10 +40,10 @@ std::string prior_kind_name(PriorKind kind) {
   return kind == PriorKind::kNone ? "none" : "foundationstereo";
 }
 
-void HybridFlowNetOptions::Check() const {
+void HybridFlowNetOptions::check() const {
   corr.check();
-  ba.Check();
-  reliability.Check();
+  ba.check();
+  reliability.check();
   FSLAM_CHECK(motion_clamp > 0, "motion_clamp must be > 0, got ", motion_clamp);
   FSLAM_CHECK(fusion_blocks >= 0, "fusion_blocks must be >= 0, got ", fusion_blocks);
 }
@@ -57,7 +57,7 @@ at::Tensor normalize_images(const at::Tensor& images) {
 }
 
 HybridFlowNetImpl::HybridFlowNetImpl(HybridFlowNetOptions options) : options_(std::move(options)) {
-  options_.Check();
+  options_.check();
   adaptation_ = register_module("adaptation", ResidualEncoder(kDescriptorDim, EncoderNorm::kInstance));
   if (options_.prior == PriorKind::kNone) {
     context_encoder_ = register_module("context", ResidualEncoder(kHiddenDim + kContextDim, EncoderNorm::kNone));
@@ -180,7 +180,7 @@ FlowPrediction HybridFlowNetImpl::predict_flow(const GraphState& state, const Co
 StepOutput HybridFlowNetImpl::step(GraphState& state, const CorrelationLookup& correlation,
                                    const FrameFeatures& features, const ba::BaOptions& ba_options,
                                    const BaOnlyEdges& ba_only) {
-  ba_options.Check();
+  ba_options.check();
   check_graph_state(state);
   // DROID-SLAM's unroll: the geometric state enters each iteration as a constant.
   state.poses = state.poses.detach();

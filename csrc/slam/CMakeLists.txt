@@ -13,7 +13,7 @@ fslam_add_library(NAME fslam_slam_core
     oracle_flow_source.cpp
     point_cloud.cpp
     proximity_edges.cpp
-    run_stats.cpp
+    peak_memory.cpp
     slam_options.cpp
     slam_system.cpp
     trajectory_filler.cpp

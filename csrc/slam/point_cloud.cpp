@@ -11,7 +11,7 @@
 
 namespace fslam::slam {
 
-void PointCloudOptions::Check() const {
+void PointCloudOptions::check() const {
   FSLAM_CHECK(neighbors >= 1, "point cloud: neighbors must be >= 1, got ", neighbors);
   FSLAM_CHECK(min_views >= 1, "point cloud: min_views must be >= 1, got ", min_views);
   FSLAM_CHECK(relative_threshold > 0, "point cloud: relative_threshold must be > 0, got ", relative_threshold);
@@ -51,7 +51,7 @@ at::Tensor agreeing_views(const at::Tensor& poses, const at::Tensor& disps, cons
 
 PointCloud filtered_point_cloud(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                                 const at::Tensor& images, const PointCloudOptions& options) {
-  options.Check();
+  options.check();
   FSLAM_CHECK(disps.dim() == 3, "point cloud: disps must be [N, h, w], got ", disps.sizes());
   const int64_t n = disps.size(0), h = disps.size(1), w = disps.size(2);
   FSLAM_CHECK(poses.dim() == 2 && poses.size(0) == n && poses.size(1) == 7, "point cloud: poses must be [", n,

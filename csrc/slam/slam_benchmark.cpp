@@ -159,7 +159,7 @@ void add_sample(SyncCount& count, int64_t syncs) {
 }
 
 struct DriverRun {
-  SlamStats stats;
+  base::RunStats stats;
   double track_seconds = 0, finish_seconds = 0;
   int64_t keyframes_made = 0;
   SyncProfile syncs;

@@ -119,7 +119,7 @@ SlamOptions slam_options_from_config(const io::Config& c) {
   o.filler.iterations = c.get_int("filler.iterations");
   o.filler.max_pending = c.get_int("filler.max_pending");
   o.filler.ba = ba_options(c, "filler", false);
-  o.Check();
+  o.check();
   return o;
 }
 

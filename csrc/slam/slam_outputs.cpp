@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "fslam/base/run_stats.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/geom/se3.h"
 #include "fslam/io/atomic_file.h"
@@ -116,7 +117,7 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     files.written.push_back(dir / "cloud.ply");
     files.cloud_points = map.points.size(0);
   }
-  write_text(dir / "stats.json", result.stats.to_json());
+  base::write_run_stats(dir / "stats.json", result.stats);
   return files;
 }
 

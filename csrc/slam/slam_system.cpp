@@ -63,7 +63,7 @@ SlamSystem::SlamSystem(SlamOptions options, std::shared_ptr<FlowSource> source, 
       width_(width),
       buffer_(options_.buffer, height / 8, width / 8, device_of(source_)),
       filler_(options_.filler) {
-  options_.Check();
+  options_.check();
   FSLAM_CHECK(source_ != nullptr, "SlamSystem needs a flow source");
   FSLAM_CHECK(height > 0 && width > 0 && height % 8 == 0 && width % 8 == 0,
               "SLAM working size must be positive multiples of 8, got ", height, "x", width);
@@ -284,7 +284,7 @@ SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
     keyframe.colour = colours[s];
     result.keyframes.push_back(std::move(keyframe));
   }
-  SlamStats& stats = result.stats;
+  base::RunStats& stats = result.stats;
   stats.frames = filler_.frames();
   stats.keyframes = buffer_.size();
   stats.removed_keyframes = removed_keyframes_;

@@ -6,7 +6,7 @@
 
 namespace fslam::train {
 
-void GradientScalerOptions::Check() const {
+void GradientScalerOptions::check() const {
   FSLAM_CHECK(initial_scale > 0 && std::isfinite(initial_scale), "gradient scaler: initial scale must be > 0, got ",
               initial_scale);
   FSLAM_CHECK(growth_factor > 1, "gradient scaler: growth factor must be > 1, got ", growth_factor);
@@ -16,7 +16,7 @@ void GradientScalerOptions::Check() const {
 }
 
 GradientScaler::GradientScaler(GradientScalerOptions options) : options_(options), scale_(options.initial_scale) {
-  options_.Check();
+  options_.check();
 }
 
 void GradientScaler::update(bool found_non_finite) {

@@ -12,7 +12,7 @@ Anneal parse_anneal(const std::string& name) {
   throw Error("unknown anneal strategy '" + name + "' (use linear or cos)");
 }
 
-void OneCycleOptions::Check() const {
+void OneCycleOptions::check() const {
   FSLAM_CHECK(max_lr > 0, "one-cycle max_lr must be > 0, got ", max_lr);
   FSLAM_CHECK(total_steps > 1, "one-cycle total_steps must be > 1, got ", total_steps);
   FSLAM_CHECK(pct_start > 0 && pct_start < 1, "one-cycle pct_start must lie in (0, 1), got ", pct_start);
@@ -23,7 +23,7 @@ void OneCycleOptions::Check() const {
 }
 
 OneCycleSchedule::OneCycleSchedule(OneCycleOptions options) : options_(options) {
-  options_.Check();
+  options_.check();
 }
 
 double OneCycleSchedule::lr(int64_t step) const {

@@ -12,7 +12,7 @@
 
 #include "fslam/corr/corr_block.h"
 #include "fslam/geom/projective.h"
-#include "fslam/io/archive_file.h"
+#include "fslam/io/training_checkpoint.h"
 #include "fslam/net/convex_upsample.h"
 #include "fslam/train/distributed.h"
 #include "fslam/train/losses.h"
@@ -21,7 +21,6 @@
 namespace fslam::train {
 namespace {
 
-constexpr int64_t kCheckpointFormatVersion = 1;
 // DROID-SLAM's training BA (geom/ba.py BA) sets inverse depths above 10 to 0 after every step.
 constexpr double kTrainingDispReset = 10.0;
 
@@ -91,7 +90,7 @@ const char* optimizer_name(OptimizerKind kind) {
   return kind == OptimizerKind::kSgd ? "sgd" : "adamw";
 }
 
-void TrainerOptions::Check() const {
+void TrainerOptions::check() const {
   FSLAM_CHECK(iterations >= 1, "train.iterations must be >= 1, got ", iterations);
   FSLAM_CHECK(gamma > 0 && gamma <= 1, "train.gamma must lie in (0, 1], got ", gamma);
   FSLAM_CHECK(pose_weight >= 0 && residual_weight >= 0 && flow_weight >= 0, "train loss weights must be >= 0");
@@ -99,7 +98,7 @@ void TrainerOptions::Check() const {
               restart_probability);
   FSLAM_CHECK(clip_norm > 0, "train.clip_norm must be > 0, got ", clip_norm);
   FSLAM_CHECK(weight_decay >= 0, "train.weight_decay must be >= 0, got ", weight_decay);
-  schedule.Check();
+  schedule.check();
 }
 
 struct Trainer::Optimizer {
@@ -161,7 +160,7 @@ Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_p
       schedule_(options_.schedule),
       parallel_(std::move(parallel)),
       device_(model_->parameters().front().device()) {
-  options_.Check();
+  options_.check();
   if (options_.amp != MixedPrecision::kNone) {
     FSLAM_CHECK(device_.is_cuda(), "train.amp '", mixed_precision_name(options_.amp),
                 "' is CUDA autocast, but the model is on ", device_.str(), " (set train.amp=none on the CPU)");
@@ -312,93 +311,47 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
 
 void Trainer::save_checkpoint(const std::filesystem::path& path, const std::string& config_yaml,
                               int64_t loader_position) const {
-  torch::serialize::OutputArchive archive;
-  archive.write("format_version", c10::IValue(kCheckpointFormatVersion));
-  archive.write("step", c10::IValue(step_));
-  archive.write("skipped_steps", c10::IValue(skipped_steps_));
-  archive.write("loader_position", c10::IValue(loader_position));
-  archive.write("config", c10::IValue(config_yaml));
-  archive.write("prior", c10::IValue(net::prior_kind_name(model_->options().prior)));
-  archive.write("optimizer_kind", c10::IValue(std::string(optimizer_name(options_.optimizer))));
-  archive.write("amp_scale", c10::IValue(scaler_.scale()));
-  archive.write("amp_growth_tracker", c10::IValue(scaler_.growth_tracker()));
+  io::TrainingCheckpointHeader header;
+  header.step = step_;
+  header.skipped_steps = skipped_steps_;
+  header.loader_position = loader_position;
+  header.config_yaml = config_yaml;
+  header.prior = net::prior_kind_name(model_->options().prior);
+  header.optimizer_kind = optimizer_name(options_.optimizer);
+  header.amp_scale = scaler_.scale();
+  header.amp_growth_tracker = scaler_.growth_tracker();
   torch::serialize::OutputArchive model_archive, optimizer_archive;
   model_->save(model_archive);
   optimizer_->optimizer->save(optimizer_archive);
-  archive.write("model", model_archive);
-  archive.write("optimizer", optimizer_archive);
-  io::write_archive_atomic(archive, path);
+  io::write_training_checkpoint(path, header, model_archive, optimizer_archive);
 }
-
-namespace {
-
-// Tensors are mapped onto `device` whatever device wrote them.
-torch::serialize::InputArchive open_checkpoint(const std::filesystem::path& path, c10::Device device) {
-  FSLAM_CHECK(std::filesystem::exists(path), "checkpoint '", path.string(), "' does not exist");
-  torch::serialize::InputArchive archive;
-  try {
-    archive.load_from(path.string(), device);
-  } catch (const c10::Error& error) {
-    throw Error("cannot read checkpoint '" + path.string() +
-                "' (truncated or not an fslam checkpoint): " + error.what_without_backtrace());
-  }
-  c10::IValue version;
-  FSLAM_CHECK(archive.try_read("format_version", version) && version.isInt(), "checkpoint '", path.string(),
-              "' has no format version: not an fslam training checkpoint");
-  FSLAM_CHECK(version.toInt() == kCheckpointFormatVersion, "checkpoint '", path.string(), "' has format version ",
-              version.toInt(), ", this fslam reads version ", kCheckpointFormatVersion);
-  return archive;
-}
-
-int64_t read_int(torch::serialize::InputArchive& archive, const char* key, const std::filesystem::path& path) {
-  c10::IValue value;
-  FSLAM_CHECK(archive.try_read(key, value) && value.isInt(), "checkpoint '", path.string(), "' has no '", key, "'");
-  return value.toInt();
-}
-
-}  // namespace
 
 int64_t Trainer::load_checkpoint(const std::filesystem::path& path) {
-  torch::serialize::InputArchive archive = open_checkpoint(path, device_);
-  c10::IValue prior;
-  FSLAM_CHECK(archive.try_read("prior", prior) && prior.isString(), "checkpoint '", path.string(), "' has no 'prior'");
-  FSLAM_CHECK(prior.toStringRef() == net::prior_kind_name(model_->options().prior), "checkpoint '", path.string(),
-              "' was trained with prior '", prior.toStringRef(), "', the model has prior '",
+  io::TrainingCheckpoint checkpoint = io::read_training_checkpoint(path, device_);
+  const io::TrainingCheckpointHeader& header = checkpoint.header;
+  FSLAM_CHECK(header.prior == net::prior_kind_name(model_->options().prior), "checkpoint '", path.string(),
+              "' was trained with prior '", header.prior, "', the model has prior '",
               net::prior_kind_name(model_->options().prior), "'");
   // Checkpoints written before the optimiser was selectable hold AdamW's state.
-  c10::IValue kind;
-  const std::string saved_optimizer = archive.try_read("optimizer_kind", kind) && kind.isString()
-                                          ? kind.toStringRef()
-                                          : std::string(optimizer_name(OptimizerKind::kAdamW));
+  const std::string saved_optimizer = header.optimizer_kind.value_or(optimizer_name(OptimizerKind::kAdamW));
   FSLAM_CHECK(saved_optimizer == optimizer_name(options_.optimizer), "checkpoint '", path.string(),
               "' holds the state of optimizer '", saved_optimizer, "', this run uses train.optimizer '",
               optimizer_name(options_.optimizer), "'");
-  torch::serialize::InputArchive model_archive, optimizer_archive;
-  FSLAM_CHECK(archive.try_read("model", model_archive) && archive.try_read("optimizer", optimizer_archive),
-              "checkpoint '", path.string(), "' lacks the model or optimiser state");
   try {
-    model_->load(model_archive);
-    optimizer_->optimizer->load(optimizer_archive);
+    model_->load(checkpoint.model);
+    optimizer_->optimizer->load(checkpoint.optimizer);
   } catch (const c10::Error& error) {
     throw Error("checkpoint '" + path.string() + "' does not fit this model: " + error.what_without_backtrace());
   }
   // The float16 loss scale continues where it was (checkpoints of runs without it keep the initial scale).
-  c10::IValue scale, tracker;
-  if (archive.try_read("amp_scale", scale) && archive.try_read("amp_growth_tracker", tracker) && scale.isDouble() &&
-      tracker.isInt()) {
-    scaler_.restore(scale.toDouble(), tracker.toInt());
-  }
-  step_ = read_int(archive, "step", path);
-  skipped_steps_ = read_int(archive, "skipped_steps", path);
-  return read_int(archive, "loader_position", path);
+  if (header.amp_scale && header.amp_growth_tracker) scaler_.restore(*header.amp_scale, *header.amp_growth_tracker);
+  step_ = header.step;
+  skipped_steps_ = header.skipped_steps;
+  return header.loader_position;
 }
 
 std::string read_checkpoint_config(const std::filesystem::path& path) {
-  torch::serialize::InputArchive archive = open_checkpoint(path, c10::Device(c10::kCPU));
-  c10::IValue config;
-  FSLAM_CHECK(archive.try_read("config", config) && config.isString(), "checkpoint '", path.string(),
-              "' has no config");
-  return config.toStringRef();
+  return io::read_training_checkpoint(path, c10::Device(c10::kCPU)).header.config_yaml;
 }
 
 }  // namespace fslam::train

@@ -97,7 +97,7 @@ c10::Device training_device(const std::string& name, int64_t local_rank) {
   return device;
 }
 
-void TrainingRunOptions::Check() const {
+void TrainingRunOptions::check() const {
   FSLAM_CHECK(!data_root.empty(), "train: data root is empty (set train.data_root)");
   FSLAM_CHECK(!output_dir.empty(), "train: output directory is empty (set train.output)");
   FSLAM_CHECK(batch >= 1, "train.batch must be >= 1, got ", batch);
@@ -110,7 +110,7 @@ void TrainingRunOptions::Check() const {
   FSLAM_CHECK(trainer.amp == MixedPrecision::kNone || device.is_cuda(), "train: train.amp '",
               mixed_precision_name(trainer.amp), "' is CUDA autocast, but runtime.device is ", device.str(),
               " (set train.amp=none on the CPU)");
-  model.Check();
+  model.check();
   if (model.prior == net::PriorKind::kFoundationStereo) {
     FSLAM_CHECK(!prior_weights.empty(),
                 "train: model.prior 'foundationstereo' needs model.prior_weights, which is unset (convert the official "
@@ -119,7 +119,7 @@ void TrainingRunOptions::Check() const {
     FSLAM_CHECK(fs::is_regular_file(prior_weights), "train: model.prior_weights '", prior_weights.string(),
                 "' does not exist (make it with tools/convert_foundationstereo.py from the official checkpoint)");
   }
-  trainer.Check();
+  trainer.check();
   dataset.check();
   clip.check();
   loader.check();
@@ -141,7 +141,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
                                 const std::function<void(const TrainingProgress&)>& on_progress,
                                 const std::atomic<bool>* stop,
                                 const std::function<void(int64_t, const ValidationReport&)>& on_validation) {
-  options.Check();
+  options.check();
   const auto start_time = std::chrono::steady_clock::now();
   const bool writer = options.parallel == nullptr || options.parallel->rank() == 0;
   TrainingRunSummary summary;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bindings.h"
+#include "fslam/base/run_stats.h"
 #include "fslam/base/trajectory.h"
 #include "fslam/data/readers.h"
 #include "fslam/geom/se3.h"
@@ -299,7 +300,9 @@ void bind_slam(py::module_& m) {
           "(points [P, 3] float32 world, colours [P, 3] uint8): the points of cloud.ply")
       .def_property_readonly(
           "stats",
-          [](const RunResult& r) { return py::module_::import("json").attr("loads")(r.result.stats.to_json()); },
+          [](const RunResult& r) {
+            return py::module_::import("json").attr("loads")(base::format_run_stats(r.result.stats));
+          },
           "the run statistics of stats.json, as a dict")
       .def_property_readonly(
           "complete", [](const RunResult& r) { return r.result.complete; },

@@ -318,7 +318,7 @@ TEST(BundleAdjustment, InverseDepthsAboveTheResetThresholdRestartFromMinDisp) {
   }
   BaOptions bad;
   bad.reset_disp_above = -1.0;
-  EXPECT_THROW(bad.Check(), fslam::Error);
+  EXPECT_THROW(bad.check(), fslam::Error);
 }
 
 // DROID-SLAM's motion_only BA: with the true depths held, perturbed poses return to the truth, the depths come back
@@ -548,14 +548,18 @@ TEST(BundleAdjustment, FusedRefusesAutogradAndOptionsAreChecked) {
   EXPECT_THROW(bundle_adjust(p, options), fslam::Error);
   BaOptions bad;
   bad.steps = 0;
-  EXPECT_FALSE(bad.Validate().empty());
-  EXPECT_THROW(bad.Check(), fslam::Error);
+  EXPECT_THROW(bad.check(), fslam::Error);
   bad = BaOptions();
   bad.geometry_tau = 0.0;
-  EXPECT_NE(bad.Validate().find("geometry_tau"), std::string::npos);
+  try {
+    bad.check();
+    ADD_FAILURE() << "geometry_tau = 0 accepted";
+  } catch (const fslam::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("geometry_tau"), std::string::npos) << e.what();
+  }
   bad = BaOptions();
   bad.ep = -1.0;
-  EXPECT_THROW(bad.Check(), fslam::Error);
+  EXPECT_THROW(bad.check(), fslam::Error);
   EXPECT_EQ(parse_implementation("fused"), Implementation::kFused);
   EXPECT_THROW(parse_implementation("cuda"), fslam::Error);
 }

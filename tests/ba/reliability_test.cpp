@@ -98,7 +98,7 @@ TEST(Reliability, EdgeMaskThresholdsTheL1NormOfTheFlowResidual) {
 TEST(Reliability, OptionsAreChecked) {
   ReliabilityOptions bad;
   bad.tau_edge = 0.0;
-  EXPECT_THROW(bad.Check(), fslam::Error);
+  EXPECT_THROW(bad.check(), fslam::Error);
 }
 
 }  // namespace

@@ -4,7 +4,11 @@ add_executable(fslam_base_tests
   rigid3_test.cpp
   text_table_test.cpp
   trajectory_io_test.cpp
-  euroc_sensor_test.cpp)
+  euroc_sensor_test.cpp
+  ply_test.cpp
+  json_value_test.cpp
+  run_stats_test.cpp
+  dataset_registry_test.cpp)
 target_link_libraries(fslam_base_tests PRIVATE fslam_base GTest::gtest)
 target_include_directories(fslam_base_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 fslam_setup_target(fslam_base_tests WITHOUT_TORCH)

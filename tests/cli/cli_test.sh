@@ -123,7 +123,13 @@ PY
     root="$(dirname "$0")/../.."
     for f in "$root"/configs/train/*.yaml "$root"/configs/slam/*.yaml; do
       "$FSLAM" config --config "$f" >"$TMP/out.yaml" || { echo "fslam config rejected $f"; exit 1; }
+      # A config holds what differs from the defaults, nothing else.
+      "$FSLAM" config --config "$f" --redundant || { echo "$f repeats defaults"; exit 1; }
     done
+    printf 'slam:\n  buffer: 512\n  warmup: 9\nmotion_filter:\n  thresh: 2.40\n' >"$TMP/redundant.yaml"
+    expect_failure "2 key(s) repeat their default (slam.buffer, ...)" "$FSLAM" config --config "$TMP/redundant.yaml" --redundant
+    listed=$("$FSLAM" config --config "$TMP/redundant.yaml" --redundant 2>&1 | grep -v "\[error\]")
+    [ "$listed" = "$(printf 'slam.buffer: 512\nmotion_filter.thresh: 2.40')" ] || { echo "listed: $listed"; exit 1; }
     "$FSLAM" config --config "$root/configs/train/synth_demo.yaml" | grep -q "checkpoint_every: 10" || exit 1
     "$FSLAM" config --for slam slam.buffer=64 | grep -q "buffer: 64" || exit 1
     expect_failure "train.stepz" "$FSLAM" config --config "$root/configs/train/synth_demo.yaml" train.stepz=3

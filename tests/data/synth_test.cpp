@@ -10,8 +10,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "fslam/base/ply.h"
 #include "fslam/data/readers.h"
-#include "fslam/eval/point_cloud_io.h"
 #include "fslam/geom/projective.h"
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
@@ -30,7 +30,8 @@ SynthOptions small_options(int64_t frames) {
   return options;
 }
 
-at::Tensor pose_tensor(const std::array<double, 7>& p) {
+at::Tensor pose_tensor(const base::Rigid3d& cam_from_world) {
+  const std::array<double, 7> p = cam_from_world.to_array();
   return at::tensor(std::vector<double>(p.begin(), p.end()), at::kDouble);
 }
 
@@ -67,12 +68,11 @@ TEST(Synth, TartanAirReaderReturnsTheGeneratorsPosesImagesAndDepths) {
   }
   // The reference cloud: frame 0 (every 10th frame), every 4th pixel, back-projected into the world; each point
   // projects to its pixel in frame 0 at the rendered depth.
-  const std::vector<Eigen::Vector3d> cloud = eval::read_ply_points(dir / "gt_cloud.ply");
+  const std::vector<Eigen::Vector3d> cloud = base::read_ply(dir / "gt_cloud.ply").points;
   ASSERT_EQ(cloud.size(), 120u * 160u);
   const at::Tensor depth0 = scene.render(0).depth;
-  const Eigen::Quaterniond q0(poses[0][6], poses[0][3], poses[0][4], poses[0][5]);
   for (const size_t k : {size_t{0}, size_t{5000}, size_t{19199}}) {
-    const Eigen::Vector3d p = q0.normalized() * cloud[k] + Eigen::Vector3d(poses[0][0], poses[0][1], poses[0][2]);
+    const Eigen::Vector3d p = poses[0] * cloud[k];
     const int64_t u = static_cast<int64_t>(k % 160) * 4, v = static_cast<int64_t>(k / 160) * 4;
     EXPECT_NEAR(p.z(), depth0[v][u].item<double>(), 1e-5 * p.z()) << k;
     EXPECT_NEAR(320 * p.x() / p.z() + 320, u, 1e-3) << k;

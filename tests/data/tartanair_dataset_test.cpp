@@ -89,7 +89,10 @@ double reference_mean_flow(const TartanAirSequence& seq, int64_t i, int64_t j, i
   };
   const at::Tensor disps = at::stack({grid_disp(i), grid_disp(j)}).unsqueeze(0);
   std::vector<float> p;
-  for (int64_t f : {i, j}) p.insert(p.end(), seq.cam_from_world[f].begin(), seq.cam_from_world[f].end());
+  for (int64_t f : {i, j}) {
+    const std::array<double, 7> pose = seq.cam_from_world[f].to_array();
+    p.insert(p.end(), pose.begin(), pose.end());
+  }
   const at::Tensor poses = at::tensor(p, at::kFloat).view({1, 2, 7});
   const auto& k = seq.intrinsics;
   const at::Tensor grid_k = at::tensor({static_cast<float>(k[0] / s), static_cast<float>(k[1] / s),

@@ -9,7 +9,6 @@ add_executable(fslam_eval_tests
   map_metrics_test.cpp
   dataset_evaluation_test.cpp
   depth_fusion_test.cpp
-  point_cloud_io_test.cpp
   evo_crosscheck_test.cpp)
 target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest)
 target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/base)
@@ -32,6 +31,6 @@ endif()
 
 # fslam_results_tests: the results reader, the map exports and the viewer page (LibTorch through io/npy.h).
 fslam_add_test(NAME fslam_results_tests
-  SOURCES map_export_test.cpp json_value_test.cpp viewer_page_test.cpp
+  SOURCES map_export_test.cpp viewer_page_test.cpp
   DEPS fslam_results fslam::opencv)
 target_include_directories(fslam_results_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/base)

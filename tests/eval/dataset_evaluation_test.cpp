@@ -8,9 +8,9 @@
 
 #include "base_test_support.h"
 #include "fslam/base/euroc_sensor.h"
+#include "fslam/base/ply.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/eval/auc.h"
-#include "fslam/eval/point_cloud_io.h"
 #include "fslam/util/check.h"
 #include "seven_scenes_test_support.h"
 
@@ -46,6 +46,11 @@ base::Trajectory to_est(const base::Trajectory& gt) {
     est.orientations[i] = (q * gt.orientations[i]).normalized();
   }
   return est;
+}
+
+// Positions as double: the reference numbers below are computed from these exact values.
+void write_ascii_cloud(const fs::path& path, const std::vector<Eigen::Vector3d>& points) {
+  base::write_ply(path, base::PointCloud{points, {}}, base::PlyEncoding::kAscii, base::PlyScalar::kDouble);
 }
 
 void copy_into(const fs::path& from, const fs::path& to) {
@@ -210,7 +215,7 @@ TEST(DatasetEvaluation, SevenScenesPosesKeyframesMapAndFps) {
   for (int k : {0, 10, 20})
     for (const Eigen::Vector3d& p : testing::seven_scenes_wall_points(k, 4))
       cloud.push_back(to_est(p - Eigen::Vector3d(0, 0, 0.05)));
-  write_ply_points(results / "chess" / "cloud.ply", cloud, /*ascii=*/true);
+  write_ascii_cloud(results / "chess" / "cloud.ply", cloud);
   write_file(results / "chess" / "stats.json", "{\"frames\": 30, \"keyframes\": 10, \"fps\": 17.5}");
   DatasetEvalOptions o;
   o.dataset = "7scenes";
@@ -283,11 +288,11 @@ TEST(DatasetEvaluation, EurocMapAgainstThePointcloud0Scan) {
     for (int j = 0; j < 40; ++j) scan.emplace_back(-2 + 0.1 * i, -2 + 0.1 * j, 0.0);
   for (const Eigen::Vector3d& p : scan) cloud.push_back(to_est(p + Eigen::Vector3d(0, 0, 1.0 + 0.03)));
   fs::create_directories(seq / "mav0" / "pointcloud0");
-  write_ply_points(seq / "mav0" / "pointcloud0" / "data.ply", scan, /*ascii=*/true);
+  write_ascii_cloud(seq / "mav0" / "pointcloud0" / "data.ply", scan);
   write_file(seq / "mav0" / "pointcloud0" / "sensor.yaml",
              "sensor_type: pointcloud\nT_BS:\n  cols: 4\n  rows: 4\n  data: [1.0, 0.0, 0.0, 0.0,\n"
              "         0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0]\n");
-  write_ply_points(results / "V102" / "cloud.ply", cloud, /*ascii=*/true);
+  write_ascii_cloud(results / "V102" / "cloud.ply", cloud);
   DatasetEvalOptions o;
   o.dataset = "euroc";
   o.root = root;

@@ -6,7 +6,6 @@
 
 #include "base_test_support.h"
 #include "fslam/base/trajectory_io.h"
-#include "fslam/eval/run_stats.h"
 #include "fslam/util/check.h"
 #include "seven_scenes_test_support.h"
 
@@ -88,24 +87,6 @@ TEST(SevenScenesTrajectory, StampsAreFrameIndexOverFrameRate) {
   EXPECT_THROW(base::read_7scenes_trajectory(dir), Error);
   EXPECT_THROW(base::read_7scenes_trajectory(dir, 0.0), Error);
   fs::remove_all(dir.parent_path());
-}
-
-TEST(RunStats, ReadsTheDriversJson) {
-  const fs::path dir = make_temp_dir("run_stats");
-  write_file(dir / "stats.json", "{\"frames\": 120, \"keyframes\": 31, \"fps\": 17.5, \"memory_mb\": 900}\n");
-  const RunStats s = read_run_stats(dir / "stats.json");
-  ASSERT_TRUE(s.frames && s.keyframes && s.fps);
-  EXPECT_EQ(*s.frames, 120.0);
-  EXPECT_EQ(*s.keyframes, 31.0);
-  EXPECT_EQ(*s.fps, 17.5);
-  write_file(dir / "partial.json", "{\"fps\": 3}\n");
-  EXPECT_FALSE(read_run_stats(dir / "partial.json").frames.has_value());
-  write_file(dir / "text.json", "{\"fps\": \"fast\"}\n");
-  EXPECT_THROW(read_run_stats(dir / "text.json"), Error);
-  write_file(dir / "broken.json", "{\"fps\": \n");
-  EXPECT_THROW(read_run_stats(dir / "broken.json"), Error);
-  EXPECT_THROW(read_run_stats(dir / "none.json"), Error);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -31,8 +31,8 @@ std::vector<FixtureKeyframe> known_keyframes() {
   return {first, second};
 }
 
-ColouredCloud known_cloud() {
-  ColouredCloud cloud;
+base::PointCloud known_cloud() {
+  base::PointCloud cloud;
   cloud.points = {{0.5f, -1, 2}, {1, 1, 1}, {-3, 0.25f, 4}};
   cloud.colours = {{255, 0, 0}, {0, 255, 0}, {10, 20, 30}};
   return cloud;
@@ -131,7 +131,7 @@ TEST(MapExport, ColmapRoundTripKeepsPosesImagesAndPoints) {
     EXPECT_EQ(pixels.at<cv::Vec3b>(20, 30), keyframes[i].colour);
   }
   EXPECT_EQ(model.images[1].name, "000007.png");
-  const ColouredCloud cloud = known_cloud();
+  const base::PointCloud cloud = known_cloud();
   ASSERT_EQ(model.points.points.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(model.points.points[i], cloud.points[i]);
@@ -172,7 +172,7 @@ TEST(MapExport, NerfstudioRoundTripInOpenGlAxesWithDepths) {
     EXPECT_EQ(depth.at<uint16_t>(3, 4), i == 0 ? 2000 : 4000);
   }
   EXPECT_EQ(frames[1].file_path, "images/000007.png");
-  EXPECT_EQ(read_coloured_ply(dir / "out" / "cloud.ply").points.size(), 3u);
+  EXPECT_EQ(base::read_ply(dir / "out" / "cloud.ply").points.size(), 3u);
   fs::remove_all(dir);
 }
 
@@ -180,7 +180,7 @@ TEST(MapExport, PlyRoundTripAndClearErrors) {
   const fs::path dir = make_temp_dir("ply");
   testing::write_results_dir(dir / "run", known_keyframes(), known_cloud());
   export_map(read_slam_results(dir / "run"), MapFormat::kPly, dir / "out");
-  const ColouredCloud cloud = read_coloured_ply(dir / "out" / "cloud.ply");
+  const base::PointCloud cloud = base::read_ply(dir / "out" / "cloud.ply");
   ASSERT_EQ(cloud.points.size(), 3u);
   EXPECT_EQ(cloud.points[2], known_cloud().points[2]);
   EXPECT_EQ(cloud.colours[2], known_cloud().colours[2]);
@@ -201,7 +201,7 @@ TEST(MapExport, PlyRoundTripAndClearErrors) {
     EXPECT_NE(std::string(e.what()).find("cameras.txt:1"), std::string::npos) << e.what();
   }
   base::testing::write_file(dir / "run" / "cloud.ply", "ply\nformat binary_big_endian 1.0\nend_header\n");
-  EXPECT_THROW(read_coloured_ply(dir / "run" / "cloud.ply"), Error);
+  EXPECT_THROW(base::read_ply(dir / "run" / "cloud.ply"), Error);
   EXPECT_THROW(read_slam_results(dir / "nowhere"), Error);
   fs::remove_all(dir);
 }

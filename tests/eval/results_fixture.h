@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "fslam/eval/coloured_cloud.h"
+#include "fslam/base/ply.h"
 #include "fslam/eval/slam_results.h"
 #include "fslam/io/npy.h"
 
@@ -41,7 +41,7 @@ inline std::string tum_line(double stamp, const Eigen::Isometry3d& world_from_ca
 }
 
 inline void write_results_dir(const std::filesystem::path& dir, const std::vector<FixtureKeyframe>& keyframes,
-                              const ColouredCloud& cloud) {
+                              const base::PointCloud& cloud) {
   namespace fs = std::filesystem;
   fs::create_directories(dir / "depth");
   fs::create_directories(dir / "keyframes");
@@ -59,7 +59,7 @@ inline void write_results_dir(const std::filesystem::path& dir, const std::vecto
     cv::imwrite((dir / "keyframes" / (std::string(stem) + ".png")).string(),
                 cv::Mat(c.height / 8, c.width / 8, CV_8UC3, cv::Scalar(k.colour[0], k.colour[1], k.colour[2])));
   }
-  if (!cloud.points.empty()) write_coloured_ply(dir / "cloud.ply", cloud);
+  if (!cloud.points.empty()) base::write_ply(dir / "cloud.ply", cloud);
 }
 
 }  // namespace fslam::eval::testing

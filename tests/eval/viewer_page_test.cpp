@@ -21,8 +21,8 @@ using testing::FixtureKeyframe;
 
 // One red cube of 11³ points, side 1, centred at (0, 0, 4); two cameras looking at it along +z from x = ∓0.5.
 constexpr double kCubeDepth = 4;
-ColouredCloud red_cube() {
-  ColouredCloud cloud;
+base::PointCloud red_cube() {
+  base::PointCloud cloud;
   for (int i = 0; i <= 10; ++i)
     for (int j = 0; j <= 10; ++j)
       for (int k = 0; k <= 10; ++k) {

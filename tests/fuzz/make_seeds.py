@@ -1,6 +1,6 @@
 """Writes the binary seeds of the fuzz corpus: python tests/fuzz/make_seeds.py [CORPUS_DIR] (the venv's Python).
 
-.npy arrays by NumPy itself, PLY clouds as fslam writes them (eval::write_ply_points), a prior weight file as
+.npy arrays by NumPy itself, PLY clouds as fslam writes them (base::write_ply), a prior weight file as
 tools/convert_foundationstereo.py writes it (torch.save of a dict), and torch archives laid out as a `model.fslam`
 and a training checkpoint (TorchScript modules whose attributes are the archive's entries, which is what
 torch::serialize::OutputArchive writes) with a handful of small weights instead of a whole network, so that every

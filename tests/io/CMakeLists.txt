@@ -3,6 +3,5 @@ fslam_add_test(NAME fslam_io_tests
           cpu_block_cache_test.cpp
           depth_image_test.cpp
           torch_runtime_test.cpp
+          training_checkpoint_test.cpp
   DEPS fslam_io fslam_geom fslam::opencv)
-# eval's PLY reader (the map metrics' input) must read what io writes: a test-only link of the layer above.
-target_link_libraries(fslam_io_tests PRIVATE fslam_eval)

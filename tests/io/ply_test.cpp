@@ -1,4 +1,4 @@
-// PLY writer: what eval's reader (the map metrics' input) reads back, and the colour bytes.
+// The tensor PLY writer: what base::read_ply (the map metrics' input) reads back, and the colour bytes.
 #include "fslam/io/ply.h"
 
 #include <ATen/ATen.h>
@@ -6,7 +6,6 @@
 
 #include <cstring>
 
-#include "fslam/eval/point_cloud_io.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
 
@@ -14,7 +13,7 @@ namespace fslam::io {
 namespace {
 
 void expect_points_read_back(const std::filesystem::path& path, const at::Tensor& points) {
-  const std::vector<Eigen::Vector3d> read = eval::read_ply_points(path);
+  const std::vector<Eigen::Vector3d> read = base::read_ply(path).points;
   ASSERT_EQ(static_cast<int64_t>(read.size()), points.size(0));
   const auto p = points.accessor<float, 2>();
   for (int64_t v = 0; v < points.size(0); ++v) {
@@ -55,7 +54,7 @@ TEST(Ply, AsciiAndColourlessCloudsAreReadBackExactly) {
   expect_points_read_back(dir / "plain.ply", points.to(at::kFloat));
   EXPECT_EQ(testing::read_file(dir / "plain.ply").find("uchar"), std::string::npos);
   write_ply(dir / "empty.ply", at::zeros({0, 3}));
-  EXPECT_TRUE(eval::read_ply_points(dir / "empty.ply").empty());
+  EXPECT_TRUE(base::read_ply(dir / "empty.ply").points.empty());
 }
 
 TEST(Ply, BadInputsAreErrors) {

@@ -80,7 +80,7 @@ TEST(HostSyncs, TheDriverReadsOncePerNonKeyframeAndAFewTimesPerKeyframe) {
   EXPECT_GE(syncs.keyframe_frontend.max, 3);
   // finish(): 3 per global pass (2 passes), 2 per filler batch (one batch per keyframe gap), 5 for the results.
   EXPECT_LE(syncs.finish, 3 * 2 + 2 * r.keyframes + 5);
-  EXPECT_EQ(r.stats_host_syncs, syncs.total()) << "SlamStats counts the same reads";
+  EXPECT_EQ(r.stats_host_syncs, syncs.total()) << "RunStats counts the same reads";
 }
 
 }  // namespace

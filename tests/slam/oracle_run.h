@@ -12,7 +12,7 @@ namespace fslam::slam::testing {
 
 struct OracleRun {
   SlamResult result;
-  std::vector<std::array<double, 7>> truth;
+  std::vector<base::Rigid3d> truth;
   int64_t frames_fed = 0;
 };
 

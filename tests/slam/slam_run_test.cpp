@@ -36,7 +36,7 @@ class RenderedLoop : public data::Sequence {
  private:
   data::SynthOptions options_;
   data::SynthScene scene_;
-  std::vector<std::array<double, 7>> path_;
+  std::vector<base::Rigid3d> path_;
 };
 
 testing::LoopPathOptions short_loop() {

@@ -71,8 +71,8 @@ Eigen::Matrix3d rotation_of(const at::Tensor& pose) {
   const double* v = p.data_ptr<double>();
   return Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
 }
-Eigen::Matrix3d rotation_of(const std::array<double, 7>& v) {
-  return Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
+Eigen::Matrix3d rotation_of(const base::Rigid3d& cam_from_world) {
+  return cam_from_world.rotation.normalized().toRotationMatrix();
 }
 
 // A short circle to build the map, then a fast yaw swing in place (up to 12° per frame, ±46°): no baseline, so only

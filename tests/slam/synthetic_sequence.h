@@ -24,22 +24,20 @@ struct LoopPathOptions {
   int64_t height = 96, width = 128;
 };
 
-// World→camera poses: the scene's own frame-0 camera moved along a horizontal circle (the viewing direction swings
-// gently), then rotated in place.
-inline std::vector<std::array<double, 7>> loop_path(const data::SynthScene& scene, const LoopPathOptions& o) {
-  const std::array<double, 7> p0 = scene.cam_from_world(0);
-  const Eigen::Quaterniond q0(p0[6], p0[3], p0[4], p0[5]);
-  const Eigen::Matrix3d world_from_cam0 = q0.toRotationMatrix().transpose();
-  const Eigen::Vector3d centre0 = -(world_from_cam0 * Eigen::Vector3d(p0[0], p0[1], p0[2]));
-  std::vector<std::array<double, 7>> poses;
+// Camera poses (cam_from_world): the scene's own frame-0 camera moved along a horizontal circle (the viewing
+// direction swings gently), then rotated in place.
+inline std::vector<base::Rigid3d> loop_path(const data::SynthScene& scene, const LoopPathOptions& o) {
+  const base::Rigid3d p0 = scene.cam_from_world(0);
+  const Eigen::Matrix3d world_from_cam0 = p0.rotation.toRotationMatrix().transpose();
+  const Eigen::Vector3d centre0 = -(world_from_cam0 * p0.translation);
+  std::vector<base::Rigid3d> poses;
   auto push = [&](const Eigen::Vector3d& centre, double yaw) {
     // Yaw about the world's vertical (y, down) axis.
     const Eigen::Matrix3d world_from_cam =
         Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix() * world_from_cam0;
     const Eigen::Matrix3d r = world_from_cam.transpose();
     const Eigen::Vector3d t = -(r * centre);
-    const Eigen::Quaterniond q(r);
-    poses.push_back({t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()});
+    poses.push_back(base::Rigid3d(Eigen::Quaterniond(r), t));
   };
   const double two_pi = 2 * M_PI;
   for (int64_t f = 0; f < o.loop_frames; ++f) {
@@ -63,8 +61,8 @@ inline data::SynthOptions scene_options(const LoopPathOptions& o) {
   return s;
 }
 
-inline data::Frame render_frame(const data::SynthScene& scene, const data::SynthOptions& s,
-                                const std::array<double, 7>& pose, int64_t index) {
+inline data::Frame render_frame(const data::SynthScene& scene, const data::SynthOptions& s, const base::Rigid3d& pose,
+                                int64_t index) {
   const data::SynthView view = scene.render_pose(pose, 1.0);
   data::Frame frame;
   frame.index = index;
@@ -72,7 +70,8 @@ inline data::Frame render_frame(const data::SynthScene& scene, const data::Synth
   frame.timestamp = index / 30.0;
   frame.image = view.image;
   frame.intrinsics = at::tensor({s.intrinsics[0], s.intrinsics[1], s.intrinsics[2], s.intrinsics[3]}, at::kDouble);
-  frame.cam_from_world = at::tensor(std::vector<double>(pose.begin(), pose.end()), at::kDouble);
+  const std::array<double, 7> p = pose.to_array();  // the core's [7] layout
+  frame.cam_from_world = at::tensor(std::vector<double>(p.begin(), p.end()), at::kDouble);
   frame.depth = view.depth;
   return frame;
 }
@@ -98,7 +97,8 @@ inline Eigen::Vector3d centre_of(const at::Tensor& cam_from_world) {
   const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
   return -(q.normalized().toRotationMatrix().transpose() * Eigen::Vector3d(v[0], v[1], v[2]));
 }
-inline Eigen::Vector3d centre_of(const std::array<double, 7>& p) {
+inline Eigen::Vector3d centre_of(const base::Rigid3d& cam_from_world) {
+  const std::array<double, 7> p = cam_from_world.to_array();
   return centre_of(at::tensor(std::vector<double>(p.begin(), p.end()), at::kDouble));
 }
 
@@ -110,7 +110,7 @@ struct AteSummary {
 
 // Sim(3) ATE (Umeyama 1991, as evo -as) of the estimated frame poses against the ground truth, paired by frame
 // index: the similarity minimising Σ‖ref − (s·R·est + t)‖², then the RMSE of the residuals.
-inline AteSummary sim3_ate(const std::vector<FramePose>& estimate, const std::vector<std::array<double, 7>>& truth) {
+inline AteSummary sim3_ate(const std::vector<FramePose>& estimate, const std::vector<base::Rigid3d>& truth) {
   const Eigen::Index n = static_cast<Eigen::Index>(estimate.size());
   Eigen::Matrix3Xd est(3, n), ref(3, n);
   for (Eigen::Index k = 0; k < n; ++k) {

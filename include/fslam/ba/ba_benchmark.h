@@ -19,7 +19,7 @@ struct BaBenchOptions {
   std::vector<std::string> implementations{"torch", "fused"};
   std::string device = "cpu";  // "cpu" | "cuda" (the fused implementation's CUDA kernels, or ATen ops on the GPU)
   uint64_t seed = 0;
-  void Check() const;
+  void check() const;
 };
 
 struct BaBenchRow {

@@ -47,10 +47,8 @@ struct BaOptions {
   double reset_disp_above = 0;
   Implementation implementation = Implementation::kTorch;
 
-  // Empty when the options are usable, otherwise a message naming the field, its value and the constraint.
-  std::string Validate() const;
-  // Throws fslam::Error with Validate()'s message when the options are not usable.
-  void Check() const;
+  // Throws fslam::Error naming the field, its value and the constraint when the options are not usable.
+  void check() const;
 };
 
 // "torch" | "fused" ↔ Implementation; an unknown name is an fslam::Error naming it.

@@ -19,7 +19,7 @@ struct ReliabilityOptions {
   double tau_edge = 5.0;
   // Mean geometry residual threshold in grid pixels (the paper: 5). > 0.
   double tau_node = 5.0;
-  void Check() const;
+  void check() const;
 };
 
 struct ReliabilityMasks {

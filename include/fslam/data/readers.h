@@ -9,6 +9,7 @@
 #include <memory>
 #include <string>
 
+#include "fslam/base/dataset_registry.h"
 #include "fslam/data/sequence.h"
 
 namespace fslam::data {
@@ -59,6 +60,11 @@ std::unique_ptr<Sequence> open_image_folder(const std::filesystem::path& dir,
 // backwards seeks. Timestamps index / the container's fps (options.fps when it reports none).
 std::unique_ptr<Sequence> open_video(const std::filesystem::path& path, const std::filesystem::path& calibration,
                                      const ReaderOptions& options = {});
+
+// The reader of a benchmark dataset (base/dataset_registry.h): open_tum, open_euroc, open_eth3d, open_7scenes or
+// open_tartanair.
+std::unique_ptr<Sequence> open_dataset(const base::DatasetInfo& dataset, const std::filesystem::path& sequence_dir,
+                                       const ReaderOptions& options = {});
 
 // Picks the reader from the layout: a video file; mav0/ (EuRoC); image_left/ + pose_left.txt (TartanAir);
 // frame-000000.color.png (7-Scenes); rgb.txt + calibration.txt (ETH3D); rgb.txt (TUM); color/ + pose.txt

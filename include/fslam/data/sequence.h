@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "fslam/base/rigid3.h"
 #include "fslam/data/frame.h"
 
 namespace fslam::data {
@@ -63,13 +64,13 @@ struct PinholeTarget {
 };
 PinholeTarget pinhole_target(const Camera& camera, const ReaderOptions& options);
 
-// One image of a dataset's list. Poses are world→camera [tx ty tz qx qy qz qw].
+// One image of a dataset's list.
 struct FrameRecord {
   std::filesystem::path image;
   double timestamp = 0;
-  std::optional<std::array<double, 7>> cam_from_world;
-  std::filesystem::path depth;  // "" when none
-  double depth_scale = 1.0;     // stored value / depth_scale = metres (PNG: 5000 TUM, 1000 7-Scenes; .npy: 1)
+  std::optional<base::Rigid3d> cam_from_world;  // the ground truth, when the dataset has a pose for it
+  std::filesystem::path depth;                  // "" when none
+  double depth_scale = 1.0;  // stored value / depth_scale = metres (PNG: 5000 TUM, 1000 7-Scenes; .npy: 1)
   // Depth values to treat as invalid (besides 0, NaN, Inf): e.g. 65535 in 7-Scenes.
   std::optional<double> depth_invalid_value;
 };

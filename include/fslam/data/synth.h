@@ -21,13 +21,16 @@
 #include <memory>
 #include <vector>
 
+#include "fslam/base/dataset_registry.h"
+#include "fslam/base/rigid3.h"
+
 namespace fslam::data {
 
 struct SynthOptions {
   int64_t width = 640, height = 480;
-  std::array<double, 4> intrinsics{320.0, 320.0, 320.0, 240.0};  // fx fy cx cy (TartanAir's)
-  int64_t frames = 100;                                          // frames per scene (≥ 1)
-  uint64_t seed = 0;                                             // scene and path come from (seed, scene index) alone
+  std::array<double, 4> intrinsics = base::tartanair_intrinsics(640, 480);  // fx fy cx cy
+  int64_t frames = 100;                                                     // frames per scene (≥ 1)
+  uint64_t seed = 0;                  // scene and path come from (seed, scene index) alone
   std::filesystem::path texture_dir;  // optional: images to use as surface textures ("" = procedural only)
   double step = 0.04;                 // mean camera-centre travel per frame, metres
   double exposure_variation = 0.1;    // relative per-frame exposure change amplitude (0 = constant)
@@ -47,12 +50,12 @@ class SynthScene {
   ~SynthScene();
   SynthScene(SynthScene&&) noexcept;
 
-  // World→camera pose [tx ty tz qx qy qz qw] of frame k ∈ [0, options.frames) on the scene's camera path.
-  std::array<double, 7> cam_from_world(int64_t frame) const;
+  // The pose of frame k ∈ [0, options.frames) on the scene's camera path.
+  base::Rigid3d cam_from_world(int64_t frame) const;
   // Renders frame k (parallel over image rows on std::threads).
   SynthView render(int64_t frame) const;
   // Renders from an arbitrary pose with exposure gain `exposure` (1 = none).
-  SynthView render_pose(const std::array<double, 7>& cam_from_world, double exposure) const;
+  SynthView render_pose(const base::Rigid3d& cam_from_world, double exposure) const;
 
  private:
   struct Impl;
@@ -63,9 +66,9 @@ class SynthScene {
 // depth_left/NNNNNN_left_depth.npy (float32 [H, W]), pose_left.txt (camera→world, NED, one line per frame), and
 // gt_cloud.ply: the reference cloud of `fslam evaluate --map` (the exact depth of every 10th frame, every 4th pixel,
 // in the ground truth's world frame).
-// Returns the world→camera poses (optical axes) it wrote.
-std::vector<std::array<double, 7>> write_synth_scene(const std::filesystem::path& dir, const SynthOptions& options,
-                                                     int64_t scene_index);
+// Returns the camera poses it wrote (cam_from_world, optical axes).
+std::vector<base::Rigid3d> write_synth_scene(const std::filesystem::path& dir, const SynthOptions& options,
+                                             int64_t scene_index);
 
 // Writes `scenes` scenes to output/scene_NNN/ (each as write_synth_scene) and returns the scene directories.
 std::vector<std::filesystem::path> write_synth_dataset(const std::filesystem::path& output, const SynthOptions& options,

@@ -31,6 +31,8 @@
 #include <string>
 #include <vector>
 
+#include "fslam/base/rigid3.h"
+
 namespace fslam::data {
 
 struct TartanAirOptions {
@@ -48,8 +50,8 @@ struct TartanAirSequence {
   std::string name;  // path relative to the root
   std::filesystem::path dir;
   std::vector<std::filesystem::path> images, depths;
-  std::vector<std::array<double, 7>> cam_from_world;  // scaled by 1/depth_scale
-  std::array<double, 4> intrinsics{};                 // native resolution
+  std::vector<base::Rigid3d> cam_from_world;  // translations scaled by 1/depth_scale
+  std::array<double, 4> intrinsics{};         // native resolution
   int64_t width = 0, height = 0;
   // graph[i] = (j, mean flow in px) for every pair kept.
   std::vector<std::vector<std::pair<int32_t, float>>> graph;

@@ -18,7 +18,7 @@
 //              data layer's convention, ReaderOptions::fps), else paired by index
 // Results of sequence S (directory D below ROOT; F = D with '/' replaced by '_'): the first existing folder of
 // RESULTS/D, RESULTS/S, RESULTS/F holds trajectory.txt (TUM, camera→world), keyframes.txt (the keyframes' poses),
-// cloud.ply (the dense map) and stats.json (run_stats.h); RESULTS/D.txt, RESULTS/S.txt, RESULTS/F.txt are also
+// cloud.ply (the dense map) and stats.json (base/run_stats.h); RESULTS/D.txt, RESULTS/S.txt, RESULTS/F.txt are also
 // accepted as the trajectory. A sequence without an estimate, or whose evaluation throws, is a failure: "-" in the
 // tables, 0 in the AUC.
 // Map metrics (map_metrics.h) run when `map` is set or any sequence's results hold cloud.ply: the estimated cloud
@@ -34,10 +34,10 @@
 #include <string>
 #include <vector>
 
+#include "fslam/base/run_stats.h"
 #include "fslam/eval/auc.h"
 #include "fslam/eval/depth_fusion.h"
 #include "fslam/eval/map_metrics.h"
-#include "fslam/eval/run_stats.h"
 #include "fslam/eval/trajectory_metrics.h"
 
 namespace fslam::eval {
@@ -68,10 +68,10 @@ struct SequenceResult {
   std::size_t pairs = 0;
   double scale = 1;
   ErrorStatistics stats;
-  std::optional<MapMetrics> map;  // when map metrics ran and succeeded
-  std::string map_error;          // why they failed (map metrics on, no map)
-  std::optional<RunStats> run;    // stats.json, when present and readable
-  std::string run_error;          // why stats.json could not be read
+  std::optional<MapMetrics> map;          // when map metrics ran and succeeded
+  std::string map_error;                  // why they failed (map metrics on, no map)
+  std::optional<base::RunStatsFile> run;  // stats.json, when present and readable
+  std::string run_error;                  // why stats.json could not be read
 };
 
 struct DatasetEvaluation {

@@ -49,7 +49,7 @@ struct ColmapImage {
 struct ColmapModel {
   std::map<int, PinholeCamera> cameras;
   std::vector<ColmapImage> images;
-  ColouredCloud points;
+  base::PointCloud points;
 };
 // Reads cameras.txt (PINHOLE only), images.txt and points3D.txt of `dir`; errors name the file and line.
 ColmapModel read_colmap_model(const std::filesystem::path& dir);

@@ -16,8 +16,8 @@
 #include <filesystem>
 #include <vector>
 
+#include "fslam/base/ply.h"
 #include "fslam/base/trajectory.h"
-#include "fslam/eval/coloured_cloud.h"
 
 namespace fslam::eval {
 
@@ -40,7 +40,7 @@ struct SlamResults {
   std::filesystem::path dir;
   base::Trajectory trajectory;            // every frame, camera→world
   std::vector<ResultKeyframe> keyframes;  // in keyframes.txt's order
-  ColouredCloud cloud;                    // empty without cloud.ply
+  base::PointCloud cloud;                 // empty without cloud.ply; grey (128) where the file has no colours
 };
 
 SlamResults read_slam_results(const std::filesystem::path& dir);

@@ -11,9 +11,9 @@
 // No optimiser state. With half storage the floating-point weights are stored as float16 (integer buffers as they
 // are) and converted back on load.
 //
-// A training checkpoint (train/trainer.h, Trainer::save_checkpoint) is recognised by its integer `format_version`
-// (kTrainingCheckpointVersion) and read through its `config` (the run's resolved YAML), `prior`, `step` and `model`
-// (a module archive); its optimiser state is ignored.
+// A training checkpoint (io/training_checkpoint.h, the layout Trainer::save_checkpoint writes) is recognised by its
+// integer `format_version` and read through its `config` (the run's resolved YAML), `prior`, `step` and `model`;
+// its optimiser state is ignored.
 #pragma once
 
 #include <c10/core/Device.h>
@@ -29,8 +29,6 @@ namespace fslam::io {
 
 inline constexpr const char* kModelFileFormat = "fslam.model";
 inline constexpr int64_t kModelFileVersion = 1;
-// The layout version of Trainer::save_checkpoint that the loader reads (csrc/train/trainer.cpp).
-inline constexpr int64_t kTrainingCheckpointVersion = 1;
 
 enum class ModelFileKind { kExported, kTrainingCheckpoint };
 

@@ -1,14 +1,16 @@
-// PLY point clouds: float x, y, z per vertex with optional uchar red, green, blue, binary little-endian (default)
-// or ASCII. fslam::eval::read_ply_points (eval/point_cloud_io.h) reads both.
+// PLY point clouds from tensors: the core's [P, 3] points and [P, 3] uint8 colours written through the foundation
+// layer's PLY writer (base/ply.h, which also reads them back).
 #pragma once
 
 #include <ATen/core/Tensor.h>
 
 #include <filesystem>
 
+#include "fslam/base/ply.h"
+
 namespace fslam::io {
 
-enum class PlyEncoding { kBinaryLittleEndian, kAscii };
+using base::PlyEncoding;
 
 // points [P, 3] (any floating dtype and device; written as float32), colors [P, 3] uint8 RGB or an undefined tensor
 // for a cloud without colour. Written atomically. Throws fslam::Error for wrong shapes or dtypes, non-finite

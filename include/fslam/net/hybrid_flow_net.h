@@ -47,7 +47,7 @@ struct HybridFlowNetOptions {
   double motion_clamp = 64.0;
   // Residual blocks of the descriptor fusion (prior: foundationstereo). ≥ 0.
   int64_t fusion_blocks = 2;
-  void Check() const;
+  void check() const;
 };
 
 struct FrameFeatures {

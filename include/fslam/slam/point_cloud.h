@@ -20,7 +20,7 @@ struct PointCloudOptions {
   int64_t min_views = 2;             // agreeing neighbours needed; ≥ 1
   double relative_threshold = 0.05;  // on inverse depth; > 0
   double min_disp_ratio = 0.5;       // ≥ 0
-  void Check() const;
+  void check() const;
 };
 
 struct PointCloud {

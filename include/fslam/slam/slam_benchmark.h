@@ -12,8 +12,8 @@
 //
 // Protocol: one warm-up run over the first `warmup_frames` frames (allocator, oneDNN / cuDNN plans, every stage
 // once), then the timed run over `frames` frames and finish(). Per-stage times come from the driver's own stage
-// timers (run_stats.h) and from the network's stages (net::StageProfiler, exclusive). On CUDA the profiler waits for
-// the device at every stage boundary, so there the stages come from a second, observed run and the FPS from the
+// timers (base/run_stats.h) and from the network's stages (net::StageProfiler, exclusive). On CUDA the profiler waits
+// for the device at every stage boundary, so there the stages come from a second, observed run and the FPS from the
 // unobserved one; on the CPU one observed run gives both. Host syncs: the driver's device→host reads
 // (host_sync.h) per tracked frame, by kind of frame, and in finish(); on CUDA also every synchronisation LibTorch
 // makes (the core's included: its sync debug mode, counted in a third, unobserved run).
@@ -65,7 +65,7 @@ struct SyncProfile {
 struct SlamBenchResult {
   std::string device_name;
   int threads = 0;
-  int64_t frames = 0;          // frames the driver counted (SlamStats::frames)
+  int64_t frames = 0;          // frames the driver counted (RunStats::frames)
   int64_t keyframes_made = 0;  // keyframes the interval rule made
   int64_t keyframes = 0;       // kept at the end
   int64_t removed_keyframes = 0;
@@ -74,7 +74,7 @@ struct SlamBenchResult {
   double total_seconds() const { return track_seconds + finish_seconds; }
   double fps() const { return total_seconds() > 0 ? frames / total_seconds() : 0; }
   double tracking_fps() const { return track_seconds > 0 ? frames / track_seconds : 0; }
-  // The driver's stages (SlamStats::times, s) and the network's (StageProfiler, exclusive ms; "other" is the
+  // The driver's stages (RunStats::times, s) and the network's (StageProfiler, exclusive ms; "other" is the
   // observed run's time outside every network stage) with their call counts.
   std::map<std::string, double> driver_seconds;
   std::map<std::string, double> network_ms;
@@ -82,7 +82,7 @@ struct SlamBenchResult {
   double observed_seconds = 0;   // track + finish of the run the profiler observed
   double peak_mib = 0;           // net::PeakMemory over the unobserved run (negative: not measurable)
   SyncProfile host_syncs;        // the driver's reads (host_sync.h) in the unobserved run
-  int64_t stats_host_syncs = 0;  // SlamStats::host_syncs of that run (the same total)
+  int64_t stats_host_syncs = 0;  // RunStats::host_syncs of that run (the same total)
   bool cuda_syncs_counted = false;
   SyncProfile cuda_syncs;  // every CUDA synchronisation (LibTorch's sync debug mode), CUDA only
 };

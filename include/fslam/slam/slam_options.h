@@ -88,9 +88,8 @@ struct SlamOptions {
   // Use the memory-efficient correlation (AltCorrBlock) in the frontend too (the backend always does).
   bool frontend_alt_corr = false;
 
-  // Empty when usable, otherwise a message naming the field, its value and the constraint.
-  std::string Validate() const;
-  void Check() const;
+  // Throws fslam::Error naming the config key, its value and the constraint when the options are not usable.
+  void check() const;
 };
 
 }  // namespace fslam::slam

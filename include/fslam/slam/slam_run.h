@@ -67,7 +67,7 @@ struct SlamProgress {
 };
 
 struct SlamRunSummary {
-  SlamStats stats;
+  base::RunStats stats;
   bool complete = true;      // false: the keyframe buffer filled up (stats.message says why); outputs are written
   bool interrupted = false;  // the stop flag ended the input early
   std::vector<std::string> skipped;  // the reader's error for each frame that could not be read (FrameInput::next)

@@ -22,11 +22,12 @@
 #include <string>
 #include <vector>
 
+#include "fslam/base/run_stats.h"
 #include "fslam/data/frame.h"
 #include "fslam/slam/factor_graph.h"
 #include "fslam/slam/flow_source.h"
 #include "fslam/slam/keyframe_buffer.h"
-#include "fslam/slam/run_stats.h"
+#include "fslam/slam/peak_memory.h"
 #include "fslam/slam/slam_options.h"
 #include "fslam/slam/trajectory_filler.h"
 
@@ -44,7 +45,7 @@ struct SlamKeyframe {
 struct SlamResult {
   std::vector<FramePose> frames;  // every frame tracked, in order
   std::vector<SlamKeyframe> keyframes;
-  SlamStats stats;
+  base::RunStats stats;  // stats.json
   bool complete = true;  // false when the run stopped early (stats.message says why)
 };
 
@@ -86,7 +87,7 @@ class SlamSystem {
   std::string message_;
   int64_t keyframes_added_ = 0;
   int64_t removed_keyframes_ = 0;
-  StageTimes times_;
+  base::StageTimes times_;
   std::chrono::steady_clock::time_point start_;
   int64_t syncs_at_start_ = 0;  // host_syncs() at the start of the run
   bool started_ = false;

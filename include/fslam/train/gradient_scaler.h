@@ -14,7 +14,7 @@ struct GradientScalerOptions {
   double growth_factor = 2.0;      // > 1
   double backoff_factor = 0.5;     // in (0, 1)
   int64_t growth_interval = 2000;  // ≥ 1
-  void Check() const;
+  void check() const;
 };
 
 class GradientScaler {

@@ -22,7 +22,7 @@ struct OneCycleOptions {
   double div_factor = 25.0;
   double final_div_factor = 1e4;
   Anneal anneal = Anneal::kCos;  // PyTorch's OneCycleLR default, which DROID-SLAM's train.py keeps
-  void Check() const;
+  void check() const;
 };
 
 class OneCycleSchedule {

@@ -64,7 +64,7 @@ struct TrainerOptions {
   MixedPrecision amp = MixedPrecision::kNone;  // not kNone: the model must be on a CUDA device
   OneCycleOptions schedule;
   uint64_t seed = 0;
-  void Check() const;
+  void check() const;
 };
 
 // A batch of clips: B clips of N frames at H×W; intrinsics at full resolution.

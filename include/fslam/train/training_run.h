@@ -49,7 +49,7 @@ struct TrainingRunOptions {
   data::TartanAirOptions dataset;
   data::ClipOptions clip;
   data::LoaderOptions loader;  // start_index is set from the checkpoint on resume
-  void Check() const;
+  void check() const;
 };
 
 // runtime.device for training: "auto" (CUDA device `local_rank` when one is present, else the CPU), "cpu", "cuda"

@@ -1,10 +1,10 @@
-#include "fslam/eval/json_value.h"
+#include "fslam/base/json_value.h"
 
 #include <cstdlib>
 
 #include "fslam/util/check.h"
 
-namespace fslam::eval {
+namespace fslam::base {
 namespace {
 
 class Parser {
@@ -142,4 +142,4 @@ JsonValue parse_json(const std::string& text, const std::string& source) {
   return Parser(text, source).document();
 }
 
-}  // namespace fslam::eval
+}  // namespace fslam::base

@@ -1,12 +1,12 @@
 // A small JSON reader (RFC 8259 values: objects, arrays, strings, numbers, true, false, null) for reading back the
-// files fslam writes (nerfstudio's transforms.json); \uXXXX escapes outside ASCII are kept as '?'.
+// files fslam writes (nerfstudio's transforms.json, stats.json); \uXXXX escapes outside ASCII are kept as '?'.
 #pragma once
 
 #include <string>
 #include <utility>
 #include <vector>
 
-namespace fslam::eval {
+namespace fslam::base {
 
 struct JsonValue {
   enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
@@ -28,4 +28,4 @@ struct JsonValue {
 // Throws fslam::Error with the byte offset of the first syntax error; `source` names the text in messages.
 JsonValue parse_json(const std::string& text, const std::string& source = "JSON");
 
-}  // namespace fslam::eval
+}  // namespace fslam::base

@@ -1,10 +1,10 @@
-#include "fslam/eval/json_value.h"
+#include "fslam/base/json_value.h"
 
 #include <gtest/gtest.h>
 
 #include "fslam/util/check.h"
 
-namespace fslam::eval {
+namespace fslam::base {
 namespace {
 
 TEST(JsonValue, ReadsNestedValuesAndNamesTheFirstError) {
@@ -30,4 +30,4 @@ TEST(JsonValue, ReadsNestedValuesAndNamesTheFirstError) {
 }
 
 }  // namespace
-}  // namespace fslam::eval
+}  // namespace fslam::base
