@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "command.h"
+#include "fslam/base/dataset_registry.h"
 #include "fslam/eval/dataset_evaluation.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
@@ -71,7 +72,7 @@ void add_evaluate_command(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "evaluate", "ATE, map and FPS tables over a dataset's sequences (Markdown + CSV, the paper's protocol)");
   auto o = std::make_shared<EvaluateOptions>();
-  command->add_option("--dataset", o->dataset, "tum, euroc, eth3d, 7scenes or tartanair")->required();
+  command->add_option("--dataset", o->dataset, base::dataset_names())->required();
   command->add_option("--root", o->root, "dataset root holding the ground truth")->required();
   command
       ->add_option("--results", o->results,

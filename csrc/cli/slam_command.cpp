@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "command.h"
+#include "fslam/base/dataset_registry.h"
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
 #include "fslam/eval/viewer_page.h"
@@ -31,6 +32,13 @@ struct SlamCommandOptions {
   bool view = false;
 };
 
+// The --dataset values: the registry's datasets, then the two plain inputs.
+std::string dataset_choices() {
+  std::string names;
+  for (const base::DatasetInfo& known : base::datasets()) names += known.name + ", ";
+  return names + "folder or video";
+}
+
 std::unique_ptr<data::Sequence> open_input(const std::string& dataset, const fs::path& input,
                                            const data::ReaderOptions& reader, const fs::path& calibration) {
   if (dataset.empty()) return data::open_sequence(input, reader, calibration);
@@ -38,9 +46,7 @@ std::unique_ptr<data::Sequence> open_input(const std::string& dataset, const fs:
   if (dataset == "video") return data::open_video(input, calibration, reader);
   for (const base::DatasetInfo& known : base::datasets())
     if (known.name == dataset) return data::open_dataset(known, input, reader);
-  std::string names;
-  for (const base::DatasetInfo& known : base::datasets()) names += known.name + ", ";
-  throw Error("--dataset must be " + names + "folder or video, got '" + dataset + "'");
+  throw Error("--dataset must be " + dataset_choices() + ", got '" + dataset + "'");
 }
 
 // A dataset sequence, or a live stream (camera:N, a stream URL) when no --dataset is given.
@@ -121,8 +127,7 @@ void add_slam_command(CLI::App& app) {
                    "a dataset folder, an image folder, a video file, or a live source: camera:N (device N) or a "
                    "stream URL (rtsp://, http://); Ctrl-C ends a run and writes its outputs")
       ->required();
-  command->add_option("--dataset", o->dataset,
-                      "tum, euroc, eth3d, 7scenes, tartanair, folder or video (default: detected from the layout)");
+  command->add_option("--dataset", o->dataset, dataset_choices() + " (default: detected from the layout)");
   command->add_option("--weights", o->weights, "network weights: a training checkpoint or an exported .fslam file");
   command
       ->add_option("--flow-source", o->flow_source,
