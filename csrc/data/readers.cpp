@@ -38,7 +38,6 @@ bool is_header(const TableRow& row) {
 
 struct Stamped {
   double stamp;
-  int line;
   std::string value;  // a path
 };
 
@@ -47,7 +46,7 @@ std::vector<Stamped> read_stamped_list(const fs::path& path) {
   std::vector<Stamped> list;
   for (const TableRow& row : base::read_table(path, 2)) {
     if (list.empty() && is_header(row)) continue;
-    list.push_back({base::parse_number(path, row, 0), row.line, row.fields[1]});
+    list.push_back({base::parse_number(path, row, 0), row.fields[1]});
   }
   return list;
 }

@@ -74,7 +74,9 @@ void check_convergence(const ConvergenceCase& c) {
   EXPECT_LT(r, 1e-4);
   const double d = testing::disp_rel_error(result.disps, s, testing::observed_pixels(s));
   EXPECT_LT(d, 1e-3);
-  if (c.geometry) EXPECT_GT(result.summary.active_geometry_pixels.back(), result.summary.valid_flow_pixels.back() / 2);
+  if (c.geometry) {
+    EXPECT_GT(result.summary.active_geometry_pixels.back(), result.summary.valid_flow_pixels.back() / 2);
+  }
   // Fixed poses never move (bit-identical).
   EXPECT_TRUE(at::equal(result.poses.narrow(1, 0, 2), s.poses.narrow(1, 0, 2)));
 }

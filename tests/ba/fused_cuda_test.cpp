@@ -132,7 +132,9 @@ TEST(BaFusedCuda, LinearizationMatchesTheCpuKernel) {
       ASSERT_TRUE(gpu.residual.is_cuda());
       const double tolerance = dtype == at::kDouble ? 1e-9 : 1e-5;
       EXPECT_EQ(mismatch_fraction(cpu.flow_valid, gpu.flow_valid), 0.0);
-      if (geometry) EXPECT_LT(mismatch_fraction(cpu.geometry_active, gpu.geometry_active), 1e-3);
+      if (geometry) {
+        EXPECT_LT(mismatch_fraction(cpu.geometry_active, gpu.geometry_active), 1e-3);
+      }
       // Rows whose weights agree (all, but for a flipped gate) carry the same residuals and Jacobians.
       const at::Tensor same = (cpu.weight == gpu.weight.cpu()).all(-1);  // [B, E, hw]
       EXPECT_GT(same.to(at::kDouble).mean().item<double>(), 0.999);

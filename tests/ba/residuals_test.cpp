@@ -278,7 +278,9 @@ TEST(BaResiduals, FlowRowsCountInFrontOfTheCameraAlsoOutsideTheImage) {
       for (const Linearization* lin : {&torch, &fused}) {
         EXPECT_EQ(lin->flow_valid[0][0][y][x].item<bool>(), in_front) << x << "," << y;
         EXPECT_EQ(lin->weight[0][0][y * 8 + x][0].item<double>() > 0, in_front) << x << "," << y;
-        if (!inside) EXPECT_FALSE(lin->geometry_active[0][0][y][x].item<bool>()) << x << "," << y;
+        if (!inside) {
+          EXPECT_FALSE(lin->geometry_active[0][0][y][x].item<bool>()) << x << "," << y;
+        }
       }
     }
   }

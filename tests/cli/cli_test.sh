@@ -122,9 +122,8 @@ PY
     # `fslam config` validates a command's config against that command's schema, chosen by the sections it sets.
     root="$(dirname "$0")/../.."
     for f in "$root"/configs/train/*.yaml "$root"/configs/slam/*.yaml; do
-      "$FSLAM" config --config "$f" >"$TMP/out.yaml" || { echo "fslam config rejected $f"; exit 1; }
-      # A config holds what differs from the defaults, nothing else.
-      "$FSLAM" config --config "$f" --redundant || { echo "$f repeats defaults"; exit 1; }
+      # Valid, and holds what differs from the defaults, nothing else (--redundant resolves and validates it first).
+      "$FSLAM" config --config "$f" --redundant || { echo "fslam config rejected $f, or it repeats defaults"; exit 1; }
     done
     printf 'slam:\n  buffer: 512\n  warmup: 9\nmotion_filter:\n  thresh: 2.40\n' >"$TMP/redundant.yaml"
     expect_failure "2 key(s) repeat their default (slam.buffer, ...)" "$FSLAM" config --config "$TMP/redundant.yaml" --redundant
