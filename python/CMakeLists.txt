@@ -33,7 +33,8 @@ Python3_add_library(fslam_python MODULE WITH_SOABI
   src/module.cpp
   src/eval_bindings.cpp
   src/slam_bindings.cpp
-  src/net_bindings.cpp)
+  src/net_bindings.cpp
+  src/ply_bindings.cpp)
 set_target_properties(fslam_python PROPERTIES OUTPUT_NAME _fslam LIBRARY_OUTPUT_DIRECTORY ${FSLAM_PYTHON_PACKAGE_DIR}
                                               CXX_VISIBILITY_PRESET hidden)
 target_include_directories(fslam_python PRIVATE ${PROJECT_SOURCE_DIR}/include)

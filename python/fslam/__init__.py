@@ -19,9 +19,11 @@ from ._fslam import (  # noqa: F401
     Trajectory,
     __version__,
     evaluate_traj,
+    read_ply,
     read_sequence,
     read_trajectory,
     set_log_level,
+    write_ply,
     write_trajectory,
 )
 
@@ -36,8 +38,10 @@ __all__ = [
     "SlamResult",
     "Trajectory",
     "evaluate_traj",
+    "read_ply",
     "read_sequence",
     "read_trajectory",
     "set_log_level",
+    "write_ply",
     "write_trajectory",
 ]

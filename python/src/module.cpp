@@ -25,4 +25,5 @@ PYBIND11_MODULE(_fslam, m) {
   fslam::python::bind_eval(m);
   fslam::python::bind_slam(m);
   fslam::python::bind_net(m);
+  fslam::python::bind_ply(m);
 }
