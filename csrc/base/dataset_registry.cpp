@@ -12,24 +12,26 @@ namespace fslam::base {
 namespace fs = std::filesystem;
 namespace {
 
+DatasetInfo entry(Dataset id, const char* name, const char* title) {
+  DatasetInfo d;
+  d.id = id;
+  d.name = name;
+  d.title = title;
+  return d;
+}
+
 // DROID-SLAM's evaluation_scripts: test_tum.py (freiburg1), test_euroc.py (all eleven), and the 7-Scenes seq-01
 // list of the paper's table.
 std::vector<DatasetInfo> make_datasets() {
   std::vector<DatasetInfo> out(5);
-  DatasetInfo& tum = out[0];
-  tum.id = Dataset::kTum;
-  tum.name = "tum";
-  tum.title = "TUM RGB-D";
+  DatasetInfo& tum = out[0] = entry(Dataset::kTum, "tum", "TUM RGB-D");
   for (const char* s : {"360", "desk", "desk2", "floor", "plant", "room", "rpy", "teddy", "xyz"})
     tum.sequences.push_back({s, std::string("rgbd_dataset_freiburg1_") + s});
   tum.ground_truth = "groundtruth.txt";
   tum.reference_cloud = "gt_cloud.ply";
   tum.depth_scale = 5000;
 
-  DatasetInfo& euroc = out[1];
-  euroc.id = Dataset::kEuroc;
-  euroc.name = "euroc";
-  euroc.title = "EuRoC MAV";
+  DatasetInfo& euroc = out[1] = entry(Dataset::kEuroc, "euroc", "EuRoC MAV");
   for (const char* s : {"MH_01_easy", "MH_02_easy", "MH_03_medium", "MH_04_difficult", "MH_05_difficult", "V1_01_easy",
                         "V1_02_medium", "V1_03_difficult", "V2_01_easy", "V2_02_medium", "V2_03_difficult"}) {
     std::string name = s;
@@ -40,28 +42,19 @@ std::vector<DatasetInfo> make_datasets() {
   euroc.ground_truth = "mav0/state_groundtruth_estimate0/data.csv";
   euroc.reference_cloud = "mav0/pointcloud0/data.ply";  // the Vicon rooms' laser scans (V1, V2 only)
 
-  DatasetInfo& eth3d = out[2];
-  eth3d.id = Dataset::kEth3d;
-  eth3d.name = "eth3d";
-  eth3d.title = "ETH3D SLAM";
+  DatasetInfo& eth3d = out[2] = entry(Dataset::kEth3d, "eth3d", "ETH3D SLAM");
   eth3d.sequence_marker = "groundtruth.txt";
   eth3d.marker_depth = 1;
   eth3d.ground_truth = "groundtruth.txt";
   eth3d.reference_cloud = "gt_cloud.ply";
   eth3d.depth_scale = 5000;
 
-  DatasetInfo& seven = out[3];
-  seven.id = Dataset::kSevenScenes;
-  seven.name = "7scenes";
-  seven.title = "7-Scenes";
+  DatasetInfo& seven = out[3] = entry(Dataset::kSevenScenes, "7scenes", "7-Scenes");
   for (const char* s : {"chess", "fire", "heads", "office", "pumpkin", "redkitchen", "stairs"})
     seven.sequences.push_back({s, std::string(s) + "/seq-01"});
   seven.depth_scale = 1000;
 
-  DatasetInfo& tartanair = out[4];
-  tartanair.id = Dataset::kTartanAir;
-  tartanair.name = "tartanair";
-  tartanair.title = "TartanAir";
+  DatasetInfo& tartanair = out[4] = entry(Dataset::kTartanAir, "tartanair", "TartanAir");
   tartanair.sequence_marker = "pose_left.txt";
   tartanair.marker_depth = 3;  // ENV/Easy/P000
   tartanair.ground_truth = "pose_left.txt";

@@ -19,4 +19,7 @@ void bind_ply(py::module_& m);   // point clouds: read, write (ply_bindings.cpp)
 // the argument in the error when the object is not array-like.
 at::Tensor as_tensor(const py::handle& object, const std::string& name);
 
+// A str or os.PathLike (pathlib.Path) as the path text, through os.fspath.
+std::string path_string(const py::handle& path);
+
 }  // namespace fslam::python

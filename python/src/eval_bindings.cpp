@@ -57,7 +57,7 @@ base::Trajectory trajectory_from_arrays(const Array& stamps, const Array& poses)
 base::Trajectory trajectory_argument(const py::handle& object, const std::string& name) {
   if (py::isinstance<base::Trajectory>(object)) return object.cast<base::Trajectory>();
   try {
-    return base::read_trajectory(py::str(py::module_::import("os").attr("fspath")(object)).cast<std::string>());
+    return base::read_trajectory(path_string(object));
   } catch (const py::error_already_set&) {
     throw Error(name + " must be a fslam.Trajectory or a path, got " +
                 std::string(py::str(py::type::of(object).attr("__name__"))));
@@ -92,8 +92,7 @@ void bind_eval(py::module_& m) {
         base::TrajectoryReadOptions options;
         options.format = base::parse_trajectory_format(format);
         options.strict_tum = strict;
-        return base::read_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(),
-                                     options);
+        return base::read_trajectory(path_string(path), options);
       },
       py::arg("path"), py::arg("format") = "auto", py::arg("strict") = false,
       "Reads a trajectory file: TUM, EuRoC csv, KITTI or TartanAir (format 'auto' detects it; strict: evo's TUM "
@@ -101,8 +100,7 @@ void bind_eval(py::module_& m) {
   m.def(
       "write_trajectory",
       [](const py::object& path, const base::Trajectory& trajectory, const std::string& format) {
-        base::write_trajectory(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), trajectory,
-                               base::parse_trajectory_format(format));
+        base::write_trajectory(path_string(path), trajectory, base::parse_trajectory_format(format));
       },
       py::arg("path"), py::arg("trajectory"), py::arg("format") = "tum",
       "Writes a trajectory as read_trajectory reads it back: 'tum' (9-decimal stamps, 17 significant digits; needs "

@@ -15,6 +15,10 @@ at::Tensor as_tensor(const py::handle& object, const std::string& name) {
   }
 }
 
+std::string path_string(const py::handle& path) {
+  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
+}
+
 }  // namespace fslam::python
 
 PYBIND11_MODULE(_fslam, m) {

@@ -35,8 +35,7 @@ class PriorBranch {
     options.attention = attention;
     branch_ = std::make_shared<net::prior::PriorBranch>(options);
     if (weights && !weights->is_none()) {
-      net::prior::load_prior_weights(*branch_,
-                                     py::str(py::module_::import("os").attr("fspath")(*weights)).cast<std::string>());
+      net::prior::load_prior_weights(*branch_, path_string(*weights));
     }
     branch_->to(slam::inference_device(device));
   }
@@ -75,8 +74,7 @@ class HybridFlowNet {
   explicit HybridFlowNet(io::LoadedModel loaded) : loaded_(std::move(loaded)) {}
 
   static HybridFlowNet load(const py::object& path, const std::string& device) {
-    return HybridFlowNet(io::load_inference_model(
-        py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), slam::inference_device(device)));
+    return HybridFlowNet(io::load_inference_model(path_string(path), slam::inference_device(device)));
   }
 
   // images [B, N, 3, H, W] uint8 (or float 0..255); [N, 3, H, W] gets B = 1.

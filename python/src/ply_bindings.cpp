@@ -15,12 +15,8 @@ namespace {
 using Points = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using Colours = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
 
-std::string path_of(const py::object& path) {
-  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
-}
-
 py::tuple read_ply(const py::object& path) {
-  const base::PointCloud cloud = base::read_ply(path_of(path));
+  const base::PointCloud cloud = base::read_ply(path_string(path));
   const auto count = static_cast<py::ssize_t>(cloud.points.size());
   Points points({count, py::ssize_t{3}});
   double* p = points.mutable_data();
@@ -49,7 +45,7 @@ void write_ply(const py::object& path, const Points& points, const py::object& c
     cloud.colours.resize(static_cast<std::size_t>(count));
     std::memcpy(cloud.colours.data(), contiguous.data(), static_cast<std::size_t>(3 * count));
   }
-  base::write_ply(path_of(path), cloud, ascii ? base::PlyEncoding::kAscii : base::PlyEncoding::kBinaryLittleEndian,
+  base::write_ply(path_string(path), cloud, ascii ? base::PlyEncoding::kAscii : base::PlyEncoding::kBinaryLittleEndian,
                   double_precision ? base::PlyScalar::kDouble : base::PlyScalar::kFloat);
 }
 

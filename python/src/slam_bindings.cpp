@@ -34,10 +34,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string path_string(const py::handle& path) {
-  return py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
-}
-
 // The `fslam slam` config: runtime and slam defaults, then the file, then the overrides; runtime.* applied.
 io::Config resolve_slam_config(const std::optional<py::object>& file, const std::vector<std::string>& overrides) {
   io::Config config(std::string(io::runtime_config_defaults()) + slam::slam_config_defaults(), "defaults of 'slam'");
