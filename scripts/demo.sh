@@ -5,7 +5,7 @@
 #
 #   scripts/demo.sh [--weights MODEL] [--output DIR] [--frames N] [--width W --height H] [--seed S] [-- key=value ...]
 #
-# Arguments after `--` are config overrides for `fslam slam` (e.g. motion_filter.thresh=0.6 at a small resolution:
+# Arguments after `--` are config overrides for `fslam slam` (e.g. slam.motion_thresh=0.6 at a small resolution:
 # the thresholds of configs/slam/demo.yaml are in 1/8-grid pixels at 384x512).
 #
 # With --weights (a training checkpoint such as the `configs/train/synthetic_small.yaml` run's, or an exported

@@ -52,7 +52,7 @@ TRAIN=(train train.data_root="$WORK/data" train.steps="$STEPS" train.iterations=
   train.checkpoint_every=1 data.frames=3 data.height=64 data.width=64 data.min_flow=0.5 data.max_flow=40
   data.workers=1 runtime.threads=1)
 SLAM=(slam --config "$ROOT/configs/slam/demo.yaml" --dataset tartanair --input "$SEQUENCE" --flow-source oracle
-  input.height=96 input.width=128 motion_filter.thresh=0.6 runtime.threads=1)
+  input.height=96 input.width=128 slam.motion_thresh=0.6 runtime.threads=1)
 
 # A slam output directory: each file that exists must be complete (the formats' own sizes) and parse.
 cat >"$WORK/check_slam.py" <<'PY'

@@ -26,7 +26,7 @@ sequence=$(dirname "$(find "$OUT/data" -name pose_left.txt | head -n 1)")
 
 echo "== fslam slam (oracle, slam.buffer $BUFFER), RSS sampled every second"
 "$FSLAM" slam --config "$ROOT/configs/slam/demo.yaml" --dataset tartanair --input "$sequence" --flow-source oracle \
-  --output "$OUT/run" input.height=96 input.width=128 motion_filter.thresh=0.6 slam.keyframe_thresh=1.0 \
+  --output "$OUT/run" input.height=96 input.width=128 slam.motion_thresh=0.6 slam.keyframe_thresh=1.0 \
   slam.buffer="$BUFFER" runtime.threads=1 ${OVERRIDES[@]+"${OVERRIDES[@]}"} >"$OUT/slam.log" 2>&1 &
 pid=$!
 last_frame() { grep -o 'frame [0-9]*/' "$OUT/slam.log" | tail -n 1; }

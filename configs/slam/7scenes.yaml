@@ -10,9 +10,10 @@ slam:
   warmup: 12                # --warmup 12
   keyframe_thresh: 2.0      # --keyframe_thresh 2.0
   motion_damping: 0.5       # --motion_damping 0.5
-motion_filter:
-  thresh: 1.5               # --filter_thresh 1.5
+  motion_thresh: 1.5        # --filter_thresh 1.5
 frontend:
-  thresh: 12.0              # --frontend_thresh 12.0
+  proximity:
+    thresh: 12.0            # --frontend_thresh 12.0
 backend:
-  thresh: 20.0              # --backend_thresh 20.0
+  proximity:
+    thresh: 20.0            # --backend_thresh 20.0

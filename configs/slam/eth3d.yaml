@@ -11,7 +11,6 @@ slam:
   keyframe_thresh: 3.5      # --keyframe_thresh 3.5
   beta: 0.5                 # --beta 0.5
   motion_damping: 0.5       # --motion_damping 0.5
-motion_filter:
-  thresh: 2.0               # --filter_thresh 2.0
+  motion_thresh: 2.0        # --filter_thresh 2.0
 frontend:
   window: 20                # --frontend_window 20

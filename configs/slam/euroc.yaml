@@ -16,7 +16,9 @@ slam:
                             # motion_damping: test_euroc.py has no flag, so the frontend's default 0 holds
 frontend:
   window: 20                # --frontend_window 20
-  thresh: 17.5              # --frontend_thresh 17.5
+  proximity:
+    thresh: 17.5            # --frontend_thresh 17.5
 backend:
-  nms: 2                    # --backend_nms 2
-  thresh: 24.0              # --backend_thresh 24.0
+  proximity:
+    nms: 2                  # --backend_nms 2
+    thresh: 24.0            # --backend_thresh 24.0

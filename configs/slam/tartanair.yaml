@@ -9,11 +9,12 @@ slam:
   warmup: 12                # --warmup 12
   keyframe_thresh: 3.0      # --keyframe_thresh 3.0
   motion_damping: 0.5       # --motion_damping 0.5
-motion_filter:
-  thresh: 2.5               # --filter_thresh 2.5
+  motion_thresh: 2.5        # --filter_thresh 2.5
 frontend:
   window: 20                # --frontend_window 20
-  radius: 1                 # --frontend_radius 1
-  thresh: 15.0              # --frontend_thresh 15
+  proximity:
+    radius: 1               # --frontend_radius 1
+    thresh: 15.0            # --frontend_thresh 15
 backend:
-  thresh: 20.0              # --backend_thresh 20.0
+  proximity:
+    thresh: 20.0            # --backend_thresh 20.0

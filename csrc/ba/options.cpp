@@ -1,41 +1,37 @@
 #include "fslam/ba/options.h"
 
-#include <cmath>
-#include <sstream>
-
+#include "fslam/ba/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {
 
-void BaOptions::check() const {
-  const std::string message = [&]() -> std::string {
-    std::ostringstream out;
-    auto finite_at_least = [&](const char* name, double value, double low, bool strict) {
-      if (!std::isfinite(value) || (strict ? !(value > low) : !(value >= low))) {
-        out << "ba option " << name << " = " << value << " must be " << (strict ? "> " : "≥ ") << low;
-        return false;
-      }
-      return true;
-    };
-    if (steps < 1) {
-      out << "ba option steps = " << steps << " must be ≥ 1";
-      return out.str();
-    }
-    if (fixed_poses < 0) {
-      out << "ba option fixed_poses = " << fixed_poses << " must be ≥ 0";
-      return out.str();
-    }
-    if (!finite_at_least("ep", ep, 0.0, false) || !finite_at_least("lm", lm, 0.0, false) ||
-        !finite_at_least("eta_factor", eta_factor, 0.0, false) ||
-        !finite_at_least("geometry_tau", geometry_tau, 0.0, true) ||
-        !finite_at_least("weight_scale", weight_scale, 0.0, true) ||
-        !finite_at_least("min_disp", min_disp, 0.0, false) ||
-        !finite_at_least("reset_disp_above", reset_disp_above, 0.0, false)) {
-      return out.str();
-    }
-    return {};
+const util::OptionTable<BaOptions>& ba_options_table() {
+  static const util::OptionTable<BaOptions> table = [] {
+    using util::at_least;
+    using util::greater_than;
+    util::OptionTable<BaOptions> t;
+    t.add("steps", &BaOptions::steps, "Gauss-Newton / LM steps per call", at_least(1))
+        .add("ep", &BaOptions::ep, "constant damping of the reduced camera system", at_least(0.0))
+        .add("lm", &BaOptions::lm, "relative damping of the reduced camera system", at_least(0.0))
+        .add("eta_factor", &BaOptions::eta_factor, "factor on the network's depth damping eta", at_least(0.0))
+        .add("fixed_poses", &BaOptions::fixed_poses, "the first poses held fixed (gauge)", at_least(0))
+        .add("motion_only", &BaOptions::motion_only, "poses only: inverse depths are constants")
+        .add("use_geometry", &BaOptions::use_geometry, "Bi-Consistent BA (false: flow-only, as DROID-SLAM)")
+        .add("geometry_tau", &BaOptions::geometry_tau, "geometry residual gate (grid px)", greater_than(0.0))
+        .add("weight_scale", &BaOptions::weight_scale, "scale of both residuals' weights", greater_than(0.0))
+        .add("min_disp", &BaOptions::min_disp, "inverse depths clamped to at least this", at_least(0.0))
+        .add("reset_disp_above", &BaOptions::reset_disp_above,
+             "inverse depths above this restart at 0 (0: off; training)", at_least(0.0))
+        .add_enum("implementation", &BaOptions::implementation,
+                  {{"torch", Implementation::kTorch}, {"fused", Implementation::kFused}},
+                  "torch (differentiable) | fused (inference kernels)");
+    return t;
   }();
-  FSLAM_CHECK(message.empty(), message);
+  return table;
+}
+
+void BaOptions::check() const {
+  ba_options_table().check(*this);
 }
 
 Implementation parse_implementation(const std::string& name) {

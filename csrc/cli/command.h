@@ -6,10 +6,12 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "fslam/io/config.h"
+#include "fslam/util/option_table.h"
 
 namespace fslam::cli {
 
@@ -35,12 +37,21 @@ struct ConfigOptions {
 };
 void add_config_options(CLI::App& command, ConfigOptions& options);
 
-// The schema of defaults of `fslam train` (train_command.cpp); `fslam config` validates against it too.
-const std::string& train_config_defaults();
+// The config of a command that takes one, all from its option tables (util/option_table.h): the defaults document
+// (the schema), the keys of earlier versions, the reading of a resolved config onto the command's options (which
+// checks every value) and the keys' descriptions. `fslam config` validates and describes with these.
+struct CommandConfig {
+  std::string name;
+  std::string defaults_yaml;  // without the runtime section, which every command has
+  std::vector<io::RenamedKey> renamed;
+  std::function<void(const io::Config&)> validate;
+  std::vector<util::OptionDoc> keys;  // without runtime.*
+};
+const CommandConfig& train_command_config();  // train_command.cpp
+const CommandConfig& slam_command_config();   // slam_command.cpp
 
-// Builds the resolved config of a command: its defaults, then --config, then the overrides; then applies the
-// `runtime` section (threads, logging already set by main).
-io::Config resolve_config(const std::string& defaults_yaml, const std::string& command_name,
-                          const ConfigOptions& options);
+// Builds the resolved config of a command: runtime + its defaults, then --config, then the overrides; then applies
+// the `runtime` section (threads, CPU block cache; logging is already set by main).
+io::Config resolve_config(const CommandConfig& command, const ConfigOptions& options);
 
 }  // namespace fslam::cli

@@ -1,6 +1,7 @@
-// `fslam config [--for train|slam] [--config F] [overrides] [--redundant]`: resolve and validate a config (defaults +
-// file + overrides) against the schema of the command it is for, and print or write it; --redundant lists the keys
-// of F that only repeat a default (configs/*.yaml hold what differs from the defaults, and nothing else).
+// `fslam config [--for train|slam] [--config F] [overrides] [--redundant | --describe]`: resolve and validate a config
+// (defaults + file + overrides) against the option tables of the command it is for (types, then every value's
+// constraint), and print or write it; --redundant lists the keys of F that only repeat a default (configs/*.yaml
+// hold what differs from the defaults, and nothing else); --describe prints every key with its default and doc.
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,19 +12,20 @@
 
 #include "command.h"
 #include "fslam/io/runtime.h"
-#include "fslam/slam/slam_config.h"
 #include "fslam/util/check.h"
+#include "fslam/util/option_table.h"
 
 namespace fslam::cli {
 namespace {
 
-struct CommandSchema {
-  std::string name;
-  std::string defaults_yaml;  // without the runtime section, which every command has
-};
+// The commands that take a config; a config that sets only runtime.* is checked against runtime_only.
+std::vector<const CommandConfig*> command_configs() {
+  return {&train_command_config(), &slam_command_config()};
+}
 
-std::vector<CommandSchema> command_schemas() {
-  return {{"train", train_config_defaults()}, {"slam", slam::slam_config_defaults()}};
+const CommandConfig& runtime_only() {
+  static const CommandConfig command{"config", "", {}, [](const io::Config&) {}, {}};
+  return command;
 }
 
 std::set<std::string> top_level_sections(const io::Config& config) {
@@ -51,29 +53,45 @@ std::set<std::string> user_sections(const ConfigOptions& options) {
 
 // `for_command` empty: the command whose schema has every section the user sets (only runtime: none). No schema
 // with all of them: the one with the most, so that the error names the key that is wrong in it.
-std::string choose_command(const std::string& for_command, const ConfigOptions& options) {
-  const std::vector<CommandSchema> schemas = command_schemas();
+const CommandConfig& choose_command(const std::string& for_command, const ConfigOptions& options) {
   if (!for_command.empty()) {
-    for (const CommandSchema& schema : schemas) {
-      if (schema.name == for_command) return schema.defaults_yaml;
+    for (const CommandConfig* command : command_configs()) {
+      if (command->name == for_command) return *command;
     }
     throw Error("fslam config: --for '" + for_command + "': use train or slam");
   }
   const std::set<std::string> wanted = user_sections(options);
-  if (wanted.empty()) return "";
+  if (wanted.empty()) return runtime_only();
   std::vector<std::string> complete;
-  const CommandSchema* best = nullptr;
+  const CommandConfig* best = nullptr;
   size_t best_shared = 0;
-  for (const CommandSchema& schema : schemas) {
-    const std::set<std::string> has = top_level_sections(io::Config(schema.defaults_yaml, "defaults"));
+  for (const CommandConfig* command : command_configs()) {
+    const std::set<std::string> has = top_level_sections(io::Config(command->defaults_yaml, "defaults"));
     const size_t shared =
         std::count_if(wanted.begin(), wanted.end(), [&](const std::string& s) { return has.count(s); });
-    if (shared == wanted.size()) complete.push_back(schema.name);
-    if (shared > best_shared) best_shared = shared, best = &schema;
+    if (shared == wanted.size()) complete.push_back(command->name);
+    if (shared > best_shared) best_shared = shared, best = command;
   }
   FSLAM_CHECK(complete.size() <= 1, "fslam config: the config's sections fit the schemas of " + complete[0] + " and " +
                                         complete[1] + ": say which with --for");
-  return best ? best->defaults_yaml : "";
+  return best ? *best : runtime_only();
+}
+
+// `fslam config --describe`: a Markdown table of every key (runtime's, then the command's) with its type, default,
+// constraint and doc.
+void describe(const CommandConfig& command) {
+  std::vector<util::OptionDoc> keys = io::runtime_options_table().describe();
+  keys.insert(keys.end(), command.keys.begin(), command.keys.end());
+  const auto cell = [](const std::string& text) {  // a '|' inside a cell would end it
+    std::string escaped;
+    for (const char c : text) escaped += c == '|' ? std::string("\\|") : std::string(1, c);
+    return escaped;
+  };
+  std::cout << "| key | type | default | constraint | doc |\n|---|---|---|---|---|\n";
+  for (const util::OptionDoc& key : keys) {
+    std::cout << "| `" << key.key << "` | " << cell(key.type) << " | `" << key.default_value << "` | "
+              << cell(key.constraint) << " | " << cell(key.doc) << " |\n";
+  }
 }
 
 // Scalars are equal as text or, both numbers, as values ("4.0" and "4"); sequences element by element.
@@ -128,13 +146,22 @@ void add_config_command(CLI::App& app) {
   command->add_flag("--redundant", *redundant,
                     "list the keys of --config that repeat their default and fail when there are any (print nothing "
                     "else)");
-  command->callback([options, output, for_command, redundant] {
-    const std::string defaults_yaml = choose_command(*for_command, *options);
-    const io::Config config = resolve_config(defaults_yaml, "config", *options);
+  auto describe_keys = std::make_shared<bool>(false);
+  command->add_flag("--describe", *describe_keys,
+                    "print every key of the command's config (with --for, or the one --config is for) as a Markdown "
+                    "table: type, default, constraint, doc");
+  command->callback([options, output, for_command, redundant, describe_keys] {
+    const CommandConfig& chosen = choose_command(*for_command, *options);
+    const io::Config config = resolve_config(chosen, *options);
+    chosen.validate(config);
+    if (*describe_keys) {
+      describe(chosen);
+      return;
+    }
     if (*redundant) {
       FSLAM_CHECK(!options->config_path.empty(), "fslam config --redundant: give the file to check with --config");
       std::vector<std::string> keys;
-      const YAML::Node defaults = YAML::Load(std::string(io::runtime_config_defaults()) + defaults_yaml);
+      const YAML::Node defaults = YAML::Load(io::runtime_config_defaults() + chosen.defaults_yaml);
       find_redundant(YAML::LoadFile(options->config_path), defaults, "", keys);
       for (const std::string& key : keys) std::cout << key << "\n";
       FSLAM_CHECK(keys.empty(), options->config_path, ": ", keys.size(), " key(s) repeat their default (",

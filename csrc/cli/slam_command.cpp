@@ -61,15 +61,16 @@ slam::FrameInput open_frames(const SlamCommandOptions& o, const data::ReaderOpti
 }
 
 void run_slam_command(const SlamCommandOptions& o) {
-  const io::Config config = resolve_config(slam::slam_config_defaults(), "slam", o.config);
+  const io::Config config = resolve_config(slam_command_config(), o.config);
+  const slam::SlamConfig settings = slam::slam_config_from(config);
   slam::SlamRunOptions run;
-  run.slam = slam::slam_options_from_config(config);
+  run.slam = settings.slam;
   run.output = o.output;
   run.config_yaml = config.dump();
   run.plot = o.plot;
-  data::ReaderOptions reader = slam::reader_options_from_config(config);
+  data::ReaderOptions reader = settings.input;
   reader.load_depth = o.flow_source == "oracle";
-  slam::FrameInput input = open_frames(o, reader, config.get_string("input.calibration"));
+  slam::FrameInput input = open_frames(o, reader, settings.calibration);
   std::shared_ptr<slam::FlowSource> source = slam::make_flow_source(o.flow_source, o.weights, config);
   if (o.flow_source == "network") spdlog::info("slam: network from {} on {}", o.weights, source->device().str());
   const int64_t n = input.size();
@@ -116,6 +117,13 @@ void run_slam_command(const SlamCommandOptions& o) {
 }
 
 }  // namespace
+
+const CommandConfig& slam_command_config() {
+  static const CommandConfig command{"slam", slam::slam_config_defaults(), slam::slam_renamed_keys(),
+                                     [](const io::Config& config) { slam::slam_config_from(config); },
+                                     slam::slam_config_table().describe()};
+  return command;
+}
 
 void add_slam_command(CLI::App& app) {
   CLI::App* command =

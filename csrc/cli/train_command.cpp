@@ -18,84 +18,114 @@
 namespace fslam::cli {
 namespace {
 
-const std::string kTrainDefaults = std::string(R"(train:
-  data_root: ""             # TartanAir layout (real TartanAir or `fslam synth` output)
-  output: runs/train        # config.yaml, log.csv, checkpoints/
-  steps: 300000             # optimiser steps (the one-cycle schedule's length)
-  batch: 1                  # clips per step
-  iterations: 15            # update iterations per clip
-  lr: 3.5e-4
-  weight_decay: 1.0e-5
-  optimizer: adamw          # adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)
-  ddp_gradients: per_rank   # per_rank (DROID-SLAM's DDP: the gradient gate sees one rank's clips) | global_batch
-  amp: none                 # none | bf16 | fp16 (CUDA autocast of the convolutions and prior; fp16 scales the loss)
-  pct_start: 0.01
-  anneal: cos               # cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear
-  clip_norm: 2.5
-  gamma: 0.9
-  pose_weight: 10.0
-  residual_weight: 0.01
-  flow_weight: 0.05
-  restart_probability: 0.2
-  checkpoint_every: 1000
-  log_every: 10
-  max_skipped_in_row: 20    # stop after this many non-finite (skipped) steps in a row
-  validate_every: 0         # steps between validations on the validation sequences (0: never)
-  validation_clips: 8
-)") + io::model_config_defaults() + R"(data:
-  frames: 6
-  height: 384
-  width: 512
-  min_flow: 8.0
-  max_flow: 96.0
-  augment: true
-  normalize_by_quantile: false
-  depth_scale: 5.0
-  workers: 2
-  queue: 8
-)";
+// The train.*, model.* and data.* keys over TrainingRunOptions. The train keys are DROID-SLAM train.py's
+// vocabulary (lr, steps, ...) rather than field paths (trainer.schedule.max_lr): the table is the declared mapping,
+// and `fslam config --describe` prints it. runtime.seed seeds both the trainer and the loader.
+const util::OptionTable<train::TrainingRunOptions>& training_run_table() {
+  using Run = train::TrainingRunOptions;
+  static const util::OptionTable<Run> table = [] {
+    using util::at_least;
+    using util::greater_than;
+    using util::in_range;
+    util::OptionTable<Run> t;
+    t.add("train.data_root", &Run::data_root, "TartanAir layout (real TartanAir or `fslam synth` output)")
+        .add("train.output", &Run::output_dir, "config.yaml, log.csv, checkpoints/")
+        .add(
+            "train.steps", [](Run& o) -> int64_t& { return o.trainer.schedule.total_steps; },
+            "optimiser steps (the one-cycle schedule's length)", greater_than<int64_t>(1))
+        .add("train.batch", &Run::batch, "clips per step (per worker)", at_least<int64_t>(1))
+        .add(
+            "train.iterations", [](Run& o) -> int64_t& { return o.trainer.iterations; }, "update iterations per clip",
+            at_least<int64_t>(1))
+        .add(
+            "train.lr", [](Run& o) -> double& { return o.trainer.schedule.max_lr; },
+            "the one-cycle schedule's peak learning rate", greater_than(0.0))
+        .add(
+            "train.weight_decay", [](Run& o) -> double& { return o.trainer.weight_decay; }, "AdamW weight decay",
+            at_least(0.0))
+        .add_enum(
+            "train.optimizer", [](Run& o) -> train::OptimizerKind& { return o.trainer.optimizer; },
+            {{"adamw", train::OptimizerKind::kAdamW}, {"sgd", train::OptimizerKind::kSgd}},
+            "adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)")
+        .add_enum(
+            "train.ddp_gradients", [](Run& o) -> train::DdpGradients& { return o.trainer.ddp_gradients; },
+            {{"per_rank", train::DdpGradients::kPerRank}, {"global_batch", train::DdpGradients::kGlobalBatch}},
+            "per_rank (DROID-SLAM's DDP: the gradient gate sees one rank's clips) | global_batch")
+        .add_enum(
+            "train.amp", [](Run& o) -> train::MixedPrecision& { return o.trainer.amp; },
+            {{"none", train::MixedPrecision::kNone},
+             {"bf16", train::MixedPrecision::kBf16},
+             {"fp16", train::MixedPrecision::kFp16}},
+            "CUDA autocast of the convolutions and prior; fp16 scales the loss")
+        .add(
+            "train.pct_start", [](Run& o) -> double& { return o.trainer.schedule.pct_start; },
+            "fraction of the steps spent warming up", in_range(0.0, 1.0))
+        .add_enum(
+            "train.anneal", [](Run& o) -> train::Anneal& { return o.trainer.schedule.anneal; },
+            {{"cos", train::Anneal::kCos}, {"linear", train::Anneal::kLinear}},
+            "cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear")
+        .add(
+            "train.clip_norm", [](Run& o) -> double& { return o.trainer.clip_norm; }, "gradient-norm clip",
+            greater_than(0.0))
+        .add(
+            "train.gamma", [](Run& o) -> double& { return o.trainer.gamma; }, "weight gamma^(n-k-1) of iteration k",
+            in_range(0.0, 1.0))
+        .add(
+            "train.pose_weight", [](Run& o) -> double& { return o.trainer.pose_weight; }, "weight of the pose loss",
+            at_least(0.0))
+        .add(
+            "train.residual_weight", [](Run& o) -> double& { return o.trainer.residual_weight; },
+            "weight of the residual loss", at_least(0.0))
+        .add(
+            "train.flow_weight", [](Run& o) -> double& { return o.trainer.flow_weight; }, "weight of the flow loss",
+            at_least(0.0))
+        .add(
+            "train.restart_probability", [](Run& o) -> double& { return o.trainer.restart_probability; },
+            "probability of a second run of a clip from its last state", in_range(0.0, 1.0))
+        .add("train.checkpoint_every", &Run::checkpoint_every, "steps between checkpoints", at_least<int64_t>(1))
+        .add("train.log_every", &Run::log_every, "steps between progress lines and log.csv rows", at_least<int64_t>(1))
+        .add("train.max_skipped_in_row", &Run::max_skipped_in_row,
+             "stop after this many non-finite (skipped) steps in a row", at_least<int64_t>(1))
+        .add("train.validate_every", &Run::validate_every, "steps between validations (0: never)", at_least<int64_t>(0))
+        .add("train.validation_clips", &Run::validation_clips, "clips of the fixed validation set",
+             at_least<int64_t>(1));
+    io::add_model_section(t, &Run::model, &Run::prior_weights);
+    t.add(
+         "data.frames", [](Run& o) -> int64_t& { return o.clip.frames; }, "frames per clip", at_least<int64_t>(2))
+        .add(
+            "data.height", [](Run& o) -> int64_t& { return o.clip.height; }, "crop height (a multiple of 8)")
+        .add(
+            "data.width", [](Run& o) -> int64_t& { return o.clip.width; }, "crop width (a multiple of 8)")
+        .add(
+            "data.min_flow", [](Run& o) -> double& { return o.clip.min_flow; },
+            "least mean flow between consecutive clip frames (px)", at_least(0.0))
+        .add(
+            "data.max_flow", [](Run& o) -> double& { return o.clip.max_flow; },
+            "most mean flow between consecutive clip frames (px)", at_least(0.0))
+        .add(
+            "data.augment", [](Run& o) -> bool& { return o.clip.augment; }, "colour jitter, grayscale, random scale")
+        .add(
+            "data.normalize_by_quantile", [](Run& o) -> bool& { return o.clip.normalize_by_quantile; },
+            "DPVO's quantile scale rule (false: DROID-SLAM's mean)")
+        .add(
+            "data.depth_scale", [](Run& o) -> double& { return o.dataset.depth_scale; },
+            "depths and translations divided by this", greater_than(0.0))
+        .add(
+            "data.workers", [](Run& o) -> int64_t& { return o.loader.workers; }, "clip loader threads",
+            at_least<int64_t>(1))
+        .add(
+            "data.queue", [](Run& o) -> int64_t& { return o.loader.queue_size; }, "clips prepared ahead",
+            at_least<int64_t>(1));
+    return t;
+  }();
+  return table;
+}
 
-train::TrainingRunOptions to_run_options(const io::Config& c, bool resume) {
-  train::TrainingRunOptions o;
-  o.data_root = c.get_string("train.data_root");
-  o.output_dir = c.get_string("train.output");
-  o.batch = c.get_int("train.batch");
-  o.checkpoint_every = c.get_int("train.checkpoint_every");
-  o.log_every = c.get_int("train.log_every");
-  o.max_skipped_in_row = c.get_int("train.max_skipped_in_row");
-  o.validate_every = c.get_int("train.validate_every");
-  o.validation_clips = c.get_int("train.validation_clips");
+train::TrainingRunOptions to_run_options(const io::Config& config, bool resume) {
+  train::TrainingRunOptions o = training_run_table().read(config);
   o.resume = resume;
-  o.config_yaml = c.dump();
-  o.trainer.iterations = c.get_int("train.iterations");
-  o.trainer.gamma = c.get_double("train.gamma");
-  o.trainer.pose_weight = c.get_double("train.pose_weight");
-  o.trainer.residual_weight = c.get_double("train.residual_weight");
-  o.trainer.flow_weight = c.get_double("train.flow_weight");
-  o.trainer.restart_probability = c.get_double("train.restart_probability");
-  o.trainer.clip_norm = c.get_double("train.clip_norm");
-  o.trainer.weight_decay = c.get_double("train.weight_decay");
-  o.trainer.optimizer = train::parse_optimizer(c.get_string("train.optimizer"));
-  o.trainer.ddp_gradients = train::parse_ddp_gradients(c.get_string("train.ddp_gradients"));
-  o.trainer.amp = train::parse_mixed_precision(c.get_string("train.amp"));
-  o.trainer.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
-  o.trainer.schedule.max_lr = c.get_double("train.lr");
-  o.trainer.schedule.total_steps = c.get_int("train.steps");
-  o.trainer.schedule.pct_start = c.get_double("train.pct_start");
-  o.trainer.schedule.anneal = train::parse_anneal(c.get_string("train.anneal"));
-  o.model = io::model_options_from_config(c);
-  o.prior_weights = c.get_string("model.prior_weights");
-  o.clip.frames = c.get_int("data.frames");
-  o.clip.height = c.get_int("data.height");
-  o.clip.width = c.get_int("data.width");
-  o.clip.min_flow = c.get_double("data.min_flow");
-  o.clip.max_flow = c.get_double("data.max_flow");
-  o.clip.augment = c.get_bool("data.augment");
-  o.clip.normalize_by_quantile = c.get_bool("data.normalize_by_quantile");
-  o.dataset.depth_scale = c.get_double("data.depth_scale");
-  o.loader.workers = c.get_int("data.workers");
-  o.loader.queue_size = c.get_int("data.queue");
-  o.loader.seed = static_cast<uint64_t>(c.get_int("runtime.seed"));
+  o.config_yaml = config.dump();
+  o.trainer.seed = o.loader.seed = static_cast<uint64_t>(config.get_int("runtime.seed"));
   return o;
 }
 
@@ -132,8 +162,11 @@ std::string format_duration(double seconds) {
 
 }  // namespace
 
-const std::string& train_config_defaults() {
-  return kTrainDefaults;
+const CommandConfig& train_command_config() {
+  static const CommandConfig command{"train", training_run_table().yaml(), io::model_renamed_keys(),
+                                     [](const io::Config& config) { to_run_options(config, false).check_values(); },
+                                     training_run_table().describe()};
+  return command;
 }
 
 void add_train_command(CLI::App& app) {
@@ -151,7 +184,7 @@ void add_train_command(CLI::App& app) {
                        "gets train.batch clips. Without a value: one per visible GPU")
           ->expected(0, 1);
   command->callback([options, resume, nproc_text, nproc_option] {
-    const io::Config config = resolve_config(train_config_defaults(), "train", *options);
+    const io::Config config = resolve_config(train_command_config(), *options);
     train::TrainingRunOptions run = to_run_options(config, *resume);
     const std::optional<train::DistributedEnvironment> environment = train::distributed_environment_from_env();
     run.device = train::training_device(config.get_string("runtime.device"), environment ? environment->local_rank : 0);

@@ -8,47 +8,100 @@
 
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
+#include "fslam/util/option_table.h"
 #include "image_utils.h"
 
 namespace fslam::data {
 
-void ReaderOptions::check() const {
-  FSLAM_CHECK((height == 0) == (width == 0), "ReaderOptions: height and width must both be 0 or both set, got ", height,
-              "x", width);
-  FSLAM_CHECK(height >= 0 && height % 8 == 0 && width % 8 == 0, "ReaderOptions: working size ", height, "x", width,
-              " must be a positive multiple of 8");
-  FSLAM_CHECK(stride >= 1, "ReaderOptions: stride must be >= 1, got ", stride);
-  FSLAM_CHECK(start >= 0, "ReaderOptions: start must be >= 0, got ", start);
-  FSLAM_CHECK(max_frames == -1 || max_frames > 0, "ReaderOptions: max_frames must be -1 or > 0, got ", max_frames);
-  FSLAM_CHECK(max_time_diff > 0, "ReaderOptions: max_time_diff must be > 0, got ", max_time_diff);
-  FSLAM_CHECK(fps > 0, "ReaderOptions: fps must be > 0, got ", fps);
-  FSLAM_CHECK(crop_x >= 0 && crop_y >= 0, "ReaderOptions: crop must be >= 0, got ", crop_y, ", ", crop_x);
-  FSLAM_CHECK((crop_x == 0 && crop_y == 0) || height > 0, "ReaderOptions: a border crop needs a working size");
-  FSLAM_CHECK(resize != ResizeMode::kArea || (crop_x == 0 && crop_y == 0 && height > 0),
-              "ReaderOptions: resize area takes a target size (its area) and no border crop");
-  if (undistort_to) {
-    const auto& k = *undistort_to;
-    // `> 0` alone lets an infinite focal length through.
-    FSLAM_CHECK(std::isfinite(k[0]) && std::isfinite(k[1]) && std::isfinite(k[2]) && std::isfinite(k[3]) && k[0] > 0 &&
-                    k[1] > 0,
-                "ReaderOptions: undistort_to (input.undistort_to) needs finite fx, fy > 0 and finite cx, cy, got [",
-                k[0], ", ", k[1], ", ", k[2], ", ", k[3], "]");
-  }
-  if (rectification) {
-    const auto& r = *rectification;
-    double worst = 0;  // R·Rᵀ = I and det R = 1 to 1e-6
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) {
-        double dot = 0;
-        for (int c = 0; c < 3; ++c) dot += r[3 * a + c] * r[3 * b + c];
-        worst = std::max(worst, std::abs(dot - (a == b ? 1.0 : 0.0)));
-      }
+namespace {
+
+// "" when `r` (row-major) is a rotation to 1e-6: R·Rᵀ = I and det R = 1.
+bool is_rotation(const std::array<double, 9>& r) {
+  double worst = 0;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) {
+      double dot = 0;
+      for (int c = 0; c < 3; ++c) dot += r[3 * a + c] * r[3 * b + c];
+      worst = std::max(worst, std::abs(dot - (a == b ? 1.0 : 0.0)));
     }
-    const double det =
-        r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
-    FSLAM_CHECK(worst < 1e-6 && std::abs(det - 1) < 1e-6,
-                "ReaderOptions: rectification must be a rotation matrix (orthonormal, det 1)");
   }
+  const double det =
+      r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
+  return worst < 1e-6 && std::abs(det - 1) < 1e-6;
+}
+
+std::string size_rule(const ReaderOptions& o, const util::OptionTable<ReaderOptions>::KeyOf& key) {
+  if ((o.height == 0) != (o.width == 0))
+    return key("height") + " and " + key("width") + " must both be 0 or both set, got " + std::to_string(o.height) +
+           "x" + std::to_string(o.width);
+  if (o.height % 8 != 0 || o.width % 8 != 0)
+    return "the working size " + key("height") + " x " + key("width") +
+           " must be a multiple of 8 in each dimension, got " + std::to_string(o.height) + "x" +
+           std::to_string(o.width);
+  return "";
+}
+
+std::string crop_rule(const ReaderOptions& o, const util::OptionTable<ReaderOptions>::KeyOf& key) {
+  if ((o.crop_x != 0 || o.crop_y != 0) && o.height == 0)
+    return "a border crop (" + key("crop_y") + ", " + key("crop_x") + ") needs a working size (" + key("height") + ")";
+  if (o.resize == ResizeMode::kArea && (o.crop_x != 0 || o.crop_y != 0 || o.height == 0))
+    return key("resize") + " area takes a target size (its area) and no border crop";
+  return "";
+}
+
+std::string camera_rule(const ReaderOptions& o, const util::OptionTable<ReaderOptions>::KeyOf& key) {
+  if (o.undistort_to) {
+    const auto& k = *o.undistort_to;
+    // `> 0` alone lets an infinite focal length through.
+    if (!(std::isfinite(k[0]) && std::isfinite(k[1]) && std::isfinite(k[2]) && std::isfinite(k[3]) && k[0] > 0 &&
+          k[1] > 0))
+      return key("undistort_to") + " needs finite fx, fy > 0 and finite cx, cy, got " +
+             util::option_text(o.undistort_to);
+  }
+  if (o.rectification && !is_rotation(*o.rectification))
+    return key("rectification") + " must be a rotation matrix (orthonormal, det 1)";
+  return "";
+}
+
+}  // namespace
+
+const util::OptionTable<ReaderOptions>& reader_options_table() {
+  static const util::OptionTable<ReaderOptions> table = [] {
+    using util::at_least;
+    using util::greater_than;
+    util::OptionTable<ReaderOptions> t;
+    t.add("height", &ReaderOptions::height, "working resolution (multiples of 8; 0 with width 0: native size)",
+          at_least(0))
+        .add("width", &ReaderOptions::width, "", at_least(0))
+        .add_enum("resize", &ReaderOptions::resize,
+                  {{"cover", ResizeMode::kCover}, {"stretch", ResizeMode::kStretch}, {"area", ResizeMode::kArea}},
+                  "cover (scale, centre-crop) | stretch | area (keep aspect ratio and area)")
+        .add("crop_y", &ReaderOptions::crop_y, "rows removed at the top and bottom after the resize", at_least(0))
+        .add("crop_x", &ReaderOptions::crop_x, "columns removed at the left and right", at_least(0))
+        .add("undistort_to", &ReaderOptions::undistort_to,
+             "[fx, fy, cx, cy] native px: the pinhole camera to undistort to ([] = the native one)")
+        .add("rectification", &ReaderOptions::rectification,
+             "row-major rotation camera -> rectified camera ([] = identity)")
+        .add("stride", &ReaderOptions::stride, "every stride-th image", at_least(1))
+        .add("start", &ReaderOptions::start, "first image", at_least(0))
+        .add("max_frames", &ReaderOptions::max_frames, "at most this many frames (-1: all)", at_least(-1))
+        .add("load_depth", &ReaderOptions::load_depth, "read ground-truth depth where the dataset has it")
+        .add("max_time_diff", &ReaderOptions::max_time_diff, "s: depth/pose stamps associated to image stamps",
+             greater_than(0.0))
+        .add("fps", &ReaderOptions::fps, "timestamps index / fps for datasets without stamps", greater_than(0.0))
+        .add_rule([](const ReaderOptions& o, const auto& key) {
+          return o.max_frames == 0 ? key("max_frames") + " must be -1 (all) or > 0, got 0" : std::string();
+        })
+        .add_rule(size_rule)
+        .add_rule(crop_rule)
+        .add_rule(camera_rule);
+    return t;
+  }();
+  return table;
+}
+
+void ReaderOptions::check() const {
+  reader_options_table().check(*this, "ReaderOptions");
 }
 
 PinholeTarget pinhole_target(const Camera& camera, const ReaderOptions& options) {

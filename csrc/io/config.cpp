@@ -61,9 +61,10 @@ std::vector<std::string> split_key(const std::string& dotted_key) {
   return parts;
 }
 
-// Checks that `value` may replace `schema` at `key`; throws naming the key and origin otherwise.
+// Checks that `value` may replace `schema` at `key`; throws naming the key and origin otherwise (and the new name
+// of a renamed key).
 void check_against_schema(const YAML::Node& schema, const YAML::Node& value, const std::string& key,
-                          const std::string& origin) {
+                          const std::string& origin, const std::vector<RenamedKey>& renamed) {
   if (schema.IsNull()) return;
   const std::string where = "config key '" + key + "' (" + origin + ")";
   if (schema.IsMap()) {
@@ -71,8 +72,14 @@ void check_against_schema(const YAML::Node& schema, const YAML::Node& value, con
     for (const auto& item : value) {
       const std::string child_key = join_key(key, item.first.as<std::string>());
       const YAML::Node child_schema = schema[item.first.as<std::string>()];
-      FSLAM_CHECK(child_schema.IsDefined(), "unknown config key '", child_key, "' (", origin, ")");
-      check_against_schema(child_schema, item.second, child_key, origin);
+      if (!child_schema.IsDefined()) {
+        for (const RenamedKey& rename : renamed) {
+          FSLAM_CHECK(rename.old_key != child_key, "config key '", child_key, "' (", origin, ") is now ",
+                      rename.new_key);
+        }
+        throw Error("unknown config key '" + child_key + "' (" + origin + ")");
+      }
+      check_against_schema(child_schema, item.second, child_key, origin, renamed);
     }
     return;
   }
@@ -121,6 +128,7 @@ struct Config::Impl {
   YAML::Node schema;
   YAML::Node values;
   std::string origin;
+  std::vector<RenamedKey> renamed;
 
   YAML::Node find(const std::string& dotted_key) const {
     YAML::Node node = values;
@@ -151,12 +159,14 @@ struct Config::Impl {
   }
 };
 
-Config::Config(const std::string& defaults_yaml, const std::string& origin) : impl_(std::make_unique<Impl>()) {
+Config::Config(const std::string& defaults_yaml, const std::string& origin, std::vector<RenamedKey> renamed)
+    : impl_(std::make_unique<Impl>()) {
   impl_->schema = parse_yaml(defaults_yaml, origin);
   if (impl_->schema.IsNull()) impl_->schema = YAML::Node(YAML::NodeType::Map);
   FSLAM_CHECK(impl_->schema.IsMap(), "the defaults (", origin, ") must be a YAML map");
   impl_->values = YAML::Clone(impl_->schema);
   impl_->origin = origin;
+  impl_->renamed = std::move(renamed);
 }
 
 Config::~Config() = default;
@@ -164,6 +174,7 @@ Config::Config(const Config& other) : impl_(std::make_unique<Impl>()) {
   impl_->schema = YAML::Clone(other.impl_->schema);
   impl_->values = YAML::Clone(other.impl_->values);
   impl_->origin = other.impl_->origin;
+  impl_->renamed = other.impl_->renamed;
 }
 Config& Config::operator=(const Config& other) {
   if (this != &other) {
@@ -186,7 +197,7 @@ void Config::merge_yaml(const std::string& yaml_text, const std::string& origin)
   if (document.IsNull()) return;  // an empty file changes nothing
   FSLAM_CHECK(document.IsMap(), origin, " must hold a YAML map of keys at its top level");
   try {
-    check_against_schema(impl_->schema, document, "", origin);
+    check_against_schema(impl_->schema, document, "", origin, impl_->renamed);
     overlay(impl_->values, document);
   } catch (const YAML::Exception& error) {  // a key that is itself a map or a list
     throw Error("config in " + origin + " at line " + std::to_string(error.mark.line + 1) +
@@ -228,7 +239,7 @@ int64_t Config::get_int(const std::string& key) const {
   return impl_->as<int64_t>(key, "an integer");
 }
 // YAML reads `.nan` and `.inf` as numbers; no option means them, and range checks written as `x > 0` let `.inf`
-// through (motion_filter.thresh=.inf ran to the end with one keyframe), so they are refused here, by key.
+// through (slam.motion_thresh=.inf ran to the end with one keyframe), so they are refused here, by key.
 double Config::get_double(const std::string& key) const {
   const double value = impl_->as<double>(key, "a number");
   FSLAM_CHECK(std::isfinite(value), "config key '", key, "' must be a finite number, got ", value);

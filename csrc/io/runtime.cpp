@@ -6,7 +6,9 @@
 
 #include <thread>
 
+#include "fslam/io/cpu_block_cache.h"
 #include "fslam/util/check.h"
+#include "fslam/util/option_table.h"
 
 namespace fslam::io {
 
@@ -31,13 +33,28 @@ int configure_threads(int64_t requested) {
   return at::get_num_threads();
 }
 
-const char* runtime_config_defaults() {
-  return R"(runtime:
-  threads: 0          # intra-op threads; 0 = all cores
-  device: auto        # auto (CUDA when present), cpu, cuda, cuda:N
-  seed: 0
-  cpu_cache_mb: 512   # freed CPU tensor blocks >= 1 MiB kept for reuse, at most this many MiB; 0 = off
-)";
+const util::OptionTable<RuntimeOptions>& runtime_options_table() {
+  static const util::OptionTable<RuntimeOptions> table = [] {
+    util::OptionTable<RuntimeOptions> t;
+    t.add("runtime.threads", &RuntimeOptions::threads, "intra-op threads; 0 = all cores", util::at_least(0))
+        .add("runtime.device", &RuntimeOptions::device, "auto (CUDA when present), cpu, cuda, cuda:N")
+        .add("runtime.seed", &RuntimeOptions::seed, "initial weights, data order, augmentation", util::at_least(0))
+        .add("runtime.cpu_cache_mb", &RuntimeOptions::cpu_cache_mb, "freed CPU blocks kept for reuse, MiB; 0 = off",
+             util::at_least(0));
+    return t;
+  }();
+  return table;
+}
+
+const std::string& runtime_config_defaults() {
+  static const std::string defaults = runtime_options_table().yaml();
+  return defaults;
+}
+
+int apply_runtime_options(const RuntimeOptions& options) {
+  const int threads = configure_threads(options.threads);
+  configure_cpu_block_cache(options.cpu_cache_mb * (int64_t{1} << 20));
+  return threads;
 }
 
 }  // namespace fslam::io

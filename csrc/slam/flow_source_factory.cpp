@@ -5,6 +5,7 @@
 #include "fslam/io/model_file.h"
 #include "fslam/slam/network_flow_source.h"
 #include "fslam/slam/oracle_flow_source.h"
+#include "fslam/slam/slam_config.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -19,16 +20,13 @@ c10::Device inference_device(const std::string& name) {
 
 std::shared_ptr<FlowSource> make_flow_source(const std::string& kind, const std::string& weights,
                                              const io::Config& config) {
-  if (kind == "oracle") {
-    OracleFlowOptions oracle;
-    oracle.fallback_depth = config.get_double("oracle.fallback_depth");
-    return std::make_shared<OracleFlowSource>(oracle);
-  }
+  const SlamConfig settings = slam_config_from(config);
+  if (kind == "oracle") return std::make_shared<OracleFlowSource>(settings.oracle);
   FSLAM_CHECK(kind == "network", "the flow source must be network or oracle, got '", kind, "'");
   FSLAM_CHECK(!weights.empty(), "the network flow source needs weights (a training checkpoint or a .fslam file)");
   const c10::Device device = inference_device(config.get_string("runtime.device"));
   const io::LoadedModel loaded = io::load_inference_model(weights, device);
-  return std::make_shared<NetworkFlowSource>(loaded.model, config.get_bool("network.half_features"));
+  return std::make_shared<NetworkFlowSource>(loaded.model, settings.half_features);
 }
 
 }  // namespace fslam::slam

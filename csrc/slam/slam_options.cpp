@@ -1,95 +1,103 @@
 #include "fslam/slam/slam_options.h"
 
-#include <sstream>
-
+#include "fslam/ba/options_table.h"
 #include "fslam/util/check.h"
+#include "fslam/util/option_table.h"
 
 namespace fslam::slam {
 namespace {
 
-std::string validate_proximity(const ProximityOptions& p, const std::string& prefix) {
-  std::ostringstream out;
-  if (p.radius < 0)
-    out << prefix << ".radius must be >= 0, got " << p.radius;
-  else if (p.nms < 0)
-    out << prefix << ".nms must be >= 0, got " << p.nms;
-  else if (!(p.thresh > 0))
-    out << prefix << ".thresh must be > 0, got " << p.thresh;
-  return out.str();
+using util::at_least;
+using util::each;
+using util::greater_than;
+using util::in_range;
+
+util::OptionTable<ProximityOptions> proximity_table() {
+  util::OptionTable<ProximityOptions> t;
+  t.add("radius", &ProximityOptions::radius, "edges to this many previous keyframes (+1), always", at_least(0))
+      .add("nms", &ProximityOptions::nms, "an edge suppresses candidates this close (L1 in i, j)", at_least(0))
+      .add("thresh", &ProximityOptions::thresh, "grid px: candidates below this frame distance", greater_than(0.0));
+  return t;
 }
 
-std::string validate_ba(const ba::BaOptions& options, const std::string& prefix) {
-  try {
-    options.check();
-  } catch (const Error& e) {
-    return prefix + ": " + e.what();
-  }
-  return "";
+util::OptionTable<FrontendOptions> frontend_table() {
+  util::OptionTable<FrontendOptions> t;
+  t.add("window", &FrontendOptions::window, "keyframes a new keyframe may connect to", at_least(2))
+      .add_table("proximity", &FrontendOptions::proximity, proximity_table())
+      .add("max_age", &FrontendOptions::max_age, "updates an edge lives before it becomes inactive", at_least(1))
+      .add("max_edges", &FrontendOptions::max_edges, "the oldest edges go beyond this many", at_least(2))
+      .add("iterations", &FrontendOptions::iterations, "updates after a new keyframe (DROID-SLAM's iters1)",
+           at_least(1))
+      .add("extra_iterations", &FrontendOptions::extra_iterations, "updates when the keyframe is kept (iters2)",
+           at_least(0))
+      .add("init_iterations", &FrontendOptions::init_iterations, "updates of each initialisation pass", at_least(1))
+      .add("alt_corr", &FrontendOptions::alt_corr, "memory-efficient correlation in the frontend too")
+      .add_table("ba", &FrontendOptions::ba, ba::ba_options_table(),
+                 {"steps", "ep", "lm", "eta_factor", "use_geometry"});
+  return t;
+}
+
+util::OptionTable<BackendOptions> backend_table() {
+  util::OptionTable<BackendOptions> t;
+  t.add_table("proximity", &BackendOptions::proximity, proximity_table())
+      .add("edges_per_keyframe", &BackendOptions::edges_per_keyframe, "edge budget: this times the keyframes",
+           at_least(2))
+      .add("passes", &BackendOptions::passes, "updates of each global pass at the end ([] = no global BA)",
+           each(at_least(1)))
+      .add("every", &BackendOptions::every, "also one pass every N keyframes (0 = only at the end)", at_least(0))
+      .add_table("ba", &BackendOptions::ba, ba::ba_options_table(),
+                 {"steps", "ep", "lm", "eta_factor", "use_geometry"});
+  return t;
+}
+
+util::OptionTable<FillerOptions> filler_table() {
+  util::OptionTable<FillerOptions> t;
+  t.add_enum("mode", &FillerOptions::mode,
+             {{"auto", FillerMode::kAuto}, {"final", FillerMode::kFinal}, {"online", FillerMode::kOnline}},
+             "final (after the global BA: DROID-SLAM) | online (live) | auto (final for a sequence)")
+      .add("motion_only", &FillerOptions::motion_only, "keyframe depths fixed in the filler's BA (DROID-SLAM)")
+      .add("iterations", &FillerOptions::iterations, "updates per batch of non-keyframes", at_least(1))
+      .add("max_pending", &FillerOptions::max_pending, "online: non-keyframes held before they are posed", at_least(1))
+      .add_table("ba", &FillerOptions::ba, ba::ba_options_table(), {"steps", "ep", "lm", "eta_factor"});
+  return t;
 }
 
 }  // namespace
 
-FillerMode parse_filler_mode(const std::string& name) {
-  if (name == "auto") return FillerMode::kAuto;
-  if (name == "final") return FillerMode::kFinal;
-  if (name == "online") return FillerMode::kOnline;
-  throw Error("unknown filler mode '" + name + "' (filler.mode: use auto, final or online)");
+const util::OptionTable<SlamOptions>& slam_options_table() {
+  static const util::OptionTable<SlamOptions> table = [] {
+    util::OptionTable<SlamOptions> t;
+    t.add("slam.buffer", &SlamOptions::buffer, "keyframe capacity; a longer sequence stops and writes what it has",
+          at_least(2))
+        .add("slam.warmup", &SlamOptions::warmup, "keyframes before the initialisation", at_least(2))
+        .add("slam.motion_thresh", &SlamOptions::motion_thresh, "grid px of mean flow that makes a new keyframe",
+             greater_than(0.0))
+        .add("slam.keyframe_thresh", &SlamOptions::keyframe_thresh,
+             "grid px: a keyframe closer than twice this to its neighbours goes", at_least(0.0))
+        .add("slam.beta", &SlamOptions::beta, "weight of full-motion flow in the frame distance", in_range(0.0, 1.0))
+        .add("slam.depth_window", &SlamOptions::depth_window, "next keyframe's depth from this many keyframes",
+             at_least(1))
+        .add("slam.depth_quantile", &SlamOptions::depth_quantile, "the quantile of their inverse depths (median)",
+             in_range(0.0, 1.0))
+        .add("slam.motion_damping", &SlamOptions::motion_damping, "next pose: exp(damping * velocity) * newest",
+             in_range(0.0, 1.0))
+        .add("slam.track_stride", &SlamOptions::track_stride, "track every k-th frame, pose all (EuRoC: 2)",
+             at_least(1))
+        .add_table("frontend", &SlamOptions::frontend, frontend_table())
+        .add_table("backend", &SlamOptions::backend, backend_table())
+        .add_table("filler", &SlamOptions::filler, filler_table())
+        .add_rule([](const SlamOptions& o, const auto& key) {
+          return o.buffer >= o.warmup ? std::string()
+                                      : key("slam.buffer") + " must be >= " + key("slam.warmup") + " (" +
+                                            std::to_string(o.warmup) + "), got " + std::to_string(o.buffer);
+        });
+    return t;
+  }();
+  return table;
 }
 
 void SlamOptions::check() const {
-  const std::string message = [&]() -> std::string {
-    std::ostringstream out;
-    if (warmup < 2)
-      out << "slam.warmup must be >= 2, got " << warmup;
-    else if (buffer < warmup)
-      out << "slam.buffer must be >= slam.warmup (" << warmup << "), got " << buffer;
-    else if (!(motion_thresh > 0))
-      out << "motion_filter.thresh must be > 0, got " << motion_thresh;
-    else if (!(keyframe_thresh >= 0))
-      out << "slam.keyframe_thresh must be >= 0, got " << keyframe_thresh;
-    else if (!(beta >= 0 && beta <= 1))
-      out << "slam.beta must be in [0, 1], got " << beta;
-    else if (depth_window < 1)
-      out << "slam.depth_window must be >= 1, got " << depth_window;
-    else if (!(depth_quantile >= 0 && depth_quantile <= 1))
-      out << "slam.depth_quantile must be in [0, 1], got " << depth_quantile;
-    else if (!(motion_damping >= 0 && motion_damping <= 1))
-      out << "slam.motion_damping must be in [0, 1], got " << motion_damping;
-    else if (track_stride < 1)
-      out << "slam.track_stride must be >= 1, got " << track_stride;
-    else if (frontend.window < 2)
-      out << "frontend.window must be >= 2, got " << frontend.window;
-    else if (frontend.max_age < 1)
-      out << "frontend.max_age must be >= 1, got " << frontend.max_age;
-    else if (frontend.max_edges < 2)
-      out << "frontend.max_edges must be >= 2, got " << frontend.max_edges;
-    else if (frontend.iterations < 1)
-      out << "frontend.iterations must be >= 1, got " << frontend.iterations;
-    else if (frontend.extra_iterations < 0)
-      out << "frontend.extra_iterations must be >= 0, got " << frontend.extra_iterations;
-    else if (frontend.init_iterations < 1)
-      out << "frontend.init_iterations must be >= 1, got " << frontend.init_iterations;
-    else if (backend.edges_per_keyframe < 2)
-      out << "backend.edges_per_keyframe must be >= 2, got " << backend.edges_per_keyframe;
-    else if (backend.every < 0)
-      out << "backend.every must be >= 0, got " << backend.every;
-    else if (filler.iterations < 1)
-      out << "filler.iterations must be >= 1, got " << filler.iterations;
-    else if (filler.max_pending < 1)
-      out << "filler.max_pending must be >= 1, got " << filler.max_pending;
-    for (const int64_t pass : backend.passes) {
-      if (pass < 1 && out.tellp() == 0) out << "backend.passes must all be >= 1, got " << pass;
-    }
-    if (out.tellp() > 0) return out.str();
-    for (const std::string& message :
-         {validate_proximity(frontend.proximity, "frontend"), validate_proximity(backend.proximity, "backend"),
-          validate_ba(frontend.ba, "frontend.ba"), validate_ba(backend.ba, "backend.ba"),
-          validate_ba(filler.ba, "filler.ba")}) {
-      if (!message.empty()) return message;
-    }
-    return "";
-  }();
-  FSLAM_CHECK(message.empty(), message);
+  slam_options_table().check(*this);
 }
 
 }  // namespace fslam::slam

@@ -184,7 +184,7 @@ void SlamSystem::initialize() {
   update.iterations = options_.frontend.init_iterations;
   update.first_free_pose = 1;
   update.ba = options_.frontend.ba;
-  update.memory_efficient = options_.frontend_alt_corr;
+  update.memory_efficient = options_.frontend.alt_corr;
   update.use_inactive = true;
   update_graph(*source_, buffer_, graph_, update);
   const ProximityOptions proximity{kInitProximityRadius, kInitProximityNms, options_.frontend.proximity.thresh};
@@ -207,7 +207,7 @@ void SlamSystem::frontend_update() {
   GraphUpdateOptions update;
   update.iterations = f.iterations;
   update.ba = f.ba;
-  update.memory_efficient = options_.frontend_alt_corr;
+  update.memory_efficient = options_.frontend.alt_corr;
   update.geometry_after_first = true;
   update.use_inactive = true;
   update_graph(*source_, buffer_, graph_, update);

@@ -97,20 +97,28 @@ c10::Device training_device(const std::string& name, int64_t local_rank) {
   return device;
 }
 
-void TrainingRunOptions::check() const {
-  FSLAM_CHECK(!data_root.empty(), "train: data root is empty (set train.data_root)");
-  FSLAM_CHECK(!output_dir.empty(), "train: output directory is empty (set train.output)");
+void TrainingRunOptions::check_values() const {
   FSLAM_CHECK(batch >= 1, "train.batch must be >= 1, got ", batch);
   FSLAM_CHECK(checkpoint_every >= 1, "train.checkpoint_every must be >= 1, got ", checkpoint_every);
   FSLAM_CHECK(log_every >= 1, "train.log_every must be >= 1, got ", log_every);
   FSLAM_CHECK(max_skipped_in_row >= 1, "train.max_skipped_in_row must be >= 1, got ", max_skipped_in_row);
   FSLAM_CHECK(validate_every >= 0, "train.validate_every must be >= 0 (0: never), got ", validate_every);
   FSLAM_CHECK(validation_clips >= 1, "train.validation_clips must be >= 1, got ", validation_clips);
+  model.check();
+  trainer.check();
+  dataset.check();
+  clip.check();
+  loader.check();
+}
+
+void TrainingRunOptions::check() const {
+  check_values();
+  FSLAM_CHECK(!data_root.empty(), "train: data root is empty (set train.data_root)");
+  FSLAM_CHECK(!output_dir.empty(), "train: output directory is empty (set train.output)");
   check_training_device(device);
   FSLAM_CHECK(trainer.amp == MixedPrecision::kNone || device.is_cuda(), "train: train.amp '",
               mixed_precision_name(trainer.amp), "' is CUDA autocast, but runtime.device is ", device.str(),
               " (set train.amp=none on the CPU)");
-  model.check();
   if (model.prior == net::PriorKind::kFoundationStereo) {
     FSLAM_CHECK(!prior_weights.empty(),
                 "train: model.prior 'foundationstereo' needs model.prior_weights, which is unset (convert the official "
@@ -119,10 +127,6 @@ void TrainingRunOptions::check() const {
     FSLAM_CHECK(fs::is_regular_file(prior_weights), "train: model.prior_weights '", prior_weights.string(),
                 "' does not exist (make it with tools/convert_foundationstereo.py from the official checkpoint)");
   }
-  trainer.check();
-  dataset.check();
-  clip.check();
-  loader.check();
 }
 
 fs::path latest_checkpoint(const fs::path& output_dir) {

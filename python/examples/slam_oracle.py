@@ -10,7 +10,7 @@ import sys
 import fslam
 
 sequence_dir, output_dir = sys.argv[1], sys.argv[2]
-overrides = ["input.height=96", "input.width=128", "motion_filter.thresh=0.6", "runtime.threads=1"]
+overrides = ["input.height=96", "input.width=128", "slam.motion_thresh=0.6", "runtime.threads=1"]
 frames = fslam.read_sequence(sequence_dir, config="configs/slam/demo.yaml", overrides=overrides, load_depth=True)
 slam = fslam.Slam(config="configs/slam/demo.yaml", flow_source="oracle", overrides=overrides)
 for frame in frames:  # dict(image, timestamp, intrinsics, depth, pose): the arguments of track()

@@ -20,7 +20,6 @@
 #include "fslam/geom/se3.h"
 #include "fslam/io/atomic_file.h"
 #include "fslam/io/config.h"
-#include "fslam/io/cpu_block_cache.h"
 #include "fslam/io/runtime.h"
 #include "fslam/slam/flow_source_factory.h"
 #include "fslam/slam/point_cloud.h"
@@ -36,11 +35,11 @@ namespace fs = std::filesystem;
 
 // The `fslam slam` config: runtime and slam defaults, then the file, then the overrides; runtime.* applied.
 io::Config resolve_slam_config(const std::optional<py::object>& file, const std::vector<std::string>& overrides) {
-  io::Config config(std::string(io::runtime_config_defaults()) + slam::slam_config_defaults(), "defaults of 'slam'");
+  io::Config config(io::runtime_config_defaults() + slam::slam_config_defaults(), "defaults of 'slam'",
+                    slam::slam_renamed_keys());
   if (file && !file->is_none()) config.merge_file(path_string(*file));
   config.apply_overrides(overrides);
-  io::configure_threads(config.get_int("runtime.threads"));
-  io::configure_cpu_block_cache(config.get_int("runtime.cpu_cache_mb") * (int64_t{1} << 20));
+  io::apply_runtime_options(io::runtime_options_table().read(config));
   return config;
 }
 

@@ -25,7 +25,7 @@ TRAJECTORIES = SHARED_DATA / "trajectories"
 # problem spends no time in OpenMP barriers on a busy machine (2 threads: 9 s instead of 1 s under a parallel build).
 SYNTH_ARGS = ["--scenes", "1", "--frames", "30", "--width", "128", "--height", "96", "--seed", "5"]
 SLAM_CONFIG = SOURCE_DIR / "configs" / "slam" / "demo.yaml"
-SLAM_OVERRIDES = ["input.height=96", "input.width=128", "motion_filter.thresh=0.6", "runtime.threads=1"]
+SLAM_OVERRIDES = ["input.height=96", "input.width=128", "slam.motion_thresh=0.6", "runtime.threads=1"]
 
 
 def run_fslam(*args):

@@ -36,7 +36,7 @@ case "$CASE" in
     seq=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
     "$FSLAM" --log-level warn slam --config "$(dirname "$0")/../../configs/slam/demo.yaml" --dataset tartanair \
       --input "$seq" --flow-source oracle --output "$TMP/run" --view input.height=96 input.width=128 \
-      motion_filter.thresh=0.6 slam.keyframe_thresh=1.0 || exit 1
+      slam.motion_thresh=0.6 slam.keyframe_thresh=1.0 || exit 1
     grep -q 'id="viewer_data"' "$TMP/run/viewer.html" || { echo "no viewer.html from slam --view"; exit 1; }
     out=$("$FSLAM" view "$TMP/run" --max-points 100 --ground-truth "$seq/pose_left.txt" --output "$TMP/v.html" 2>&1)
     grep -q "100 of [0-9]* points.*ground truth Sim(3)-aligned" <<<"$out" || { echo "$out"; exit 1; }
@@ -125,21 +125,33 @@ PY
       # Valid, and holds what differs from the defaults, nothing else (--redundant resolves and validates it first).
       "$FSLAM" config --config "$f" --redundant || { echo "fslam config rejected $f, or it repeats defaults"; exit 1; }
     done
-    printf 'slam:\n  buffer: 512\n  warmup: 9\nmotion_filter:\n  thresh: 2.40\n' >"$TMP/redundant.yaml"
+    printf 'slam:\n  buffer: 512\n  warmup: 9\n  motion_thresh: 2.40\n' >"$TMP/redundant.yaml"
     expect_failure "2 key(s) repeat their default (slam.buffer, ...)" "$FSLAM" config --config "$TMP/redundant.yaml" --redundant
     listed=$("$FSLAM" config --config "$TMP/redundant.yaml" --redundant 2>&1 | grep -v "\[error\]")
-    [ "$listed" = "$(printf 'slam.buffer: 512\nmotion_filter.thresh: 2.40')" ] || { echo "listed: $listed"; exit 1; }
+    [ "$listed" = "$(printf 'slam.buffer: 512\nslam.motion_thresh: 2.40')" ] || { echo "listed: $listed"; exit 1; }
     "$FSLAM" config --config "$root/configs/train/synth_demo.yaml" | grep -q "checkpoint_every: 10" || exit 1
     "$FSLAM" config --for slam slam.buffer=64 | grep -q "buffer: 64" || exit 1
     expect_failure "train.stepz" "$FSLAM" config --config "$root/configs/train/synth_demo.yaml" train.stepz=3
     expect_failure "frontend.nonsense" "$FSLAM" config --config "$root/configs/slam/demo.yaml" frontend.nonsense=1
     expect_failure "--for 'evaluate'" "$FSLAM" config --for evaluate
+    # Every value is checked against its constraint, and keys of earlier versions name their replacement.
+    expect_failure "train.batch must be >= 1, got 0" "$FSLAM" config --for train train.batch=0
+    expect_failure "frontend.ba.steps must be >= 1, got 0" "$FSLAM" config --for slam frontend.ba.steps=0
+    expect_failure "is now frontend.proximity.thresh" "$FSLAM" config --for slam frontend.thresh=12
+    # --describe: every key with its type, default, constraint and doc.
+    described=$("$FSLAM" config --for train --describe) || exit 1
+    echo "$described" | grep -qF '| `train.steps` | integer | `300000` | > 1 |' || { echo "$described"; exit 1; }
+    echo "$described" | grep -qF '| `model.ba.steps` | integer | `2` | >= 1 |' || { echo "$described"; exit 1; }
+    echo "$described" | grep -qF '| `runtime.threads` |' || { echo "$described"; exit 1; }
+    described=$("$FSLAM" config --for slam --describe) || exit 1
+    echo "$described" | grep -qF '| `frontend.proximity.thresh` | number | `16.0` |' || { echo "$described"; exit 1; }
+    echo "$described" | grep -qF '| `input.resize` | cover \| stretch \| area |' || { echo "$described"; exit 1; }
     expect_failure "unknown config key 'bogus'" "$FSLAM" config bogus.key=1
     ;;
   train_bad_config)
     expect_failure "train.stepz" "$FSLAM" train train.stepz=3
     expect_failure "data_root" "$FSLAM" train
-    expect_failure "unknown prior" "$FSLAM" train train.data_root=/nonexistent model.prior=midas
+    expect_failure "'model.prior' must be none | foundationstereo, got 'midas'" "$FSLAM" train train.data_root=/nonexistent model.prior=midas
     expect_failure "runtime.device 'tpu'" "$FSLAM" train train.data_root="$TMP" runtime.device=tpu
     if "$FSLAM" version | grep -q "CUDA device present: no"; then
       # Fails at once, before any data is read.
@@ -150,7 +162,7 @@ PY
     fi
     # Mixed precision is CUDA autocast: refused on the CPU at once, naming the key.
     expect_failure "train.amp 'bf16'" "$FSLAM" train train.data_root="$TMP" runtime.device=cpu train.amp=bf16
-    expect_failure "train.amp: use none, bf16 or fp16" "$FSLAM" train train.data_root="$TMP" train.amp=fp8
+    expect_failure "'train.amp' must be none | bf16 | fp16, got 'fp8'" "$FSLAM" train train.data_root="$TMP" train.amp=fp8
     expect_failure "--nproc must be a number" "$FSLAM" train train.data_root="$TMP" runtime.device=cpu --nproc two
     # The paper's recipe needs the converted FoundationStereo weights: unset or missing, the error names the key and
     # the converter.
@@ -237,7 +249,7 @@ PY
     sequence=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
     root=$(cd "$(dirname "$0")/../.." && pwd)
     "$FSLAM" slam --config "$root/configs/slam/demo.yaml" --dataset tartanair --input "$sequence" \
-      --flow-source oracle --output "$TMP/run" input.height=96 input.width=128 motion_filter.thresh=0.6 \
+      --flow-source oracle --output "$TMP/run" input.height=96 input.width=128 slam.motion_thresh=0.6 \
       >"$TMP/run.log" 2>&1 &
     pid=$!
     for _ in $(seq 600); do grep -q "frame [0-9]*/400" "$TMP/run.log" && break; sleep 0.1; done
@@ -336,7 +348,7 @@ PY
     seq=$(dirname "$(find "$TMP/data" -name pose_left.txt | head -n 1)")
     root=$(cd "$(dirname "$0")/../.." && pwd)
     slam=(slam --config "$root/configs/slam/demo.yaml" --dataset tartanair --input "$seq" --flow-source oracle
-      --output "$TMP/run" input.height=96 input.width=128 motion_filter.thresh=0.6)
+      --output "$TMP/run" input.height=96 input.width=128 slam.motion_thresh=0.6)
     "$FSLAM" "${slam[@]}" >/dev/null 2>&1 || { echo "the slam run failed"; exit 1; }
     cp -r "$TMP/run" "$TMP/run_before"
     # 8 KiB: config.yaml fits, trajectory.txt (100 poses) does not.

@@ -72,25 +72,47 @@ TEST(ModelConfig, OtherSectionsAreIgnoredAndMissingKeysDefault) {
   EXPECT_EQ(o.corr.radius, 3);
 }
 
+// Checkpoints and exported models written when the keys were flat (`ba_steps`) load with the values they hold.
+TEST(ModelConfig, FlatKeysOfEarlierVersionsReadAsTheirFieldPaths) {
+  const auto o = model_options_from_yaml(
+      "model:\n  prior: foundationstereo\n  corr_radius: 2\n  corr_scale: inv_sqrt_dim\n  tau_node: 4.0\n"
+      "  ba_steps: 5\n  geometry: false\n  fixed_poses: 1\n  ba_implementation: fused\n",
+      "old checkpoint");
+  EXPECT_EQ(o.prior, net::PriorKind::kFoundationStereo);
+  EXPECT_EQ(o.corr.radius, 2);
+  EXPECT_EQ(o.corr.scale, corr::CorrScale::kInvSqrtDim);
+  EXPECT_EQ(o.reliability.tau_node, 4.0);
+  EXPECT_EQ(o.ba.steps, 5);
+  EXPECT_FALSE(o.ba.use_geometry);
+  EXPECT_EQ(o.ba.fixed_poses, 1);
+  EXPECT_EQ(o.ba.implementation, ba::Implementation::kFused);
+  EXPECT_EQ(model_config_yaml(o), model_config_yaml(model_options_from_yaml(model_config_yaml(o), "current")));
+  // In a config a user writes, a flat key is an error that names its field path.
+  Config config(model_config_defaults(), "defaults", model_renamed_keys());
+  EXPECT_NE(error_of([&] { config.apply_override("model.ba_steps=3"); }).find("is now model.ba.steps"),
+            std::string::npos);
+}
+
 TEST(ModelConfig, BadKeysAndValuesNameTheKey) {
   EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  bogus: 1\n", "my.yaml"); }).find("model.bogus"),
             std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  bogus: 1\n", "my.yaml"); }).find("my.yaml"),
             std::string::npos);
-  EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  corr_radius: wide\n", "x"); }).find("model.corr_radius"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([] { model_options_from_yaml("model:\n  corr:\n    radius: wide\n", "x"); }).find("model.corr.radius"),
+      std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  prior: midas\n", "x"); }).find("model.prior"),
             std::string::npos);
-  EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  corr_scale: big\n", "x"); }).find("model.corr_scale"),
+  EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  corr_scale: big\n", "x"); }).find("model.corr.scale"),
             std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model:\n  ba_steps: 0\n", "x"); }).find("steps"), std::string::npos);
   EXPECT_NE(error_of([] { model_options_from_yaml("model: [1\n", "broken.yaml"); }).find("broken.yaml"),
             std::string::npos);
   // A model.fslam's config builds the network before its weights are read: sizes beyond any network are errors.
   const std::string radius = error_of([] { model_options_from_yaml("model:\n  corr_radius: 100000\n", "x"); });
-  EXPECT_NE(radius.find("'model.corr_radius' must be in [0, 16]"), std::string::npos) << radius;
+  EXPECT_NE(radius.find("model.corr.radius must be in [0, 16], got 100000"), std::string::npos) << radius;
   const std::string blocks = error_of([] { model_options_from_yaml("model:\n  fusion_blocks: 100000\n", "x"); });
-  EXPECT_NE(blocks.find("'model.fusion_blocks' must be in [0, 64]"), std::string::npos) << blocks;
+  EXPECT_NE(blocks.find("model.fusion_blocks must be in [0, 64], got 100000"), std::string::npos) << blocks;
 }
 
 }  // namespace

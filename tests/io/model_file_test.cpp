@@ -25,9 +25,11 @@ const char* kCheckpointConfig = R"(train:
 model:
   prior: none
   prior_weights: ""
-  corr_radius: 2
-  ba_steps: 1
-  geometry: false
+  corr:
+    radius: 2
+  ba:
+    steps: 1
+    use_geometry: false
 data:
   frames: 3
 )";
@@ -286,7 +288,7 @@ TEST_F(ModelFileTest, WrongFormatOrVersionIsRejected) {
 TEST_F(ModelFileTest, WeightsThatDoNotFitTheConfigAreRejectedByName) {
   // The config says radius 3 (147-channel correlation features), the weights were trained with radius 2.
   std::string radius3 = kCheckpointConfig;
-  radius3.replace(radius3.find("corr_radius: 2"), 14, "corr_radius: 3");
+  radius3.replace(radius3.find("radius: 2"), 9, "radius: 3");
   write_training_checkpoint(dir_ / "radius.pt", model_, radius3, 1);
   expect_load_error(dir_ / "radius.pt", {"radius.pt", "update.", "has shape"});
 

@@ -342,6 +342,12 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
     ++found;
   }
   EXPECT_EQ(found, 6);
+  // The defaults document is the defaults of the structs: it reads back as them, and writes back as itself.
+  const SlamConfig defaults = slam_config_from(io::Config(slam_config_defaults(), "defaults of 'slam'"));
+  EXPECT_EQ(slam_config_table().yaml(defaults), slam_config_defaults());
+  EXPECT_EQ(slam_config_table().yaml(SlamConfig{}), slam_config_defaults());
+  EXPECT_EQ(defaults.input.height, 384);
+  EXPECT_EQ(defaults.slam.frontend.proximity.thresh, FrontendOptions{}.proximity.thresh);
   // The benchmarks' image rules (DROID-SLAM's test scripts): TUM's stretch and border crop, EuRoC's rectified P_l,
   // ETH3D's area-preserving resize.
   const auto reader = [&](const char* name) {
@@ -359,7 +365,8 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
   EXPECT_DOUBLE_EQ((*euroc.rectification)[8], 0.9999424675829176);
   EXPECT_EQ(euroc.resize, data::ResizeMode::kStretch);
   EXPECT_EQ(reader("eth3d").resize, data::ResizeMode::kArea);
-  for (const char* override_text : {"input.crop=[8]", "input.undistort_to=[1, 2]", "input.resize=fit"}) {
+  for (const char* override_text :
+       {"input.crop_y=-8", "input.undistort_to=[1, 2]", "input.resize=fit", "input.height=100"}) {
     io::Config config(slam_config_defaults(), "defaults of 'slam'");
     config.apply_override(override_text);
     const std::string key = std::string(override_text).substr(0, std::string(override_text).find('='));
@@ -377,6 +384,14 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
     ADD_FAILURE() << "warmup 1 accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("slam.warmup"), std::string::npos) << e.what();
+  }
+  // Keys of earlier versions are errors that name their replacement.
+  try {
+    io::Config renamed(slam_config_defaults(), "defaults of 'slam'", slam_renamed_keys());
+    renamed.apply_override("frontend.thresh=12");
+    ADD_FAILURE() << "frontend.thresh accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frontend.proximity.thresh"), std::string::npos) << e.what();
   }
   // The filler's keys: DROID-SLAM's defaults, overridable, and an unknown mode named.
   io::Config filler(slam_config_defaults(), "defaults of 'slam'");

@@ -28,6 +28,11 @@
 #include "fslam/base/rigid3.h"
 #include "fslam/data/frame.h"
 
+namespace fslam::util {
+template <typename Options>
+class OptionTable;
+}  // namespace fslam::util
+
 namespace fslam::data {
 
 enum class ResizeMode { kCover, kStretch, kArea };
@@ -45,8 +50,12 @@ struct ReaderOptions {
   bool load_depth = false;                             // read ground-truth depth where the dataset has it
   double max_time_diff = 0.02;  // seconds: association tolerance of depth/pose stamps to image stamps (TUM, ETH3D)
   double fps = 30.0;            // timestamps = index / fps for datasets without stamps (image folder, 7-Scenes)
-  void check() const;           // throws fslam::Error naming the bad field
+  void check() const;           // throws fslam::Error naming the bad field (reader_options_table)
 };
+
+// The option table of ReaderOptions (util/option_table.h): keys named as the fields. `load_depth` is set by a
+// command from its flow source rather than by a config.
+const util::OptionTable<ReaderOptions>& reader_options_table();
 
 // Pinhole intrinsics (fx, fy, cx, cy) plus optional radial-tangential distortion (k1, k2, p1, p2, k3).
 struct Camera {

@@ -4,7 +4,9 @@
 // default's YAML kind (map, sequence, scalar) and scalar type (bool, integer, float, string) define what a file or
 // an override may put there. Merging a file or an override that names a key the defaults do not have, or gives a
 // value of the wrong type, throws fslam::Error naming the key and the file (or "command line"). A default of `~`
-// (null) accepts any value. The resolved config is written next to a run's outputs with write().
+// (null) accepts any value. A key of an earlier version (RenamedKey) is an error that names its replacement. The
+// defaults of a command come from its option table (util/option_table.h), which reads the resolved config through
+// the OptionValues interface. The resolved config is written next to a run's outputs with write().
 #pragma once
 
 #include <cstdint>
@@ -13,13 +15,21 @@
 #include <string>
 #include <vector>
 
+#include "fslam/util/option_values.h"
+
 namespace fslam::io {
 
-class Config {
+// A key a config no longer has; `new_key` says what replaced it.
+struct RenamedKey {
+  std::string old_key;
+  std::string new_key;
+};
+
+class Config final : public util::OptionValues {
  public:
   // `defaults_yaml`: the schema and default values; `origin` names it in errors (e.g. "defaults of 'slam'").
-  Config(const std::string& defaults_yaml, const std::string& origin);
-  ~Config();
+  Config(const std::string& defaults_yaml, const std::string& origin, std::vector<RenamedKey> renamed = {});
+  ~Config() override;
   Config(const Config& other);
   Config& operator=(const Config& other);
 
@@ -33,12 +43,12 @@ class Config {
 
   bool has(const std::string& dotted_key) const;
   // Typed access; throws fslam::Error naming the key when it is missing or not convertible.
-  bool get_bool(const std::string& dotted_key) const;
-  int64_t get_int(const std::string& dotted_key) const;
-  double get_double(const std::string& dotted_key) const;
-  std::string get_string(const std::string& dotted_key) const;
-  std::vector<double> get_doubles(const std::string& dotted_key) const;
-  std::vector<int64_t> get_ints(const std::string& dotted_key) const;
+  bool get_bool(const std::string& dotted_key) const override;
+  int64_t get_int(const std::string& dotted_key) const override;
+  double get_double(const std::string& dotted_key) const override;
+  std::string get_string(const std::string& dotted_key) const override;
+  std::vector<double> get_doubles(const std::string& dotted_key) const override;
+  std::vector<int64_t> get_ints(const std::string& dotted_key) const override;
   std::vector<std::string> get_strings(const std::string& dotted_key) const;
   // Names of the children of a map key ("" for the root), in document order.
   std::vector<std::string> keys(const std::string& dotted_key = "") const;

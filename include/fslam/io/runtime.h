@@ -6,6 +6,11 @@
 #include <cstdint>
 #include <string>
 
+namespace fslam::util {
+template <typename Options>
+class OptionTable;
+}  // namespace fslam::util
+
 namespace fslam::io {
 
 // Sets spdlog's level from a name (trace, debug, info, warn, error, critical, off); throws naming it if unknown.
@@ -17,7 +22,18 @@ void set_log_level(const std::string& level_name);
 // Returns the count in effect.
 int configure_threads(int64_t requested);
 
-// The YAML schema of the `runtime` section shared by every command's config.
-const char* runtime_config_defaults();
+// The `runtime` section every command's config has.
+struct RuntimeOptions {
+  int64_t threads = 0;          // intra-op threads; 0 = all cores
+  std::string device = "auto";  // auto (CUDA when present), cpu, cuda, cuda:N
+  int64_t seed = 0;             // initial weights, data order, augmentation
+  int64_t cpu_cache_mb = 512;   // freed CPU tensor blocks >= 1 MiB kept for reuse, at most this many MiB; 0 = off
+};
+// Its option table (util/option_table.h), keyed `runtime.threads`, ...
+const util::OptionTable<RuntimeOptions>& runtime_options_table();
+// The YAML schema of the `runtime` section (runtime_options_table().yaml()).
+const std::string& runtime_config_defaults();
+// Applies threads (configure_threads) and the CPU block cache; returns the thread count in effect.
+int apply_runtime_options(const RuntimeOptions& options);
 
 }  // namespace fslam::io

@@ -1,6 +1,6 @@
 // Options of the online SLAM driver (DESIGN.md §4 slam/, §7 "Online SLAM"); configs/slam/*.yaml map onto them 1:1
-// (slam_config.h). Distances and thresholds are in pixels of the 1/8 SLAM grid. Defaults are DROID-SLAM's demo
-// settings where the paper is silent.
+// (slam_options_table, slam_config.h). Distances and thresholds are in pixels of the 1/8 SLAM grid. Defaults are
+// DROID-SLAM's demo settings where the paper is silent.
 #pragma once
 
 #include <cstdint>
@@ -8,6 +8,11 @@
 #include <vector>
 
 #include "fslam/ba/options.h"
+
+namespace fslam::util {
+template <typename Options>
+class OptionTable;
+}  // namespace fslam::util
 
 namespace fslam::slam {
 
@@ -39,6 +44,8 @@ struct FrontendOptions {
   int64_t iterations = 3;        // updates after adding a keyframe (DROID-SLAM's iters1)
   int64_t extra_iterations = 2;  // updates when the keyframe before the previous one is kept (iters2)
   int64_t init_iterations = 8;   // updates in each of the two passes of the initialisation
+  // Use the memory-efficient correlation (AltCorrBlock) in the frontend too (the backend always does).
+  bool alt_corr = false;
   ba::BaOptions ba = inference_ba_options(0.1, 1e-4, 0.2);  // fixed_poses is set per window
 };
 
@@ -55,7 +62,6 @@ struct BackendOptions {
 // kOnline: in batches during the run, against the map of the moment (live input). kAuto: run_slam picks kFinal for
 // a sequence and kOnline for a live stream; SlamSystem itself treats it as kOnline.
 enum class FillerMode { kAuto, kFinal, kOnline };
-FillerMode parse_filler_mode(const std::string& name);  // "auto" | "final" | "online"
 
 struct FillerOptions {
   FillerMode mode = FillerMode::kAuto;
@@ -85,11 +91,16 @@ struct SlamOptions {
   FrontendOptions frontend;
   BackendOptions backend;
   FillerOptions filler;
-  // Use the memory-efficient correlation (AltCorrBlock) in the frontend too (the backend always does).
-  bool frontend_alt_corr = false;
 
-  // Throws fslam::Error naming the config key, its value and the constraint when the options are not usable.
+  // Throws fslam::Error naming the config key, its value and the constraint when the options are not usable
+  // (slam_options_table).
   void check() const;
 };
+
+// The option table of SlamOptions (util/option_table.h), keyed as `fslam slam`'s config: SlamOptions' own fields
+// under `slam.`, its parts at the top level (`frontend.window`, `frontend.proximity.radius`, `frontend.ba.ep`, ...).
+// The BA keys are those a config sets (steps, ep, lm, eta_factor, and use_geometry where the site may use it); the
+// call sites set the others.
+const util::OptionTable<SlamOptions>& slam_options_table();
 
 }  // namespace fslam::slam

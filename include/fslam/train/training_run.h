@@ -26,7 +26,7 @@ namespace fslam::train {
 
 struct TrainingRunOptions {
   std::filesystem::path data_root;  // TartanAir layout (real or `fslam synth`)
-  std::filesystem::path output_dir;
+  std::filesystem::path output_dir = "runs/train";
   int64_t batch = 1;                // clips per optimiser step (≥ 1)
   int64_t checkpoint_every = 1000;  // steps between checkpoints (≥ 1); one is also written at the end
   int64_t log_every = 10;           // steps between progress reports and CSV rows (≥ 1)
@@ -49,6 +49,9 @@ struct TrainingRunOptions {
   data::TartanAirOptions dataset;
   data::ClipOptions clip;
   data::LoaderOptions loader;  // start_index is set from the checkpoint on resume
+  // The values alone (what `fslam config` validates); check() adds what a run needs of its machine: the data and
+  // output paths set, the device present, the prior's weight file.
+  void check_values() const;
   void check() const;
 };
 
