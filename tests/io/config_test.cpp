@@ -22,14 +22,7 @@ data:
   root: ~
 )";
 
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const fslam::Error& error) {
-    return error.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 std::filesystem::path write_text(const std::filesystem::path& path, const std::string& text) {
   std::ofstream(path) << text;

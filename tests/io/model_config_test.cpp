@@ -3,18 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "fslam/util/check.h"
+#include "test_support.h"
 
 namespace fslam::io {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const fslam::Error& error) {
-    return error.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(ModelConfig, DefaultsAreTheNetworkDefaults) {
   const net::HybridFlowNetOptions parsed = model_options_from_yaml("", "empty");

@@ -6,6 +6,7 @@
 
 #include "fslam/io/config.h"
 #include "fslam/util/check.h"
+#include "test_support.h"
 
 namespace fslam::util {
 namespace {
@@ -63,14 +64,7 @@ const OptionTable<Outer>& outer_table() {
   return table;
 }
 
-std::string error_of(const std::function<void()>& action) {
-  try {
-    action();
-  } catch (const fslam::Error& error) {
-    return error.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(OptionTable, NumbersAreWrittenExactlyAndTypedAsNumbers) {
   EXPECT_EQ(option_text(1e-5), "1.0e-05");

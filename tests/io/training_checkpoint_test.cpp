@@ -13,14 +13,7 @@
 namespace fslam::io {
 namespace {
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(TrainingCheckpoint, EveryEntryIsReadBackAsWritten) {
   const auto dir = testing::make_temp_dir("training_checkpoint");

@@ -10,6 +10,8 @@
 #include <system_error>
 #include <vector>
 
+#include "fslam/util/check.h"
+
 namespace fslam::testing {
 
 at::Tensor numeric_jacobian(const TensorFunction& f, const at::Tensor& x, double step) {
@@ -44,6 +46,15 @@ double relative_error(const at::Tensor& a, const at::Tensor& b, double floor) {
   const at::Tensor ad = a.to(at::kDouble), bd = b.to(at::kDouble);
   const double scale = std::max(bd.abs().max().item<double>(), floor);
   return (ad - bd).abs().max().item<double>() / scale;
+}
+
+std::string error_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const Error& error) {
+    return error.what();
+  }
+  return "";
 }
 
 std::string read_file(const std::filesystem::path& path) {

@@ -35,6 +35,9 @@ std::filesystem::path shared_data_dir();
 // test ends without failing (kept for debugging when it fails); made by a suite's set-up, it stays.
 std::filesystem::path make_temp_dir(const std::string& name);
 
+// The message of the fslam::Error that `action` throws ("" when it throws none; another exception propagates).
+std::string error_of(const std::function<void()>& action);
+
 // The whole content of a file (binary; "" when it cannot be read).
 std::string read_file(const std::filesystem::path& path);
 
