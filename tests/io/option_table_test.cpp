@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "fslam/io/config.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
@@ -133,6 +135,9 @@ TEST(OptionTable, BrokenConstraintsAndRulesNameTheFullKey) {
   o.other.steps = 0;
   EXPECT_EQ(error_of([&] { outer_table().check(o); }), "solver.other.steps must be >= 1, got 0");
   o.other.steps = 1;
+  o.scale = std::numeric_limits<double>::infinity();  // set in code: io::Config refuses it at the key
+  EXPECT_EQ(error_of([&] { outer_table().check(o); }), "scale must be > 0.0, got inf");
+  o.scale = 1.0;
   o.inner.steps = 11;
   o.inner.damping = 0.0;
   EXPECT_EQ(error_of([&] { outer_table().check(o); }), "solver.inner.damping must be > 0 above 10 steps");

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -182,18 +183,31 @@ Constraint<Test> make_constraint(std::string text, Test test) {
 inline auto any_value() {
   return make_constraint("", [](const auto&) { return true; });
 }
+// An infinite number satisfies no bound: a struct filled in code is held to what a config may say (io::Config
+// refuses .inf and .nan by key).
+template <typename T>
+bool is_finite_number(const T& value) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return std::isfinite(value);
+  } else {
+    return true;
+  }
+}
 template <typename B>
 auto at_least(B bound) {
-  return make_constraint(">= " + option_text(bound), [bound](const auto& value) { return value >= bound; });
+  return make_constraint(">= " + option_text(bound),
+                         [bound](const auto& value) { return is_finite_number(value) && value >= bound; });
 }
 template <typename B>
 auto greater_than(B bound) {
-  return make_constraint("> " + option_text(bound), [bound](const auto& value) { return value > bound; });
+  return make_constraint("> " + option_text(bound),
+                         [bound](const auto& value) { return is_finite_number(value) && value > bound; });
 }
 template <typename B>
 auto in_range(B low, B high) {
-  return make_constraint("in [" + option_text(low) + ", " + option_text(high) + "]",
-                         [low, high](const auto& value) { return value >= low && value <= high; });
+  return make_constraint("in [" + option_text(low) + ", " + option_text(high) + "]", [low, high](const auto& value) {
+    return is_finite_number(value) && value >= low && value <= high;
+  });
 }
 // Every element of a list satisfies `element`.
 template <typename Test>
