@@ -17,6 +17,7 @@ constexpr size_t kPose = 0, kDisp = 1, kHasPose = 2;
 struct Correspondences {
   at::Tensor target;  // [1, E, h, w, 2]
   at::Tensor weight;  // [1, E, h, w, 2]
+  at::Tensor inside;  // [1, E, h, w] bool: weighted and landing inside frame j
 };
 
 // Ground-truth induced targets on the edges ii → jj of the frames `encodings`.
@@ -32,15 +33,18 @@ Correspondences induce(const std::vector<const FrameEncoding*>& encodings, const
   const at::Tensor gt_poses = at::stack(poses).unsqueeze(0);
   const at::Tensor gt_disps = at::stack(disps).unsqueeze(0);
   const at::Tensor posed = at::stack(has_pose);
-  const geom::InducedFlow flow = geom::induced_flow(gt_poses, gt_disps, intrinsics, ii, jj);
+  const geom::EdgeProjection projection = geom::project_edges(gt_poses, gt_disps, intrinsics, ii, jj, false);
   const int64_t h = gt_disps.size(2), w = gt_disps.size(3);
-  const at::Tensor coords0 = geom::pixel_grid(h, w, flow.flow.options());
+  const at::Tensor coords0 = geom::pixel_grid(h, w, projection.coords.options());
   const at::Tensor depth_valid = gt_disps.index_select(1, ii) > 0;
   const at::Tensor edge_posed = (posed.index_select(0, ii) & posed.index_select(0, jj)).view({1, -1, 1, 1});
-  const at::Tensor valid = flow.valid & depth_valid & edge_posed;
+  // The BA's flow-row rule (DROID-SLAM's): a point in front of camera j counts, also where it lands outside the
+  // image; its target there is as exact as inside. A keyframe pixel seen by no other keyframe is constrained too.
+  const at::Tensor valid = projection.in_front & depth_valid & edge_posed;
   Correspondences out;
-  out.target = at::where(valid.unsqueeze(-1), coords0 + flow.flow, coords0.expand_as(flow.flow));
+  out.target = at::where(valid.unsqueeze(-1), projection.coords, coords0.expand_as(projection.coords));
   out.weight = valid.unsqueeze(-1).to(at::kFloat).expand({-1, -1, -1, -1, 2}).contiguous();
+  out.inside = valid & projection.inside;
   return out;
 }
 
@@ -72,7 +76,8 @@ double OracleFlowSource::motion(const FrameEncoding& keyframe, const FrameEncodi
   const at::Tensor intrinsics = grid_intrinsics.to(at::kFloat).view({1, 1, 4}).expand({1, 2, 4});
   const at::Tensor ii = at::zeros({1}, at::kLong), jj = at::ones({1}, at::kLong);
   const Correspondences c = induce({&keyframe, &frame}, intrinsics, ii, jj);
-  const at::Tensor valid = c.weight.select(-1, 0);
+  // The flow a network could see: of the pixels that stay inside the frame.
+  const at::Tensor valid = c.inside.to(at::kFloat);
   const at::Tensor coords0 = geom::pixel_grid(valid.size(2), valid.size(3), c.target.options());
   // One read for both sums.
   const at::Tensor sums =

@@ -1,5 +1,6 @@
 // The oracle check at full length: 300 frames (a 240-frame loop closing on itself, then 60 frames of pure
-// rotation): Sim(3) ATE below 1 % of the path, every frame posed, a sensible keyframe count, no NaN.
+// rotation): Sim(3) ATE below 0.01 % of the path (the bound for exact flow), every frame posed, a sensible
+// keyframe count, no NaN.
 #include <gtest/gtest.h>
 
 #include "oracle_run.h"
@@ -25,10 +26,10 @@ TEST_P(SlamOracleLong, ThreeHundredFramesWithALoopAndPureRotation) {
   EXPECT_GE(r.stats.keyframes, 20);
   EXPECT_LE(r.stats.keyframes, 150);
   const testing::AteSummary ate = testing::sim3_ate(r.frames, run.truth);
-  std::printf("300-frame oracle (filler %s): ATE %.5f m, path %.3f m (%.3f %%), %lld keyframes, %.1f s\n",
+  std::printf("300-frame oracle (filler %s): ATE %.2e m, path %.3f m (%.5f %%), %lld keyframes, %.1f s\n",
               GetParam() == FillerMode::kFinal ? "final" : "online", ate.rmse, ate.path_length,
               100 * ate.rmse / ate.path_length, static_cast<long long>(r.stats.keyframes), r.stats.seconds);
-  EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
+  EXPECT_LT(ate.rmse, 1e-4 * ate.path_length);
 }
 
 INSTANTIATE_TEST_SUITE_P(FillerModes, SlamOracleLong, ::testing::Values(FillerMode::kFinal, FillerMode::kOnline),

@@ -59,9 +59,10 @@ TEST(SlamOracle, LoopWithPureRotationIsAccurateAndEveryFramePosed) {
     if (p.keyframe) keyframes.push_back(p);
   }
   const AteSummary keyframe_ate = testing::sim3_ate(keyframes, run.truth);
-  std::printf("oracle loop: ATE %.5f m (keyframes %.5f m) over %.3f m, %lld keyframes, %.2f s\n", ate.rmse,
+  std::printf("oracle loop: ATE %.2e m (keyframes %.2e m) over %.3f m, %lld keyframes, %.2f s\n", ate.rmse,
               keyframe_ate.rmse, ate.path_length, static_cast<long long>(r.stats.keyframes), r.stats.seconds);
-  EXPECT_LT(ate.rmse, 0.01 * ate.path_length)
+  // The bound for exact flow: 0.01 % of the path (measured: below 1e-6 of it).
+  EXPECT_LT(ate.rmse, 1e-4 * ate.path_length)
       << "ATE " << ate.rmse << " m over a " << ate.path_length << " m path, " << r.stats.keyframes << " keyframes";
 }
 
@@ -97,14 +98,12 @@ TEST(SlamOracle, FastPureRotationKeepsEveryFramesOrientation) {
   }
   const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
   std::printf(
-      "fast rotation: worst orientation error %.4f deg rotating, %.4f deg on the circle; ATE %.5f m over "
+      "fast rotation: worst orientation error %.4f deg rotating, %.4f deg on the circle; ATE %.2e m over "
       "%.3f m, %lld keyframes\n",
       worst_rotating, worst_circle, ate.rmse, ate.path_length, static_cast<long long>(r.stats.keyframes));
   EXPECT_LT(worst_rotating, 0.02);
-  // On the circle the motion-only filler's frames far from both keyframes are off by up to ~0.8° (keyframe depths
-  // the keyframe graph leaves unconstrained, which the oracle still weighs fully: docs/slam.md, the filler).
-  EXPECT_LT(worst_circle, 2.0);
-  EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
+  EXPECT_LT(worst_circle, 0.02);
+  EXPECT_LT(ate.rmse, 1e-4 * ate.path_length);
 }
 
 // The circle's end comes back to its start: on the final map, the backend's rule (proximity edges over all keyframes,
@@ -129,7 +128,7 @@ TEST(SlamOracle, TheBackendConnectsTheLoopsEndToItsStart) {
               static_cast<long long>(n), static_cast<long long>(widest));
   EXPECT_GT(widest, options.frontend.window);
   const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
-  EXPECT_LT(ate.rmse, 0.01 * ate.path_length);
+  EXPECT_LT(ate.rmse, 1e-4 * ate.path_length);
 }
 
 TEST(SlamOracle, FullBufferStopsWithAMessageAndKeepsEverythingSoFar) {

@@ -3,9 +3,11 @@
 //
 // For an edge (i, j) the target is π(T_j·T_i⁻¹·π⁻¹(u_i, 1/Z_i(u_i))) with the ground-truth poses T and depth Z
 // sampled on the grid (grid pixel u is working-resolution pixel 8·u, consistent with intrinsics / 8); the
-// confidence is 1 where the ground-truth depth is valid and the projection lands in front of and inside frame j,
-// 0 elsewhere (and on every edge that touches a frame without a ground-truth pose). The estimate's poses and depths
-// come only from the BA run on these targets: no ground-truth pose or depth is copied into the state.
+// confidence is 1 where the ground-truth depth is valid and the point is in front of camera j (Z > kMinDepth),
+// also where it lands outside the image — the BA's flow-row rule, and the target is exact there too —, 0 elsewhere
+// (and on every edge that touches a frame without a ground-truth pose). The estimate's poses and depths come only
+// from the BA run on these targets: no ground-truth pose or depth is copied into the state. The motion filter's
+// mean flow is over the weighted pixels that land inside the frame (the flow a network could see).
 #pragma once
 
 #include "fslam/slam/flow_source.h"
