@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <vector>
 
+#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::base {
@@ -86,6 +88,39 @@ EurocCamera read_euroc_camera(const fs::path& yaml) {
   }
   camera.body_from_cam = body_from_sensor(sensor, yaml);
   return camera;
+}
+
+namespace {
+
+std::string number_list(const double* values, size_t n) {
+  std::string out = "[";
+  for (size_t k = 0; k < n; ++k) {
+    char text[32];
+    std::snprintf(text, sizeof(text), "%.17g", values[k]);
+    out += (k == 0 ? "" : ", ") + std::string(text);
+  }
+  return out + "]";
+}
+
+}  // namespace
+
+void write_euroc_camera(const fs::path& yaml, const EurocCamera& camera) {
+  const Eigen::Matrix4d t = camera.body_from_cam.matrix();
+  std::array<double, 16> row_major{};
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) row_major[static_cast<size_t>(4 * r + c)] = t(r, c);
+  }
+  const std::array<double, 2> resolution{static_cast<double>(camera.width), static_cast<double>(camera.height)};
+  std::string text = "%YAML:1.0\n# written by fslam\nsensor_type: camera\nT_BS:\n  cols: 4\n  rows: 4\n  data: " +
+                     number_list(row_major.data(), 16) + "\nresolution: " + number_list(resolution.data(), 2) +
+                     "\ncamera_model: pinhole\nintrinsics: " + number_list(camera.intrinsics.data(), 4) + "\n";
+  if (camera.radtan) {
+    text +=
+        "distortion_model: radial-tangential\ndistortion_coefficients: " + number_list(camera.radtan->data(), 4) + "\n";
+  } else {
+    text += "distortion_model: none\n";
+  }
+  io::write_file_atomic(yaml, text);
 }
 
 std::optional<Rigid3d> read_euroc_body_from_sensor(const fs::path& yaml) {

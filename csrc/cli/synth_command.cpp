@@ -1,5 +1,6 @@
-// `fslam synth --output DIR --scenes N --frames F --seed S [--textures DIR]`: synthetic scenes with exact ground
-// truth in TartanAir's layout (fslam/data/synth.h); `--bench-loader N` then times the training clip loader on them.
+// `fslam synth --output DIR --scenes N --frames F --seed S [--textures DIR] [--layout tartanair|tum|euroc]`: synthetic
+// scenes with exact ground truth in TartanAir's layout (fslam/data/synth.h) or a benchmark's
+// (fslam/data/synth_layouts.h); `--bench-loader N` then times the training clip loader on them.
 #include <ATen/Parallel.h>
 
 #include <chrono>
@@ -10,13 +11,14 @@
 #include "command.h"
 #include "fslam/data/clip_loader.h"
 #include "fslam/data/synth.h"
+#include "fslam/data/synth_layouts.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
 namespace {
 
 struct SynthCommandOptions {
-  std::string output, textures;
+  std::string output, textures, layout = "tartanair";
   int64_t scenes = 1, frames = 100, width = 640, height = 480;
   uint64_t seed = 0;
   double step = 0.04, exposure = 0.1;
@@ -39,7 +41,7 @@ void generate(const SynthCommandOptions& o) {
   synth.step = o.step;
   synth.exposure_variation = o.exposure;
   const auto start = std::chrono::steady_clock::now();
-  const auto dirs = data::write_synth_dataset(o.output, synth, o.scenes);
+  const auto dirs = data::write_synth_sequences(o.output, synth, o.scenes, data::synth_layout_from_name(o.layout));
   const double seconds = seconds_since(start);
   for (const auto& dir : dirs) std::cout << dir.string() << "\n";
   const double total = static_cast<double>(o.scenes * o.frames);
@@ -73,9 +75,17 @@ void add_synth_command(CLI::App& app) {
   auto options = std::make_shared<SynthCommandOptions>();
   CLI::App* command = app.add_subcommand(
       "synth",
-      "render synthetic textured rooms along smooth camera paths into TartanAir's layout (exact depth, poses)");
-  command->add_option("--output", options->output, "output directory (scenes go to DIR/synth_NNN/Easy/P000)")
+      "render synthetic textured rooms along smooth camera paths into TartanAir's layout, or a benchmark's "
+      "(exact depth, poses)");
+  command
+      ->add_option("--output", options->output,
+                   "output directory (scenes go to DIR/synth_NNN/Easy/P000, or DIR/<the benchmark's sequence folder>)")
       ->required();
+  command
+      ->add_option("--layout", options->layout,
+                   "tartanair | tum (rgb/, depth/ x5000, groundtruth.txt, calibration.txt) | euroc (mav0/cam0 gray, "
+                   "sensor.yaml with EuRoC's cam0 T_BS, body ground truth)")
+      ->capture_default_str();
   command->add_option("--scenes", options->scenes, "number of scenes (0: generate nothing)")->capture_default_str();
   command->add_option("--frames", options->frames, "frames per scene")->capture_default_str();
   command->add_option("--seed", options->seed, "random seed (scene k depends on seed and k only)")

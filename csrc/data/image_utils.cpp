@@ -5,7 +5,10 @@
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
+#include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
 
@@ -149,6 +152,13 @@ cv::Mat tensor_to_rgb(const at::Tensor& image) {
   const at::Tensor hwc = image.permute({1, 2, 0}).contiguous().cpu();
   cv::Mat view(static_cast<int>(hwc.size(0)), static_cast<int>(hwc.size(1)), CV_8UC3, hwc.data_ptr());
   return view.clone();
+}
+
+void write_png_atomic(const fs::path& path, const cv::Mat& image) {
+  std::vector<uchar> png;
+  FSLAM_CHECK(cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 1}), path.string(),
+              ": PNG encoding failed");
+  io::write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
 }  // namespace fslam::data

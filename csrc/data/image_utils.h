@@ -35,4 +35,7 @@ at::Tensor depth_to_tensor(const cv::Mat& depth);
 // [3, H, W] uint8 tensor → RGB CV_8UC3 (copied).
 cv::Mat tensor_to_rgb(const at::Tensor& image);
 
+// Writes `image` (8-bit gray or BGR, or 16-bit gray) as a PNG, atomically (fast compression: generated data).
+void write_png_atomic(const std::filesystem::path& path, const cv::Mat& image);
+
 }  // namespace fslam::data

@@ -12,7 +12,6 @@
 #include <random>
 
 #include "fslam/base/trajectory_io.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/io/ply.h"
 #include "fslam/util/check.h"
@@ -445,17 +444,7 @@ std::vector<base::Rigid3d> write_synth_scene(const fs::path& dir, const SynthOpt
     const cv::Mat rgb = tensor_to_rgb(view.image);
     cv::Mat bgr;
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
-    const fs::path png = dir / "image_left" / (std::string(stem) + "_left.png");
-    io::write_atomic_with(png, [&](const fs::path& tmp) {
-      std::vector<uchar> buffer;
-      FSLAM_CHECK(cv::imencode(".png", bgr, buffer, {cv::IMWRITE_PNG_COMPRESSION, 1}), png.string(),
-                  ": PNG encoding failed");
-      std::FILE* out = std::fopen(tmp.c_str(), "wb");
-      FSLAM_CHECK(out != nullptr, tmp.string(), ": cannot write");
-      const size_t written = std::fwrite(buffer.data(), 1, buffer.size(), out);
-      std::fclose(out);
-      FSLAM_CHECK(written == buffer.size(), tmp.string(), ": short write");
-    });
+    write_png_atomic(dir / "image_left" / (std::string(stem) + "_left.png"), bgr);
     io::write_npy(dir / "depth_left" / (std::string(stem) + "_left_depth.npy"), view.depth);
     const base::Rigid3d cam_from_world = scene.cam_from_world(f);
     poses.push_back(cam_from_world);

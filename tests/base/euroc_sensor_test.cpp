@@ -32,6 +32,28 @@ TEST(EurocSensor, ReadsTheRealCam0Calibration) {
   EXPECT_EQ(body_from_cam->matrix(), t_bs);
 }
 
+// The writer against the reader: the real cam0 calibration, and a pinhole one, read back as written.
+TEST(EurocSensor, WrittenCamerasReadBackAsTheyWere) {
+  const auto dir = make_temp_dir("euroc_sensor_write");
+  const EurocCamera real =
+      read_euroc_camera(shared_data_dir() / "sequences" / "euroc_V1_01_micro" / "mav0" / "cam0" / "sensor.yaml");
+  EurocCamera pinhole = real;
+  pinhole.radtan.reset();
+  pinhole.width = 160;
+  pinhole.intrinsics = {80.5, 80.25, 79.5, 59.5};
+  for (const EurocCamera& camera : {real, pinhole}) {
+    write_euroc_camera(dir / "sensor.yaml", camera);
+    const EurocCamera back = read_euroc_camera(dir / "sensor.yaml");
+    EXPECT_EQ(back.width, camera.width);
+    EXPECT_EQ(back.height, camera.height);
+    EXPECT_EQ(back.intrinsics, camera.intrinsics);
+    EXPECT_EQ(back.radtan, camera.radtan);
+    // 17 digits, then the reader's projection onto SO(3): equal to rounding.
+    EXPECT_LT((back.body_from_cam.matrix() - camera.body_from_cam.matrix()).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_EQ(read_euroc_body_from_sensor(dir / "sensor.yaml")->translation, camera.body_from_cam.translation);
+  }
+}
+
 TEST(EurocSensor, MissingOrMalformedKeysAreNamed) {
   const auto dir = make_temp_dir("euroc_sensor");
   const std::string t_bs = "T_BS:\n  data: [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]\n";

@@ -21,7 +21,8 @@ fslam_add_test_suites(TARGET fslam_eval_tests LABELS unit ENVIRONMENT "${fslam_e
 
 # End-to-end checks of the two subcommands, when the fslam program is part of this build.
 if(TARGET fslam)
-  foreach(case traj_sim3 traj_se3_tum_rule traj_euroc_kitti traj_json_plot_rpe traj_errors dataset_tum dataset_keyframes_map map)
+  foreach(case traj_sim3 traj_se3_tum_rule traj_euroc_kitti traj_json_plot_rpe traj_errors dataset_tum
+               benchmark_protocols dataset_keyframes_map map)
     add_test(NAME eval_cli.${case}
              COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/evaluate_cli_test.sh $<TARGET_FILE:fslam>
                      ${PROJECT_SOURCE_DIR}/../shared/data ${case})

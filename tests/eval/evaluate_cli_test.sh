@@ -60,6 +60,38 @@ case $CASE in
     grep -q "^xyz,32,0.00975458" "$TMP/results/ate_tum.csv" || fail "csv row"
     [ -s "$TMP/results/ate_tum.md" ] || fail "no markdown table written"
     ;;
+  benchmark_protocols)
+    # configs/slam/{tum,euroc}.yaml on sequences in the benchmarks' own layouts (fslam synth --layout) with the exact
+    # oracle flow: TUM tracked and evaluated at [::2] (test_tum.py); EuRoC tracked at [::2], every frame filled and
+    # evaluated (test_euroc.py), its ground truth in the body frame by default and in cam0 with --gt-frame cam0.
+    configs=$(cd "$(dirname "$0")/../../configs/slam" && pwd)
+    "$FSLAM" synth --output "$TMP/tum" --layout tum --frames 32 --seed 7 --step 0.03 >"$TMP/out" 2>&1 \
+      || fail "synth tum: exit status $?"
+    "$FSLAM" slam --config "$configs/tum.yaml" --dataset tum --input "$TMP/tum/rgbd_dataset_freiburg1_360" \
+      --flow-source oracle --output "$TMP/results_tum/360" >"$TMP/out" 2>&1 || fail "slam tum: exit status $?"
+    expect "(16 frames, 320x240)"
+    "$FSLAM" evaluate --dataset tum --root "$TMP/tum" --results "$TMP/results_tum" --sequences 360 >"$TMP/out" 2>&1 \
+      || fail "evaluate tum: exit status $?"
+    awk -F, '$1 == "360" { found = 1; if ($2 != 16 || $3 >= 1e-5) exit 1 } END { exit !found }' \
+      "$TMP/results_tum/ate_tum.csv" || fail "tum: expected 16 pairs and an ATE below 1e-5 m: $(cat "$TMP/results_tum/ate_tum.csv")"
+    "$FSLAM" synth --output "$TMP/euroc" --layout euroc --frames 32 --seed 7 --step 0.03 --width 752 --height 480 \
+      >"$TMP/out" 2>&1 || fail "synth euroc: exit status $?"
+    # No depth in EuRoC: the oracle's constant depth makes the flow of the true poses with that depth (exact again).
+    "$FSLAM" slam --config "$configs/euroc.yaml" --dataset euroc --input "$TMP/euroc/MH_01_easy" --flow-source oracle \
+      --output "$TMP/results_euroc/MH01" oracle.fallback_depth=2.0 >"$TMP/out" 2>&1 || fail "slam euroc: exit status $?"
+    expect "(32 frames, 512x320)"
+    [ "$(grep -vc '^#' "$TMP/results_euroc/MH01/trajectory.txt")" = 32 ] || fail "euroc: not every frame posed"
+    for frame in body cam0; do
+      "$FSLAM" evaluate --dataset euroc --root "$TMP/euroc" --results "$TMP/results_euroc" --sequences MH01 \
+        --gt-frame $frame >"$TMP/out" 2>&1 || fail "evaluate euroc --gt-frame $frame: exit status $?"
+      cp "$TMP/results_euroc/ate_euroc.csv" "$TMP/ate_$frame.csv"
+    done
+    # cam0: exact; body: off by the rotating lever arm of T_BS (6.6 cm), which no Sim(3) alignment removes.
+    awk -F, '$1 == "MH01" { found = 1; if ($2 != 32 || $3 >= 1e-5) exit 1 } END { exit !found }' "$TMP/ate_cam0.csv" \
+      || fail "euroc cam0: expected 32 pairs and an ATE below 1e-5 m: $(cat "$TMP/ate_cam0.csv")"
+    awk -F, '$1 == "MH01" { found = 1; if ($2 != 32 || $3 <= 1e-3) exit 1 } END { exit !found }' "$TMP/ate_body.csv" \
+      || fail "euroc body: expected 32 pairs and the lever arm's ATE above 1 mm: $(cat "$TMP/ate_body.csv")"
+    ;;
   dataset_keyframes_map)
     # The results layout of a SLAM run: <sequence>/keyframes.txt, cloud.ply, stats.json; no alignment so that the
     # cloud stays where it is written: 0.1 m above the reference grid.

@@ -1,5 +1,6 @@
 // EuRoC MAV `sensor.yaml` files (OpenCV's `%YAML:1.0` dialect): the one reader of a sensor's extrinsics `T_BS`
-// and of a camera's calibration, used by the sequence reader (data/) and by `fslam evaluate` (eval/).
+// and of a camera's calibration, used by the sequence reader (data/) and by `fslam evaluate` (eval/), and the
+// camera's writer (`fslam synth --layout euroc`).
 #pragma once
 
 #include <array>
@@ -23,6 +24,10 @@ struct EurocCamera {
 // and T_BS. A missing key, a value that is not a number, a distortion model other than those, or a T_BS whose
 // rotation block is no rotation is an error naming the file and the key.
 EurocCamera read_euroc_camera(const std::filesystem::path& sensor_yaml);
+
+// Writes `camera` as a camera sensor.yaml that read_euroc_camera reads back exactly (numbers with 17 digits;
+// `distortion_model: none` without radtan), atomically.
+void write_euroc_camera(const std::filesystem::path& sensor_yaml, const EurocCamera& camera);
 
 // T_BS (sensor → body, row-major 4×4 `data: [...]`) of any sensor.yaml; std::nullopt when the file has no T_BS
 // key (an error when it has one that is malformed, or the file is no YAML map).
