@@ -16,12 +16,11 @@ namespace fslam::data {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr double kTumRate = 30, kEurocRate = 20;
-constexpr double kTumDepthScale = 5000;  // TUM depth PNGs: units per metre (base::dataset_info(kTum).depth_scale)
-// First stamps: of the order of the real datasets' (TUM: Unix seconds; EuRoC: Unix nanoseconds), exact in both.
+constexpr double kTumRate = 30;
+constexpr long long kEurocPeriodNs = 50000000LL;  // 20 Hz
+// First stamps, of the order of the real datasets' (TUM: Unix seconds; EuRoC: Unix nanoseconds).
 constexpr double kTumStart = 1305031102.0;
 constexpr long long kEurocStartNs = 1403715273000000000LL;
-constexpr long long kEurocPeriodNs = 50000000LL;  // 20 Hz
 
 std::string format(const char* pattern, double value) {
   char text[64];
@@ -35,15 +34,16 @@ cv::Mat bgr_of(const at::Tensor& image) {
   return bgr;
 }
 
-// TUM's 16-bit depth: metres × 5000, rounded; 0 (invalid) where the depth does not fit.
+// TUM's 16-bit depth: metres × 5000 (the registry's depth scale), rounded; 0 (invalid) where the depth does not fit.
 cv::Mat tum_depth_of(const at::Tensor& depth) {
+  const double units_per_metre = base::dataset_info(base::Dataset::kTum).depth_scale;
   const at::Tensor d = depth.contiguous();
   cv::Mat out(static_cast<int>(d.size(0)), static_cast<int>(d.size(1)), CV_16U);
   const float* z = d.data_ptr<float>();
   for (int y = 0; y < out.rows; ++y) {
     auto* row = out.ptr<uint16_t>(y);
     for (int x = 0; x < out.cols; ++x) {
-      const double units = std::round(z[y * out.cols + x] * kTumDepthScale);
+      const double units = std::round(z[y * out.cols + x] * units_per_metre);
       row[x] = units >= 1 && units <= 65535 ? static_cast<uint16_t>(units) : 0;
     }
   }
