@@ -405,29 +405,30 @@ SynthView SynthScene::render_pose(const base::Rigid3d& cam_from_world, double ex
   return view;
 }
 
-namespace {
-
-// The reference cloud of the map metrics (`fslam evaluate --map`): the exact depth of every 10th frame, every 4th
-// pixel in x and y, in the world frame of the ground-truth poses.
+// The reference cloud: every 10th frame, every 4th pixel in x and y.
 constexpr int64_t kCloudFrameStride = 10;
 constexpr int64_t kCloudPixelStride = 4;
 
-void append_world_points(const at::Tensor& depth, const base::Rigid3d& cam_from_world, const std::array<double, 4>& k,
-                         std::vector<float>& out) {
+void SynthReferenceCloud::add(int64_t frame, const SynthView& view, const base::Rigid3d& cam_from_world,
+                              const std::array<double, 4>& k) {
+  if (frame % kCloudFrameStride != 0) return;
   const Eigen::Matrix3d world_from_cam_r = cam_from_world.rotation.normalized().toRotationMatrix().transpose();
   const Vec3 origin = -(world_from_cam_r * cam_from_world.translation);
+  const at::Tensor depth = view.depth.contiguous();
   const int64_t h = depth.size(0), w = depth.size(1);
   const float* z = depth.data_ptr<float>();
   for (int64_t v = 0; v < h; v += kCloudPixelStride) {
     for (int64_t u = 0; u < w; u += kCloudPixelStride) {
       const double t = z[v * w + u];
       const Vec3 p = origin + world_from_cam_r * Vec3((u - k[2]) / k[0] * t, (v - k[3]) / k[1] * t, t);
-      out.insert(out.end(), {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
+      points_.insert(points_.end(), {static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
     }
   }
 }
 
-}  // namespace
+void SynthReferenceCloud::write(const fs::path& ply) const {
+  io::write_ply(ply, at::tensor(points_).view({-1, 3}));
+}
 
 std::vector<base::Rigid3d> write_synth_scene(const fs::path& dir, const SynthOptions& options, int64_t scene_index) {
   const SynthScene scene(options, scene_index);
@@ -435,10 +436,10 @@ std::vector<base::Rigid3d> write_synth_scene(const fs::path& dir, const SynthOpt
   fs::create_directories(dir / "depth_left");
   std::vector<base::Rigid3d> poses;
   base::Trajectory world_from_cam;
-  std::vector<float> cloud;  // world points of the reference cloud, x y z
+  SynthReferenceCloud cloud;
   for (int64_t f = 0; f < options.frames; ++f) {
     const SynthView view = scene.render(f);
-    if (f % kCloudFrameStride == 0) append_world_points(view.depth, scene.cam_from_world(f), options.intrinsics, cloud);
+    cloud.add(f, view, scene.cam_from_world(f), options.intrinsics);
     char stem[32];
     std::snprintf(stem, sizeof(stem), "%06lld", static_cast<long long>(f));
     const cv::Mat rgb = tensor_to_rgb(view.image);
@@ -451,8 +452,7 @@ std::vector<base::Rigid3d> write_synth_scene(const fs::path& dir, const SynthOpt
     world_from_cam.push_back(NAN, cam_from_world.inverse());
   }
   base::write_tartanair_trajectory(dir / "pose_left.txt", world_from_cam);
-  const int64_t points = static_cast<int64_t>(cloud.size() / 3);
-  io::write_ply(dir / "gt_cloud.ply", at::from_blob(cloud.data(), {points, 3}, at::kFloat));
+  cloud.write(dir / "gt_cloud.ply");
   return poses;
 }
 

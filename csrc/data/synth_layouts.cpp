@@ -79,8 +79,10 @@ std::vector<base::Rigid3d> write_synth_tum(const fs::path& dir, const SynthOptio
   std::string depth_list = "# depth maps\n# written by fslam synth --layout tum\n# timestamp filename\n";
   std::vector<base::Rigid3d> poses;
   base::Trajectory world_from_cam;
+  SynthReferenceCloud cloud;
   for (int64_t f = 0; f < options.frames; ++f) {
     const SynthView view = scene.render(f);
+    cloud.add(f, view, scene.cam_from_world(f), options.intrinsics);
     const double stamp = kTumStart + static_cast<double>(f) / kTumRate;
     const std::string stem = format("%.6f", stamp);
     write_png_atomic(dir / "rgb" / (stem + ".png"), bgr_of(view.image));
@@ -93,6 +95,7 @@ std::vector<base::Rigid3d> write_synth_tum(const fs::path& dir, const SynthOptio
   io::write_file_atomic(dir / "rgb.txt", rgb_list);
   io::write_file_atomic(dir / "depth.txt", depth_list);
   base::write_tum_trajectory(dir / "groundtruth.txt", world_from_cam);
+  cloud.write(dir / base::dataset_info(base::Dataset::kTum).reference_cloud);
   const auto& k = options.intrinsics;
   io::write_file_atomic(dir / "calibration.txt", format("%.17g", k[0]) + " " + format("%.17g", k[1]) + " " +
                                                      format("%.17g", k[2]) + " " + format("%.17g", k[3]) + "\n");

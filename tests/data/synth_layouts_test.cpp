@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "fslam/base/dataset_registry.h"
+#include "fslam/base/ply.h"
 #include "fslam/data/readers.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
@@ -54,6 +55,17 @@ TEST(SynthLayouts, TumReaderReturnsTheGeneratorsPosesImagesAndDepths) {
     ASSERT_TRUE(frame.depth.has_value());
     // 16-bit depth in units of 1/5000 m: rounding is the only loss.
     EXPECT_LE((*frame.depth - view.depth).abs().max().item<double>(), 0.5 / 5000 + 1e-6) << f;
+  }
+  // The map metrics' reference: frame 0 (every 10th), every 4th pixel; each point projects to its pixel of frame 0.
+  const std::vector<Eigen::Vector3d> cloud = base::read_ply(dir / "gt_cloud.ply").points;
+  ASSERT_EQ(cloud.size(), 30u * 40u);
+  const at::Tensor depth0 = scene.render(0).depth;
+  for (const size_t k : {size_t{0}, size_t{617}, size_t{1199}}) {
+    const Eigen::Vector3d p = poses[0] * cloud[k];
+    const int64_t u = static_cast<int64_t>(k % 40) * 4, v = static_cast<int64_t>(k / 40) * 4;
+    EXPECT_NEAR(p.z(), depth0[v][u].item<double>(), 1e-5 * p.z()) << k;
+    EXPECT_NEAR(80 * p.x() / p.z() + 80, u, 1e-3) << k;
+    EXPECT_NEAR(80 * p.y() / p.z() + 60, v, 1e-3) << k;
   }
   fs::remove_all(dir);
 }

@@ -62,6 +62,18 @@ class SynthScene {
   std::unique_ptr<Impl> impl_;
 };
 
+// The reference cloud of the map metrics (`fslam evaluate --map`): the exact depth of every 10th frame of a scene,
+// every 4th pixel, back-projected into the ground truth's world frame. Frames are given in order with `add`.
+class SynthReferenceCloud {
+ public:
+  void add(int64_t frame, const SynthView& view, const base::Rigid3d& cam_from_world,
+           const std::array<double, 4>& intrinsics);
+  void write(const std::filesystem::path& ply) const;  // float32 x y z, atomically
+
+ private:
+  std::vector<float> points_;  // x y z per point
+};
+
 // Writes scene `scene_index` to `dir` in TartanAir's layout: image_left/NNNNNN_left.png,
 // depth_left/NNNNNN_left_depth.npy (float32 [H, W]), pose_left.txt (camera→world, NED, one line per frame), and
 // gt_cloud.ply: the reference cloud of `fslam evaluate --map` (the exact depth of every 10th frame, every 4th pixel,

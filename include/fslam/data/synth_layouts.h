@@ -3,7 +3,8 @@
 // whose ground truth is exact: `fslam synth --layout tum|euroc`.
 //
 // TUM RGB-D (30 Hz): rgb/<t>.png, depth/<t>.png (uint16, metres × 5000, 0 beyond 13.1 m), rgb.txt and depth.txt
-// (`t path`, the same stamps), groundtruth.txt (TUM: camera→world), calibration.txt (`fx fy cx cy`, no distortion).
+// (`t path`, the same stamps), groundtruth.txt (TUM: camera→world), calibration.txt (`fx fy cx cy`, no distortion),
+// and gt_cloud.ply, the reference cloud of `fslam evaluate --map` (SynthReferenceCloud; real TUM has none).
 // EuRoC MAV (20 Hz, stamps in ns): mav0/cam0/data.csv, mav0/cam0/data/<ns>.png (8-bit gray), mav0/cam0/sensor.yaml
 // (pinhole intrinsics, zero radial-tangential distortion, resolution, T_BS = body_from_cam), and
 // mav0/state_groundtruth_estimate0/data.csv: the body's poses T_WB = T_WC · T_BS⁻¹, as the real dataset's.
