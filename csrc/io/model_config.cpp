@@ -82,6 +82,8 @@ const util::OptionTable<net::HybridFlowNetOptions>& model_options_table() {
         .add("motion_clamp", &Options::motion_clamp, "motion features clamped to +-this (grid px)", greater_than(0.0))
         .add("fusion_blocks", &Options::fusion_blocks, "residual blocks of the descriptor fusion",
              in_range<int64_t>(0, kMaxFusionBlocks))
+        .add("gradient_gate", &Options::gradient_gate,
+             "training: the update heads' gradient entries above this are zeroed (DROID-SLAM; 0 = off)", at_least(0.0))
         .add(
             "reliability.tau_edge", [](Options& o) -> double& { return o.reliability.tau_edge; },
             "edge reliability threshold (grid px)", greater_than(0.0))

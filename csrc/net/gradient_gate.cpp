@@ -24,7 +24,7 @@ struct GradientGate : public torch::autograd::Function<GradientGate> {
 }  // namespace
 
 at::Tensor gradient_gate(const at::Tensor& x, double threshold) {
-  return GradientGate::apply(x, threshold);
+  return threshold > 0 ? GradientGate::apply(x, threshold) : x;
 }
 
 }  // namespace fslam::net

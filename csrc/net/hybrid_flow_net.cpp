@@ -46,11 +46,12 @@ void HybridFlowNetOptions::check() const {
   reliability.check();
   FSLAM_CHECK(motion_clamp > 0, "motion_clamp must be > 0, got ", motion_clamp);
   FSLAM_CHECK(fusion_blocks >= 0, "fusion_blocks must be >= 0, got ", fusion_blocks);
+  FSLAM_CHECK(gradient_gate >= 0, "gradient_gate must be >= 0 (0: off), got ", gradient_gate);
 }
 
-at::Tensor normalize_images(const at::Tensor& images) {
+at::Tensor normalize_images(const at::Tensor& images, at::ScalarType dtype) {
   FSLAM_CHECK(images.dim() == 5 && images.size(2) == 3, "images must be [B, N, 3, H, W], got ", images.sizes());
-  const at::Tensor x = images.to(at::kFloat) / 255.0;
+  const at::Tensor x = images.to(dtype) / 255.0;
   const at::Tensor mean = at::tensor({0.485, 0.456, 0.406}, x.options()).view({1, 1, 3, 1, 1});
   const at::Tensor std = at::tensor({0.229, 0.224, 0.225}, x.options()).view({1, 1, 3, 1, 1});
   return (x - mean) / std;
@@ -66,7 +67,7 @@ HybridFlowNetImpl::HybridFlowNetImpl(HybridFlowNetOptions options) : options_(st
     fusion_ = register_module("fusion",
                               DescriptorFusion(kDescriptorDim, kDescriptorDim, kDescriptorDim, options_.fusion_blocks));
   }
-  update_ = register_module("update", UpdateOperator(options_.corr.channels()));
+  update_ = register_module("update", UpdateOperator(options_.corr.channels(), options_.gradient_gate));
 }
 
 FrameFeatures HybridFlowNetImpl::encode(const at::Tensor& images) {
@@ -79,12 +80,12 @@ FrameFeatures HybridFlowNetImpl::encode(const at::Tensor& images) {
 
 // The stages are user scopes for the benchmarks (fslam/net/stage_profiler.h).
 DescriptorEncoding HybridFlowNetImpl::encode_descriptor(const at::Tensor& images) {
-  const at::Tensor normalized = normalize_images(images);
+  const at::Tensor normalized = normalize_images(images, compute_dtype());
   at::Tensor adaptation;
   {
     RECORD_USER_SCOPE("fslam::adaptation encode");
     const CudaAutocastScope autocast(autocast_dtype_);
-    adaptation = adaptation_->forward(normalized).to(at::kFloat);
+    adaptation = adaptation_->forward(normalized).to(compute_dtype());
   }
   DescriptorEncoding out;
   if (prior_ == nullptr) {
@@ -98,7 +99,8 @@ DescriptorEncoding HybridFlowNetImpl::encode_descriptor(const at::Tensor& images
   }
   RECORD_USER_SCOPE("fslam::descriptor fusion");
   const CudaAutocastScope autocast(autocast_dtype_);
-  out.descriptor = fusion_->forward(out.prior.features, adaptation.flatten(0, 1)).to(at::kFloat).unflatten(0, {b, n});
+  out.descriptor =
+      fusion_->forward(out.prior.features, adaptation.flatten(0, 1)).to(compute_dtype()).unflatten(0, {b, n});
   return out;
 }
 
@@ -109,7 +111,7 @@ std::pair<at::Tensor, at::Tensor> HybridFlowNetImpl::encode_context(const at::Te
     at::Tensor context;
     {
       const CudaAutocastScope autocast(autocast_dtype_);
-      context = context_encoder_->forward(normalize_images(images)).to(at::kFloat);
+      context = context_encoder_->forward(normalize_images(images, compute_dtype())).to(compute_dtype());
     }
     return {at::tanh(context.narrow(2, 0, kHiddenDim)), at::relu(context.narrow(2, kHiddenDim, kContextDim))};
   }
@@ -164,7 +166,7 @@ FlowPrediction HybridFlowNetImpl::predict_flow(const GraphState& state, const Co
     const CudaAutocastScope autocast(autocast_dtype_);
     update = update_->forward(hidden, features.input.index_select(1, ii_dev), corr, motion, mask, state.ii);
     for (at::Tensor* t : {&update.hidden, &update.delta, &update.weight, &update.eta, &update.upmask}) {
-      *t = t->to(at::kFloat);
+      *t = t->to(compute_dtype());
     }
   }
   FlowPrediction prediction;

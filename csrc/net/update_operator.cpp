@@ -3,7 +3,6 @@
 #include <ATen/ATen.h>
 #include <torch/nn/modules/activation.h>
 
-#include "fslam/net/gradient_gate.h"
 #include "fslam/util/check.h"
 
 namespace fslam::net {
@@ -39,8 +38,10 @@ std::pair<at::Tensor, at::Tensor> mean_over_source_frames(const at::Tensor& per_
   return {sums / divisor, frames};
 }
 
-UpdateOperatorImpl::UpdateOperatorImpl(int64_t corr_channels) : corr_channels_(corr_channels) {
+UpdateOperatorImpl::UpdateOperatorImpl(int64_t corr_channels, double gradient_gate)
+    : corr_channels_(corr_channels), gradient_gate_(gradient_gate) {
   FSLAM_CHECK(corr_channels > 0, "corr_channels must be positive");
+  FSLAM_CHECK(gradient_gate >= 0, "gradient_gate must be >= 0 (0: off), got ", gradient_gate);
   corr_encoder_ = register_module("corr_encoder", torch::nn::Sequential(conv(corr_channels, 128, 1), torch::nn::ReLU(),
                                                                         conv(128, 128, 3), torch::nn::ReLU()));
   motion_encoder_ =
@@ -80,8 +81,8 @@ UpdateOutput UpdateOperatorImpl::forward(const at::Tensor& hidden, const at::Ten
 
   UpdateOutput out;
   auto per_edge_field = [&](const at::Tensor& x) { return x.unflatten(0, {b, e}).permute({0, 1, 3, 4, 2}); };
-  out.delta = per_edge_field(gradient_gate(delta_head_->forward(new_hidden)));
-  out.weight = per_edge_field(at::sigmoid(gradient_gate(weight_head_->forward(new_hidden))));
+  out.delta = per_edge_field(gradient_gate(delta_head_->forward(new_hidden), gradient_gate_));
+  out.weight = per_edge_field(at::sigmoid(gradient_gate(weight_head_->forward(new_hidden), gradient_gate_)));
   out.hidden = new_hidden.unflatten(0, {b, e});
 
   // Per-frame heads: mean over the edges leaving each frame.
@@ -89,7 +90,7 @@ UpdateOutput UpdateOperatorImpl::forward(const at::Tensor& hidden, const at::Ten
   auto [frame_features, frames] = mean_over_source_frames(edge_features, ii);
   const int64_t u = frames.size(0);
   const at::Tensor features = at::relu(agg_conv2_->forward(frame_features.flatten(0, 1)));
-  out.eta = 0.01 * at::softplus(gradient_gate(eta_head_->forward(features))).view({b, u, h, w});
+  out.eta = 0.01 * at::softplus(gradient_gate(eta_head_->forward(features), gradient_gate_)).view({b, u, h, w});
   out.upmask = upmask_head_->forward(features).view({b, u, kUpsampleChannels, h, w});
   out.frames = frames;
   return out;

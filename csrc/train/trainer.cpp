@@ -154,6 +154,44 @@ void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, ne
   }
 }
 
+RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const at::Tensor& poses,
+                     const at::Tensor& disps, const TrainerOptions& options) {
+  const net::GraphState initial = initial_graph_state(batch);
+  net::GraphState state = initial;
+  state.poses = poses;
+  state.disps = disps;
+  RunLosses out;
+  out.pose = at::zeros({}, batch.disps.options());
+  out.residual = at::zeros({}, batch.disps.options());
+  out.flow = at::zeros({}, batch.disps.options());
+  run_graph_iterations(model, batch, state, options.iterations,
+                       [&](int64_t k, const net::GraphState& current, const net::StepOutput& step) {
+                         RECORD_USER_SCOPE("fslam::losses");
+                         const double weight = std::pow(options.gamma, static_cast<double>(options.iterations - k - 1));
+                         const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj);
+                         const geom::EdgeProjection projection = geom::project_edges(
+                             current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
+                         // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM
+                         // train.py).
+                         const at::Tensor residual = residual_loss(step.target, projection.coords, projection.in_front);
+                         const at::Tensor upsampled = net::upsample_disparity(current.disps, step.upmask);
+                         const FlowLoss flow =
+                             flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
+                         out.pose = out.pose + weight * pose.loss;
+                         out.residual = out.residual + weight * residual;
+                         out.flow = out.flow + weight * flow.loss;
+                         if (k + 1 == options.iterations) {
+                           out.next_disps = restart_disparity(upsampled);
+                           out.rotation_error_deg = pose.rotation_error_deg;
+                           out.translation_error = pose.translation_error;
+                           out.flow_epe = flow.epe;
+                         }
+                       });
+  out.final_poses = state.poses;
+  out.loss = options.pose_weight * out.pose + options.residual_weight * out.residual + options.flow_weight * out.flow;
+  return out;
+}
+
 Trainer::Trainer(net::HybridFlowNet model, TrainerOptions options, std::shared_ptr<DataParallel> parallel)
     : model_(std::move(model)),
       options_(std::move(options)),
@@ -214,42 +252,16 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
   do {
     draw = uniform(rng);
     ++report.runs;
-    net::GraphState state = initial;
-    state.poses = poses;
-    state.disps = disps;
-    at::Tensor pose_total = at::zeros({}, batch.disps.options());
-    at::Tensor residual_total = at::zeros({}, batch.disps.options());
-    at::Tensor flow_total = at::zeros({}, batch.disps.options());
-    at::Tensor next_disps;
-    run_graph_iterations(
-        model_, batch, state, options_.iterations,
-        [&](int64_t k, const net::GraphState& current, const net::StepOutput& out) {
-          RECORD_USER_SCOPE("fslam::losses");
-          const double weight = std::pow(options_.gamma, static_cast<double>(options_.iterations - k - 1));
-          const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj);
-          const geom::EdgeProjection projection =
-              geom::project_edges(current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
-          // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM train.py).
-          const at::Tensor residual = residual_loss(out.target, projection.coords, projection.in_front);
-          const at::Tensor upsampled = net::upsample_disparity(current.disps, out.upmask);
-          const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
-          pose_total = pose_total + weight * pose.loss;
-          residual_total = residual_total + weight * residual;
-          flow_total = flow_total + weight * flow.loss;
-          if (k + 1 == options_.iterations) {
-            next_disps = restart_disparity(upsampled);
-            report.rotation_error_deg = pose.rotation_error_deg;
-            report.translation_error = pose.translation_error;
-            report.flow_epe = flow.epe;
-          }
-        });
-    const at::Tensor loss = options_.pose_weight * pose_total + options_.residual_weight * residual_total +
-                            options_.flow_weight * flow_total;
+    const RunLosses run = run_losses(model_, batch, poses, disps, options_);
+    const at::Tensor& loss = run.loss;
+    report.rotation_error_deg = run.rotation_error_deg;
+    report.translation_error = run.translation_error;
+    report.flow_epe = run.flow_epe;
     const double loss_value = loss.item<double>();
     report.loss += loss_value;
-    report.pose_loss += pose_total.item<double>();
-    report.residual_loss += residual_total.item<double>();
-    report.flow_loss += flow_total.item<double>();
+    report.pose_loss += run.pose.item<double>();
+    report.residual_loss += run.residual.item<double>();
+    report.flow_loss += run.flow.item<double>();
     // A non-finite loss skips this rank's backward (its gradients would be garbage); the step is skipped below.
     if (std::isfinite(loss_value)) {
       // Data-parallel, global_batch: each rank's loss is its share of the global batch mean, so every gradient entry
@@ -263,8 +275,8 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     } else {
       losses_finite = false;
     }
-    poses = state.poses.detach();
-    disps = next_disps;
+    poses = run.final_poses.detach();
+    disps = run.next_disps;
   } while (draw < options_.restart_probability);
 
   const std::vector<at::Tensor> parameters = model_->parameters();

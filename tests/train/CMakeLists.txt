@@ -9,5 +9,6 @@ fslam_add_test(NAME fslam_train_tests
     train_benchmark_test.cpp
     training_run_test.cpp
     trainer_test.cpp
+    whole_step_gradient_test.cpp
     worker_launcher_test.cpp
-  DEPS fslam_train_benchmark fslam_geom)
+  DEPS fslam_train_benchmark fslam_geom fslam_data)

@@ -47,6 +47,8 @@ struct HybridFlowNetOptions {
   double motion_clamp = 64.0;
   // Residual blocks of the descriptor fusion (prior: foundationstereo). ≥ 0.
   int64_t fusion_blocks = 2;
+  // Threshold of the update heads' gradient gate (DROID-SLAM: 0.01; 0 = off, for gradient checks). ≥ 0.
+  double gradient_gate = kGradientGateThreshold;
   void check() const;
 };
 
@@ -126,6 +128,9 @@ class HybridFlowNetImpl : public torch::nn::Module {
   // it. CPU tensors are unaffected. The frozen prior's precision is its own (PriorBranch::set_inference_dtype).
   void set_autocast_dtype(at::ScalarType dtype);
   at::ScalarType autocast_dtype() const { return autocast_dtype_; }
+  // The dtype of the trainable parameters (float32; float64 for the whole-step gradient check): the images are
+  // normalised to it and every autocast region returns it.
+  at::ScalarType compute_dtype() const { return update_->parameters().front().scalar_type(); }
 
   // Correlation lookup and update operator of one iteration on `state` (unchanged): what step() feeds its BA. The
   // SLAM motion filter needs only this (DROID-SLAM motion_filter.py: correlation and update, no BA).
@@ -147,7 +152,7 @@ class HybridFlowNetImpl : public torch::nn::Module {
 };
 TORCH_MODULE(HybridFlowNet);
 
-// Images [B, N, 3, H, W] (uint8 or float 0..255) → float, /255 and ImageNet mean/std normalised.
-at::Tensor normalize_images(const at::Tensor& images);
+// Images [B, N, 3, H, W] (uint8 or float 0..255) → `dtype`, /255 and ImageNet mean/std normalised.
+at::Tensor normalize_images(const at::Tensor& images, at::ScalarType dtype = at::kFloat);
 
 }  // namespace fslam::net

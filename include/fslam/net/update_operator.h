@@ -17,6 +17,7 @@
 #include <torch/nn/pimpl.h>
 
 #include "fslam/net/conv_gru.h"
+#include "fslam/net/gradient_gate.h"
 
 namespace fslam::net {
 
@@ -35,8 +36,9 @@ struct UpdateOutput {
 
 class UpdateOperatorImpl : public torch::nn::Module {
  public:
-  // `corr_channels`: levels·(2r+1)² of the correlation lookup (4·49 = 196 by default).
-  explicit UpdateOperatorImpl(int64_t corr_channels = 196);
+  // `corr_channels`: levels·(2r+1)² of the correlation lookup (4·49 = 196 by default); `gradient_gate`: the
+  // threshold of the heads' gradient gate (gradient_gate.h; 0 = off).
+  explicit UpdateOperatorImpl(int64_t corr_channels = 196, double gradient_gate = kGradientGateThreshold);
 
   // hidden [B, E, 128, h, w], context [B, E, 128, h, w] (the context of each edge's source frame),
   // corr [B, E, corr_channels, h, w], motion [B, E, 4, h, w], mask [B, E, 1, h, w] in [0, 1], ii [E] int64.
@@ -48,6 +50,7 @@ class UpdateOperatorImpl : public torch::nn::Module {
 
  private:
   int64_t corr_channels_;
+  double gradient_gate_;
   torch::nn::Sequential corr_encoder_{nullptr}, motion_encoder_{nullptr};
   torch::nn::Sequential weight_head_{nullptr}, delta_head_{nullptr};
   ConvGru gru_{nullptr};

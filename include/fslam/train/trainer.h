@@ -95,6 +95,19 @@ void run_graph_iterations(net::HybridFlowNet& model, const TrainBatch& batch, ne
 // at rows and columns 3::8 (DROID-SLAM train.py: disp0 = disps_est[-1][:, :, 3::8, 3::8]), detached.
 at::Tensor restart_disparity(const at::Tensor& upsampled);
 
+// One run of a clip (DROID-SLAM train.py's model call and losses): `options.iterations` updates from the initial state
+// with `poses` and `disps`, the losses summed over the iterations with weight γ^(n−k−1). The training step
+// backpropagates `loss`; the whole-step gradient check differentiates it.
+struct RunLosses {
+  at::Tensor loss;                  // pose_weight·pose + residual_weight·residual + flow_weight·flow
+  at::Tensor pose, residual, flow;  // the γ-weighted sums of each term
+  at::Tensor final_poses;           // [B, N, 7] after the last iteration (carries the graph)
+  at::Tensor next_disps;            // a restart's inverse depths (restart_disparity), detached
+  double rotation_error_deg = 0, translation_error = 0, flow_epe = 0;  // of the last iteration
+};
+RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const at::Tensor& poses,
+                     const at::Tensor& disps, const TrainerOptions& options);
+
 class DataParallel;
 
 struct StepReport {
