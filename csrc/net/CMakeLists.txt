@@ -24,6 +24,7 @@ fslam_add_library(NAME fslam_net
 fslam_add_library(NAME fslam_net_benchmark
   SOURCES
     benchmark_support.cpp
+    convolution_flops.cpp
     net_benchmark.cpp
     stage_profiler.cpp
   DEPS fslam_net)

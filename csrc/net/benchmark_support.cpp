@@ -77,6 +77,24 @@ double PeakMemory::stop_mib() const {
   return static_cast<double>(peak - baseline_) / (1024.0 * 1024.0);
 }
 
+std::string cpu_description() {
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line, model, flags;
+  while (std::getline(cpuinfo, line) && (model.empty() || flags.empty())) {
+    auto value = [&line] {
+      const size_t colon = line.find(':');
+      return colon == std::string::npos ? std::string() : line.substr(line.find_first_not_of(' ', colon + 1));
+    };
+    if (model.empty() && line.rfind("model name", 0) == 0) model = value();
+    if (flags.empty() && line.rfind("flags", 0) == 0) flags = " " + value() + " ";
+  }
+  if (model.empty()) return "unknown CPU";
+  const char* vector = flags.find(" avx512f ") != std::string::npos ? "AVX-512"
+                       : flags.find(" avx2 ") != std::string::npos  ? "AVX2"
+                                                                    : "no AVX2";
+  return model + ", " + vector;
+}
+
 std::string format_peak_mib(double peak_mib) {
   if (peak_mib < 0) return "n/a";
   char text[32];

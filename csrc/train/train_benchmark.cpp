@@ -12,6 +12,7 @@
 #include "fslam/data/tartanair_dataset.h"
 #include "fslam/geom/se3.h"
 #include "fslam/net/benchmark_support.h"
+#include "fslam/net/convolution_flops.h"
 #include "fslam/net/prior/prior_branch.h"
 #include "fslam/net/stage_profiler.h"
 #include "fslam/train/trainer.h"
@@ -79,8 +80,12 @@ TrainBenchRow benchmark_precision(const TrainBenchOptions& o, const std::string&
 
   TrainBenchRow row;
   row.amp = amp;
-  trainer.train_step(batch);  // warm-up: allocator, oneDNN / cuDNN plans
-  net::synchronize_device(device);
+  {
+    const net::ConvolutionFlopCounter flops;
+    trainer.train_step(batch);  // warm-up: allocator, oneDNN / cuDNN plans
+    net::synchronize_device(device);
+    row.convolution_gflop = (flops.forward_flops() + flops.backward_flops()) / 1e9;
+  }
   std::vector<double> times, cpu_times;
   for (int64_t r = 0; r < o.repeats; ++r) {
     net::PeakMemory memory(device);
@@ -118,8 +123,8 @@ TrainBenchRow benchmark_precision(const TrainBenchOptions& o, const std::string&
   }
   row.profiled_step_ms = median(profiled);
   for (const auto& [name, values] : stages) row.stage_ms[name] = median(values);
-  std::fprintf(stderr, "  amp %-5s step %10.1f ms  CPU %10.1f ms  peak %10.1f MiB\n", amp.c_str(), row.step_ms,
-               row.cpu_ms, row.peak_mib);
+  std::fprintf(stderr, "  amp %-5s step %10.1f ms  CPU %10.1f ms  peak %10.1f MiB  convolutions %.1f GFLOP/s\n",
+               amp.c_str(), row.step_ms, row.cpu_ms, row.peak_mib, row.convolution_gflop / (row.step_ms / 1e3));
   return row;
 }
 
@@ -152,7 +157,9 @@ TrainBenchResult run_train_benchmark(const TrainBenchOptions& options) {
   const c10::Device device = options.device == "cuda" ? c10::Device(c10::kCUDA, 0) : c10::Device(c10::kCPU);
   TrainBenchResult result;
   result.device_name = options.device;
+  result.cpu = net::cpu_description();
   result.threads = at::get_num_threads();
+  result.peak_gflops = net::measured_convolution_gflops(device);
   const TrainBatch batch = generated_batch(options);
   result.edges = batch.ii.size(0);
   for (const std::string& amp : options.precisions) {
@@ -171,11 +178,19 @@ std::string train_benchmark_markdown(const TrainBenchResult& result, const Train
       << (result.device_name == "cuda" ? "CUDA peak allocated bytes above those before the step"
                                        : "resident-set high-water mark above the resident set before the step")
       << ".\n\n";
-  out << "| amp | step [ms] | CPU [ms] | peak [MiB] |\n|---|---:|---:|---:|\n";
+  char peak[32];
+  std::snprintf(peak, sizeof(peak), "%.1f", result.peak_gflops);
+  out << "CPU: " << result.cpu << ". Convolutions: the step's forward and backward convolution arithmetic over its "
+      << "wall time, against this device's own 3x3 convolution rate (128 -> 128 channels, 8 x 64x64, same threads): "
+      << peak << " GFLOP/s.\n\n";
+  out << "| amp | step [ms] | CPU [ms] | peak [MiB] | convolutions [GFLOP] | [GFLOP/s] | of the measured rate |\n"
+      << "|---|---:|---:|---:|---:|---:|---:|\n";
   char line[256];
   for (const TrainBenchRow& r : result.rows) {
-    std::snprintf(line, sizeof(line), "| %s | %.1f | %.1f | %s |\n", r.amp.c_str(), r.step_ms, r.cpu_ms,
-                  net::format_peak_mib(r.peak_mib).c_str());
+    const double rate = r.convolution_gflop / (r.step_ms / 1e3);
+    std::snprintf(line, sizeof(line), "| %s | %.1f | %.1f | %s | %.2f | %.1f | %.0f %% |\n", r.amp.c_str(), r.step_ms,
+                  r.cpu_ms, net::format_peak_mib(r.peak_mib).c_str(), r.convolution_gflop, rate,
+                  100.0 * rate / result.peak_gflops);
     out << line;
   }
   out << "\nStages (observed steps";

@@ -1,6 +1,7 @@
 # Network layer tests. One source per line so that additions are one-line edits.
 fslam_add_test(NAME fslam_net_tests
   SOURCES
+    convolution_flops_test.cpp
     feature_pca_test.cpp
     hybrid_flow_net_test.cpp
     stage_profiler_test.cpp

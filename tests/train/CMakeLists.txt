@@ -9,6 +9,13 @@ fslam_add_test(NAME fslam_train_tests
     train_benchmark_test.cpp
     training_run_test.cpp
     trainer_test.cpp
+    training_ba_test.cpp
     whole_step_gradient_test.cpp
     worker_launcher_test.cpp
   DEPS fslam_train_benchmark fslam_geom fslam_data)
+# Training on one fixed clip until it is learned (issue 29's overfit check; minutes on 2 cores).
+fslam_add_test(NAME fslam_train_overfit_tests
+  SOURCES
+    overfit_test.cpp
+  DEPS fslam_train fslam_data
+  LABELS long)

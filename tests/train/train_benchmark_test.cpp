@@ -31,8 +31,13 @@ TEST(TrainBenchmark, TimesEveryStageOfAStep) {
   double sum = 0;
   for (const auto& [name, ms] : row.stage_ms) sum += ms;
   EXPECT_NEAR(sum, row.profiled_step_ms, 1e-6 * row.profiled_step_ms + 1e-9);
+  // The update operator alone runs the 3x3 convolutions of the GRU at 8x8 on 6 edges per iteration: a lower bound.
+  EXPECT_GT(row.convolution_gflop, 2 * 2.0 * 6 * 8 * 8 * 128 * (128 + 128 + 128 + 64) * 9 * 3 / 1e9);
+  EXPECT_GT(result.peak_gflops, 0);
+  EXPECT_FALSE(result.cpu.empty());
   const std::string table = train_benchmark_markdown(result, options);
   EXPECT_NE(table.find("| update operator |"), std::string::npos) << table;
+  EXPECT_NE(table.find("GFLOP/s"), std::string::npos) << table;
 }
 
 TEST(TrainBenchmark, RejectsBadOptions) {

@@ -93,7 +93,8 @@ TEST(WholeStepGradient, BackwardMatchesFiniteDifferencesForEveryTrainableModule)
     const auto& [p, index] = pick;
     ASSERT_GT(largest[module], 0.0) << module << " has an all-zero gradient";
     const double analytic = p.grad().view({-1})[index].item<double>();
-    const Differences d = differences(loss, p.view({-1}), index, 1e-6 * std::max(1.0, std::abs(p.view({-1})[index].item<double>())));
+    const Differences d =
+        differences(loss, p.view({-1}), index, 1e-6 * std::max(1.0, std::abs(p.view({-1})[index].item<double>())));
     // Central differences: O(h²) truncation and O(ε·|loss|/h) rounding; one-sided ones add O(h·|f''|).
     const double tolerance = 1e-5 * std::abs(analytic) + 1e-9;
     const bool kink = std::abs(d.forward - d.backward) > 1e-3 * std::abs(analytic);

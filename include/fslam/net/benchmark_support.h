@@ -39,6 +39,10 @@ struct Sample {
   double ms = 0, cpu_ms = 0, peak_mib = 0;
 };
 
+// The CPU as a benchmark table names it: /proc/cpuinfo's model name and its widest vector extension
+// ("AMD EPYC, AVX2"; "AVX-512" when avx512f is present), or "unknown CPU".
+std::string cpu_description();
+
 // A peak for the Markdown tables: "%.1f" MiB, or "n/a" when not measurable (negative).
 std::string format_peak_mib(double peak_mib);
 

@@ -9,7 +9,9 @@
 // step does not depend on what the images show. Weights: the trainable network as initialised, the frozen prior
 // random (N(0, 1/fan_in)). One run per step (no restarts), AdamW. Per precision (train.amp): one warm-up step, then
 // `repeats` unobserved steps (median wall and CPU time, largest peak memory) and `repeats` observed ones (median
-// time per stage; on CUDA the profiler waits for the device at every stage boundary).
+// time per stage; on CUDA the profiler waits for the device at every stage boundary). The step's convolution
+// arithmetic (net::ConvolutionFlopCounter) over its wall time, next to the machine's own measured convolution rate,
+// makes figures of different CPUs comparable.
 #pragma once
 
 #include <cstdint>
@@ -38,11 +40,14 @@ struct TrainBenchRow {
   double peak_mib = 0;                     // negative: not measurable here
   std::map<std::string, double> stage_ms;  // median per stage of the observed steps, "other" included
   double profiled_step_ms = 0;             // median wall time of the observed steps
+  double convolution_gflop = 0;            // forward + backward convolution arithmetic of one step (GFLOP)
 };
 
 struct TrainBenchResult {
   std::vector<TrainBenchRow> rows;
   std::string device_name;
+  std::string cpu;         // net::cpu_description()
+  double peak_gflops = 0;  // net::measured_convolution_gflops on the device, same threads
   int threads = 0;
   int64_t edges = 0;
 };

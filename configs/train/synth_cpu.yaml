@@ -1,0 +1,26 @@
+# The CPU recipe (issue 29): 6-frame clips as the paper at 96×128 on `fslam synth` data, for a 2-core CPU.
+# docs/training.md ("Does it learn") has the measured runs. Make the data (the last scene is held out) with:
+#   fslam synth --output runs/synthetic_small_data --scenes 6 --frames 80 --width 160 --height 120
+#   echo synth_005 > runs/synthetic_small_data/validation.txt
+train:
+  data_root: runs/synthetic_small_data
+  output: runs/synth_cpu
+  steps: 2000
+  iterations: 6
+  lr: 5.0e-4
+  pct_start: 0.05
+  restart_probability: 0.0   # one run per step: more steps per CPU hour
+  checkpoint_every: 50
+  validate_every: 100
+data:
+  height: 96
+  width: 128
+  min_flow: 1.0
+  max_flow: 40.0
+  workers: 1
+  queue: 4
+model:
+  ba:
+    # DROID-SLAM's depth damping η is tuned to its 48×64 grid (grid focal length 32); the depth block's data term
+    # falls with the grid focal length squared, so at 96×128 (grid focal 8) η is scaled by (8/32)² = 1/16.
+    eta_factor: 0.0625
