@@ -75,8 +75,8 @@ ConvolutionFlopCounter::ConvolutionFlopCounter() {
   const std::lock_guard<std::mutex> lock(mutex);
   FSLAM_CHECK(handle == 0, "ConvolutionFlopCounter: only one counter may be alive at a time");
   forward_total = backward_total = 0;
-  handle = at::addGlobalCallback(
-      at::RecordFunctionCallback(on_start).needsInputs(true).scopes({at::RecordScope::FUNCTION}));
+  handle =
+      at::addGlobalCallback(at::RecordFunctionCallback(on_start).needsInputs(true).scopes({at::RecordScope::FUNCTION}));
 }
 
 ConvolutionFlopCounter::~ConvolutionFlopCounter() {

@@ -15,12 +15,20 @@ int64_t peak_rss_bytes() {
   return static_cast<int64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
 }
 
-int64_t peak_cuda_bytes() {
+std::optional<c10::DeviceIndex> cuda_statistics_device(const c10::Device& device, c10::DeviceIndex current) {
+  if (!device.is_cuda()) return std::nullopt;
+  return device.has_index() ? device.index() : current;
+}
+
+int64_t peak_cuda_bytes(const c10::Device& device) {
 #if defined(FSLAM_SLAM_WITH_CUDA)
-  if (c10::cuda::device_count() == 0) return -1;
-  const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(c10::cuda::current_device());
-  return stats.allocated_bytes[0].peak;
+  if (!device.is_cuda() || c10::cuda::device_count() == 0) return -1;
+  c10::cuda::CUDACachingAllocator::CUDAAllocator* allocator = c10::cuda::CUDACachingAllocator::get();
+  if (allocator == nullptr || !allocator->initialized()) return -1;
+  const std::optional<c10::DeviceIndex> index = cuda_statistics_device(device, c10::cuda::current_device());
+  return c10::cuda::CUDACachingAllocator::getDeviceStats(*index).allocated_bytes[0].peak;
 #else
+  (void)device;
   return -1;
 #endif
 }

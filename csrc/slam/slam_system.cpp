@@ -292,7 +292,7 @@ SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
   stats.times = times_;
   stats.seconds = std::chrono::duration<double>(Clock::now() - start_).count();
   stats.peak_rss_bytes = peak_rss_bytes();
-  stats.peak_cuda_bytes = peak_cuda_bytes();
+  stats.peak_cuda_bytes = peak_cuda_bytes(buffer_.device());
   stats.host_syncs = host_syncs() - syncs_at_start_;
   stats.flow_source = source_->name();
   stats.message = message_;

@@ -12,6 +12,7 @@
 #include "fslam/slam/graph_update.h"
 #include "fslam/slam/keyframe_buffer.h"
 #include "fslam/slam/next_keyframe.h"
+#include "fslam/slam/peak_memory.h"
 #include "fslam/slam/proximity_edges.h"
 #include "fslam/slam/slam_config.h"
 #include "fslam/slam/trajectory_filler.h"
@@ -408,6 +409,21 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("filler.mode"), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace fslam::slam
+
+namespace fslam::slam {
+namespace {
+
+// Which allocator a run's stats.json asks (the review of the CUDA paths, finding 2): a CPU run on a machine with a
+// GPU asks none (it used to ask device 0's, uninitialised, and throw at the end of the run), "cuda" the current one.
+TEST(PeakMemory, ACpuRunAsksNoCudaAllocatorAndTheIndexlessDeviceIsTheCurrentOne) {
+  EXPECT_FALSE(cuda_statistics_device(c10::Device(c10::kCPU), 0).has_value());
+  EXPECT_EQ(cuda_statistics_device(c10::Device(c10::kCUDA), 3), 3);
+  EXPECT_EQ(cuda_statistics_device(c10::Device(c10::kCUDA, 1), 3), 1);
+  EXPECT_EQ(peak_cuda_bytes(c10::Device(c10::kCPU)), -1);
 }
 
 }  // namespace

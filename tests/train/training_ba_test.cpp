@@ -63,7 +63,7 @@ TEST(TrainingBa, TheUntrainedDepthDampingHoldsTheDepthsAtThisResolution) {
   const double untrained_eta = 0.01 * std::log(2.0);
   const Convergence droid_scale = converge(batch, 0.5, untrained_eta, /*use_geometry=*/false, 8);
   const Convergence rescaled = converge(batch, 0.5, untrained_eta / 16, /*use_geometry=*/false, 8);
-  EXPECT_GT(droid_scale.final_deg, 0.5);                   // measured 1.02° (from 5.08°)
+  EXPECT_GT(droid_scale.final_deg, 0.5);                       // measured 1.02° (from 5.08°)
   EXPECT_LT(rescaled.final_deg, 0.6 * droid_scale.final_deg);  // measured 0.38°
 }
 

@@ -3,9 +3,10 @@
 // (`fslam bench train`).
 //
 // A ConvolutionFlopCounter observes, while it is alive and on every thread, LibTorch's `aten::convolution` (forward)
-// and `aten::convolution_backward` calls and sums their multiply-adds ×2: forward 2·N·C_out·H_out·W_out·(C_in/g)·k_h·k_w;
-// the backward the same once per gradient it computes (input, weight). Bias additions and everything that is not a
-// convolution are left out, so the figure is a lower bound of the step's arithmetic.
+// and `aten::convolution_backward` calls and sums their multiply-adds ×2: forward
+// 2·N·C_out·H_out·W_out·(C_in/g)·k_h·k_w; the backward the same once per gradient it computes (input, weight). Bias
+// additions and everything that is not a convolution are left out, so the figure is a lower bound of the step's
+// arithmetic.
 #pragma once
 
 #include <c10/core/Device.h>
