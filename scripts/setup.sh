@@ -12,7 +12,7 @@ STAMP_DIR=$(dirname "$FSLAM_VENV")
 mkdir -p "$STAMP_DIR"
 
 APT_PACKAGES=(cmake g++ ninja-build ccache pkg-config libeigen3-dev libopencv-core-dev libopencv-imgproc-dev
-  libopencv-imgcodecs-dev libopencv-videoio-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev googletest
+  libopencv-imgcodecs-dev libopencv-videoio-dev libopencv-video-dev libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev googletest
   libgtest-dev python3-venv python3-dev libgloo-dev clang-format-14)
 [ "$FSLAM_TORCH" = debian ] && APT_PACKAGES+=(libtorch-dev)
 # Headless Chromium (with its own ANGLE and SwiftShader: software WebGL) for the viewer page's browser test.

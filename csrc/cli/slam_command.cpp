@@ -1,6 +1,6 @@
 // `fslam slam --config configs/slam/X.yaml --input PATH|camera:N|URL [--dataset D] [--weights W]
-// --flow-source network|oracle --output DIR [--plot] [--view] [key=value ...]`: online SLAM over a sequence or a
-// live stream (the run: fslam/slam/slam_run.h), progress on the terminal; Ctrl-C ends the input and the run
+// --flow-source network|classical|oracle --output DIR [--plot] [--view] [key=value ...]`: online SLAM over a sequence
+// or a live stream (the run: fslam/slam/slam_run.h), progress on the terminal; Ctrl-C ends the input and the run
 // finishes. Outputs are written atomically into DIR (fslam/slam/slam_outputs.h, plus config.yaml, with --plot
 // trajectory.png and with --view viewer.html, fslam/eval/viewer_page.h). A run that outgrows its keyframe buffer
 // writes everything so far and exits nonzero.
@@ -139,7 +139,8 @@ void add_slam_command(CLI::App& app) {
   command->add_option("--weights", o->weights, "network weights: a training checkpoint or an exported .fslam file");
   command
       ->add_option("--flow-source", o->flow_source,
-                   "network, or oracle (ground-truth induced flow, for testing; needs poses and depth)")
+                   "network, classical (OpenCV's DIS optical flow: no weights) or oracle (ground-truth induced flow, "
+                   "for testing; needs poses and depth)")
       ->capture_default_str();
   command->add_option("--output", o->output, "output directory")->required();
   command->add_flag("--plot", o->plot, "also write trajectory.png (estimate aligned to the ground truth)");

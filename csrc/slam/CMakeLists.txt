@@ -33,13 +33,18 @@ add_executable(fslam_slam_bench slam_bench_main.cpp)
 target_link_libraries(fslam_slam_bench PRIVATE fslam_slam_benchmark)
 fslam_setup_target(fslam_slam_bench)
 
-# The application part: configs, output files and the run loop of `fslam slam` (io, data, eval).
+# The application part: configs, output files, the run loop of `fslam slam` (io, data, eval) and the classical flow
+# source (OpenCV's DIS optical flow).
 if(NOT FSLAM_CORE_ONLY)
   fslam_add_library(NAME fslam_slam
     SOURCES
+      classical_flow_source.cpp
+      classical_pair_flow.cpp
       flow_source_factory.cpp
+      pair_flow_cache.cpp
       slam_config.cpp
       slam_outputs.cpp
       slam_run.cpp
-    DEPS fslam_slam_core fslam_io fslam_data fslam_eval)
+    DEPS fslam_slam_core fslam_io fslam_data fslam_eval
+    PRIVATE_DEPS fslam::opencv)
 endif()

@@ -3,6 +3,7 @@
 #include <torch/cuda.h>
 
 #include "fslam/io/model_file.h"
+#include "fslam/slam/classical_flow_source.h"
 #include "fslam/slam/network_flow_source.h"
 #include "fslam/slam/oracle_flow_source.h"
 #include "fslam/slam/slam_config.h"
@@ -22,7 +23,8 @@ std::shared_ptr<FlowSource> make_flow_source(const std::string& kind, const std:
                                              const io::Config& config) {
   const SlamConfig settings = slam_config_from(config);
   if (kind == "oracle") return std::make_shared<OracleFlowSource>(settings.oracle);
-  FSLAM_CHECK(kind == "network", "the flow source must be network or oracle, got '", kind, "'");
+  if (kind == "classical") return std::make_shared<ClassicalFlowSource>(settings.classical);
+  FSLAM_CHECK(kind == "network", "the flow source must be network, classical or oracle, got '", kind, "'");
   FSLAM_CHECK(!weights.empty(), "the network flow source needs weights (a training checkpoint or a .fslam file)");
   const c10::Device device = inference_device(config.get_string("runtime.device"));
   const io::LoadedModel loaded = io::load_inference_model(weights, device);

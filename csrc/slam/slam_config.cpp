@@ -1,5 +1,7 @@
 #include "fslam/slam/slam_config.h"
 
+#include "fslam/slam/classical_flow_source.h"
+
 namespace fslam::slam {
 
 data::ReaderOptions SlamConfig::default_input() {
@@ -21,6 +23,7 @@ const util::OptionTable<SlamConfig>& slam_config_table() {
         .add(
             "oracle.fallback_depth", [](SlamConfig& c) -> double& { return c.oracle.fallback_depth; },
             "m assumed where a posed frame has no ground-truth depth (0 = weight 0)", util::at_least(0.0))
+        .add_table("classical", &SlamConfig::classical, classical_flow_options_table())
         .add("network.half_features", &SlamConfig::half_features, "keyframe features in fp16 on a GPU");
     return t;
   }();

@@ -310,8 +310,8 @@ void bind_slam(py::module_& m) {
   py::class_<Slam>(m, "Slam", R"(Online monocular SLAM fed frame by frame, as `fslam slam` runs a sequence.
 
 config: a configs/slam/*.yaml file (None: the defaults); overrides: ["key.sub=value", ...] as on the command line;
-flow_source: "network" (needs weights: a training checkpoint or a .fslam file) or "oracle" (ground-truth flow: every
-frame needs depth and pose); device: "cpu", "cuda", "cuda:N" or "auto" (None: the config's runtime.device).)")
+flow_source: "network" (needs weights: a training checkpoint or a .fslam file), "classical" (OpenCV's DIS optical
+flow, no weights: classical.* keys) or "oracle" (ground-truth flow: every frame needs depth and pose); device: "cpu", "cuda", "cuda:N" or "auto" (None: the config's runtime.device).)")
       .def(py::init<const std::optional<py::object>&, const std::optional<py::object>&, const std::string&,
                     const std::optional<std::string>&, const std::vector<std::string>&>(),
            py::arg("config") = py::none(), py::arg("weights") = py::none(), py::arg("flow_source") = "network",

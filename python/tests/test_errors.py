@@ -35,7 +35,7 @@ def test_bad_options_are_named(trajectories):
 
 
 def test_slam_configuration_errors():
-    with pytest.raises(fslam.Error, match="must be network or oracle, got 'magic'"):
+    with pytest.raises(fslam.Error, match="must be network, classical or oracle, got 'magic'"):
         fslam.Slam(flow_source="magic")
     with pytest.raises(fslam.Error, match="needs weights"):
         fslam.Slam(flow_source="network")

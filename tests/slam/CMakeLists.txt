@@ -1,6 +1,7 @@
 # SLAM layer tests. One source per line.
 fslam_add_test(NAME fslam_slam_tests
   SOURCES
+    classical_flow_source_test.cpp
     host_sync_test.cpp
     keyframe_buffer_test.cpp
     point_cloud_test.cpp

@@ -332,7 +332,7 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
       std::filesystem::path(std::getenv("FSLAM_SOURCE_DIR") ? std::getenv("FSLAM_SOURCE_DIR") : ".") / "configs" /
       "slam";
   int64_t found = 0;
-  for (const char* name : {"tum", "euroc", "eth3d", "7scenes", "tartanair", "demo"}) {
+  for (const char* name : {"tum", "euroc", "eth3d", "7scenes", "tartanair", "demo", "classical"}) {
     const std::filesystem::path file = dir / (std::string(name) + ".yaml");
     ASSERT_TRUE(std::filesystem::exists(file)) << file;
     io::Config config(slam_config_defaults(), "defaults of 'slam'");
@@ -341,7 +341,7 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
     EXPECT_NO_THROW(reader_options_from_config(config)) << file;
     ++found;
   }
-  EXPECT_EQ(found, 6);
+  EXPECT_EQ(found, 7);
   // The defaults document is the defaults of the structs: it reads back as them, and writes back as itself.
   const SlamConfig defaults = slam_config_from(io::Config(slam_config_defaults(), "defaults of 'slam'"));
   EXPECT_EQ(slam_config_table().yaml(defaults), slam_config_defaults());

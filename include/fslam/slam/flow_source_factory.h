@@ -1,5 +1,5 @@
-// The flow source that `--flow-source network|oracle` and a `fslam slam` config select (slam_config.h), shared by the
-// CLI and the Python bindings (docs/python.md) so that both build the same source from the same config.
+// The flow source that `--flow-source network|classical|oracle` and a `fslam slam` config select (slam_config.h),
+// shared by the CLI and the Python bindings (docs/python.md) so that both build the same source from the same config.
 #pragma once
 
 #include <c10/core/Device.h>
@@ -16,7 +16,8 @@ namespace fslam::slam {
 // Throws fslam::Error for a CUDA device when none is present.
 c10::Device inference_device(const std::string& name);
 
-// "oracle": the ground-truth flow (OracleFlowSource with oracle.fallback_depth). "network": the model at `weights`
+// "oracle": the ground-truth flow (OracleFlowSource with oracle.fallback_depth). "classical": DIS optical flow, no
+// weights (ClassicalFlowSource with classical.*). "network": the model at `weights`
 // (a training checkpoint or an exported .fslam file, io::load_inference_model) on runtime.device, with
 // network.half_features. Throws fslam::Error naming the problem for another kind or a network without weights.
 std::shared_ptr<FlowSource> make_flow_source(const std::string& kind, const std::string& weights,

@@ -1,7 +1,7 @@
 // The `fslam slam` config (configs/slam/*.yaml): its schema, defaults and mapping all come from one option table
 // (util/option_table.h) over SlamConfig, whose keys are the field paths: `input.*` the reader options (plus the
-// calibration file), `slam.*` SlamOptions' own fields, `frontend.*`, `backend.*`, `filler.*` its parts, `oracle.*`
-// and `network.*` the flow sources'.
+// calibration file), `slam.*` SlamOptions' own fields, `frontend.*`, `backend.*`, `filler.*` its parts, `oracle.*`,
+// `classical.*` and `network.*` the flow sources'.
 #pragma once
 
 #include <filesystem>
@@ -10,6 +10,7 @@
 
 #include "fslam/data/sequence.h"
 #include "fslam/io/config.h"
+#include "fslam/slam/classical_pair_flow.h"
 #include "fslam/slam/oracle_flow_source.h"
 #include "fslam/slam/slam_options.h"
 #include "fslam/util/option_table.h"
@@ -23,6 +24,7 @@ struct SlamConfig {
                                       // inside)
   SlamOptions slam;
   OracleFlowOptions oracle;
+  ClassicalFlowOptions classical;
   bool half_features = true;  // network.half_features: keyframe features in fp16 when the network runs on a GPU
 
   // The working resolution of DROID-SLAM's demo (384 x 512).

@@ -1,0 +1,161 @@
+#include "fslam/slam/classical_flow_source.h"
+
+#include <ATen/ATen.h>
+
+#include <cstring>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "fslam/ba/bundle_adjustment.h"
+#include "fslam/util/check.h"
+#include "fslam/util/option_table.h"
+
+namespace fslam::slam {
+namespace {
+
+// Encoding layout: {grey image [H, W] uint8, grid texture [h, w] float32, frame index [] int64}.
+constexpr size_t kGrey = 0, kTexture = 1, kIndex = 2;
+
+const FrameEncoding& checked(const FrameEncoding* encoding) {
+  FSLAM_CHECK(encoding != nullptr && encoding->size() == 3 && (*encoding)[kGrey].defined(),
+              "classical flow source: a frame has no classical encoding");
+  return *encoding;
+}
+
+int64_t index_of(const FrameEncoding& encoding) {
+  return encoding[kIndex].item<int64_t>();  // a host tensor: the source runs on the CPU
+}
+
+ClassicalFlowOptions checked_options(ClassicalFlowOptions options) {
+  classical_flow_options_table().check(options, "classical");
+  return options;
+}
+
+}  // namespace
+
+const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
+  using util::at_least;
+  using util::greater_than;
+  using util::in_range;
+  static const util::OptionTable<ClassicalFlowOptions> table = [] {
+    util::OptionTable<ClassicalFlowOptions> t;
+    t.add_enum("preset", &ClassicalFlowOptions::preset,
+               {{"ultrafast", DisPreset::kUltrafast}, {"fast", DisPreset::kFast}, {"medium", DisPreset::kMedium}},
+               "DIS optical flow preset (OpenCV): ultrafast | fast | medium (slower, more accurate)")
+        .add("consistency_thresh", &ClassicalFlowOptions::consistency_thresh,
+             "px (working resolution): allowed |forward + backward| flow, plus consistency_relative * |flow|",
+             at_least(0.0))
+        .add("consistency_relative", &ClassicalFlowOptions::consistency_relative,
+             "fraction of the flow's magnitude added to consistency_thresh", at_least(0.0))
+        .add("photometric_thresh", &ClassicalFlowOptions::photometric_thresh,
+             "grey levels: allowed difference of a pixel and its warped match (after gain compensation)",
+             greater_than(0.0))
+        .add("min_texture", &ClassicalFlowOptions::min_texture,
+             "grey levels/px: a grid pixel with less structure-tensor texture gets confidence 0", at_least(0.0))
+        .add("min_valid_fraction", &ClassicalFlowOptions::min_valid_fraction,
+             "a grid pixel with fewer trusted pixels in its window gets confidence 0", in_range(0.0, 1.0))
+        .add("cache_pairs", &ClassicalFlowOptions::cache_pairs,
+             "ordered frame pairs whose grid flow is kept for later graphs (16*h*w bytes each)", at_least(1));
+    return t;
+  }();
+  return table;
+}
+
+ClassicalFlowSource::ClassicalFlowSource(ClassicalFlowOptions options)
+    : options_(checked_options(std::move(options))), dis_(options_.preset), cache_(options_.cache_pairs) {}
+
+FrameEncoding ClassicalFlowSource::encode(const data::Frame& frame, const at::Tensor&) {
+  const at::Tensor& image = frame.image;
+  FSLAM_CHECK(image.defined() && image.dim() == 3 && image.size(0) == 3 && image.scalar_type() == at::kByte,
+              "classical flow source: frame ", frame.index, "'s image must be [3, H, W] uint8 RGB, got ",
+              image.defined() ? image.sizes() : at::IntArrayRef{}, " ",
+              image.defined() ? c10::toString(image.scalar_type()) : "undefined");
+  const int64_t height = image.size(1), width = image.size(2);
+  const at::Tensor rgb = image.to(at::kCPU).permute({1, 2, 0}).contiguous();
+  const cv::Mat rgb_mat(static_cast<int>(height), static_cast<int>(width), CV_8UC3,
+                        const_cast<uint8_t*>(rgb.data_ptr<uint8_t>()));
+  at::Tensor grey = at::empty({height, width}, at::kByte);
+  cv::Mat grey_mat(static_cast<int>(height), static_cast<int>(width), CV_8UC1, grey.data_ptr<uint8_t>());
+  cv::cvtColor(rgb_mat, grey_mat, cv::COLOR_RGB2GRAY);  // writes into grey: same size and type
+  return {grey, grid_texture(grey), at::scalar_tensor(frame.index, at::kLong)};
+}
+
+GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncoding& to) {
+  const int64_t i = index_of(from), j = index_of(to);
+  if (const GridFlow* kept = cache_.find(i, j)) {
+    ++stats_.cache_hits;
+    return *kept;
+  }
+  const at::Tensor& grey_i = from[kGrey];
+  const at::Tensor& grey_j = to[kGrey];
+  FSLAM_CHECK(grey_i.sizes() == grey_j.sizes(), "classical flow source: frame ", i, " is ", grey_i.size(0), "x",
+              grey_i.size(1), " but frame ", j, " is ", grey_j.size(0), "x", grey_j.size(1),
+              "; every frame needs the working resolution");
+  FSLAM_CHECK(i != j, "classical flow source: an edge from frame ", i, " to itself");
+  PairFlow both = classical_pair_flow(dis_, grey_i, grey_j, from[kTexture], to[kTexture], options_);
+  ++stats_.pairs_computed;
+  cache_.insert(j, i, std::move(both.backward));
+  cache_.insert(i, j, both.forward);
+  return both.forward;
+}
+
+double ClassicalFlowSource::motion(const FrameEncoding& keyframe, const FrameEncoding& frame, const at::Tensor&) {
+  const GridFlow flow = pair(checked(&keyframe), checked(&frame));
+  const int64_t h = flow.target.size(0), w = flow.target.size(1);
+  const at::Tensor coords0 = at::stack(
+      {at::arange(w, at::kFloat).view({1, w}).expand({h, w}), at::arange(h, at::kFloat).view({h, 1}).expand({h, w})},
+      -1);
+  const at::Tensor weight = flow.weight.select(-1, 0);
+  const double total = weight.sum().item<double>();
+  if (total == 0) return 0.0;  // nothing could be measured (no texture): no evidence of motion
+  return ((flow.target - coords0).norm(2, -1) * weight).sum().item<double>() / total;
+}
+
+void ClassicalFlowSource::update(GraphUpdate& update) {
+  const int64_t e = update.ii.size(0);
+  FSLAM_CHECK(static_cast<int64_t>(update.edge_states.size()) == e, "classical flow source: ", e, " edges but ",
+              update.edge_states.size(), " edge states");
+  const at::Tensor ii = update.ii.to(at::kLong).contiguous(), jj = update.jj.to(at::kLong).contiguous();
+  const int64_t* from = ii.data_ptr<int64_t>();
+  const int64_t* to = jj.data_ptr<int64_t>();
+  const int64_t h = update.disps.size(2), w = update.disps.size(3);
+  std::vector<at::Tensor> targets, weights;
+  for (int64_t k = 0; k < e; ++k) {
+    EdgeFlowState* state = update.edge_states[k];
+    if (state != nullptr && state->target.defined() && state->weight.defined()) {
+      // The images of an edge never change: its target is the one computed when it joined the graph.
+      ++stats_.edge_reuses;
+      targets.push_back(state->target);
+      weights.push_back(state->weight);
+      continue;
+    }
+    const GridFlow flow = pair(checked(update.encodings.at(from[k])), checked(update.encodings.at(to[k])));
+    FSLAM_CHECK(flow.target.size(0) == h && flow.target.size(1) == w, "classical flow source: the frames' grid is ",
+                flow.target.size(0), "x", flow.target.size(1), " but the graph's depths are ", h, "x", w);
+    if (state != nullptr) {
+      state->target = flow.target;
+      state->weight = flow.weight;
+    }
+    targets.push_back(flow.target);
+    weights.push_back(flow.weight);
+  }
+  ba::BaProblem problem;
+  problem.poses = update.poses;
+  problem.disps = update.disps;
+  problem.intrinsics = update.intrinsics;
+  problem.ii = update.ii;
+  problem.jj = update.jj;
+  problem.target = at::stack(targets).unsqueeze(0);
+  problem.weight = at::stack(weights).unsqueeze(0);
+  if (update.inactive_ii.defined() && update.inactive_ii.numel() > 0) {
+    problem.ii = at::cat({update.inactive_ii, update.ii});
+    problem.jj = at::cat({update.inactive_jj, update.jj});
+    problem.target = at::cat({update.inactive_target.to(at::kFloat), problem.target}, 1);
+    problem.weight = at::cat({update.inactive_weight.to(at::kFloat), problem.weight}, 1);
+  }
+  const ba::BaResult solved = ba::bundle_adjust(problem, update.ba);
+  update.poses = solved.poses;
+  update.disps = solved.disps;
+}
+
+}  // namespace fslam::slam

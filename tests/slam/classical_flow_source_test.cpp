@@ -1,0 +1,269 @@
+// The classical flow source (DIS optical flow, classical_flow_source.h): its grid flow against the renderer's exact
+// flow on a two-frame pair (accuracy on textured visible pixels, zero confidence where the renderer says the point
+// is hidden or out of view), the per-pair cache, a short SLAM run, and bad input.
+#include "fslam/slam/classical_flow_source.h"
+
+#include <ATen/ATen.h>
+#include <ATen/Parallel.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "fslam/util/option_table.h"
+#include "oracle_run.h"
+#include "synthetic_sequence.h"
+#include "test_support.h"
+
+namespace fslam::slam {
+namespace {
+
+using testing::LoopPathOptions;
+
+// A rendered pair: frames 0 and `second` of a 24-frame loop of radius 0.3 m (frame 3: 23 cm apart, so near boxes
+// occlude the room behind them and parts of frame 0 leave the view).
+struct RenderedPair {
+  data::SynthOptions scene_options;
+  data::Frame frame_i, frame_j;
+  Eigen::Matrix3d k;
+};
+
+RenderedPair rendered_pair(int64_t height, int64_t width, int64_t second, uint64_t seed) {
+  LoopPathOptions path;
+  path.loop_frames = 24;
+  path.height = height;
+  path.width = width;
+  RenderedPair pair;
+  pair.scene_options = testing::scene_options(path);
+  pair.scene_options.seed = seed;
+  const data::SynthScene scene(pair.scene_options, 0);
+  const auto poses = testing::loop_path(scene, path);
+  pair.frame_i = testing::render_frame(scene, pair.scene_options, poses[0], 0);
+  pair.frame_j = testing::render_frame(scene, pair.scene_options, poses.at(second), second);
+  const auto& in = pair.scene_options.intrinsics;
+  pair.k << in[0], 0, in[2], 0, in[1], in[3], 0, 0, 1;
+  return pair;
+}
+
+Eigen::Isometry3d isometry_of(const at::Tensor& cam_from_world) {
+  const at::Tensor p = cam_from_world.to(at::kDouble).contiguous();
+  const double* v = p.data_ptr<double>();
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(v[6], v[3], v[4], v[5]).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  return t;
+}
+
+// What the renderer says about working pixel (x, y) of frame i in frame j.
+struct ExactCorrespondence {
+  Eigen::Vector2d in_j;  // working px
+  bool visible = false;  // in view of j and not hidden there by something nearer
+};
+
+// The exact correspondence from the rendered depths and poses: the point at depth Z_i(x) moved into camera j, hidden
+// when frame j's rendered depth at its projection is nearer by more than 2 % (the surfaces of the scene are boxes
+// at least 10 cm apart, far more than 2 % of a few metres, and the rendered depth is exact where nothing occludes).
+ExactCorrespondence exact(const RenderedPair& p, int64_t x, int64_t y) {
+  const double z = p.frame_i.depth->index({y, x}).item<double>();
+  const Eigen::Vector3d in_i = z * (p.k.inverse() * Eigen::Vector3d(x, y, 1));
+  const Eigen::Vector3d in_j =
+      isometry_of(*p.frame_j.cam_from_world) * (isometry_of(*p.frame_i.cam_from_world).inverse() * in_i);
+  ExactCorrespondence out;
+  const Eigen::Vector3d projected = p.k * in_j;
+  out.in_j = projected.head<2>() / projected.z();
+  const int64_t height = p.frame_i.height(), width = p.frame_i.width();
+  const int64_t xj = std::lround(out.in_j.x()), yj = std::lround(out.in_j.y());
+  if (in_j.z() <= 0 || xj < 0 || yj < 0 || xj >= width || yj >= height) return out;
+  out.visible = in_j.z() < 1.02 * p.frame_j.depth->index({yj, xj}).item<double>();
+  return out;
+}
+
+TEST(ClassicalFlow, RecoversTheRenderedFlowAndGivesHiddenPixelsNoConfidence) {
+  at::set_num_threads(1);
+  const RenderedPair p = rendered_pair(96, 128, 3, 3);
+  ClassicalFlowSource source;
+  const FrameEncoding e_i = source.encode(p.frame_i, at::Tensor());
+  const FrameEncoding e_j = source.encode(p.frame_j, at::Tensor());
+  // One edge (0 → 1) through update(): its target and confidence land in the edge's state.
+  GraphUpdate update;
+  update.poses = at::zeros({1, 2, 7});
+  update.poses.select(-1, 6).fill_(1);
+  update.disps = at::ones({1, 2, 12, 16});
+  update.intrinsics = at::tensor({102.4f, 102.4f, 63.5f, 47.5f}).div(8).view({1, 1, 4}).expand({1, 2, 4}).contiguous();
+  update.ii = at::tensor({0}, at::kLong);
+  update.jj = at::tensor({1}, at::kLong);
+  update.encodings = {&e_i, &e_j};
+  EdgeFlowState state;
+  update.edge_states = {&state};
+  update.ba.fixed_poses = 2;
+  source.update(update);
+  ASSERT_TRUE(state.target.defined());
+  const auto target = state.target.accessor<float, 3>();
+  const auto weight = state.weight.accessor<float, 3>();
+
+  // Per grid pixel u (working pixel 8u): the exact grid target, and how much of its 9×9 window the renderer shows
+  // visible in frame j.
+  int64_t visible_cells = 0, confident_visible = 0, hidden_cells = 0, confident_hidden = 0;
+  double sum_epe = 0, max_epe = 0;
+  for (int64_t gy = 0; gy < 12; ++gy) {
+    for (int64_t gx = 0; gx < 16; ++gx) {
+      int64_t pixels = 0, visible = 0;
+      for (int64_t y = std::max<int64_t>(8 * gy - 4, 0); y <= std::min<int64_t>(8 * gy + 4, 95); ++y) {
+        for (int64_t x = std::max<int64_t>(8 * gx - 4, 0); x <= std::min<int64_t>(8 * gx + 4, 127); ++x) {
+          ++pixels;
+          visible += exact(p, x, y).visible;
+        }
+      }
+      const bool confident = weight[gy][gx][0] > 0;
+      if (visible == 0) {
+        ++hidden_cells;
+        confident_hidden += confident;
+      }
+      if (visible < pixels) continue;
+      ++visible_cells;
+      if (!confident) continue;
+      ++confident_visible;
+      const Eigen::Vector2d truth = exact(p, 8 * gx, 8 * gy).in_j / 8;
+      const double epe = (Eigen::Vector2d(target[gy][gx][0], target[gy][gx][1]) - truth).norm();
+      sum_epe += epe;
+      max_epe = std::max(max_epe, epe);
+    }
+  }
+  const double mean_epe = sum_epe / std::max<int64_t>(confident_visible, 1);
+  std::printf(
+      "classical flow pair: %ld fully visible cells, %ld confident; mean EPE %.4f grid px (max %.4f); %ld "
+      "hidden cells, %ld confident\n",
+      static_cast<long>(visible_cells), static_cast<long>(confident_visible), mean_epe, max_epe,
+      static_cast<long>(hidden_cells), static_cast<long>(confident_hidden));
+  ASSERT_GT(visible_cells, 0);
+  EXPECT_GE(confident_visible, visible_cells / 2);
+  EXPECT_LT(mean_epe, 0.1);
+  EXPECT_LT(max_epe, 1.0);
+  ASSERT_GT(hidden_cells, 0);
+  EXPECT_EQ(confident_hidden, 0);
+}
+
+TEST(ClassicalFlow, EachPairIsComputedOnceAndServesBothDirections) {
+  at::set_num_threads(1);
+  const auto frames = testing::small_loop_frames(3);
+  ClassicalFlowSource source;
+  std::vector<FrameEncoding> encodings;
+  for (const data::Frame& f : frames) encodings.push_back(source.encode(f, at::Tensor()));
+  const auto graph = [&](std::vector<EdgeFlowState>& states) {
+    GraphUpdate update;
+    update.poses = at::zeros({1, 3, 7});
+    update.poses.select(-1, 6).fill_(1);
+    update.disps = at::ones({1, 3, 8, 8});
+    update.intrinsics = at::tensor({6.4f, 6.4f, 3.9375f, 3.9375f}).view({1, 1, 4}).expand({1, 3, 4}).contiguous();
+    update.ii = at::tensor({0, 1, 0, 2, 1, 2}, at::kLong);
+    update.jj = at::tensor({1, 0, 2, 0, 2, 1}, at::kLong);
+    for (const FrameEncoding& e : encodings) update.encodings.push_back(&e);
+    for (EdgeFlowState& s : states) update.edge_states.push_back(&s);
+    update.ba.fixed_poses = 1;
+    return update;
+  };
+  // The motion filter's pair (0, 1) first: computed, both directions kept.
+  source.motion(encodings[0], encodings[1], at::Tensor());
+  EXPECT_EQ(source.stats().pairs_computed, 1);
+  std::vector<EdgeFlowState> states(6);
+  GraphUpdate update = graph(states);
+  for (int iteration = 0; iteration < 3; ++iteration) source.update(update);
+  // Three unordered pairs, each computed once; the first iteration found (0, 1), (1, 0) and the reverses of the two
+  // new pairs in the cache; later iterations reused every edge's stored target.
+  EXPECT_EQ(source.stats().pairs_computed, 3);
+  EXPECT_EQ(source.stats().cache_hits, 4);
+  EXPECT_EQ(source.stats().edge_reuses, 12);
+  // A new graph over the same frames (the backend's): all six from the cache.
+  std::vector<EdgeFlowState> fresh(6);
+  GraphUpdate again = graph(fresh);
+  source.update(again);
+  EXPECT_EQ(source.stats().pairs_computed, 3);
+  EXPECT_EQ(source.stats().cache_hits, 10);
+  for (size_t k = 0; k < 6; ++k) EXPECT_TRUE(fresh[k].target.equal(states[k].target)) << k;
+  // With room for one pair only, a pair pushed out is computed again (and counted).
+  ClassicalFlowOptions small;
+  small.cache_pairs = 1;
+  ClassicalFlowSource forgetful(small);
+  forgetful.motion(encodings[0], encodings[1], at::Tensor());
+  forgetful.motion(encodings[0], encodings[1], at::Tensor());
+  EXPECT_EQ(forgetful.stats().pairs_computed, 1);
+  forgetful.motion(encodings[0], encodings[2], at::Tensor());
+  forgetful.motion(encodings[0], encodings[1], at::Tensor());
+  EXPECT_EQ(forgetful.stats().pairs_computed, 3);
+}
+
+TEST(ClassicalFlow, ShortSlamRunIsAccurateWithEveryFramePosed) {
+  at::set_num_threads(1);
+  LoopPathOptions path;
+  path.loop_frames = 48;
+  path.height = 96;
+  path.width = 128;
+  data::SynthOptions s = testing::scene_options(path);
+  s.seed = 3;
+  const data::SynthScene scene(s, 0);
+  const auto truth = testing::loop_path(scene, path);
+  auto source = std::make_shared<ClassicalFlowSource>();
+  SlamSystem system(testing::small_grid_options(), source, path.height, path.width);
+  for (size_t f = 0; f < truth.size(); ++f)
+    ASSERT_TRUE(system.track(testing::render_frame(scene, s, truth[f], static_cast<int64_t>(f))));
+  const SlamResult result =
+      system.finish([&](int64_t index) { return testing::render_frame(scene, s, truth.at(index), index); });
+  ASSERT_TRUE(result.complete) << result.stats.message;
+  ASSERT_EQ(result.frames.size(), truth.size());
+  for (const FramePose& p : result.frames) ASSERT_TRUE(at::isfinite(p.cam_from_world).all().item<bool>());
+  const testing::AteSummary ate = testing::sim3_ate(result.frames, truth);
+  std::printf(
+      "classical SLAM: %ld keyframes, ATE %.5f m of a %.3f m path (%.3f %%); %ld pairs computed, %ld cache "
+      "hits, %ld edge reuses\n",
+      static_cast<long>(result.stats.keyframes), ate.rmse, ate.path_length, 100 * ate.rmse / ate.path_length,
+      static_cast<long>(source->stats().pairs_computed), static_cast<long>(source->stats().cache_hits),
+      static_cast<long>(source->stats().edge_reuses));
+  EXPECT_GE(result.stats.keyframes, 6);
+  EXPECT_LT(ate.rmse, 0.02 * ate.path_length);
+}
+
+TEST(ClassicalFlow, BadInputIsNamedAndATexturelessImageHasNoConfidence) {
+  ClassicalFlowSource source;
+  data::Frame frame = testing::small_loop_frames(1)[0];
+  const FrameEncoding good = source.encode(frame, at::Tensor());
+
+  data::Frame one_channel = frame;
+  one_channel.index = 7;
+  one_channel.image = frame.image.slice(0, 0, 1).contiguous();
+  EXPECT_NE(fslam::testing::error_of([&] {
+              source.encode(one_channel, at::Tensor());
+            }).find("frame 7's image must be [3, H, W] uint8 RGB, got [1, 64, 64]"),
+            std::string::npos);
+
+  data::Frame larger = frame;
+  larger.index = 3;
+  larger.image = at::zeros({3, 64, 80}, at::kByte);
+  const FrameEncoding other_size = source.encode(larger, at::Tensor());
+  EXPECT_NE(fslam::testing::error_of([&] {
+              source.motion(good, other_size, at::Tensor());
+            }).find("frame 0 is 64x64 but frame 3 is 64x80"),
+            std::string::npos);
+
+  // A uniform grey frame: DIS finds a consistent zero flow, but there is no texture to measure it on.
+  data::Frame grey = frame;
+  grey.index = 1;
+  grey.image = at::full({3, 64, 64}, 128, at::kByte);
+  const FrameEncoding flat = source.encode(grey, at::Tensor());
+  grey.index = 2;
+  const FrameEncoding flat_too = source.encode(grey, at::Tensor());
+  EXPECT_EQ(source.motion(flat, good, at::Tensor()), 0.0);
+  EXPECT_EQ(source.motion(flat, flat_too, at::Tensor()), 0.0);
+
+  ClassicalFlowOptions bad;
+  bad.consistency_thresh = -1;
+  EXPECT_NE(fslam::testing::error_of([&] {
+              ClassicalFlowSource{bad};
+            }).find("classical.consistency_thresh must be >= 0.0, got -1.0"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace fslam::slam
