@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fslam/ba/bundle_adjustment.h"
+#include "fslam/geom/projective.h"
 #include "fslam/util/check.h"
 #include "fslam/util/option_table.h"
 
@@ -80,7 +81,7 @@ FrameEncoding ClassicalFlowSource::encode(const data::Frame& frame, const at::Te
   return {grey, grid_texture(grey), at::scalar_tensor(frame.index, at::kLong)};
 }
 
-GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncoding& to) {
+GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncoding& to, const PairFlowGuess& guess) {
   const int64_t i = index_of(from), j = index_of(to);
   if (const GridFlow* kept = cache_.find(i, j)) {
     ++stats_.cache_hits;
@@ -92,7 +93,7 @@ GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncodin
               grey_i.size(1), " but frame ", j, " is ", grey_j.size(0), "x", grey_j.size(1),
               "; every frame needs the working resolution");
   FSLAM_CHECK(i != j, "classical flow source: an edge from frame ", i, " to itself");
-  PairFlow both = classical_pair_flow(dis_, grey_i, grey_j, from[kTexture], to[kTexture], options_);
+  PairFlow both = classical_pair_flow(dis_, grey_i, grey_j, from[kTexture], to[kTexture], options_, guess);
   ++stats_.pairs_computed;
   cache_.insert(j, i, std::move(both.backward));
   cache_.insert(i, j, both.forward);
@@ -100,15 +101,39 @@ GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncodin
 }
 
 double ClassicalFlowSource::motion(const FrameEncoding& keyframe, const FrameEncoding& frame, const at::Tensor&) {
-  const GridFlow flow = pair(checked(&keyframe), checked(&frame));
+  const int64_t k = index_of(checked(&keyframe)), f = index_of(checked(&frame));
+  const PairFlowGuess guess = k == last_keyframe_ && f != last_frame_ ? last_motion_ : PairFlowGuess{};
+  const GridFlow flow = pair(keyframe, frame, guess);
+  last_keyframe_ = k;
+  last_frame_ = f;
+  last_motion_.forward = filled_grid_flow(flow);
+  const GridFlow* back = cache_.find(f, k);
+  last_motion_.backward = back != nullptr ? filled_grid_flow(*back) : at::Tensor();
   const int64_t h = flow.target.size(0), w = flow.target.size(1);
-  const at::Tensor coords0 = at::stack(
-      {at::arange(w, at::kFloat).view({1, w}).expand({h, w}), at::arange(h, at::kFloat).view({h, 1}).expand({h, w})},
-      -1);
+  const at::Tensor coords0 = geom::pixel_grid(h, w, flow.target.options());
   const at::Tensor weight = flow.weight.select(-1, 0);
   const double total = weight.sum().item<double>();
   if (total == 0) return 0.0;  // nothing could be measured (no texture): no evidence of motion
   return ((flow.target - coords0).norm(2, -1) * weight).sum().item<double>() / total;
+}
+
+PairFlowGuess ClassicalFlowSource::guess(const GraphUpdate& update, int64_t k, const at::Tensor& induced) {
+  const int64_t a = update.ii[k].item<int64_t>(), b = update.jj[k].item<int64_t>();
+  const int64_t step = b > a ? 1 : -1;
+  std::vector<at::Tensor> forward, backward;
+  for (int64_t s = a; s != b && std::abs(b - a) >= 2; s += step) {
+    const int64_t from = index_of(checked(update.encodings.at(s))),
+                  to = index_of(checked(update.encodings.at(s + step)));
+    const GridFlow* there = cache_.find(from, to);
+    const GridFlow* back = cache_.find(to, from);
+    if (there == nullptr || back == nullptr) break;
+    forward.push_back(filled_grid_flow(*there));
+    backward.insert(backward.begin(), filled_grid_flow(*back));
+  }
+  if (!forward.empty() && static_cast<int64_t>(forward.size()) == std::abs(b - a))
+    return {composed_grid_flow(forward), composed_grid_flow(backward)};
+  const int64_t e = update.ii.size(0);
+  return {induced[k], induced[e + k]};
 }
 
 void ClassicalFlowSource::update(GraphUpdate& update) {
@@ -119,6 +144,19 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
   const int64_t* from = ii.data_ptr<int64_t>();
   const int64_t* to = jj.data_ptr<int64_t>();
   const int64_t h = update.disps.size(2), w = update.disps.size(3);
+  // The flow the current map induces on every edge and its reverse, made when an edge needs a guess.
+  at::Tensor induced;
+  const auto induced_flow = [&] {
+    if (induced.defined()) return induced;
+    const geom::EdgeProjection projection =
+        geom::project_edges(update.poses, update.disps, update.intrinsics, at::cat({update.ii, update.jj}),
+                            at::cat({update.jj, update.ii}), false);
+    const at::Tensor flow = projection.coords[0] - geom::pixel_grid(h, w, projection.coords.options());
+    // A point behind the other camera has no flow to start from.
+    const at::Tensor usable = projection.in_front[0] & at::isfinite(flow).all(-1);
+    induced = at::where(usable.unsqueeze(-1), flow, at::zeros_like(flow)).to(at::kFloat);
+    return induced;
+  };
   std::vector<at::Tensor> targets, weights;
   for (int64_t k = 0; k < e; ++k) {
     EdgeFlowState* state = update.edge_states[k];
@@ -129,7 +167,10 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
       weights.push_back(state->weight);
       continue;
     }
-    const GridFlow flow = pair(checked(update.encodings.at(from[k])), checked(update.encodings.at(to[k])));
+    const FrameEncoding& source = checked(update.encodings.at(from[k]));
+    const FrameEncoding& target = checked(update.encodings.at(to[k]));
+    const bool cached = cache_.find(index_of(source), index_of(target)) != nullptr;
+    const GridFlow flow = pair(source, target, cached ? PairFlowGuess{} : guess(update, k, induced_flow()));
     FSLAM_CHECK(flow.target.size(0) == h && flow.target.size(1) == w, "classical flow source: the frames' grid is ",
                 flow.target.size(0), "x", flow.target.size(1), " but the graph's depths are ", h, "x", w);
     if (state != nullptr) {

@@ -9,6 +9,7 @@
 #include <opencv2/video/tracking.hpp>
 #include <vector>
 
+#include "fslam/geom/projective.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -136,7 +137,49 @@ GridFlow one_direction(const at::Tensor& forward, const at::Tensor& backward, co
   return pool_to_grid(forward.data_ptr<float>(), trusted, texture_i, height, width, options);
 }
 
+// A grid flow guess [h, w, 2] (grid px) as a working-resolution flow [H, W, 2] px; undefined stays undefined.
+at::Tensor dense_guess(const at::Tensor& grid_flow, int64_t height, int64_t width) {
+  if (!grid_flow.defined()) return {};
+  // Bilinear upsampling puts grid pixel u at working pixel 8u + 3.5 rather than 8u: half a grid pixel, well inside
+  // what DIS corrects, for a guess.
+  const at::Tensor nchw = grid_flow.permute({2, 0, 1}).unsqueeze(0).mul(kCell);
+  return at::upsample_bilinear2d(nchw, {height, width}, false).squeeze(0).permute({1, 2, 0}).contiguous();
+}
+
 }  // namespace
+
+at::Tensor filled_grid_flow(const GridFlow& flow) {
+  const int64_t h = flow.target.size(0), w = flow.target.size(1);
+  const at::Tensor coords0 = geom::pixel_grid(h, w, at::TensorOptions().dtype(at::kFloat));
+  const at::Tensor weight = flow.weight.select(-1, 0).unsqueeze(0).unsqueeze(0);  // [1, 1, h, w]
+  const at::Tensor values = (flow.target - coords0).permute({2, 0, 1}).unsqueeze(0) * weight;
+  const double total = weight.sum().item<double>();
+  if (total == 0) return at::zeros({h, w, 2}, at::kFloat);
+  // The mean of the trusted pixels in a 7×7 neighbourhood, else over the whole frame.
+  const at::Tensor near_values = at::avg_pool2d(values, 7, 1, 3), near_weight = at::avg_pool2d(weight, 7, 1, 3);
+  const at::Tensor global = values.sum({2, 3}, true) / total;
+  const at::Tensor near = at::where(near_weight > 0, near_values / near_weight.clamp_min(1e-12), global);
+  const at::Tensor filled = at::where(weight > 0, values / weight.clamp_min(1e-12), near);
+  return filled.squeeze(0).permute({1, 2, 0}).contiguous();
+}
+
+at::Tensor composed_grid_flow(const std::vector<at::Tensor>& flows) {
+  FSLAM_CHECK(!flows.empty(), "classical flow: no flows to compose");
+  const int64_t h = flows.front().size(0), w = flows.front().size(1);
+  at::Tensor total = flows.front();
+  const at::Tensor coords0 = geom::pixel_grid(h, w, at::TensorOptions().dtype(at::kFloat));
+  for (size_t k = 1; k < flows.size(); ++k) {
+    const at::Tensor at_point = coords0 + total;  // where the chain has got to, in the next frame
+    // grid_sample's normalised coordinates with align_corners: −1 and 1 are the first and last pixel centres.
+    const at::Tensor normalised = at::stack({at_point.select(-1, 0) * (2.0 / std::max<int64_t>(w - 1, 1)) - 1,
+                                             at_point.select(-1, 1) * (2.0 / std::max<int64_t>(h - 1, 1)) - 1},
+                                            -1)
+                                      .unsqueeze(0);
+    const at::Tensor next = at::grid_sampler(flows[k].permute({2, 0, 1}).unsqueeze(0), normalised, 0, 1, true);
+    total = total + next.squeeze(0).permute({1, 2, 0});
+  }
+  return total.contiguous();
+}
 
 at::Tensor grid_texture(const at::Tensor& grey) {
   check_grey(grey, "the image");
@@ -192,13 +235,24 @@ DisFlow::~DisFlow() = default;
 DisFlow::DisFlow(DisFlow&&) noexcept = default;
 DisFlow& DisFlow::operator=(DisFlow&&) noexcept = default;
 
-at::Tensor DisFlow::operator()(const at::Tensor& grey_i, const at::Tensor& grey_j) {
+at::Tensor DisFlow::operator()(const at::Tensor& grey_i, const at::Tensor& grey_j, const at::Tensor& initial) {
   check_grey(grey_i, "image i");
   check_grey(grey_j, "image j");
   FSLAM_CHECK(grey_i.sizes() == grey_j.sizes(), "classical flow: the images differ in size: ", grey_i.size(0), "x",
               grey_i.size(1), " and ", grey_j.size(0), "x", grey_j.size(1));
   const at::Tensor a = grey_i.contiguous(), b = grey_j.contiguous();
+  // OpenCV's DIS starts from the flow passed in when it has the images' size and type (else from zero).
   cv::Mat flow;
+  if (initial.defined()) {
+    FSLAM_CHECK(initial.dim() == 3 && initial.size(0) == a.size(0) && initial.size(1) == a.size(1) &&
+                    initial.size(2) == 2 && initial.scalar_type() == at::kFloat,
+                "classical flow: the initial flow must be [", a.size(0), ", ", a.size(1), ", 2] float32, got ",
+                initial.sizes());
+    const at::Tensor start = initial.contiguous();
+    flow = cv::Mat(static_cast<int>(a.size(0)), static_cast<int>(a.size(1)), CV_32FC2,
+                   const_cast<float*>(start.data_ptr<float>()))
+               .clone();
+  }
   impl_->dis->calc(grey_mat(a), grey_mat(b), flow);
   FSLAM_CHECK(flow.type() == CV_32FC2 && flow.isContinuous() && flow.rows == a.size(0) && flow.cols == a.size(1),
               "classical flow: DIS returned an unexpected flow field");
@@ -209,9 +263,10 @@ at::Tensor DisFlow::operator()(const at::Tensor& grey_i, const at::Tensor& grey_
 
 PairFlow classical_pair_flow(DisFlow& dis, const at::Tensor& grey_i, const at::Tensor& grey_j,
                              const at::Tensor& texture_i, const at::Tensor& texture_j,
-                             const ClassicalFlowOptions& options) {
+                             const ClassicalFlowOptions& options, const PairFlowGuess& guess) {
   const at::Tensor i = grey_i.contiguous(), j = grey_j.contiguous();
-  const at::Tensor forward = dis(i, j), backward = dis(j, i);
+  const at::Tensor forward = dis(i, j, dense_guess(guess.forward, i.size(0), i.size(1)));
+  const at::Tensor backward = dis(j, i, dense_guess(guess.backward, i.size(0), i.size(1)));
   PairFlow out;
   out.forward = one_direction(forward, backward, i, j, texture_i, options);
   out.backward = one_direction(backward, forward, j, i, texture_j, options);

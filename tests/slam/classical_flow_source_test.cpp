@@ -81,69 +81,119 @@ ExactCorrespondence exact(const RenderedPair& p, int64_t x, int64_t y) {
   return out;
 }
 
-TEST(ClassicalFlow, RecoversTheRenderedFlowAndGivesHiddenPixelsNoConfidence) {
-  at::set_num_threads(1);
-  const RenderedPair p = rendered_pair(96, 128, 3, 3);
-  ClassicalFlowSource source;
-  const FrameEncoding e_i = source.encode(p.frame_i, at::Tensor());
-  const FrameEncoding e_j = source.encode(p.frame_j, at::Tensor());
-  // One edge (0 → 1) through update(): its target and confidence land in the edge's state.
+// One update on a graph of `encodings` (identity poses, unit depth: no guess from the map) with the single edge
+// i → j; returns the edge's state (its target and confidence).
+EdgeFlowState one_edge(ClassicalFlowSource& source, const std::vector<const FrameEncoding*>& encodings, int64_t i,
+                       int64_t j, const RenderedPair& p) {
+  const int64_t n = static_cast<int64_t>(encodings.size());
+  const int64_t h = p.frame_i.height() / 8, w = p.frame_i.width() / 8;
   GraphUpdate update;
-  update.poses = at::zeros({1, 2, 7});
+  update.poses = at::zeros({1, n, 7});
   update.poses.select(-1, 6).fill_(1);
-  update.disps = at::ones({1, 2, 12, 16});
-  update.intrinsics = at::tensor({102.4f, 102.4f, 63.5f, 47.5f}).div(8).view({1, 1, 4}).expand({1, 2, 4}).contiguous();
-  update.ii = at::tensor({0}, at::kLong);
-  update.jj = at::tensor({1}, at::kLong);
-  update.encodings = {&e_i, &e_j};
+  update.disps = at::ones({1, n, h, w});
+  const auto& in = p.scene_options.intrinsics;
+  update.intrinsics = at::tensor({in[0], in[1], in[2], in[3]}, at::kFloat).div(8).view({1, 1, 4}).expand({1, n, 4});
+  update.ii = at::tensor({i}, at::kLong);
+  update.jj = at::tensor({j}, at::kLong);
+  update.encodings = encodings;
   EdgeFlowState state;
   update.edge_states = {&state};
-  update.ba.fixed_poses = 2;
+  update.ba.fixed_poses = n;
   source.update(update);
-  ASSERT_TRUE(state.target.defined());
+  return state;
+}
+
+struct FlowScore {
+  int64_t visible_cells = 0, confident_visible = 0, hidden_cells = 0, confident_hidden = 0;
+  double mean_epe = 0, max_epe = 0;
+};
+
+// A grid flow of frame_i → frame_j against the renderer's: per grid pixel u (working pixel 8u) the exact grid target
+// and how much of its 9×9 window is visible in frame j. EPE over the confident, fully visible grid pixels.
+FlowScore score(const RenderedPair& p, const EdgeFlowState& state) {
   const auto target = state.target.accessor<float, 3>();
   const auto weight = state.weight.accessor<float, 3>();
-
-  // Per grid pixel u (working pixel 8u): the exact grid target, and how much of its 9×9 window the renderer shows
-  // visible in frame j.
-  int64_t visible_cells = 0, confident_visible = 0, hidden_cells = 0, confident_hidden = 0;
-  double sum_epe = 0, max_epe = 0;
-  for (int64_t gy = 0; gy < 12; ++gy) {
-    for (int64_t gx = 0; gx < 16; ++gx) {
+  const int64_t h = state.target.size(0), w = state.target.size(1);
+  const int64_t height = p.frame_i.height(), width = p.frame_i.width();
+  FlowScore out;
+  double sum_epe = 0;
+  for (int64_t gy = 0; gy < h; ++gy) {
+    for (int64_t gx = 0; gx < w; ++gx) {
       int64_t pixels = 0, visible = 0;
-      for (int64_t y = std::max<int64_t>(8 * gy - 4, 0); y <= std::min<int64_t>(8 * gy + 4, 95); ++y) {
-        for (int64_t x = std::max<int64_t>(8 * gx - 4, 0); x <= std::min<int64_t>(8 * gx + 4, 127); ++x) {
+      for (int64_t y = std::max<int64_t>(8 * gy - 4, 0); y <= std::min<int64_t>(8 * gy + 4, height - 1); ++y) {
+        for (int64_t x = std::max<int64_t>(8 * gx - 4, 0); x <= std::min<int64_t>(8 * gx + 4, width - 1); ++x) {
           ++pixels;
           visible += exact(p, x, y).visible;
         }
       }
       const bool confident = weight[gy][gx][0] > 0;
       if (visible == 0) {
-        ++hidden_cells;
-        confident_hidden += confident;
+        ++out.hidden_cells;
+        out.confident_hidden += confident;
       }
       if (visible < pixels) continue;
-      ++visible_cells;
+      ++out.visible_cells;
       if (!confident) continue;
-      ++confident_visible;
+      ++out.confident_visible;
       const Eigen::Vector2d truth = exact(p, 8 * gx, 8 * gy).in_j / 8;
       const double epe = (Eigen::Vector2d(target[gy][gx][0], target[gy][gx][1]) - truth).norm();
       sum_epe += epe;
-      max_epe = std::max(max_epe, epe);
+      out.max_epe = std::max(out.max_epe, epe);
     }
   }
-  const double mean_epe = sum_epe / std::max<int64_t>(confident_visible, 1);
+  out.mean_epe = sum_epe / std::max<int64_t>(out.confident_visible, 1);
+  return out;
+}
+
+TEST(ClassicalFlow, RecoversTheRenderedFlowAndGivesHiddenPixelsNoConfidence) {
+  at::set_num_threads(1);
+  const RenderedPair p = rendered_pair(96, 128, 3, 3);
+  ClassicalFlowSource source;
+  const FrameEncoding e_i = source.encode(p.frame_i, at::Tensor());
+  const FrameEncoding e_j = source.encode(p.frame_j, at::Tensor());
+  const FlowScore s = score(p, one_edge(source, {&e_i, &e_j}, 0, 1, p));
   std::printf(
       "classical flow pair: %ld fully visible cells, %ld confident; mean EPE %.4f grid px (max %.4f); %ld "
       "hidden cells, %ld confident\n",
-      static_cast<long>(visible_cells), static_cast<long>(confident_visible), mean_epe, max_epe,
-      static_cast<long>(hidden_cells), static_cast<long>(confident_hidden));
-  ASSERT_GT(visible_cells, 0);
-  EXPECT_GE(confident_visible, visible_cells / 2);
-  EXPECT_LT(mean_epe, 0.1);
-  EXPECT_LT(max_epe, 1.0);
-  ASSERT_GT(hidden_cells, 0);
-  EXPECT_EQ(confident_hidden, 0);
+      static_cast<long>(s.visible_cells), static_cast<long>(s.confident_visible), s.mean_epe, s.max_epe,
+      static_cast<long>(s.hidden_cells), static_cast<long>(s.confident_hidden));
+  ASSERT_GT(s.visible_cells, 0);
+  EXPECT_GE(s.confident_visible, s.visible_cells / 2);
+  EXPECT_LT(s.mean_epe, 0.1);
+  EXPECT_LT(s.max_epe, 1.0);
+  ASSERT_GT(s.hidden_cells, 0);
+  EXPECT_EQ(s.confident_hidden, 0);
+}
+
+TEST(ClassicalFlow, AWidePairStartsFromTheComposedFlowsOfTheFramesBetween) {
+  at::set_num_threads(1);
+  const RenderedPair wide = rendered_pair(96, 128, 6, 3);
+  const data::Frame middle = rendered_pair(96, 128, 3, 3).frame_j;
+  // Directly: DIS from zero flow across the whole baseline.
+  ClassicalFlowSource direct;
+  const FrameEncoding d_a = direct.encode(wide.frame_i, at::Tensor());
+  const FrameEncoding d_c = direct.encode(wide.frame_j, at::Tensor());
+  const FlowScore from_zero = score(wide, one_edge(direct, {&d_a, &d_c}, 0, 1, wide));
+  // Through the middle frame: the pairs (0, 3) and (3, 6) are cached (the motion filter's), so the wide edge starts
+  // from their composition.
+  ClassicalFlowSource chained;
+  const FrameEncoding a = chained.encode(wide.frame_i, at::Tensor());
+  const FrameEncoding b = chained.encode(middle, at::Tensor());
+  const FrameEncoding c = chained.encode(wide.frame_j, at::Tensor());
+  chained.motion(a, b, at::Tensor());
+  chained.motion(b, c, at::Tensor());
+  const FlowScore from_chain = score(wide, one_edge(chained, {&a, &b, &c}, 0, 2, wide));
+  std::printf(
+      "wide pair: from zero %ld of %ld confident, mean EPE %.4f grid px; from the chain %ld confident, mean "
+      "EPE %.4f\n",
+      static_cast<long>(from_zero.confident_visible), static_cast<long>(from_zero.visible_cells), from_zero.mean_epe,
+      static_cast<long>(from_chain.confident_visible), from_chain.mean_epe);
+  EXPECT_EQ(chained.stats().pairs_computed, 3);
+  EXPECT_GE(from_chain.confident_visible, from_chain.visible_cells / 2);
+  EXPECT_LT(from_chain.mean_epe, 0.1);
+  // Why: from zero, DIS settles on a consistent but wrong flow that passes every check (measured: 9 of 130 grid
+  // pixels confident, mean EPE 4.7 grid px).
+  EXPECT_LT(from_chain.mean_epe, from_zero.mean_epe);
 }
 
 TEST(ClassicalFlow, EachPairIsComputedOnceAndServesBothDirections) {

@@ -5,12 +5,16 @@
 // (grid_texture). An edge (i, j) gets the grid target and confidence of classical_pair_flow.h: DIS flow both ways at
 // the working resolution, forward–backward and photometric checks, pooled onto the 1/8 grid in the oracle's
 // convention (grid pixel u is working pixel 8·u). The motion filter's value is the confidence-weighted mean of that
-// pair's grid flow magnitude, so a new keyframe's first edge reuses it.
+// pair's grid flow magnitude, so a new keyframe's first edge reuses it; its DIS starts from the previous frame's flow
+// against the same keyframe (temporal propagation), since the motion since that frame is small where the motion
+// since the keyframe may not be.
 //
-// A pair is computed once: an edge keeps its target and confidence in its EdgeFlowState for its lifetime in a graph
-// (update iterations then only re-run the BA with those fixed targets), and the source keeps the last
-// `cache_pairs` ordered pairs by frame index for later graphs (the backend's, the filler's; pair_flow_cache.h). One
-// computation gives both directions of the pair. stats() counts what was computed and reused.
+// DIS starts a pair from a guess (PairFlowGuess): the flows of the consecutive keyframes between its frames
+// composed, or the flow the map induces, so wide-baseline edges stay within DIS's reach. A pair is computed once: an
+// edge keeps its target and confidence in its EdgeFlowState for its lifetime in a graph (update iterations then only
+// re-run the BA with those fixed targets), and the source keeps the last `cache_pairs` ordered pairs by frame index for
+// later graphs (the backend's, the filler's; pair_flow_cache.h). One computation gives both directions of the pair.
+// stats() counts what was computed and reused.
 //
 // Bad input: an image that is not [3, H, W] uint8 is an error naming the frame; frames of different sizes are an
 // error naming both; a textureless (e.g. uniform grey) image gives confidence 0 everywhere, so its motion is 0 and
@@ -53,13 +57,20 @@ class ClassicalFlowSource final : public FlowSource {
   const ClassicalFlowOptions& options() const { return options_; }
 
  private:
-  // The grid flow of the ordered pair (from, to): the cache's, or computed (both directions cached).
-  GridFlow pair(const FrameEncoding& from, const FrameEncoding& to);
+  // The grid flow of the ordered pair (from, to): the cache's, or computed from `guess` (both directions cached).
+  GridFlow pair(const FrameEncoding& from, const FrameEncoding& to, const PairFlowGuess& guess = {});
+  // DIS's starting point for edge k of an update whose pair is not cached (classical_pair_flow.h, PairFlowGuess):
+  // the composed flows of the cached pairs of consecutive frames between its ends where all are cached (the motion
+  // filter's pairs of consecutive keyframes), else the flow the update's current poses and depths induce.
+  PairFlowGuess guess(const GraphUpdate& update, int64_t k, const at::Tensor& induced);
 
   ClassicalFlowOptions options_;
   DisFlow dis_;
   PairFlowCache cache_;
   ClassicalFlowStats stats_;
+  // The motion filter's last pair (keyframe index, frame index; −1: none) and its flows, the next frame's guess.
+  int64_t last_keyframe_ = -1, last_frame_ = -1;
+  PairFlowGuess last_motion_;
 };
 
 }  // namespace fslam::slam

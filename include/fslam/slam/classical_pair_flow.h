@@ -23,6 +23,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace fslam::slam {
 
@@ -67,18 +68,35 @@ class DisFlow {
   ~DisFlow();
   DisFlow(DisFlow&&) noexcept;
   DisFlow& operator=(DisFlow&&) noexcept;
-  // grey_i, grey_j: [H, W] uint8. Returns the flow on the pixels of i: [H, W, 2] float32 (dx, dy) px.
-  at::Tensor operator()(const at::Tensor& grey_i, const at::Tensor& grey_j);
+  // grey_i, grey_j: [H, W] uint8; initial: [H, W, 2] float32 flow DIS starts from (undefined: zero). Returns the
+  // flow on the pixels of i: [H, W, 2] float32 (dx, dy) px.
+  at::Tensor operator()(const at::Tensor& grey_i, const at::Tensor& grey_j, const at::Tensor& initial = {});
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
+// A first guess of a pair's grid flow in both directions, [h, w, 2] float32 grid px each (undefined: zero). DIS's
+// coarse-to-fine search reaches a few tens of pixels at 240×320; beyond that it settles on a consistent but too short
+// flow (measured: 15 % short at 8 frames of `fslam synth`'s default motion), which no check rejects. Starting it from a
+// guess within that reach keeps wide-baseline edges right.
+struct PairFlowGuess {
+  at::Tensor forward, backward;
+};
+
 // The pair's grid flow in both directions (two DIS runs). grey_*: [H, W] uint8 of one size (else fslam::Error naming
 // both sizes); texture_*: grid_texture of each; the grid is H/8 × W/8.
 PairFlow classical_pair_flow(DisFlow& dis, const at::Tensor& grey_i, const at::Tensor& grey_j,
                              const at::Tensor& texture_i, const at::Tensor& texture_j,
-                             const ClassicalFlowOptions& options);
+                             const ClassicalFlowOptions& options, const PairFlowGuess& guess = {});
+
+// A grid flow [h, w, 2] (grid px) whose untrusted pixels (weight 0) take the confidence-weighted mean of their
+// neighbourhood (normalised convolution; the mean of all trusted pixels where none is near; zero without any).
+at::Tensor filled_grid_flow(const GridFlow& flow);
+
+// The flow of a chain of pairs a → b → … : grid flows [h, w, 2] applied in turn (each sampled bilinearly where the
+// previous ones lead). Returns [h, w, 2] grid px.
+at::Tensor composed_grid_flow(const std::vector<at::Tensor>& flows);
 
 }  // namespace fslam::slam
