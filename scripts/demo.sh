@@ -3,14 +3,16 @@
 # (`fslam slam`), evaluate the trajectory the way the benchmark tables do (`fslam evaluate`), print the ATE and where
 # the outputs are.
 #
-#   scripts/demo.sh [--weights MODEL] [--output DIR] [--frames N] [--width W --height H] [--seed S] [-- key=value ...]
+#   scripts/demo.sh [--weights MODEL | --classical] [--output DIR] [--frames N] [--width W --height H] [--seed S]
+#                   [-- key=value ...]
 #
 # Arguments after `--` are config overrides for `fslam slam` (e.g. slam.motion_thresh=0.6 at a small resolution:
 # the thresholds of configs/slam/demo.yaml are in 1/8-grid pixels at 384x512).
 #
 # With --weights (a training checkpoint such as the `configs/train/synthetic_small.yaml` run's, or an exported
 # model.fslam) the trained network gives the flow; without it the ground-truth oracle does, which exercises the SLAM
-# machinery (motion filter, keyframe graph, local and global BA, trajectory filler) on its own.
+# machinery (motion filter, keyframe graph, local and global BA, trajectory filler) on its own. With --classical,
+# OpenCV's DIS optical flow does, with configs/slam/classical.yaml (240x320 unless --width/--height say otherwise).
 # Environment: FSLAM_BIN (default build/csrc/cli/fslam).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -21,12 +23,14 @@ WIDTH=512
 HEIGHT=384
 SEED=7
 WEIGHTS=""
+CLASSICAL=0
 OVERRIDES=()
 
-usage() { sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
     --weights) WEIGHTS=$2; shift 2 ;;
+    --classical) CLASSICAL=1; WIDTH=320; HEIGHT=240; shift ;;
     --output) OUTPUT=$2; shift 2 ;;
     --frames) FRAMES=$2; shift 2 ;;
     --width) WIDTH=$2; shift 2 ;;
@@ -48,13 +52,17 @@ rm -rf "$DATA" "$RESULTS"
 SEQUENCE_DIR=$(dirname "$(find "$DATA" -name pose_left.txt | head -n 1)")
 SEQUENCE=${SEQUENCE_DIR#"$DATA"/}
 
+CONFIG=$ROOT/configs/slam/demo.yaml
 if [ -n "$WEIGHTS" ]; then
   FLOW=(--flow-source network --weights "$WEIGHTS")
+elif [ "$CLASSICAL" = 1 ]; then
+  FLOW=(--flow-source classical)
+  CONFIG=$ROOT/configs/slam/classical.yaml
 else
   FLOW=(--flow-source oracle)
 fi
 echo "== 2/3 fslam slam (${FLOW[*]}) on $SEQUENCE -> $RESULTS/$SEQUENCE"
-"$FSLAM" slam --config "$ROOT/configs/slam/demo.yaml" --dataset tartanair --input "$SEQUENCE_DIR" "${FLOW[@]}" \
+"$FSLAM" slam --config "$CONFIG" --dataset tartanair --input "$SEQUENCE_DIR" "${FLOW[@]}" \
   --output "$RESULTS/$SEQUENCE" --plot input.height="$HEIGHT" input.width="$WIDTH" ${OVERRIDES[@]+"${OVERRIDES[@]}"}
 
 echo "== 3/3 fslam evaluate (Sim(3) ATE, as the monocular tables)"
