@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Configure and build fslam: scripts/build.sh [BUILD_DIR] [extra cmake args...]
-# FSLAM_TARGETS="a b": build only these targets (default: all).
+# Builds the program first and says when it is ready, then the rest (tests, benchmarks, the Python module).
+# FSLAM_TARGETS="a b": build only these targets (FSLAM_TARGETS=fslam: the program alone).
 # Finds LibTorch in the virtual environment made by scripts/setup.sh (FSLAM_VENV), or in Debian's libtorch-dev.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -27,7 +28,17 @@ if [ ! -f "$BUILD_DIR/build.ninja" ]; then
 elif [ $# -gt 0 ]; then
   cmake "$BUILD_DIR" "$@"
 fi
-cmake --build "$BUILD_DIR" -j "$JOBS" ${FSLAM_TARGETS:+--target $FSLAM_TARGETS}
+start=$(date +%s)
+if [ -n "${FSLAM_TARGETS:-}" ]; then
+  # shellcheck disable=SC2086 # a list of targets
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target $FSLAM_TARGETS
+else
+  cmake --build "$BUILD_DIR" -j "$JOBS" --target fslam
+  echo "[build] fslam is ready after $(( $(date +%s) - start )) s: $BUILD_DIR/csrc/cli/fslam (the tests build next;" \
+    "FSLAM_TARGETS=fslam builds the program alone)"
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+fi
+echo "[build] done in $(( $(date +%s) - start )) s"
 
 # `import fslam` in the venv imports the default build's module (python/CMakeLists.txt): a .pth file in its
 # site-packages names the package's directory. Other build directories: PYTHONPATH=BUILD_DIR/python (docs/python.md).

@@ -1,11 +1,11 @@
 # The CPU recipe (issue 29): 6-frame clips as the paper at 96×128 on `fslam synth` data, for a 2-core CPU.
-# docs/training.md ("Does it learn") has the measured runs. Make the data (the last scene is held out) with:
-#   fslam synth --output runs/synthetic_small_data --scenes 6 --frames 80 --width 160 --height 120
-#   echo synth_005 > runs/synthetic_small_data/validation.txt
+# docs/training.md ("Does it learn") has the measured runs. Make the data (the last two scenes are held out) with:
+#   fslam synth --output runs/synth_cpu_data --scenes 32 --frames 40 --width 160 --height 120
+#   printf 'synth_030\nsynth_031\n' > runs/synth_cpu_data/validation.txt
 train:
-  data_root: runs/synthetic_small_data
+  data_root: runs/synth_cpu_data
   output: runs/synth_cpu
-  steps: 2000
+  steps: 1500
   iterations: 6
   lr: 5.0e-4
   pct_start: 0.05
