@@ -1,6 +1,6 @@
 # `cmake --install build --prefix P`: the layer libraries, the public headers, configs/, tools/ and the `fslam`
-# program, and a CMake package: find_package(fslam CONFIG) gives fslam::geom, fslam::corr, fslam::ba, fslam::net,
-# fslam::slam_core (core layers; all a FSLAM_CORE_ONLY build has) and fslam::base, fslam::io, fslam::data, fslam::eval,
+# program, and a CMake package: find_package(fslam CONFIG) gives fslam::device, fslam::geom, fslam::corr, fslam::ba,
+# fslam::net, fslam::slam_core (core layers; all a FSLAM_CORE_ONLY build has) and fslam::base, fslam::io, fslam::data, fslam::eval,
 # fslam::results, fslam::train, fslam::slam, with their dependencies found again for the consumer
 # (cmake/fslamConfig.cmake.in). Libraries are static: a consumer links what it uses and LibTorch's shared libraries.
 include(GNUInstallDirs)
@@ -11,7 +11,7 @@ set(FSLAM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/fslam)
 # target → exported name. fslam_torch (LibTorch, OpenMP and the wheel's CUDA library paths) and fslam_opencv are
 # interface targets every layer links, exported as fslam::torch_deps and fslam::opencv.
 set(FSLAM_EXPORTED_TARGETS
-  fslam_torch=torch_deps fslam_atomic_file=atomic_file fslam_geom=geom fslam_corr=corr fslam_ba=ba fslam_net=net fslam_slam_core=slam_core
+  fslam_torch=torch_deps fslam_atomic_file=atomic_file fslam_device=device fslam_geom=geom fslam_corr=corr fslam_ba=ba fslam_net=net fslam_slam_core=slam_core
   fslam_opencv=opencv fslam_base=base fslam_io=io fslam_data=data fslam_eval=eval fslam_results=results fslam_train=train
   fslam_slam=slam)
 set(FSLAM_INSTALL_TARGETS)

@@ -9,7 +9,7 @@ fslam_setup_target(fslam_pch)
 
 # Layers, bottom-up (DESIGN.md §2). A layer links only layers below it.
 # Core: LibTorch (+ Eigen) only.
-set(FSLAM_CORE_LAYERS geom corr ba net)
+set(FSLAM_CORE_LAYERS device geom corr ba net)
 set(FSLAM_APP_LAYERS base io data eval train slam cli)
 foreach(layer ${FSLAM_CORE_LAYERS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)

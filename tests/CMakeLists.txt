@@ -1,5 +1,5 @@
 add_subdirectory(support)
-foreach(layer geom corr ba net)
+foreach(layer device geom corr ba net)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

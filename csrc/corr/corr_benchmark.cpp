@@ -19,6 +19,7 @@
 #include "fslam/corr/corr_block.h"
 #include "fslam/corr/corr_lookup.h"
 #include "fslam/corr/corr_reference.h"
+#include "fslam/device/cuda_device.h"
 #include "fslam/util/check.h"
 
 #if defined(FSLAM_CORR_WITH_CUDA)
@@ -92,11 +93,18 @@ void synchronize(const at::Device& device) {
 #endif
 }
 
+#if defined(FSLAM_CORR_WITH_CUDA)
+// The allocator's statistics take an explicit index (−1 throws): the index-less "cuda" is the current device.
+c10::DeviceIndex statistics_index(const at::Device& cuda_device) {
+  return *device::cuda_statistics_device(cuda_device, c10::cuda::current_device());
+}
+#endif
+
 void reset_peak(const at::Device& device, int64_t* baseline) {
 #if defined(FSLAM_CORR_WITH_CUDA)
   if (device.is_cuda()) {
-    c10::cuda::CUDACachingAllocator::resetPeakStats(device.index());
-    *baseline = c10::cuda::CUDACachingAllocator::getDeviceStats(device.index()).allocated_bytes[0].current;
+    c10::cuda::CUDACachingAllocator::resetPeakStats(statistics_index(device));
+    *baseline = c10::cuda::CUDACachingAllocator::getDeviceStats(statistics_index(device)).allocated_bytes[0].current;
     return;
   }
 #endif
@@ -107,7 +115,7 @@ void reset_peak(const at::Device& device, int64_t* baseline) {
 int64_t peak_bytes(const at::Device& device, int64_t baseline) {
 #if defined(FSLAM_CORR_WITH_CUDA)
   if (device.is_cuda()) {
-    return c10::cuda::CUDACachingAllocator::getDeviceStats(device.index()).allocated_bytes[0].peak - baseline;
+    return c10::cuda::CUDACachingAllocator::getDeviceStats(statistics_index(device)).allocated_bytes[0].peak - baseline;
   }
 #endif
   return counting_allocator().peak() - baseline;

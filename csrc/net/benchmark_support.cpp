@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "fslam/device/cuda_device.h"
+
 #if defined(FSLAM_NET_WITH_CUDA)
 #include <c10/cuda/CUDACachingAllocator.h>
 #include <c10/cuda/CUDAFunctions.h>
@@ -30,6 +32,13 @@ int64_t status_bytes(const std::string& field) {
   }
   return -1;
 }
+
+#if defined(FSLAM_NET_WITH_CUDA)
+// The allocator's statistics take an explicit index (−1 throws): the index-less "cuda" is the current device.
+c10::DeviceIndex statistics_index(const c10::Device& cuda_device) {
+  return *device::cuda_statistics_device(cuda_device, c10::cuda::current_device());
+}
+#endif
 
 }  // namespace
 
@@ -52,8 +61,8 @@ void PeakMemory::start() {
 #if defined(FSLAM_NET_WITH_CUDA)
   if (device_.is_cuda()) {
     c10::cuda::device_synchronize();
-    c10::cuda::CUDACachingAllocator::resetPeakStats(device_.index());
-    baseline_ = c10::cuda::CUDACachingAllocator::getDeviceStats(device_.index()).allocated_bytes[0].current;
+    c10::cuda::CUDACachingAllocator::resetPeakStats(statistics_index(device_));
+    baseline_ = c10::cuda::CUDACachingAllocator::getDeviceStats(statistics_index(device_)).allocated_bytes[0].current;
     return;
   }
 #endif
@@ -68,7 +77,7 @@ void PeakMemory::start() {
 double PeakMemory::stop_mib() const {
 #if defined(FSLAM_NET_WITH_CUDA)
   if (device_.is_cuda()) {
-    const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(device_.index());
+    const auto stats = c10::cuda::CUDACachingAllocator::getDeviceStats(statistics_index(device_));
     return static_cast<double>(stats.allocated_bytes[0].peak - baseline_) / (1024.0 * 1024.0);
   }
 #endif

@@ -417,12 +417,9 @@ TEST(SlamConfig, ShippedConfigsResolveAndBadValuesAreNamed) {
 namespace fslam::slam {
 namespace {
 
-// Which allocator a run's stats.json asks (the review of the CUDA paths, finding 2): a CPU run on a machine with a
-// GPU asks none (it used to ask device 0's, uninitialised, and throw at the end of the run), "cuda" the current one.
-TEST(PeakMemory, ACpuRunAsksNoCudaAllocatorAndTheIndexlessDeviceIsTheCurrentOne) {
-  EXPECT_FALSE(cuda_statistics_device(c10::Device(c10::kCPU), 0).has_value());
-  EXPECT_EQ(cuda_statistics_device(c10::Device(c10::kCUDA), 3), 3);
-  EXPECT_EQ(cuda_statistics_device(c10::Device(c10::kCUDA, 1), 3), 1);
+// A CPU run on a machine with a GPU asks no CUDA allocator (the review of the CUDA paths, finding 2: it used to ask
+// device 0's, uninitialised, and throw at the end of the run); which device a CUDA run asks: tests/device.
+TEST(PeakMemory, ACpuRunAsksNoCudaAllocator) {
   EXPECT_EQ(peak_cuda_bytes(c10::Device(c10::kCPU)), -1);
 }
 
