@@ -187,10 +187,11 @@ void add_train_command(CLI::App& app) {
     const io::Config config = resolve_config(train_command_config(), *options);
     train::TrainingRunOptions run = to_run_options(config, *resume);
     const std::optional<train::DistributedEnvironment> environment = train::distributed_environment_from_env();
-    run.device = train::training_device(config.get_string("runtime.device"), environment ? environment->local_rank : 0);
+    run.device = train::training_device(config.get_string("runtime.device"), environment ? environment->local_rank : 0,
+                                        environment ? environment->world_size : 1);
     const int64_t nproc = nproc_option->count() == 0 ? 1 : workers_from_nproc(*nproc_text, run.device);
     if (nproc > 1 && !environment) {
-      spdlog::info("train: starting {} data-parallel workers on {}", nproc, run.device.is_cuda() ? "cuda:0.." : "cpu");
+      spdlog::info("train: starting {} data-parallel workers on {}", nproc, run.device.is_cuda() ? run.device.str() + ".." : "cpu");
       train::WorkerLaunchOptions launch;
       launch.workers = nproc;
       train::run_local_workers(train::own_command_line(), launch);

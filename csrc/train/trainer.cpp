@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 #include <ATen/record_function.h>
+#include <c10/core/DeviceGuard.h>
 #include <torch/nn/utils/clip_grad.h>
 #include <torch/optim/adamw.h>
 #include <torch/optim/sgd.h>
@@ -108,6 +109,10 @@ struct Trainer::Optimizer {
 TrainBatch batch_on_device(const TrainBatch& batch, c10::Device device) {
   if (batch.images.device() == device) return batch;
   const bool pin = device.is_cuda() && batch.images.device().is_cpu();
+  // Pinned memory belongs to the current CUDA device's context: pinned without the guard, a worker on cuda:N would
+  // make a context on GPU 0 (every worker of a machine on GPU 0's memory).
+  c10::OptionalDeviceGuard target_device;
+  if (pin) target_device.reset_device(device);
   auto move = [&](const at::Tensor& t) { return (pin ? t.pin_memory() : t).to(device, /*non_blocking=*/pin); };
   TrainBatch out;
   out.images = move(batch.images);

@@ -66,35 +66,54 @@ void append_validation_csv(const fs::path& path, int64_t step, const ValidationR
       << ',' << r.flow_epe << ',' << r.seconds << '\n';
 }
 
-}  // namespace
+int64_t visible_cuda_devices() {
+  return torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
+}
 
-void check_training_device(c10::Device device) {
+void check_device_present(c10::Device device, int64_t cuda_devices) {
   FSLAM_CHECK(device.is_cpu() || device.is_cuda(), "train: runtime.device ", device.str(),
               " is neither the CPU nor a CUDA device");
   if (device.is_cpu()) return;
-  const int64_t count = torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
-  FSLAM_CHECK(count > 0, "train: runtime.device is ", device.str(),
+  FSLAM_CHECK(cuda_devices > 0, "train: runtime.device is ", device.str(),
               " but no CUDA device is present (use runtime.device=cpu)");
-  FSLAM_CHECK(device.index() >= 0 && device.index() < count, "train: runtime.device is ", device.str(),
-              " but this machine has ", count, " CUDA device(s)");
+  FSLAM_CHECK(device.index() >= 0 && device.index() < cuda_devices, "train: runtime.device is ", device.str(),
+              " but this machine has ", cuda_devices, " CUDA device(s)");
 }
 
-c10::Device training_device(const std::string& name, int64_t local_rank) {
-  const int64_t count = torch::cuda::is_available() ? static_cast<int64_t>(torch::cuda::device_count()) : 0;
+}  // namespace
+
+void check_training_device(c10::Device device) {
+  check_device_present(device, visible_cuda_devices());
+}
+
+c10::Device worker_training_device(const std::string& name, int64_t local_rank, int64_t world_size,
+                                   int64_t cuda_devices) {
+  const auto cuda = [](int64_t index) { return c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(index)); };
   c10::Device device(c10::kCPU);
   if (name == "auto") {
-    if (count > 0) device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(local_rank));
+    if (cuda_devices > 0) device = cuda(local_rank);
   } else if (name == "cuda") {
-    device = c10::Device(c10::kCUDA, static_cast<c10::DeviceIndex>(local_rank));
+    device = cuda(local_rank);
   } else if (name != "cpu") {
     try {
       device = c10::Device(name);
     } catch (const c10::Error&) {
       throw Error("train: runtime.device '" + name + "' is not a device (use auto, cpu, cuda or cuda:N)");
     }
+    if (device.is_cuda() && device.has_index() && world_size > 1) {
+      const int64_t first = device.index();
+      device = cuda(first + local_rank);
+      FSLAM_CHECK(device.index() < cuda_devices, "train: runtime.device is ", name, ", so data-parallel worker ",
+                  local_rank, " on this machine trains on ", device.str(), ", but this machine has ", cuda_devices,
+                  " CUDA device(s) (use runtime.device=cuda: worker r on cuda:r)");
+    }
   }
-  check_training_device(device);
+  check_device_present(device, cuda_devices);
   return device;
+}
+
+c10::Device training_device(const std::string& name, int64_t local_rank, int64_t world_size) {
+  return worker_training_device(name, local_rank, world_size, visible_cuda_devices());
 }
 
 void TrainingRunOptions::check_values() const {

@@ -55,10 +55,16 @@ struct TrainingRunOptions {
   void check() const;
 };
 
-// runtime.device for training: "auto" (CUDA device `local_rank` when one is present, else the CPU), "cpu", "cuda"
-// (device `local_rank`: one GPU per data-parallel worker on a machine) or "cuda:N". Throws fslam::Error naming
-// runtime.device when that device is not present.
-c10::Device training_device(const std::string& name, int64_t local_rank);
+// The device that worker `local_rank` (its rank on this machine) of `world_size` data-parallel workers trains on, from
+// runtime.device `name`, with `cuda_devices` GPUs visible: "auto" is CUDA device `local_rank` when a GPU is present,
+// else the CPU; "cpu"; "cuda" is device `local_rank` (one GPU per worker on a machine); "cuda:N" is device N for a
+// single process and device N + `local_rank` for a data-parallel worker (`--nproc` starts every worker with the same
+// config: the machine's workers take consecutive GPUs from N, one machine's single worker takes N). Throws
+// fslam::Error naming runtime.device when it is not a device or that device is not present.
+c10::Device worker_training_device(const std::string& name, int64_t local_rank, int64_t world_size,
+                                   int64_t cuda_devices);
+// worker_training_device with the GPUs this process sees.
+c10::Device training_device(const std::string& name, int64_t local_rank, int64_t world_size);
 void check_training_device(c10::Device device);
 
 struct TrainingProgress {
