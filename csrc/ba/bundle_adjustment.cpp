@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ba_dispatch.h"
+#include "fslam/device/value_check.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
 #include "residuals.h"
@@ -55,14 +56,12 @@ void check_problem(const BaProblem& problem) {
     check_tensor(problem.eta, "eta", poses);
     FSLAM_CHECK(problem.eta.sizes() == problem.disps.sizes(),
                 "BA input eta must be [B, N, h, w] = ", problem.disps.sizes(), ", got ", problem.eta.sizes());
-    FSLAM_CHECK(at::isfinite(problem.eta).all().item<bool>() && (problem.eta >= 0).all().item<bool>(),
-                "BA input eta must be finite and ≥ 0");
+    device::check_values((at::isfinite(problem.eta) & (problem.eta >= 0)).all(), "BA input eta must be finite and ≥ 0");
   }
-  FSLAM_CHECK(at::isfinite(poses).all().item<bool>(), "BA input poses contain NaN or Inf");
-  FSLAM_CHECK(at::isfinite(problem.disps).all().item<bool>(), "BA input disps contain NaN or Inf");
-  FSLAM_CHECK(at::isfinite(problem.intrinsics).all().item<bool>() &&
-                  (problem.intrinsics.narrow(-1, 0, 2) > 0).all().item<bool>(),
-              "BA input intrinsics must be finite with fx, fy > 0");
+  device::check_values(at::isfinite(poses).all(), "BA input poses contain NaN or Inf");
+  device::check_values(at::isfinite(problem.disps).all(), "BA input disps contain NaN or Inf");
+  device::check_values(at::isfinite(problem.intrinsics).all() & (problem.intrinsics.narrow(-1, 0, 2) > 0).all(),
+                       "BA input intrinsics must be finite with fx, fy > 0");
 }
 
 bool any_requires_grad(const BaProblem& p) {
@@ -101,17 +100,20 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
   at::Tensor poses = problem.poses, disps = problem.disps;
   const at::Tensor fixed_part = problem.poses.narrow(1, 0, fixed);
   BaResult result;
+  // Each step's summary [cost, valid flow pixels, active geometry pixels, failed] stays on the device until the
+  // steps are done: one host read per call instead of four per step (a synchronisation each on a GPU).
+  std::vector<at::Tensor> step_summaries;
   for (int64_t step = 0; step < options.steps; ++step) {
     const Linearization lin = fused ? linearize_fused(poses, disps, problem.intrinsics, problem.ii, problem.jj,
                                                       problem.target, problem.weight, options)
                                     : linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj,
                                                 problem.target, problem.weight, options);
+    std::vector<at::Tensor> summary;
     {
       at::NoGradGuard no_grad;
-      result.summary.cost.push_back((lin.weight * lin.residual * lin.residual).sum().item<double>());
-      result.summary.valid_flow_pixels.push_back(lin.flow_valid.sum().item<int64_t>());
-      result.summary.active_geometry_pixels.push_back(
-          lin.geometry_active.defined() ? lin.geometry_active.sum().item<int64_t>() : 0);
+      const at::Tensor cost = (lin.weight * lin.residual * lin.residual).sum().to(at::kDouble);
+      summary = {cost, lin.flow_valid.sum().to(at::kDouble),
+                 lin.geometry_active.defined() ? lin.geometry_active.sum().to(at::kDouble) : at::zeros_like(cost)};
     }
     StepSolution solution;
     if (fused) {
@@ -120,7 +122,8 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
     } else {
       solution = solve_dense(assemble_torch(lin, problem.eta, layout, options), layout, options);
     }
-    if (solution.failed.any().item<bool>()) ++result.summary.failed_steps;
+    summary.push_back(solution.failed.any().to(at::kDouble));
+    step_summaries.push_back(at::stack(summary));
     if (layout.num_poses > 0) {
       const at::Tensor moved = geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
       poses = at::cat({fixed_part, moved}, 1);
@@ -133,6 +136,17 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
       disps = disps.clamp_min(options.min_disp);
     }
     ++result.summary.steps;
+  }
+  if (!step_summaries.empty()) {
+    // Exact: float32 costs and pixel counts below 2^53 are float64 values.
+    const at::Tensor host = at::stack(step_summaries).cpu();
+    const auto rows = host.accessor<double, 2>();
+    for (int64_t step = 0; step < host.size(0); ++step) {
+      result.summary.cost.push_back(rows[step][0]);
+      result.summary.valid_flow_pixels.push_back(static_cast<int64_t>(rows[step][1]));
+      result.summary.active_geometry_pixels.push_back(static_cast<int64_t>(rows[step][2]));
+      if (rows[step][3] != 0.0) ++result.summary.failed_steps;
+    }
   }
   result.poses = poses;
   result.disps = disps;

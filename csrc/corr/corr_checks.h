@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "fslam/device/value_check.h"
 #include "fslam/util/check.h"
 
 namespace fslam::corr::detail {
@@ -51,9 +52,8 @@ inline void check_edges(const at::Tensor& ii, const at::Tensor& jj, int64_t fram
   FSLAM_CHECK(ii.size(0) == jj.size(0), op, ": ii has ", ii.size(0), " edges but jj has ", jj.size(0));
   FSLAM_CHECK(ii.size(0) >= 1, op, ": the graph has no edges");
   for (const auto& [t, name] : {std::pair<const at::Tensor&, const char*>{ii, "ii"}, {jj, "jj"}}) {
-    const int64_t lo = t.min().item<int64_t>(), hi = t.max().item<int64_t>();
-    FSLAM_CHECK(lo >= 0 && hi < frames, op, ": ", name, " must index frames in [0, ", frames, "), got values in [", lo,
-                ", ", hi, "]");
+    device::check_values(((t >= 0) & (t < frames)).all(),
+                         std::string(op) + ": " + name + " must index frames in [0, " + std::to_string(frames) + ")");
   }
 }
 

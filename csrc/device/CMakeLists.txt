@@ -1,2 +1,3 @@
-# The bottom of the core (LibTorch only): what every layer that calls CUDA shares about the device it runs on.
-fslam_add_library(NAME fslam_device SOURCES cuda_device.cpp DEPS fslam_torch)
+# The bottom of the core (LibTorch only): what every layer shares about the device its tensors live on (which CUDA
+# device a call means; argument checks on values that cost no host synchronisation).
+fslam_add_library(NAME fslam_device SOURCES cuda_device.cpp value_check.cpp DEPS fslam_torch)

@@ -2,6 +2,9 @@
 
 #include <ATen/ATen.h>
 
+#include <string>
+
+#include "fslam/device/value_check.h"
 #include "fslam/geom/se3.h"
 #include "fslam/geom/so3.h"
 #include "fslam/util/check.h"
@@ -25,10 +28,9 @@ void check_graph_inputs(const at::Tensor& poses, const at::Tensor& disps, const 
   FSLAM_CHECK(ii.scalar_type() == at::kLong && jj.scalar_type() == at::kLong, "ii and jj must be int64");
   if (ii.numel() > 0) {
     const int64_t n = poses.size(1);
-    FSLAM_CHECK(ii.min().item<int64_t>() >= 0 && ii.max().item<int64_t>() < n && jj.min().item<int64_t>() >= 0 &&
-                    jj.max().item<int64_t>() < n,
-                "edge indices must lie in [0, ", n, ")");
-    FSLAM_CHECK(!(ii == jj).any().item<bool>(), "an edge with ii == jj (a frame to itself) is not allowed");
+    device::check_values(((ii >= 0) & (ii < n) & (jj >= 0) & (jj < n)).all(),
+                         "edge indices must lie in [0, " + std::to_string(n) + ")");
+    device::check_values((ii != jj).all(), "an edge with ii == jj (a frame to itself) is not allowed");
   }
 }
 

@@ -20,7 +20,7 @@ at::Tensor relative_poses(const at::Tensor& poses, const at::Tensor& ii, const a
 }  // namespace
 
 PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_poses, const at::Tensor& ii,
-                            const at::Tensor& jj) {
+                            const at::Tensor& jj, LossMetrics metrics) {
   FSLAM_CHECK(gt_poses.sizes() == est_poses.sizes() && gt_poses.dim() == 3 && gt_poses.size(2) == 7,
               "pose loss: ground truth and estimate must both be [B, N, 7], got ", gt_poses.sizes(), " and ",
               est_poses.sizes());
@@ -32,6 +32,7 @@ PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_po
   const at::Tensor phi_norm = error.narrow(-1, 3, 3).norm(2, -1);
   PoseLoss out;
   out.loss = tau_norm.mean() + phi_norm.mean();
+  if (metrics == LossMetrics::kSkip) return out;
   out.rotation_error_deg = phi_norm.mean().item<double>() * 180.0 / M_PI;
   out.translation_error = tau_norm.mean().item<double>();
   return out;
@@ -47,7 +48,7 @@ at::Tensor residual_loss(const at::Tensor& target, const at::Tensor& coords, con
 }
 
 FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const at::Tensor& est_poses,
-                   const at::Tensor& est_disps, const at::Tensor& intrinsics) {
+                   const at::Tensor& est_disps, const at::Tensor& intrinsics, LossMetrics metrics) {
   FSLAM_CHECK(gt_disps.sizes() == est_disps.sizes() && gt_disps.dim() == 4,
               "flow loss: ground-truth and estimated inverse depths must both be [B, N, H, W], got ", gt_disps.sizes(),
               " and ", est_disps.sizes());
@@ -74,6 +75,7 @@ FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const
   const at::Tensor epe = (estimate.coords - truth.coords.detach()).norm(2, -1);
   FlowLoss out;
   out.loss = (valid * epe).mean();
+  if (metrics == LossMetrics::kSkip) return out;
   const at::Tensor selected = epe.detach().masked_select(valid > 0.5);
   out.epe = selected.numel() > 0 ? selected.mean().item<double>() : 0.0;
   out.within_1px = selected.numel() > 0 ? (selected < 1.0).to(at::kDouble).mean().item<double>() : 0.0;

@@ -48,11 +48,13 @@ void check_batch(const TrainBatch& batch) {
               ", 4], got ", batch.intrinsics.sizes());
 }
 
-bool all_finite(const std::vector<at::Tensor>& tensors) {
-  for (const at::Tensor& t : tensors) {
-    if (t.grad().defined() && !at::isfinite(t.grad()).all().item<bool>()) return false;
+// One read for all gradients (a host synchronisation on a GPU), not one per parameter.
+bool all_gradients_finite(const std::vector<at::Tensor>& parameters) {
+  std::vector<at::Tensor> finite;
+  for (const at::Tensor& p : parameters) {
+    if (p.grad().defined()) finite.push_back(at::isfinite(p.grad()).all());
   }
-  return true;
+  return finite.empty() || at::stack(finite).all().item<bool>();
 }
 
 }  // namespace
@@ -173,7 +175,10 @@ RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const a
                        [&](int64_t k, const net::GraphState& current, const net::StepOutput& step) {
                          RECORD_USER_SCOPE("fslam::losses");
                          const double weight = std::pow(options.gamma, static_cast<double>(options.iterations - k - 1));
-                         const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj);
+                         const bool last = k + 1 == options.iterations;
+                         const LossMetrics metrics = last ? LossMetrics::kRead : LossMetrics::kSkip;
+                         const PoseLoss pose =
+                             geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj, metrics);
                          const geom::EdgeProjection projection = geom::project_edges(
                              current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
                          // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM
@@ -181,11 +186,11 @@ RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const a
                          const at::Tensor residual = residual_loss(step.target, projection.coords, projection.in_front);
                          const at::Tensor upsampled = net::upsample_disparity(current.disps, step.upmask);
                          const FlowLoss flow =
-                             flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics);
+                             flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics, metrics);
                          out.pose = out.pose + weight * pose.loss;
                          out.residual = out.residual + weight * residual;
                          out.flow = out.flow + weight * flow.loss;
-                         if (k + 1 == options.iterations) {
+                         if (last) {
                            out.next_disps = restart_disparity(upsampled);
                            out.rotation_error_deg = pose.rotation_error_deg;
                            out.translation_error = pose.translation_error;
@@ -262,11 +267,16 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     report.rotation_error_deg = run.rotation_error_deg;
     report.translation_error = run.translation_error;
     report.flow_epe = run.flow_epe;
-    const double loss_value = loss.item<double>();
+    // One read for the four (float32 values are exact in float64).
+    const at::Tensor values = at::stack({loss.to(at::kDouble), run.pose.to(at::kDouble), run.residual.to(at::kDouble),
+                                         run.flow.to(at::kDouble)})
+                                  .detach()
+                                  .cpu();
+    const double loss_value = values[0].item<double>();
     report.loss += loss_value;
-    report.pose_loss += run.pose.item<double>();
-    report.residual_loss += run.residual.item<double>();
-    report.flow_loss += run.flow.item<double>();
+    report.pose_loss += values[1].item<double>();
+    report.residual_loss += values[2].item<double>();
+    report.flow_loss += values[3].item<double>();
     // A non-finite loss skips this rank's backward (its gradients would be garbage); the step is skipped below.
     if (std::isfinite(loss_value)) {
       // Data-parallel, global_batch: each rank's loss is its share of the global batch mean, so every gradient entry
@@ -287,7 +297,7 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
   const std::vector<at::Tensor> parameters = model_->parameters();
   // float16: the gradients are those of the scaled loss until divided by the scale below.
   const double unscale = options_.amp == MixedPrecision::kFp16 ? 1.0 / scaler_.scale() : 1.0;
-  const bool finite = losses_finite && all_finite(parameters);
+  const bool finite = losses_finite && all_gradients_finite(parameters);
   report.skipped = parallel_ != nullptr ? !parallel_->all_ranks(finite) : !finite;
   if (parallel_ != nullptr) {
     const std::vector<double> means =

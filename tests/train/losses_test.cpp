@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
@@ -71,6 +73,27 @@ TEST(FlowLoss, ZeroAtTheTruthAndPositiveOtherwise) {
   // Pixels without ground-truth depth do not count.
   const FlowLoss none = flow_loss(gt, at::zeros_like(disps), gt, 1.2 * disps, intrinsics);
   EXPECT_DOUBLE_EQ(none.loss.item<double>(), 0.0);
+}
+
+// The trainer's iterations before the last skip the metrics (a host read each on a GPU): the same loss, bit for bit,
+// and metrics that say they were not read.
+TEST(LossMetrics, SkippedMetricsAreNaNAndLeaveTheLossAsItIs) {
+  const at::Tensor gt = poses_along_x(3);
+  const at::Tensor est = geom::se3::retr(gt, 0.02 * at::randn({1, 3, 6}, at::kDouble));
+  const at::Tensor ii = at::tensor({0, 1}, at::kLong), jj = at::tensor({1, 2}, at::kLong);
+  const PoseLoss read = geodesic_pose_loss(gt, est, ii, jj);
+  const PoseLoss skipped = geodesic_pose_loss(gt, est, ii, jj, LossMetrics::kSkip);
+  EXPECT_TRUE(at::equal(read.loss, skipped.loss));
+  EXPECT_GT(read.rotation_error_deg, 0.0);
+  EXPECT_TRUE(std::isnan(skipped.rotation_error_deg) && std::isnan(skipped.translation_error));
+
+  const at::Tensor disps = 0.5 + at::rand({1, 3, 16, 24}, at::kDouble);
+  const at::Tensor intrinsics = at::tensor({20.0, 20.0, 11.5, 7.5}, at::kDouble).repeat({1, 3, 1});
+  const FlowLoss flow_read = flow_loss(gt, disps, est, 1.1 * disps, intrinsics);
+  const FlowLoss flow_skipped = flow_loss(gt, disps, est, 1.1 * disps, intrinsics, LossMetrics::kSkip);
+  EXPECT_TRUE(at::equal(flow_read.loss, flow_skipped.loss));
+  EXPECT_GT(flow_read.epe, 0.0);
+  EXPECT_TRUE(std::isnan(flow_skipped.epe) && std::isnan(flow_skipped.within_1px));
 }
 
 }  // namespace

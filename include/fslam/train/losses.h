@@ -9,26 +9,32 @@
 
 #include <ATen/core/Tensor.h>
 
+#include <limits>
+
 namespace fslam::train {
 
+// Whether a loss also reads its metrics (the doubles of PoseLoss, FlowLoss) back to the host: a synchronisation each
+// on a GPU, so the trainer reads them at the last iteration only. Skipped metrics are NaN; the loss is the same.
+enum class LossMetrics { kRead, kSkip };
+
 struct PoseLoss {
-  at::Tensor loss;            // scalar
-  double rotation_error_deg;  // mean over edges
-  double translation_error;   // mean over edges
+  at::Tensor loss;                                                       // scalar
+  double rotation_error_deg = std::numeric_limits<double>::quiet_NaN();  // mean over edges
+  double translation_error = std::numeric_limits<double>::quiet_NaN();   // mean over edges
 };
 PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_poses, const at::Tensor& ii,
-                            const at::Tensor& jj);
+                            const at::Tensor& jj, LossMetrics metrics = LossMetrics::kRead);
 
 // target, coords [B, E, h, w, 2]; valid [B, E, h, w] (bool or float).
 at::Tensor residual_loss(const at::Tensor& target, const at::Tensor& coords, const at::Tensor& valid);
 
 struct FlowLoss {
-  at::Tensor loss;    // scalar
-  double epe;         // mean end-point error over the valid pixels (px)
-  double within_1px;  // fraction of valid pixels with error < 1 px
+  at::Tensor loss;                                               // scalar
+  double epe = std::numeric_limits<double>::quiet_NaN();         // mean end-point error over the valid pixels (px)
+  double within_1px = std::numeric_limits<double>::quiet_NaN();  // fraction of valid pixels with error < 1 px
 };
 // gt_disps / est_disps [B, N, H, W] at full resolution; intrinsics [B, N, 4] at full resolution.
 FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const at::Tensor& est_poses,
-                   const at::Tensor& est_disps, const at::Tensor& intrinsics);
+                   const at::Tensor& est_disps, const at::Tensor& intrinsics, LossMetrics metrics = LossMetrics::kRead);
 
 }  // namespace fslam::train
