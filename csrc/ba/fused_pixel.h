@@ -16,6 +16,15 @@
 #define FSLAM_BA_HD inline
 #endif
 
+// Unrolls a loop of constant trip count in the device code, so that the arrays it indexes (the CUDA kernels' 36
+// accumulators) stay in registers instead of local memory. The host code is left as it is (the CPU results do not
+// change; g++ would warn about the pragma).
+#if defined(__CUDA_ARCH__)
+#define FSLAM_BA_UNROLL _Pragma("unroll")
+#else
+#define FSLAM_BA_UNROLL
+#endif
+
 namespace fslam::ba::fused {
 
 constexpr int kDim = 6;
@@ -396,6 +405,7 @@ FSLAM_BA_HD void accumulate_hessian_group(int group, int64_t be, int64_t p, int6
     const T* b = data.jac_pose_j + (base + row) * kDim;
     if (group == 3) {
       const double res = static_cast<double>(data.residual[base + row]);
+      FSLAM_BA_UNROLL
       for (int k = 0; k < kDim; ++k) {
         acc[k] += weight * static_cast<double>(a[k]) * res;
         acc[kDim + k] += weight * static_cast<double>(b[k]) * res;
@@ -404,8 +414,10 @@ FSLAM_BA_HD void accumulate_hessian_group(int group, int64_t be, int64_t p, int6
     }
     const T* left = group == 2 ? b : a;
     const T* right = group == 0 ? a : b;
+    FSLAM_BA_UNROLL
     for (int k = 0; k < kDim; ++k) {
       const double wl = weight * static_cast<double>(left[k]);
+      FSLAM_BA_UNROLL
       for (int l = 0; l < kDim; ++l) acc[k * kDim + l] += wl * static_cast<double>(right[l]);
     }
   }

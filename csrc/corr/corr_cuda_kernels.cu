@@ -119,11 +119,18 @@ __device__ __forceinline__ int64_t packed_pixels(const AltSizes& s) {
   return last.offset + last.h2 * last.w2;
 }
 
+// The largest block of the memory-efficient kernels: one pixel's (2r+2)² corners at kCudaMaxRadius. Their launch
+// bounds make the compiler fit that many threads' registers into one block (a kernel compiled for smaller blocks may
+// need more and fail to launch at a large radius: cudaErrorLaunchOutOfResources).
+constexpr int kMaxCornerThreads = static_cast<int>((2 * kCudaMaxRadius + 2) * (2 * kCudaMaxRadius + 2));
+static_assert(kMaxCornerThreads <= 1024, "one pixel's corners must fit a CUDA thread block");
+
 // Block: threadIdx.x = corner (K² of them), threadIdx.y = pixel of the block. Shared: the corner dots of each pixel.
 template <typename T>
-__global__ void alt_forward_kernel(const T* __restrict__ fmap1, const T* __restrict__ pooled,
-                                   const float* __restrict__ coords, const int64_t* __restrict__ ii,
-                                   const int64_t* __restrict__ jj, T* __restrict__ out, AltSizes s) {
+__global__ void __launch_bounds__(kMaxCornerThreads)
+    alt_forward_kernel(const T* __restrict__ fmap1, const T* __restrict__ pooled, const float* __restrict__ coords,
+                       const int64_t* __restrict__ ii, const int64_t* __restrict__ jj, T* __restrict__ out,
+                       AltSizes s) {
   extern __shared__ float shared[];
   const int64_t hw = s.h * s.w, D = 2 * s.radius + 1, K = D + 1, KK = K * K, C = s.C;
   const int64_t k = threadIdx.x;
@@ -160,10 +167,11 @@ __global__ void alt_forward_kernel(const T* __restrict__ fmap1, const T* __restr
 
 // Coordinate gradient: the same block layout; per-channel terms reduced by thread 0 in channel order.
 template <typename T>
-__global__ void alt_coords_backward_kernel(const T* __restrict__ fmap1, const T* __restrict__ pooled,
-                                           const float* __restrict__ coords, const int64_t* __restrict__ ii,
-                                           const int64_t* __restrict__ jj, const T* __restrict__ grad_out,
-                                           float* __restrict__ grad_coords, AltSizes s) {
+__global__ void __launch_bounds__(kMaxCornerThreads)
+    alt_coords_backward_kernel(const T* __restrict__ fmap1, const T* __restrict__ pooled,
+                               const float* __restrict__ coords, const int64_t* __restrict__ ii,
+                               const int64_t* __restrict__ jj, const T* __restrict__ grad_out,
+                               float* __restrict__ grad_coords, AltSizes s) {
   extern __shared__ float shared[];
   const int64_t hw = s.h * s.w, D = 2 * s.radius + 1, K = D + 1, KK = K * K, C = s.C;
   const int64_t k = threadIdx.x;
@@ -269,12 +277,18 @@ int64_t blocks_for(int64_t n, int64_t per_block) {
   return (n + per_block - 1) / per_block;
 }
 
+// gridDim.x takes at most 2³¹ − 1 blocks: a larger launch is refused instead of wrapping around in dim3.
+bool grid_fits(int64_t blocks) {
+  return blocks <= int64_t{2147483647};
+}
+
 template <typename T>
 cudaError_t lookup_forward_typed(const void* volume, const float* coords, void* out, int64_t M, int64_t h, int64_t w,
                                  int64_t h2, int64_t w2, int64_t radius, float coord_scale, int64_t out_stride,
                                  cudaStream_t stream) {
   const int64_t n = M * h * w;
   if (n == 0) return cudaSuccess;
+  if (!grid_fits(blocks_for(n, kThreads))) return cudaErrorInvalidConfiguration;
   lookup_forward_kernel<T><<<blocks_for(n, kThreads), kThreads, 0, stream>>>(
       static_cast<const T*>(volume), coords, static_cast<T*>(out), M, h, w, h2, w2, radius, coord_scale, out_stride);
   return cudaGetLastError();
@@ -287,6 +301,7 @@ cudaError_t lookup_backward_typed(const void* volume, const float* coords, const
                                   cudaStream_t stream) {
   const int64_t n = M * h * w;
   if (n == 0) return cudaSuccess;
+  if (!grid_fits(blocks_for(n, kThreads))) return cudaErrorInvalidConfiguration;
   lookup_backward_kernel<T><<<blocks_for(n, kThreads), kThreads, 0, stream>>>(
       static_cast<const T*>(volume), coords, static_cast<const T*>(grad_out), static_cast<T*>(grad_volume), grad_coords,
       M, h, w, h2, w2, radius, coord_scale, grad_out_stride, accumulate);
@@ -299,6 +314,7 @@ cudaError_t alt_forward_typed(const void* fmap1, const void* pooled, const float
   const int64_t KK = (2 * s.radius + 2) * (2 * s.radius + 2), n = s.B * s.E * s.h * s.w;
   if (n == 0) return cudaSuccess;
   const int64_t per_block = KK >= kThreads ? 1 : kThreads / KK;
+  if (!grid_fits(blocks_for(n, per_block))) return cudaErrorInvalidConfiguration;
   const dim3 block(static_cast<unsigned>(KK), static_cast<unsigned>(per_block));
   alt_forward_kernel<T><<<blocks_for(n, per_block), block, per_block * KK * sizeof(float), stream>>>(
       static_cast<const T*>(fmap1), static_cast<const T*>(pooled), coords, ii, jj, static_cast<T*>(out), s);
@@ -313,6 +329,7 @@ cudaError_t alt_backward_typed(const void* fmap1, const void* pooled, const floa
   if (n == 0) return cudaSuccess;
   if (grad_coords != nullptr) {
     const int64_t per_block = KK >= kThreads ? 1 : kThreads / KK;
+    if (!grid_fits(blocks_for(n, per_block))) return cudaErrorInvalidConfiguration;
     const dim3 block(static_cast<unsigned>(KK), static_cast<unsigned>(per_block));
     alt_coords_backward_kernel<T><<<blocks_for(n, per_block), block, 3 * per_block * KK * sizeof(float), stream>>>(
         static_cast<const T*>(fmap1), static_cast<const T*>(pooled), coords, ii, jj, static_cast<const T*>(grad_out),
@@ -321,6 +338,7 @@ cudaError_t alt_backward_typed(const void* fmap1, const void* pooled, const floa
     if (status != cudaSuccess) return status;
   }
   if (grad_fmap1 != nullptr || grad_pooled != nullptr) {
+    if (!grid_fits(n)) return cudaErrorInvalidConfiguration;
     const size_t shared = ((KK + 1) & ~int64_t{1}) * sizeof(float) + KK * sizeof(int64_t);
     alt_maps_backward_kernel<T><<<n, 128, shared, stream>>>(static_cast<const T*>(fmap1), static_cast<const T*>(pooled),
                                                             coords, ii, jj, static_cast<const T*>(grad_out), grad_fmap1,
