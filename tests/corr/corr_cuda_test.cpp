@@ -84,6 +84,29 @@ TEST(CorrCuda, MemoryEfficientMatchesCpu) {
   }
 }
 
+// At the kernels' largest radius, 15, each pixel's 32² corners make one 1024-thread block, which launches only when
+// the kernel's registers fit that block (its launch bounds: the review of the CUDA paths, finding 4); radius 16 is
+// refused with a message.
+TEST(CorrCuda, MemoryEfficientRunsAtTheLargestRadius) {
+  FSLAM_REQUIRE_CUDA();
+  CorrOptions options;
+  options.radius = 15;
+  options.levels = 2;
+  const at::Tensor ii = at::tensor({0, 1}, at::kLong), jj = at::tensor({1, 0}, at::kLong);
+  const at::Tensor fmaps = random_normal({1, 2, 16, 16, 16}, at::kFloat, 59);
+  const at::Tensor coords = random_coords({1, 2}, 16, 16, 4.0, at::kFloat, 60);
+  const at::Tensor grad_out = random_normal({1, 2, options.channels(), 16, 16}, at::kFloat, 61);
+  auto alt = [&](const at::Tensor& f, const at::Tensor& c) { return AltCorrBlock(f, options)(c, ii, jj); };
+  const Grads cpu = run(alt, fmaps, coords, grad_out);
+  const Grads gpu = run(alt, fmaps.to(at::kCUDA), coords.to(at::kCUDA), grad_out.to(at::kCUDA));
+  EXPECT_LT(relative_error(gpu.out, cpu.out), tolerance(at::kFloat));
+  EXPECT_LT(relative_error(gpu.a, cpu.a), tolerance(at::kFloat) * 3);
+  EXPECT_LT(relative_error(gpu.b, cpu.b), tolerance(at::kFloat) * 10);
+  options.radius = 16;
+  EXPECT_THROW(AltCorrBlock(fmaps.to(at::kCUDA), options)(coords.to(at::kCUDA), ii.to(at::kCUDA), jj.to(at::kCUDA)),
+               Error);
+}
+
 TEST(CorrCuda, RejectsMixedDevices) {
   FSLAM_REQUIRE_CUDA();
   const at::Tensor volume = at::zeros({1, 2, 2, 4, 4}, at::TensorOptions().device(at::kCUDA));
