@@ -11,6 +11,7 @@
 
 #include "ba_dispatch.h"
 #include "fslam/ba/bundle_adjustment.h"
+#include "fslam/device/upload.h"
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
@@ -132,10 +133,10 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
       e, n, h, w, rows, options.weight_scale, options.geometry_tau * options.geometry_tau, geom::kMinDepth};
   const at::Tensor d = disps.contiguous(), t = target.contiguous(), wt = weight.contiguous();
   // The edges' geometry on the device of the kernels (on the CPU a view of `geo`: no copy).
-  const at::Tensor geo_device =
+  const at::Tensor geo_device = device::upload(
       at::from_blob(const_cast<EdgeGeometry*>(geo.data()), {static_cast<int64_t>(geo.size() * sizeof(EdgeGeometry))},
-                    at::TensorOptions().dtype(at::kByte))
-          .to(disps.device());
+                    at::TensorOptions().dtype(at::kByte)),
+      disps.device());
   AT_DISPATCH_FLOATING_TYPES(d.scalar_type(), "ba_linearize_fused", [&] {
     fused::LinearizationData<scalar_t> data{};
     data.disps = d.data_ptr<scalar_t>();
@@ -153,7 +154,7 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     // Support of every frame's depth: OR over the edges leaving it, as a sum of 0/1 values (exact in float32, so
     // independent of the summation order).
     const at::Tensor frame_support = at::zeros({b, n, hw}, opts.dtype(at::kFloat))
-                                         .index_add(1, at::tensor(ii_v).to(disps.device()), row_support.to(at::kFloat))
+                                         .index_add(1, device::upload(at::tensor(ii_v), disps.device()), row_support.to(at::kFloat))
                                          .gt(0)
                                          .to(at::kByte)
                                          .contiguous();

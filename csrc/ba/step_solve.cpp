@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fslam/device/upload.h"
 #include "system_layout.h"
 
 namespace fslam::ba {
@@ -122,8 +123,8 @@ StepSolution solve_sparse(const ReducedSystem& system, const SystemLayout& layou
     failed.data_ptr<bool>()[batch] = !ok;
   }
   StepSolution out;
-  out.failed = failed.to(system.rhs.device());
-  out.dx = dx.to(system.rhs.options());
+  out.failed = device::upload(failed, system.rhs.device());
+  out.dx = device::upload(dx, system.rhs.device()).to(system.rhs.scalar_type());
   out.dz = back_substitute(system, layout, out.dx, out.failed);
   return out;
 }

@@ -14,6 +14,8 @@
 
 #include <cstdint>
 
+#include "fslam/device/upload.h"
+
 namespace fslam::slam {
 
 // Device→host reads of the calling thread so far.
@@ -26,8 +28,8 @@ bool read_bool(const at::Tensor& scalar);
 // that needs no conversion, so treat it as read-only).
 at::Tensor read_to_host(const at::Tensor& tensor, at::ScalarType dtype);
 
-// `tensor` on `device` without waiting for the device: a host tensor goes through pinned staging and an
-// asynchronous copy to CUDA; a tensor already there is returned as it is.
-at::Tensor upload(const at::Tensor& tensor, const c10::Device& device);
+// `tensor` on `device` without waiting for the device (device/upload.h: pinned staging and an asynchronous copy to
+// CUDA; a tensor already there is returned as it is). The core's uploads use the same function.
+using device::upload;
 
 }  // namespace fslam::slam
