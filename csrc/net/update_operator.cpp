@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 #include <torch/nn/modules/activation.h>
 
+#include "fslam/device/upload.h"
 #include "fslam/util/check.h"
 
 namespace fslam::net {
@@ -30,11 +31,12 @@ std::pair<at::Tensor, at::Tensor> mean_over_source_frames(const at::Tensor& per_
               " and ", ii.sizes());
   const auto [frames, inverse, counts] = at::_unique2(ii.cpu(), /*sorted=*/true, /*return_inverse=*/true,
                                                       /*return_counts=*/true);
-  const at::Tensor index = inverse.to(per_edge.device());
+  const at::Tensor index = device::upload(inverse, per_edge.device());
   std::vector<int64_t> shape = per_edge.sizes().vec();
   shape[1] = frames.size(0);
   const at::Tensor sums = at::zeros(shape, per_edge.options()).index_add(1, index, per_edge);
-  const at::Tensor divisor = counts.to(per_edge.options()).view({1, -1, 1, 1, 1});
+  const at::Tensor divisor =
+      device::upload(counts, per_edge.device()).to(per_edge.scalar_type()).view({1, -1, 1, 1, 1});
   return {sums / divisor, frames};
 }
 
