@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "ba_dispatch.h"
+#include "fslam/device/host_read.h"
 #include "fslam/device/value_check.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
@@ -139,7 +140,7 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
   }
   if (!step_summaries.empty()) {
     // Exact: float32 costs and pixel counts below 2^53 are float64 values.
-    const at::Tensor host = at::stack(step_summaries).cpu();
+    const at::Tensor host = device::read_to_host(at::stack(step_summaries), at::kDouble);
     const auto rows = host.accessor<double, 2>();
     for (int64_t step = 0; step < host.size(0); ++step) {
       result.summary.cost.push_back(rows[step][0]);

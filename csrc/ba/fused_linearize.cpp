@@ -11,6 +11,7 @@
 
 #include "ba_dispatch.h"
 #include "fslam/ba/bundle_adjustment.h"
+#include "fslam/device/host_read.h"
 #include "fslam/device/upload.h"
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
@@ -49,13 +50,13 @@ void adjoint(const double* r, const double* t, double* a) {
 std::vector<EdgeGeometry> edge_geometry(const at::Tensor& poses, const at::Tensor& intrinsics,
                                         const std::vector<int64_t>& ii, const std::vector<int64_t>& jj) {
   const int64_t batch = poses.size(0), edges = static_cast<int64_t>(ii.size());
-  const at::Tensor host_poses = poses.to(at::kCPU);
+  const at::Tensor host_poses = device::read_to_host(poses, poses.scalar_type());
   const at::Tensor pose_ji = geom::se3::mul(host_poses.index_select(1, at::tensor(jj)),
                                             geom::se3::inv(host_poses.index_select(1, at::tensor(ii))))
                                  .to(at::kDouble)
                                  .contiguous();
   const at::Tensor pose_ij = geom::se3::inv(pose_ji).contiguous();
-  const at::Tensor k = intrinsics.to(at::kCPU, at::kDouble).contiguous();
+  const at::Tensor k = device::read_to_host(intrinsics, at::kDouble);
   const int64_t n = intrinsics.size(1);
   std::vector<EdgeGeometry> out(static_cast<size_t>(batch * edges));
   const double* pji = pose_ji.data_ptr<double>();
@@ -106,9 +107,11 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
   const int64_t b = disps.size(0), n = disps.size(1), h = disps.size(2), w = disps.size(3);
   const int64_t e = ii.size(0), hw = h * w;
   const int64_t rows = options.use_geometry ? 4 : 2;
-  const at::Tensor ii_c = ii.to(at::kCPU, at::kLong).contiguous(), jj_c = jj.to(at::kCPU, at::kLong).contiguous();
-  const std::vector<int64_t> ii_v(ii_c.data_ptr<int64_t>(), ii_c.data_ptr<int64_t>() + e);
-  const std::vector<int64_t> jj_v(jj_c.data_ptr<int64_t>(), jj_c.data_ptr<int64_t>() + e);
+  // Both edge lists in one read (a synchronisation on a GPU).
+  const at::Tensor edges_cpu = device::read_to_host(at::stack({ii.to(at::kLong), jj.to(at::kLong)}), at::kLong);
+  const int64_t* edges = edges_cpu.data_ptr<int64_t>();
+  const std::vector<int64_t> ii_v(edges, edges + e);
+  const std::vector<int64_t> jj_v(edges + e, edges + 2 * e);
   for (int64_t k = 0; k < e; ++k) {
     FSLAM_CHECK(ii_v[k] >= 0 && ii_v[k] < n && jj_v[k] >= 0 && jj_v[k] < n && ii_v[k] != jj_v[k], "edge ", k, " (",
                 ii_v[k], ", ", jj_v[k], ") is invalid");
@@ -153,11 +156,12 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     if (!options.use_geometry) return;
     // Support of every frame's depth: OR over the edges leaving it, as a sum of 0/1 values (exact in float32, so
     // independent of the summation order).
-    const at::Tensor frame_support = at::zeros({b, n, hw}, opts.dtype(at::kFloat))
-                                         .index_add(1, device::upload(at::tensor(ii_v), disps.device()), row_support.to(at::kFloat))
-                                         .gt(0)
-                                         .to(at::kByte)
-                                         .contiguous();
+    const at::Tensor frame_support =
+        at::zeros({b, n, hw}, opts.dtype(at::kFloat))
+            .index_add(1, device::upload(at::tensor(ii_v), disps.device()), row_support.to(at::kFloat))
+            .gt(0)
+            .to(at::kByte)
+            .contiguous();
     data.frame_support = frame_support.data_ptr<unsigned char>();
     data.geometry_active = out.geometry_active.data_ptr<bool>();
     data.jac_sample = out.jac_sample.data_ptr<scalar_t>();

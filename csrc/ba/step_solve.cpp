@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fslam/device/host_read.h"
 #include "fslam/device/upload.h"
 #include "system_layout.h"
 
@@ -59,7 +60,7 @@ StepSolution solve_dense(const ReducedSystem& system, const SystemLayout& layout
   auto [chol, info] = at::linalg_cholesky_ex(at::where(finite.view({b, 1, 1}), s, at::zeros_like(s)));
   at::Tensor failed = (info != 0) | ~finite;
   at::Tensor rhs = g;
-  if (failed.any().item<bool>()) {
+  if (device::read_bool(failed.any())) {
     // Replace failed systems by I·x = 0: a zero update for them, and finite gradients for the rest.
     const at::Tensor mask = failed.view({b, 1, 1});
     const at::Tensor eye = at::eye(6 * p, s.options()).expand_as(s);
@@ -76,11 +77,14 @@ StepSolution solve_dense(const ReducedSystem& system, const SystemLayout& layout
 StepSolution solve_sparse(const ReducedSystem& system, const SystemLayout& layout, const BaOptions& options) {
   const int64_t b = system.rhs.size(0), p = layout.num_poses, dim = 6 * p;
   // The reduced system is small (6×6 blocks); on a GPU only it travels to the host, E and C stay.
-  const at::Tensor blocks = system.s_blocks.to(at::kCPU, at::kDouble).contiguous();
-  const at::Tensor rhs = system.rhs.to(at::kCPU, at::kDouble).contiguous();
+  const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
+  // Blocks and right-hand side in one read (a synchronisation on a GPU).
+  const at::Tensor system_cpu = device::read_to_host(
+      at::cat({system.s_blocks.reshape({b, num_s * 36}), system.rhs.reshape({b, dim})}, 1), at::kDouble);
+  const at::Tensor blocks = system_cpu.narrow(1, 0, num_s * 36).contiguous();
+  const at::Tensor rhs = system_cpu.narrow(1, num_s * 36, dim).contiguous();
   at::Tensor dx = at::zeros({b, p, 6}, rhs.options());
   at::Tensor failed = at::zeros({b}, rhs.options().dtype(at::kBool));
-  const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
   for (int64_t batch = 0; batch < b && p > 0; ++batch) {
     const double* block = blocks.data_ptr<double>() + batch * num_s * 36;
     std::vector<Eigen::Triplet<double>> triplets;

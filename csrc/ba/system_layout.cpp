@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <map>
 
+#include "fslam/device/host_read.h"
+#include "fslam/device/upload.h"
 #include "fslam/util/check.h"
 
 namespace fslam::ba {
 
 at::Tensor long_tensor(const std::vector<int64_t>& values, const at::Device& device) {
-  return at::tensor(values, at::TensorOptions().dtype(at::kLong)).to(device);
+  return device::upload(at::tensor(values, at::TensorOptions().dtype(at::kLong)), device);
 }
 
 std::vector<int64_t> block_rows(const std::vector<std::pair<int64_t, int64_t>>& blocks, bool first) {
@@ -25,10 +27,11 @@ SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num
   FSLAM_CHECK(ii.dim() == 1 && jj.dim() == 1 && ii.size(0) == jj.size(0), "ii and jj must be [E], got ", ii.sizes(),
               " and ", jj.sizes());
   FSLAM_CHECK(num_frames >= 1 && fixed_poses >= 0, "num_frames must be ≥ 1 and fixed_poses ≥ 0");
-  const at::Tensor ii_cpu = ii.to(at::kCPU, at::kLong).contiguous(), jj_cpu = jj.to(at::kCPU, at::kLong).contiguous();
-  const int64_t* pi = ii_cpu.data_ptr<int64_t>();
-  const int64_t* pj = jj_cpu.data_ptr<int64_t>();
+  // Both edge lists in one read (a synchronisation on a GPU).
+  const at::Tensor edges_cpu = device::read_to_host(at::stack({ii.to(at::kLong), jj.to(at::kLong)}), at::kLong);
   const int64_t edges = ii.size(0);
+  const int64_t* pi = edges_cpu.data_ptr<int64_t>();
+  const int64_t* pj = pi + edges;
   SystemLayout layout;
   layout.num_frames = num_frames;
   layout.fixed_poses = fixed_poses;

@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 
 #include "batch_ops.h"
+#include "fslam/device/value_check.h"
 #include "fslam/geom/so3.h"
 #include "fslam/util/check.h"
 
@@ -152,8 +153,7 @@ at::Tensor from_matrix(const at::Tensor& m) {
   FSLAM_CHECK(m.dim() >= 2 && m.size(-1) == 4 && m.size(-2) == 4, "matrix must be [..., 4, 4], got ", m.sizes());
   const at::Tensor sr = m.narrow(-2, 0, 3).narrow(-1, 0, 3);
   const at::Tensor det = at::linalg_det(sr);
-  FSLAM_CHECK(det.numel() == 0 || (det > 0).all().item<bool>(),
-              "matrix's linear block must have a positive determinant (a proper similarity)");
+  device::check_values((det > 0).all(), "matrix's linear block must have a positive determinant (a proper similarity)");
   const at::Tensor s = at::pow(det, 1.0 / 3.0).unsqueeze(-1);
   const at::Tensor t = m.narrow(-2, 0, 3).select(-1, 3);
   return at::cat({t, so3::from_matrix(sr / s.unsqueeze(-1)), s}, -1);

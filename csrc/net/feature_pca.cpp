@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 
+#include "fslam/device/host_read.h"
 #include "fslam/util/check.h"
 
 namespace fslam::net {
@@ -12,7 +13,7 @@ at::Tensor pca_rgb(const at::Tensor& features) {
   FSLAM_CHECK(at::isFloatingType(features.scalar_type()), "pca_rgb: features must be floating point, got ",
               features.scalar_type());
   const int64_t C = features.size(0), H = features.size(1), W = features.size(2);
-  const at::Tensor x = features.to(at::kCPU, at::kDouble).reshape({C, H * W});
+  const at::Tensor x = device::read_to_host(features, at::kDouble).reshape({C, H * W});
   FSLAM_CHECK(at::isfinite(x).all().item<bool>(), "pca_rgb: features contain NaN or infinity");
   const at::Tensor centred = x - x.mean(1, /*keepdim=*/true);
   const at::Tensor covariance = at::matmul(centred, centred.t()) / static_cast<double>(H * W);

@@ -6,6 +6,7 @@
 
 #include <tuple>
 
+#include "fslam/device/upload.h"
 #include "fslam/geom/projective.h"
 #include "fslam/net/autocast.h"
 #include "fslam/util/check.h"
@@ -19,7 +20,7 @@ constexpr int64_t kDescriptorDim = 128;
 at::Tensor scatter_frames(const at::Tensor& rows, const at::Tensor& frames, int64_t n) {
   std::vector<int64_t> shape = rows.sizes().vec();
   shape[1] = n;
-  return at::zeros(shape, rows.options()).index_copy(1, frames.to(rows.device()), rows);
+  return at::zeros(shape, rows.options()).index_copy(1, device::upload(frames, rows.device()), rows);
 }
 
 void check_graph_state(const GraphState& state) {
@@ -52,8 +53,11 @@ void HybridFlowNetOptions::check() const {
 at::Tensor normalize_images(const at::Tensor& images, at::ScalarType dtype) {
   FSLAM_CHECK(images.dim() == 5 && images.size(2) == 3, "images must be [B, N, 3, H, W], got ", images.sizes());
   const at::Tensor x = images.to(dtype) / 255.0;
-  const at::Tensor mean = at::tensor({0.485, 0.456, 0.406}, x.options()).view({1, 1, 3, 1, 1});
-  const at::Tensor std = at::tensor({0.229, 0.224, 0.225}, x.options()).view({1, 1, 3, 1, 1});
+  // Made on the host in x's dtype, then uploaded without waiting (at::tensor with CUDA options copies from pageable
+  // memory: a synchronisation).
+  const at::TensorOptions host = x.options().device(at::kCPU);
+  const at::Tensor mean = device::upload(at::tensor({0.485, 0.456, 0.406}, host), x.device()).view({1, 1, 3, 1, 1});
+  const at::Tensor std = device::upload(at::tensor({0.229, 0.224, 0.225}, host), x.device()).view({1, 1, 3, 1, 1});
   return (x - mean) / std;
 }
 

@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 #include <torch/nn/modules/activation.h>
 
+#include "fslam/device/host_read.h"
 #include "fslam/device/upload.h"
 #include "fslam/util/check.h"
 
@@ -29,8 +30,9 @@ std::pair<at::Tensor, at::Tensor> mean_over_source_frames(const at::Tensor& per_
   FSLAM_CHECK(per_edge.dim() == 5 && ii.dim() == 1 && ii.size(0) == per_edge.size(1),
               "mean_over_source_frames: per_edge [B, E, C, h, w] and ii [E] must agree, got ", per_edge.sizes(),
               " and ", ii.sizes());
-  const auto [frames, inverse, counts] = at::_unique2(ii.cpu(), /*sorted=*/true, /*return_inverse=*/true,
-                                                      /*return_counts=*/true);
+  const auto [frames, inverse, counts] =
+      at::_unique2(device::read_to_host(ii, ii.scalar_type()), /*sorted=*/true, /*return_inverse=*/true,
+                   /*return_counts=*/true);
   const at::Tensor index = device::upload(inverse, per_edge.device());
   std::vector<int64_t> shape = per_edge.sizes().vec();
   shape[1] = frames.size(0);

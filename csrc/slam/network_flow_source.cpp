@@ -123,8 +123,7 @@ void NetworkFlowSource::update(GraphUpdate& update) {
   state.jj = upload(update.jj.to(at::kLong), device_);
   const int64_t h = state.disps.size(2), w = state.disps.size(3);
   // Edges without a state start from their frame's context, a full mask and the induced coordinates (what step()
-  // does for a graph that is new as a whole). The projection is made only when an edge needs it: its argument
-  // checks read the indices back from the device.
+  // does for a graph that is new as a whole). The projection is made only when an edge needs it.
   const bool any_fresh = std::any_of(update.edge_states.begin(), update.edge_states.end(),
                                      [](const EdgeFlowState* s) { return s == nullptr || !s->hidden.defined(); });
   const at::Tensor coords =

@@ -375,9 +375,9 @@ std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOpt
     out << line;
   }
 
-  out << "\nHost syncs: the driver's device→host reads (host_sync.h)";
-  if (r.cuda_syncs_counted) out << ", and every CUDA synchronisation (LibTorch's sync debug mode; the core's too)";
-  out << ", per tracked frame (docs/slam_gpu.md):\n\n| tracked frame | frames | driver mean | driver max |";
+  out << "\nHost syncs: the counted device→host reads, the driver's and the core's (host_sync.h)";
+  if (r.cuda_syncs_counted) out << ", and every CUDA synchronisation (LibTorch's sync debug mode)";
+  out << ", per tracked frame (docs/slam_gpu.md):\n\n| tracked frame | frames | counted mean | counted max |";
   if (r.cuda_syncs_counted) out << " CUDA mean | CUDA max |";
   out << "\n|---|---:|---:|---:|" << (r.cuda_syncs_counted ? "---:|---:|" : "") << "\n";
   using Kind = SyncCount SyncProfile::*;
@@ -399,7 +399,7 @@ std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOpt
     out << "\n";
   }
   const auto per_frame = [&r](int64_t total) { return r.frames > 0 ? static_cast<double>(total) / r.frames : 0.0; };
-  std::snprintf(line, sizeof(line), "\nDriver: finish() %lld, the whole run %lld (%.2f per frame).",
+  std::snprintf(line, sizeof(line), "\nCounted: finish() %lld, the whole run %lld (%.2f per frame).",
                 static_cast<long long>(r.host_syncs.finish), static_cast<long long>(r.host_syncs.total()),
                 per_frame(r.host_syncs.total()));
   out << line;

@@ -17,6 +17,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include "fslam/device/host_read.h"
+#include "fslam/device/upload.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
@@ -207,13 +209,13 @@ bool DataParallel::all_ranks(bool local) {
   c10d::AllreduceOptions options;
   options.reduceOp = c10d::ReduceOp::MIN;
   group_->wait(group_->backend->allreduce(io, options));
-  return io[0].item<float>() > 0.5f;
+  return device::read_double(io[0]) > 0.5;
 }
 
 std::vector<double> DataParallel::mean_over_ranks(const std::vector<double>& values) {
-  std::vector<at::Tensor> io{at::tensor(values, at::kDouble).to(group_->device)};
+  std::vector<at::Tensor> io{device::upload(at::tensor(values, at::kDouble), group_->device)};
   group_->wait(group_->backend->allreduce(io, c10d::AllreduceOptions()));
-  const at::Tensor mean = (io[0] / static_cast<double>(world_size_)).cpu();
+  const at::Tensor mean = device::read_to_host(io[0] / static_cast<double>(world_size_), at::kDouble);
   return std::vector<double>(mean.data_ptr<double>(), mean.data_ptr<double>() + mean.numel());
 }
 

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <vector>
 
+#include "fslam/device/host_read.h"
+#include "fslam/device/upload.h"
 #include "fslam/geom/projective.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
@@ -33,8 +35,10 @@ PoseLoss geodesic_pose_loss(const at::Tensor& gt_poses, const at::Tensor& est_po
   PoseLoss out;
   out.loss = tau_norm.mean() + phi_norm.mean();
   if (metrics == LossMetrics::kSkip) return out;
-  out.rotation_error_deg = phi_norm.mean().item<double>() * 180.0 / M_PI;
-  out.translation_error = tau_norm.mean().item<double>();
+  // Both means in one read (exact: a float32 value is a float64 value).
+  const at::Tensor means = device::read_to_host(at::stack({phi_norm.mean(), tau_norm.mean()}).detach(), at::kDouble);
+  out.rotation_error_deg = means[0].item<double>() * 180.0 / M_PI;
+  out.translation_error = means[1].item<double>();
   return out;
 }
 
@@ -63,20 +67,26 @@ FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const
       }
     }
   }
-  const at::Tensor ii_t = at::tensor(ii, at::kLong), jj_t = at::tensor(jj, at::kLong);
+  // On the device once (asynchronously), not copied by each op that needs them there.
+  const at::Tensor ii_t = device::upload(at::tensor(ii, at::kLong), gt_disps.device());
+  const at::Tensor jj_t = device::upload(at::tensor(jj, at::kLong), gt_disps.device());
   // Ground-truth inverse depth 0 marks a missing measurement here, not a point at infinity.
   const at::Tensor gt_disps_safe = gt_disps.clamp_min(0);
   const geom::EdgeProjection truth =
       geom::project_edges(gt_poses, gt_disps_safe, intrinsics, ii_t, jj_t, /*with_jacobians=*/false);
   const geom::EdgeProjection estimate =
       geom::project_edges(est_poses, est_disps, intrinsics, ii_t, jj_t, /*with_jacobians=*/false);
-  const at::Tensor has_depth = gt_disps.index_select(1, ii_t.to(gt_disps.device())) > 0;
+  const at::Tensor has_depth = gt_disps.index_select(1, ii_t) > 0;
   const at::Tensor valid = (truth.in_front & estimate.in_front & has_depth).to(est_disps.scalar_type());
   const at::Tensor epe = (estimate.coords - truth.coords.detach()).norm(2, -1);
   FlowLoss out;
   out.loss = (valid * epe).mean();
   if (metrics == LossMetrics::kSkip) return out;
-  const at::Tensor selected = epe.detach().masked_select(valid > 0.5);
+  // The errors and their mask in one read; the selection runs on the host (on a GPU, masked_select would wait for
+  // the device to size its result: a second synchronisation).
+  const at::Tensor host =
+      device::read_to_host(at::stack({epe.detach(), valid.to(epe.scalar_type())}), epe.scalar_type());
+  const at::Tensor selected = host[0].masked_select(host[1] > 0.5);
   out.epe = selected.numel() > 0 ? selected.mean().item<double>() : 0.0;
   out.within_1px = selected.numel() > 0 ? (selected < 1.0).to(at::kDouble).mean().item<double>() : 0.0;
   return out;

@@ -3,15 +3,16 @@
 #include <ATen/ATen.h>
 #include <ATen/record_function.h>
 #include <c10/core/DeviceGuard.h>
-#include <torch/nn/utils/clip_grad.h>
 #include <torch/optim/adamw.h>
 #include <torch/optim/sgd.h>
 #include <torch/serialize/archive.h>
 
 #include <cmath>
+#include <optional>
 #include <random>
 
 #include "fslam/corr/corr_block.h"
+#include "fslam/device/host_read.h"
 #include "fslam/geom/projective.h"
 #include "fslam/io/training_checkpoint.h"
 #include "fslam/net/convex_upsample.h"
@@ -54,7 +55,22 @@ bool all_gradients_finite(const std::vector<at::Tensor>& parameters) {
   for (const at::Tensor& p : parameters) {
     if (p.grad().defined()) finite.push_back(at::isfinite(p.grad()).all());
   }
-  return finite.empty() || at::stack(finite).all().item<bool>();
+  return finite.empty() || device::read_bool(at::stack(finite).all());
+}
+
+// torch::nn::utils::clip_grad_norm_ (2-norm) without its final read of the total norm (a host synchronisation on a
+// GPU, for a value the trainer does not use): the same operations, so the same gradients.
+void clip_gradient_norm(const std::vector<at::Tensor>& parameters, double max_norm) {
+  std::vector<at::Tensor> norms;
+  for (const at::Tensor& p : parameters) {
+    if (p.grad().defined()) norms.push_back(p.grad().data().norm(2.0));
+  }
+  if (norms.empty()) return;
+  const at::Tensor total_norm = norms.size() == 1 ? norms[0] : at::stack(norms).norm(2.0);
+  const at::Tensor clip_coef = at::clamp(max_norm / (total_norm + 1e-6), std::nullopt, 1.0);
+  for (const at::Tensor& p : parameters) {
+    if (p.grad().defined()) p.grad().data().mul_(clip_coef);
+  }
 }
 
 }  // namespace
@@ -268,10 +284,10 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     report.translation_error = run.translation_error;
     report.flow_epe = run.flow_epe;
     // One read for the four (float32 values are exact in float64).
-    const at::Tensor values = at::stack({loss.to(at::kDouble), run.pose.to(at::kDouble), run.residual.to(at::kDouble),
-                                         run.flow.to(at::kDouble)})
-                                  .detach()
-                                  .cpu();
+    const at::Tensor values = device::read_to_host(at::stack({loss.to(at::kDouble), run.pose.to(at::kDouble),
+                                                              run.residual.to(at::kDouble), run.flow.to(at::kDouble)})
+                                                       .detach(),
+                                                   at::kDouble);
     const double loss_value = values[0].item<double>();
     report.loss += loss_value;
     report.pose_loss += values[1].item<double>();
@@ -328,7 +344,7 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     ++skipped_steps_;
   } else {
     RECORD_USER_SCOPE("fslam::optimiser");
-    torch::nn::utils::clip_grad_norm_(parameters, options_.clip_norm);
+    clip_gradient_norm(parameters, options_.clip_norm);
     optimizer_->optimizer->step();
   }
   ++step_;

@@ -1,5 +1,6 @@
-// The SLAM driver's device→host reads (fslam/slam/host_sync.h), counted on the CPU as a GPU run would make them:
-// none inside a network update, one per frame that does not become a keyframe, a bounded few per keyframe
+// The SLAM driver's device→host reads and those of the core it calls (fslam/slam/host_sync.h, one counter with
+// device/host_read.h), counted on the CPU as a GPU run would make them: a network update reads only what the core
+// reads, a frame that does not become a keyframe reads twice (the motion filter), a keyframe what its updates read
 // (docs/slam_gpu.md lists them).
 #include "fslam/slam/host_sync.h"
 
@@ -18,7 +19,10 @@
 namespace fslam::slam {
 namespace {
 
-TEST(HostSyncs, ANetworkUpdateReadsNothingAndTheMotionFilterReadsOnce) {
+// The motion filter: its flow (the driver's read) and its update operator's source frames (the core's). A network
+// update: the update operator's source frames (1) and the fused BA call of 2 steps (2 + 4 per step:
+// tests/train/host_reads_test.cpp), nothing of the driver's own.
+TEST(HostSyncs, ANetworkUpdateReadsWhatTheCoreReadsAndTheMotionFilterReadsTwice) {
   const std::vector<data::Frame> frames = testing::small_loop_frames(3);
   at::manual_seed(0);
   at::set_num_threads(1);
@@ -32,7 +36,7 @@ TEST(HostSyncs, ANetworkUpdateReadsNothingAndTheMotionFilterReadsOnce) {
   }
   int64_t before = host_syncs();
   source.motion(encodings[0], encodings[1], grid_intrinsics);
-  EXPECT_EQ(host_syncs() - before, 1) << "the motion filter's flow is its one read";
+  EXPECT_EQ(host_syncs() - before, 1 + 1) << "the motion filter's flow and its update operator's source frames";
 
   GraphUpdate update;
   update.poses = at::zeros({1, 3, 7});
@@ -47,16 +51,19 @@ TEST(HostSyncs, ANetworkUpdateReadsNothingAndTheMotionFilterReadsOnce) {
   for (EdgeFlowState& s : states) update.edge_states.push_back(&s);
   update.ba = inference_ba_options(0.1, 1e-4, 0.2);
   update.ba.fixed_poses = 1;
+  ASSERT_EQ(update.ba.implementation, ba::Implementation::kFused);
+  ASSERT_EQ(update.ba.steps, 2);
   before = host_syncs();
   source.update(update);  // new edges
   source.update(update);  // edges with their states
-  EXPECT_EQ(host_syncs() - before, 0) << "the driver's part of an update reads nothing back";
+  EXPECT_EQ(host_syncs() - before, 2 * (1 + 2 + 4 * 2)) << "the driver's part of an update reads nothing back";
   EXPECT_TRUE(states[0].hidden.defined() && states[0].target.defined());
 }
 
-// The bounds of docs/slam_gpu.md, through the whole driver (the benchmark's run: random network, a keyframe every
-// second frame, so that the initialisation and the frontend run during tracking).
-TEST(HostSyncs, TheDriverReadsOncePerNonKeyframeAndAFewTimesPerKeyframe) {
+// The counts of docs/slam_gpu.md, through the whole driver (the benchmark's run: random network, a keyframe every
+// second frame, so that the initialisation and the frontend run during tracking). Every network update of the driver
+// reads 11 times (1 + a fused BA of 2 steps: 2 + 4 * 2), so a frame's count follows from the updates it runs.
+TEST(HostSyncs, EachTrackedFrameReadsItsDriverReadsAndElevenPerNetworkUpdate) {
   at::set_num_threads(1);
   SlamBenchOptions options;
   options.height = 64;
@@ -67,19 +74,32 @@ TEST(HostSyncs, TheDriverReadsOncePerNonKeyframeAndAFewTimesPerKeyframe) {
   options.keyframe_interval = 2;
   const SlamBenchResult r = run_slam_benchmark(options);
   ASSERT_EQ(r.keyframes_made, 11);
+  const SlamOptions defaults;
+  ASSERT_EQ(defaults.frontend.init_iterations, 8);
+  ASSERT_EQ(defaults.frontend.iterations, 3);
+  ASSERT_EQ(defaults.frontend.extra_iterations, 2);
+  ASSERT_EQ(defaults.backend.passes, (std::vector<int64_t>{7, 12}));
+  ASSERT_EQ(defaults.filler.iterations, 6);
+  constexpr int64_t kUpdate = 1 + 2 + 4 * 2;
+  constexpr int64_t kMotion = 1 + 1;  // its flow and its update operator's source frames
   const SyncProfile& syncs = r.host_syncs;
   EXPECT_EQ(syncs.non_keyframe.frames, 11);
-  EXPECT_EQ(syncs.non_keyframe.max, 1);
-  EXPECT_EQ(syncs.non_keyframe.total, 11);
+  EXPECT_EQ(syncs.non_keyframe.max, kMotion);
+  EXPECT_EQ(syncs.non_keyframe.total, 11 * kMotion);
   EXPECT_EQ(syncs.keyframe_before_init.frames, 7);
-  EXPECT_LE(syncs.keyframe_before_init.max, 1);
+  EXPECT_EQ(syncs.keyframe_before_init.total, 6 * kMotion) << "the first frame reads nothing";
   EXPECT_EQ(syncs.keyframe_init.frames, 1);
-  EXPECT_LE(syncs.keyframe_init.max, 4);
+  // Motion, the proximity search, two update_graph calls of 8 updates and a finiteness read each.
+  EXPECT_EQ(syncs.keyframe_init.max, kMotion + 1 + 2 * (8 * kUpdate + 1));
   EXPECT_EQ(syncs.keyframe_frontend.frames, 3);
-  EXPECT_LE(syncs.keyframe_frontend.max, 5);
-  EXPECT_GE(syncs.keyframe_frontend.max, 3);
-  // finish(): 3 per global pass (2 passes), 2 per filler batch (one batch per keyframe gap), 5 for the results.
-  EXPECT_LE(syncs.finish, 3 * 2 + 2 * r.keyframes + 5);
+  // Motion, the proximity search, update_graph (3 updates, finiteness), the redundancy distance, then either the
+  // removal's re-anchoring (1) or the second update_graph (2 updates, finiteness).
+  const int64_t frontend_before_the_choice = kMotion + 1 + (3 * kUpdate + 1) + 1;
+  EXPECT_GE(syncs.keyframe_frontend.max, frontend_before_the_choice + 1);
+  EXPECT_LE(syncs.keyframe_frontend.max, frontend_before_the_choice + 2 * kUpdate + 1);
+  // finish(): per global pass (7 and 12 updates) the proximity search, the scale, update_graph's updates and
+  // finiteness; per filler batch (one per keyframe gap at most) its 2 reads and 6 updates; resolve and the map (5).
+  EXPECT_LE(syncs.finish, (3 + 7 * kUpdate) + (3 + 12 * kUpdate) + (2 + 6 * kUpdate) * r.keyframes + 5);
   EXPECT_EQ(r.stats_host_syncs, syncs.total()) << "RunStats counts the same reads";
 }
 

@@ -4,6 +4,7 @@ fslam_add_test(NAME fslam_train_tests
     data_parallel_test.cpp
     export_checkpoint_test.cpp
     gradient_scaler_test.cpp
+    host_reads_test.cpp
     losses_test.cpp
     one_cycle_test.cpp
     train_benchmark_test.cpp

@@ -1,5 +1,6 @@
 #include "fslam/net/prior/prior_branch.h"
 
+#include "fslam/device/upload.h"
 #include "fslam/net/autocast.h"
 #include "fslam/util/check.h"
 #include "layers.h"
@@ -69,8 +70,11 @@ void to_float(at::Tensor& t) {
 
 at::Tensor PriorBranch::normalize_image(const at::Tensor& image) {
   const auto opts = image.options();
-  at::Tensor mean = at::tensor({0.485, 0.456, 0.406}, opts.dtype(at::kDouble)).to(opts).view({1, 3, 1, 1});
-  at::Tensor std = at::tensor({0.229, 0.224, 0.225}, opts.dtype(at::kDouble)).to(opts).view({1, 3, 1, 1});
+  // Uploaded without waiting (at::tensor with CUDA options copies from pageable memory: a synchronisation).
+  at::Tensor mean =
+      device::upload(at::tensor({0.485, 0.456, 0.406}, at::kDouble), opts.device()).to(opts).view({1, 3, 1, 1});
+  at::Tensor std =
+      device::upload(at::tensor({0.229, 0.224, 0.225}, at::kDouble), opts.device()).to(opts).view({1, 3, 1, 1});
   return ((image / 255.0) - mean) / std;
 }
 

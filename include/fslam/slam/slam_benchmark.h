@@ -14,9 +14,9 @@
 // once), then the timed run over `frames` frames and finish(). Per-stage times come from the driver's own stage
 // timers (base/run_stats.h) and from the network's stages (net::StageProfiler, exclusive). On CUDA the profiler waits
 // for the device at every stage boundary, so there the stages come from a second, observed run and the FPS from the
-// unobserved one; on the CPU one observed run gives both. Host syncs: the driver's device→host reads
-// (host_sync.h) per tracked frame, by kind of frame, and in finish(); on CUDA also every synchronisation LibTorch
-// makes (the core's included: its sync debug mode, counted in a third, unobserved run).
+// unobserved one; on the CPU one observed run gives both. Host syncs: the counted device→host reads, the driver's
+// and the core's (host_sync.h, device/host_read.h), per tracked frame, by kind of frame, and in finish(); on CUDA also
+// every synchronisation LibTorch makes (its sync debug mode, counted in a third, unobserved run).
 #pragma once
 
 #include <cstdint>
@@ -81,7 +81,7 @@ struct SlamBenchResult {
   std::map<std::string, int64_t> network_calls;
   double observed_seconds = 0;   // track + finish of the run the profiler observed
   double peak_mib = 0;           // net::PeakMemory over the unobserved run (negative: not measurable)
-  SyncProfile host_syncs;        // the driver's reads (host_sync.h) in the unobserved run
+  SyncProfile host_syncs;        // the counted reads (host_sync.h: the driver's and the core's) in the unobserved run
   int64_t stats_host_syncs = 0;  // RunStats::host_syncs of that run (the same total)
   bool cuda_syncs_counted = false;
   SyncProfile cuda_syncs;  // every CUDA synchronisation (LibTorch's sync debug mode), CUDA only
