@@ -191,7 +191,8 @@ void add_train_command(CLI::App& app) {
                                         environment ? environment->world_size : 1);
     const int64_t nproc = nproc_option->count() == 0 ? 1 : workers_from_nproc(*nproc_text, run.device);
     if (nproc > 1 && !environment) {
-      spdlog::info("train: starting {} data-parallel workers on {}", nproc, run.device.is_cuda() ? run.device.str() + ".." : "cpu");
+      spdlog::info("train: starting {} data-parallel workers on {}", nproc,
+                   run.device.is_cuda() ? run.device.str() + ".." : "cpu");
       train::WorkerLaunchOptions launch;
       launch.workers = nproc;
       train::run_local_workers(train::own_command_line(), launch);

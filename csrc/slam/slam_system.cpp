@@ -94,7 +94,7 @@ bool SlamSystem::track(const data::Frame& frame) {
     return true;
   }
   const bool fill_online = options_.filler.mode != FillerMode::kFinal;
-  if (!(flow >= options_.motion_thresh)) {
+  if (!(flow > options_.motion_thresh)) {  // motion_filter.py: a keyframe when the mean flow is > thresh
     // Final mode keeps no encoding: the frame is read again after the global BA.
     filler_.add_pending(frame.index, frame.timestamp, fill_online ? std::move(encoding) : FrameEncoding{},
                         grid_intrinsics);

@@ -129,8 +129,7 @@ TrainBatch batch_on_device(const TrainBatch& batch, c10::Device device) {
   const bool pin = device.is_cuda() && batch.images.device().is_cpu();
   // Pinned memory belongs to the current CUDA device's context: pinned without the guard, a worker on cuda:N would
   // make a context on GPU 0 (every worker of a machine on GPU 0's memory).
-  c10::OptionalDeviceGuard target_device;
-  if (pin) target_device.reset_device(device);
+  const c10::OptionalDeviceGuard target_device(pin ? std::optional<c10::Device>(device) : std::nullopt);
   auto move = [&](const at::Tensor& t) { return (pin ? t.pin_memory() : t).to(device, /*non_blocking=*/pin); };
   TrainBatch out;
   out.images = move(batch.images);
@@ -187,32 +186,31 @@ RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const a
   out.pose = at::zeros({}, batch.disps.options());
   out.residual = at::zeros({}, batch.disps.options());
   out.flow = at::zeros({}, batch.disps.options());
-  run_graph_iterations(model, batch, state, options.iterations,
-                       [&](int64_t k, const net::GraphState& current, const net::StepOutput& step) {
-                         RECORD_USER_SCOPE("fslam::losses");
-                         const double weight = std::pow(options.gamma, static_cast<double>(options.iterations - k - 1));
-                         const bool last = k + 1 == options.iterations;
-                         const LossMetrics metrics = last ? LossMetrics::kRead : LossMetrics::kSkip;
-                         const PoseLoss pose =
-                             geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj, metrics);
-                         const geom::EdgeProjection projection = geom::project_edges(
-                             current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
-                         // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM
-                         // train.py).
-                         const at::Tensor residual = residual_loss(step.target, projection.coords, projection.in_front);
-                         const at::Tensor upsampled = net::upsample_disparity(current.disps, step.upmask);
-                         const FlowLoss flow =
-                             flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics, metrics);
-                         out.pose = out.pose + weight * pose.loss;
-                         out.residual = out.residual + weight * residual;
-                         out.flow = out.flow + weight * flow.loss;
-                         if (last) {
-                           out.next_disps = restart_disparity(upsampled);
-                           out.rotation_error_deg = pose.rotation_error_deg;
-                           out.translation_error = pose.translation_error;
-                           out.flow_epe = flow.epe;
-                         }
-                       });
+  run_graph_iterations(
+      model, batch, state, options.iterations,
+      [&](int64_t k, const net::GraphState& current, const net::StepOutput& step) {
+        RECORD_USER_SCOPE("fslam::losses");
+        const double weight = std::pow(options.gamma, static_cast<double>(options.iterations - k - 1));
+        const bool last = k + 1 == options.iterations;
+        const LossMetrics metrics = last ? LossMetrics::kRead : LossMetrics::kSkip;
+        const PoseLoss pose = geodesic_pose_loss(batch.poses, current.poses, batch.ii, batch.jj, metrics);
+        const geom::EdgeProjection projection =
+            geom::project_edges(current.poses, current.disps, initial.intrinsics, batch.ii, batch.jj, false);
+        // Rows in front of camera j count, inside the image or not, as the BA's flow rows (DROID-SLAM
+        // train.py).
+        const at::Tensor residual = residual_loss(step.target, projection.coords, projection.in_front);
+        const at::Tensor upsampled = net::upsample_disparity(current.disps, step.upmask);
+        const FlowLoss flow = flow_loss(batch.poses, batch.disps, current.poses, upsampled, batch.intrinsics, metrics);
+        out.pose = out.pose + weight * pose.loss;
+        out.residual = out.residual + weight * residual;
+        out.flow = out.flow + weight * flow.loss;
+        if (last) {
+          out.next_disps = restart_disparity(upsampled);
+          out.rotation_error_deg = pose.rotation_error_deg;
+          out.translation_error = pose.translation_error;
+          out.flow_epe = flow.epe;
+        }
+      });
   out.final_poses = state.poses;
   out.loss = options.pose_weight * out.pose + options.residual_weight * out.residual + options.flow_weight * out.flow;
   return out;

@@ -437,9 +437,10 @@ PY
     out=$("$FSLAM" bench slam --height 64 --width 64 --frames 12 --warmup-frames 0 --keyframe-interval 3 \
       --prior none --threads 1 --output "$TMP/bench.md" 2>&1) || { echo "$out"; exit 1; }
     grep -qF "| 12 | 4 |" <<<"$out" || { echo "expected 12 frames and 4 keyframes made in: $out"; exit 1; }
-    # 8 frames are not keyframes, each with exactly one read (the motion filter's flow).
+    # 8 frames are not keyframes, each with exactly two reads (the motion filter's flow: the update operator's
+    # source frames and the mean flow; docs/slam_gpu.md).
     for section in "end-to-end FPS" "Driver stages" "Network stages" "Host syncs" \
-      "| not a keyframe | 8 | 1.00 | 1 |"; do
+      "| not a keyframe | 8 | 2.00 | 2 |"; do
       grep -qF "$section" <<<"$out" || { echo "missing '$section' in: $out"; exit 1; }
     done
     cmp -s <(grep -F "end-to-end FPS" "$TMP/bench.md") <(grep -F "end-to-end FPS" <<<"$out") || exit 1

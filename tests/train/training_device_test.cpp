@@ -44,8 +44,9 @@ TEST(WorkerTrainingDevice, AMissingDeviceIsAnErrorNamingRuntimeDevice) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message("cuda:2", 2, 4, 4).find("data-parallel worker 2 on this machine trains on cuda:4, but this "
-                                            "machine has 4 CUDA device(s)"),
+  EXPECT_NE(message("cuda:2", 2, 4, 4)
+                .find("data-parallel worker 2 on this machine trains on cuda:4, but this "
+                      "machine has 4 CUDA device(s)"),
             std::string::npos)
       << message("cuda:2", 2, 4, 4);
   EXPECT_NE(message("cuda", 0, 1, 0).find("no CUDA device is present"), std::string::npos);

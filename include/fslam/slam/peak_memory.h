@@ -11,8 +11,8 @@ namespace fslam::slam {
 int64_t peak_rss_bytes();
 
 // The CUDA caching allocator's peak allocated bytes on the device a run on `device` used (the index-less "cuda":
-// the current device; device::cuda_statistics_device), or −1: without CUDA, for a run off CUDA, and while the allocator has not been initialised (nothing allocated on any GPU yet: asking it
-// would throw and lose the run's result).
+// the current device; device::cuda_statistics_device), or −1: without CUDA, for a run off CUDA, and while the allocator
+// has not been initialised (nothing allocated on any GPU yet: asking it would throw and lose the run's result).
 int64_t peak_cuda_bytes(const c10::Device& device);
 
 }  // namespace fslam::slam
