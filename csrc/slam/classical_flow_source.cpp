@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 
+#include <chrono>
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -93,7 +94,9 @@ GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncodin
               grey_i.size(1), " but frame ", j, " is ", grey_j.size(0), "x", grey_j.size(1),
               "; every frame needs the working resolution");
   FSLAM_CHECK(i != j, "classical flow source: an edge from frame ", i, " to itself");
+  const auto start = std::chrono::steady_clock::now();
   PairFlow both = classical_pair_flow(dis_, grey_i, grey_j, from[kTexture], to[kTexture], options_, guess);
+  stats_.pair_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.pairs_computed;
   cache_.insert(j, i, std::move(both.backward));
   cache_.insert(i, j, both.forward);
@@ -194,7 +197,9 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
     problem.target = at::cat({update.inactive_target.to(at::kFloat), problem.target}, 1);
     problem.weight = at::cat({update.inactive_weight.to(at::kFloat), problem.weight}, 1);
   }
+  const auto start = std::chrono::steady_clock::now();
   const ba::BaResult solved = ba::bundle_adjust(problem, update.ba);
+  stats_.ba_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   update.poses = solved.poses;
   update.disps = solved.disps;
 }

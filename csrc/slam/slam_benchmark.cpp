@@ -163,20 +163,21 @@ struct DriverRun {
   double track_seconds = 0, finish_seconds = 0;
   int64_t keyframes_made = 0;
   SyncProfile syncs;
+  std::shared_ptr<FlowSource> source;  // the run's source (without the interval rule)
 };
 
 // One run of the driver over the first `count` frames, then finish(); `syncs` counts synchronisations so far
 // (host_syncs, or a CUDA counter).
 DriverRun run_driver(const std::vector<data::Frame>& frames, int64_t count, const SlamBenchOptions& o,
-                     const net::HybridFlowNet& model, const c10::Device& device,
+                     const BenchFlowSourceFactory& make_source, const c10::Device& device,
                      const std::function<int64_t()>& syncs_so_far = host_syncs) {
-  auto source = std::make_shared<IntervalKeyframes>(std::make_shared<NetworkFlowSource>(model, o.half_features),
-                                                    o.keyframe_interval);
+  DriverRun run;
+  run.source = make_source();
+  auto source = std::make_shared<IntervalKeyframes>(run.source, o.keyframe_interval);
   SlamOptions options;
   options.filler.mode = FillerMode::kFinal;  // DROID-SLAM's, and what run_slam picks for a sequence
   options.buffer = std::max<int64_t>(options.warmup, 1 + (count - 1) / o.keyframe_interval) + 1;
   SlamSystem system(options, source, o.height, o.width);
-  DriverRun run;
   const Clock::time_point start = Clock::now();
   for (int64_t f = 0; f < count; ++f) {
     const int64_t syncs = syncs_so_far(), made = source->keyframes_made();
@@ -220,147 +221,8 @@ bool valid_device_name(const std::string& name) {
          std::all_of(name.begin() + prefix.size(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-}  // namespace
-
-void SlamBenchOptions::check() const {
-  FSLAM_CHECK(valid_device_name(device), "slam benchmark: device must be cpu, cuda or cuda:N, got '", device, "'");
-  const c10::Device parsed(device);
-  if (parsed.is_cuda()) {
-    FSLAM_CHECK(at::hasCUDA(), "slam benchmark: device ", device, " asked for, but no CUDA device is present");
-    const int count = at::detail::getCUDAHooks().getNumGPUs();
-    FSLAM_CHECK(!parsed.has_index() || parsed.index() < count, "slam benchmark: device ", device, " asked for, but ",
-                count, " CUDA devices are present");
-  }
-  const int64_t multiple = prior ? 64 : 8;
-  FSLAM_CHECK(height > 0 && width > 0 && height % multiple == 0 && width % multiple == 0,
-              "slam benchmark: height and width must be positive multiples of ", multiple,
-              prior ? " with the prior" : " without the prior", ", got ", height, "x", width);
-  FSLAM_CHECK(frames >= 2, "slam benchmark: frames must be >= 2, got ", frames);
-  FSLAM_CHECK(warmup_frames == 0 || warmup_frames >= 2, "slam benchmark: warmup frames must be 0 or >= 2, got ",
-              warmup_frames);
-  FSLAM_CHECK(keyframe_interval >= 1, "slam benchmark: keyframe interval must be >= 1, got ", keyframe_interval);
-  for (const auto& [option, name] :
-       {std::pair<std::string, std::string>{"prior dtype", prior_dtype}, {"network dtype", network_dtype}}) {
-    const at::ScalarType dtype = parse_dtype(option, name);
-    FSLAM_CHECK(dtype == at::kFloat || parsed.is_cuda(), "slam benchmark: ", option, " ", name,
-                " needs a CUDA device (reduced precision is CUDA autocast); on the CPU use float32");
-  }
-}
-
-SlamBenchResult run_slam_benchmark(const SlamBenchOptions& o) {
-  o.check();
-  const c10::Device device(o.device);
-  // cuda:N: kernels that take the current device's stream run on N too.
-  const c10::DeviceGuard device_guard(device);
-  SlamBenchResult result;
-  result.device_name = device.str();
-  result.threads = at::get_num_threads();
-  const std::vector<data::Frame> frames = generated_sequence(o, std::max(o.frames, o.warmup_frames));
-
-  net::HybridFlowNetOptions net_options;
-  net_options.prior = o.prior ? net::PriorKind::kFoundationStereo : net::PriorKind::kNone;
-  at::manual_seed(o.seed);
-  net::HybridFlowNet model(net_options);
-  if (model->prior_branch() != nullptr) net::randomize_weights(*model->prior_branch(), o.seed + 1);
-  model->to(device);
-  if (model->prior_branch() != nullptr) {
-    model->prior_branch()->set_inference_dtype(parse_dtype("prior dtype", o.prior_dtype));
-  }
-  model->set_autocast_dtype(parse_dtype("network dtype", o.network_dtype));
-
-  if (o.warmup_frames > 0) {
-    std::fprintf(stderr, "slam benchmark: warm-up over %lld frames\n", static_cast<long long>(o.warmup_frames));
-    run_driver(frames, o.warmup_frames, o, model, device);
-  }
-  // On the CPU the profiler costs nothing measurable, so one observed run gives the FPS and the stages; on CUDA it
-  // waits for the device at every stage boundary, so the FPS comes from a run it does not observe.
-  std::map<std::string, double> network_ms;
-  std::map<std::string, int64_t> network_calls;
-  DriverRun timed, observed;
-  {
-    net::PeakMemory memory(device);
-    memory.start();
-    std::fprintf(stderr, "slam benchmark: timed run over %lld frames\n", static_cast<long long>(o.frames));
-    if (device.is_cuda()) {
-      timed = run_driver(frames, o.frames, o, model, device);
-    } else {
-      const net::StageProfiler profiler(device);
-      timed = run_driver(frames, o.frames, o, model, device);
-      network_ms = profiler.stage_ms();
-      network_calls = profiler.stage_calls();
-    }
-    result.peak_mib = memory.stop_mib();
-  }
-  observed = timed;
-  if (device.is_cuda()) {
-    std::fprintf(stderr, "slam benchmark: observed run over %lld frames\n", static_cast<long long>(o.frames));
-    const net::StageProfiler profiler(device);
-    observed = run_driver(frames, o.frames, o, model, device);
-    network_ms = profiler.stage_ms();
-    network_calls = profiler.stage_calls();
-  }
-
-  result.frames = timed.stats.frames;
-  result.keyframes_made = timed.keyframes_made;
-  result.keyframes = timed.stats.keyframes;
-  result.removed_keyframes = timed.stats.removed_keyframes;
-  result.track_seconds = timed.track_seconds;
-  result.finish_seconds = timed.finish_seconds;
-  result.driver_seconds = {{"motion filter", timed.stats.times.motion_filter},
-                           {"frontend", timed.stats.times.frontend},
-                           {"backend", timed.stats.times.backend},
-                           {"filler", timed.stats.times.filler}};
-  result.observed_seconds = observed.track_seconds + observed.finish_seconds;
-  double inside = 0;
-  for (const auto& [name, ms] : network_ms) inside += ms;
-  network_ms["other"] = std::max(0.0, 1000.0 * result.observed_seconds - inside);
-  result.network_ms = network_ms;
-  result.network_calls = network_calls;
-  result.host_syncs = timed.syncs;
-  result.stats_host_syncs = timed.stats.host_syncs;
-#if defined(FSLAM_SLAM_WITH_CUDA)
-  if (device.is_cuda() && o.count_cuda_syncs) {
-    std::fprintf(stderr, "slam benchmark: run counting CUDA synchronisations over %lld frames\n",
-                 static_cast<long long>(o.frames));
-    const CudaSyncCounter counter;
-    result.cuda_syncs = run_driver(frames, o.frames, o, model, device, [&counter] { return counter.count(); }).syncs;
-    result.cuda_syncs_counted = true;
-  }
-#endif
-  return result;
-}
-
-std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOptions& o) {
-  std::ostringstream out;
+void append_network_stages(std::ostringstream& out, const SlamBenchResult& r) {
   char line[512];
-  out << "Device " << r.device_name << ", " << r.threads << " intra-op threads; the SLAM driver (SlamSystem, "
-      << "network flow source, random weights, prior " << (o.prior ? "foundationstereo" : "none");
-  if (o.prior) out << " in " << o.prior_dtype;
-  out << ", update convolutions in " << o.network_dtype << ") at " << o.height << "x" << o.width << " (grid "
-      << o.height / 8 << "x" << o.width / 8 << ") on a generated sequence; a keyframe every " << o.keyframe_interval
-      << " frames; " << o.frames << " frames after a " << o.warmup_frames
-      << "-frame warm-up run; finish() = global BA passes + final filler; peak: "
-      << (r.device_name.rfind("cuda", 0) == 0 ? "CUDA peak allocated bytes above those before the run"
-                                              : "resident-set high-water mark above the resident set before the run")
-      << ".\n\n";
-  out << "| frames | keyframes made | kept | removed | track [s] | finish [s] | total [s] | tracking FPS | "
-         "end-to-end FPS | peak [MiB] |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  std::snprintf(line, sizeof(line), "| %lld | %lld | %lld | %lld | %.2f | %.2f | %.2f | %.2f | %.2f | %s |\n",
-                static_cast<long long>(r.frames), static_cast<long long>(r.keyframes_made),
-                static_cast<long long>(r.keyframes), static_cast<long long>(r.removed_keyframes), r.track_seconds,
-                r.finish_seconds, r.total_seconds(), r.tracking_fps(), r.fps(),
-                net::format_peak_mib(r.peak_mib).c_str());
-  out << line;
-
-  out << "\nDriver stages (SlamSystem's timers, the same run):\n\n| stage | s | ms per frame | share |\n"
-         "|---|---:|---:|---:|\n";
-  for (const char* stage : {"motion filter", "frontend", "backend", "filler"}) {
-    const double s = r.driver_seconds.at(stage);
-    std::snprintf(line, sizeof(line), "| %s | %.3f | %.1f | %.1f %% |\n", stage, s, 1000.0 * s / r.frames,
-                  100.0 * s / r.total_seconds());
-    out << line;
-  }
-
   out << "\nNetwork stages (exclusive";
   if (r.device_name.rfind("cuda", 0) == 0) out << "; a second run, the device awaited at every stage boundary";
   std::snprintf(line, sizeof(line), "; observed run %.2f s):\n\n", r.observed_seconds);
@@ -374,7 +236,10 @@ std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOpt
                   ms / r.frames, 100.0 * ms / (1000.0 * r.observed_seconds));
     out << line;
   }
+}
 
+void append_host_syncs(std::ostringstream& out, const SlamBenchResult& r) {
+  char line[512];
   out << "\nHost syncs: the counted device→host reads, the driver's and the core's (host_sync.h)";
   if (r.cuda_syncs_counted) out << ", and every CUDA synchronisation (LibTorch's sync debug mode)";
   out << ", per tracked frame (docs/slam_gpu.md):\n\n| tracked frame | frames | counted mean | counted max |";
@@ -410,6 +275,166 @@ std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOpt
     out << line;
   }
   out << "\n";
+}
+
+}  // namespace
+
+void SlamBenchOptions::check() const {
+  FSLAM_CHECK(valid_device_name(device), "slam benchmark: device must be cpu, cuda or cuda:N, got '", device, "'");
+  const c10::Device parsed(device);
+  if (parsed.is_cuda()) {
+    FSLAM_CHECK(at::hasCUDA(), "slam benchmark: device ", device, " asked for, but no CUDA device is present");
+    const int count = at::detail::getCUDAHooks().getNumGPUs();
+    FSLAM_CHECK(!parsed.has_index() || parsed.index() < count, "slam benchmark: device ", device, " asked for, but ",
+                count, " CUDA devices are present");
+  }
+  const int64_t multiple = prior ? 64 : 8;
+  FSLAM_CHECK(height > 0 && width > 0 && height % multiple == 0 && width % multiple == 0,
+              "slam benchmark: height and width must be positive multiples of ", multiple,
+              prior ? " with the prior" : " without the prior", ", got ", height, "x", width);
+  FSLAM_CHECK(frames >= 2, "slam benchmark: frames must be >= 2, got ", frames);
+  FSLAM_CHECK(warmup_frames == 0 || warmup_frames >= 2, "slam benchmark: warmup frames must be 0 or >= 2, got ",
+              warmup_frames);
+  FSLAM_CHECK(keyframe_interval >= 1, "slam benchmark: keyframe interval must be >= 1, got ", keyframe_interval);
+  for (const auto& [option, name] :
+       {std::pair<std::string, std::string>{"prior dtype", prior_dtype}, {"network dtype", network_dtype}}) {
+    const at::ScalarType dtype = parse_dtype(option, name);
+    FSLAM_CHECK(dtype == at::kFloat || parsed.is_cuda(), "slam benchmark: ", option, " ", name,
+                " needs a CUDA device (reduced precision is CUDA autocast); on the CPU use float32");
+  }
+}
+
+SlamBenchResult run_slam_benchmark(const SlamBenchOptions& options, const BenchFlowSourceFactory& make_source) {
+  SlamBenchOptions o = options;
+  if (make_source) o.prior = false;  // no network: its size rule (multiples of 64 with the prior) does not apply
+  o.check();
+  const c10::Device device(o.device);
+  // cuda:N: kernels that take the current device's stream run on N too.
+  const c10::DeviceGuard device_guard(device);
+  SlamBenchResult result;
+  result.device_name = device.str();
+  result.threads = at::get_num_threads();
+  const std::vector<data::Frame> frames = generated_sequence(o, std::max(o.frames, o.warmup_frames));
+
+  BenchFlowSourceFactory source = make_source;
+  if (!source) {
+    net::HybridFlowNetOptions net_options;
+    net_options.prior = o.prior ? net::PriorKind::kFoundationStereo : net::PriorKind::kNone;
+    at::manual_seed(o.seed);
+    net::HybridFlowNet model(net_options);
+    if (model->prior_branch() != nullptr) net::randomize_weights(*model->prior_branch(), o.seed + 1);
+    model->to(device);
+    if (model->prior_branch() != nullptr) {
+      model->prior_branch()->set_inference_dtype(parse_dtype("prior dtype", o.prior_dtype));
+    }
+    model->set_autocast_dtype(parse_dtype("network dtype", o.network_dtype));
+    source = [model, half_features = o.half_features] {
+      return std::make_shared<NetworkFlowSource>(model, half_features);
+    };
+  }
+
+  if (o.warmup_frames > 0) {
+    std::fprintf(stderr, "slam benchmark: warm-up over %lld frames\n", static_cast<long long>(o.warmup_frames));
+    run_driver(frames, o.warmup_frames, o, source, device);
+  }
+  // On the CPU the profiler costs nothing measurable, so one observed run gives the FPS and the stages; on CUDA it
+  // waits for the device at every stage boundary, so the FPS comes from a run it does not observe.
+  std::map<std::string, double> network_ms;
+  std::map<std::string, int64_t> network_calls;
+  DriverRun timed, observed;
+  {
+    net::PeakMemory memory(device);
+    memory.start();
+    std::fprintf(stderr, "slam benchmark: timed run over %lld frames\n", static_cast<long long>(o.frames));
+    if (device.is_cuda()) {
+      timed = run_driver(frames, o.frames, o, source, device);
+    } else {
+      const net::StageProfiler profiler(device);
+      timed = run_driver(frames, o.frames, o, source, device);
+      network_ms = profiler.stage_ms();
+      network_calls = profiler.stage_calls();
+    }
+    result.peak_mib = memory.stop_mib();
+  }
+  observed = timed;
+  if (device.is_cuda()) {
+    std::fprintf(stderr, "slam benchmark: observed run over %lld frames\n", static_cast<long long>(o.frames));
+    const net::StageProfiler profiler(device);
+    observed = run_driver(frames, o.frames, o, source, device);
+    network_ms = profiler.stage_ms();
+    network_calls = profiler.stage_calls();
+  }
+
+  result.flow_source = timed.source->name();
+  result.source = timed.source;
+  result.frames = timed.stats.frames;
+  result.keyframes_made = timed.keyframes_made;
+  result.keyframes = timed.stats.keyframes;
+  result.removed_keyframes = timed.stats.removed_keyframes;
+  result.track_seconds = timed.track_seconds;
+  result.finish_seconds = timed.finish_seconds;
+  result.driver_seconds = {{"motion filter", timed.stats.times.motion_filter},
+                           {"frontend", timed.stats.times.frontend},
+                           {"backend", timed.stats.times.backend},
+                           {"filler", timed.stats.times.filler}};
+  result.observed_seconds = observed.track_seconds + observed.finish_seconds;
+  double inside = 0;
+  for (const auto& [name, ms] : network_ms) inside += ms;
+  network_ms["other"] = std::max(0.0, 1000.0 * result.observed_seconds - inside);
+  result.network_ms = network_ms;
+  result.network_calls = network_calls;
+  result.host_syncs = timed.syncs;
+  result.stats_host_syncs = timed.stats.host_syncs;
+#if defined(FSLAM_SLAM_WITH_CUDA)
+  if (device.is_cuda() && o.count_cuda_syncs) {
+    std::fprintf(stderr, "slam benchmark: run counting CUDA synchronisations over %lld frames\n",
+                 static_cast<long long>(o.frames));
+    const CudaSyncCounter counter;
+    result.cuda_syncs = run_driver(frames, o.frames, o, source, device, [&counter] { return counter.count(); }).syncs;
+    result.cuda_syncs_counted = true;
+  }
+#endif
+  return result;
+}
+
+std::string slam_benchmark_markdown(const SlamBenchResult& r, const SlamBenchOptions& o) {
+  std::ostringstream out;
+  char line[512];
+  const bool network = r.flow_source == "network";
+  out << "Device " << r.device_name << ", " << r.threads << " intra-op threads; the SLAM driver (SlamSystem, "
+      << r.flow_source << " flow source";
+  if (network) {
+    out << ", random weights, prior " << (o.prior ? "foundationstereo" : "none");
+    if (o.prior) out << " in " << o.prior_dtype;
+    out << ", update convolutions in " << o.network_dtype;
+  }
+  out << ") at " << o.height << "x" << o.width << " (grid " << o.height / 8 << "x" << o.width / 8
+      << ") on a generated sequence; a keyframe every " << o.keyframe_interval << " frames; " << o.frames
+      << " frames after a " << o.warmup_frames
+      << "-frame warm-up run; finish() = global BA passes + final filler; peak: "
+      << (r.device_name.rfind("cuda", 0) == 0 ? "CUDA peak allocated bytes above those before the run"
+                                              : "resident-set high-water mark above the resident set before the run")
+      << ".\n\n";
+  out << "| frames | keyframes made | kept | removed | track [s] | finish [s] | total [s] | tracking FPS | "
+         "end-to-end FPS | peak [MiB] |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  std::snprintf(line, sizeof(line), "| %lld | %lld | %lld | %lld | %.2f | %.2f | %.2f | %.2f | %.2f | %s |\n",
+                static_cast<long long>(r.frames), static_cast<long long>(r.keyframes_made),
+                static_cast<long long>(r.keyframes), static_cast<long long>(r.removed_keyframes), r.track_seconds,
+                r.finish_seconds, r.total_seconds(), r.tracking_fps(), r.fps(),
+                net::format_peak_mib(r.peak_mib).c_str());
+  out << line;
+
+  out << "\nDriver stages (SlamSystem's timers, the same run):\n\n| stage | s | ms per frame | share |\n"
+         "|---|---:|---:|---:|\n";
+  for (const char* stage : {"motion filter", "frontend", "backend", "filler"}) {
+    const double s = r.driver_seconds.at(stage);
+    std::snprintf(line, sizeof(line), "| %s | %.3f | %.1f | %.1f %% |\n", stage, s, 1000.0 * s / r.frames,
+                  100.0 * s / r.total_seconds());
+    out << line;
+  }
+
+  if (network) append_network_stages(out, r);
+  append_host_syncs(out, r);
   return out.str();
 }
 

@@ -445,6 +445,14 @@ PY
     done
     cmp -s <(grep -F "end-to-end FPS" "$TMP/bench.md") <(grep -F "end-to-end FPS" <<<"$out") || exit 1
     echo "ok: bench slam at 64x64"
+    out=$("$FSLAM" bench slam --flow-source classical --dis-preset fast --height 96 --width 128 --frames 9 \
+      --warmup-frames 0 --keyframe-interval 3 --threads 1 2>&1) || { echo "$out"; exit 1; }
+    for section in "classical flow source) at 96x128" "| 9 | 3 |" "Classical flow source" "| pairs computed |" \
+      "| BA of the updates |"; do
+      grep -qF "$section" <<<"$out" || { echo "missing '$section' in: $out"; exit 1; }
+    done
+    if grep -qF "Network stages" <<<"$out"; then echo "network stages without a network: $out"; exit 1; fi
+    echo "ok: bench slam --flow-source classical at 96x128"
     ;;
   bench_slam_bad_options)
     expect_failure "multiples of 64 with the prior" "$FSLAM" bench slam --height 100
@@ -452,6 +460,11 @@ PY
     expect_failure "device must be cpu, cuda or cuda:N" "$FSLAM" bench slam --device tpu
     expect_failure "--prior must be foundationstereo or none" "$FSLAM" bench slam --prior midas
     expect_failure "--frames" "$FSLAM" bench slam --frames many
+    expect_failure "--flow-source must be network or classical" "$FSLAM" bench slam --flow-source dpvo
+    expect_failure "--dis-preset is an option of --flow-source classical" "$FSLAM" bench slam --dis-preset fast
+    expect_failure "--dis-preset must be ultrafast, fast or medium" "$FSLAM" bench slam --flow-source classical \
+      --dis-preset slow
+    expect_failure "classical flow source runs on the CPU" "$FSLAM" bench slam --flow-source classical --device cuda
     # Reduced precision is CUDA autocast: refused on the CPU at once, naming the option.
     expect_failure "prior dtype bf16 needs a CUDA device" "$FSLAM" bench slam --device cpu --prior-dtype bf16
     expect_failure "float8" "$FSLAM" bench slam --network-dtype float8

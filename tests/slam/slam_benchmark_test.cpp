@@ -6,8 +6,10 @@
 #include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <string>
 
+#include "fslam/slam/classical_flow_source.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -69,6 +71,34 @@ TEST(SlamBenchmark, RunsWithThePriorAtASmallSize) {
   ASSERT_TRUE(r.network_ms.count("prior encode"));
   EXPECT_EQ(r.network_calls.at("prior encode"), 3);
   EXPECT_EQ(r.network_calls.at("prior context"), 3);
+}
+
+TEST(SlamBenchmark, RunsACallersClassicalSourceWithItsTimesInsideTheRunAndNoNetwork) {
+  at::set_num_threads(1);
+  SlamBenchOptions options;
+  options.height = 96;  // a multiple of 8 only: the network's size rule with the prior does not apply
+  options.width = 128;
+  options.frames = 12;
+  options.warmup_frames = 0;
+  options.keyframe_interval = 3;
+  const SlamBenchResult r =
+      run_slam_benchmark(options, [] { return std::make_shared<ClassicalFlowSource>(ClassicalFlowOptions{}); });
+  EXPECT_EQ(r.flow_source, "classical");
+  EXPECT_EQ(r.frames, 12);
+  EXPECT_EQ(r.keyframes_made, 1 + (12 - 1) / 3);
+  const auto classical = std::dynamic_pointer_cast<ClassicalFlowSource>(r.source);
+  ASSERT_NE(classical, nullptr);
+  const ClassicalFlowStats& stats = classical->stats();
+  // The motion filter alone measures 11 distinct pairs (every frame after the first against its keyframe).
+  EXPECT_GE(stats.pairs_computed, 11);
+  EXPECT_GT(stats.edge_reuses, 0) << "update iterations after an edge's first reuse its target";
+  EXPECT_GT(stats.pair_seconds, 0);
+  EXPECT_GT(stats.ba_seconds, 0);
+  EXPECT_LE(stats.pair_seconds + stats.ba_seconds, r.total_seconds());
+  EXPECT_EQ(r.network_ms.count("adaptation encode"), 0u) << "no network runs";
+  const std::string table = slam_benchmark_markdown(r, options);
+  EXPECT_NE(table.find("classical flow source) at 96x128"), std::string::npos) << table;
+  EXPECT_EQ(table.find("Network stages"), std::string::npos) << table;
 }
 
 TEST(SlamBenchmark, BadOptionsAreRejectedNamingTheOption) {

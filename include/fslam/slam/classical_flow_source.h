@@ -42,6 +42,8 @@ struct ClassicalFlowStats {
   int64_t pairs_computed = 0;  // pairs whose flow was computed (each: two DIS runs, both directions)
   int64_t cache_hits = 0;      // edges and motion-filter pairs served by the pair cache
   int64_t edge_reuses = 0;     // edge updates that reused their edge's stored target (no lookup at all)
+  double pair_seconds = 0;     // wall time computing pairs (DIS both ways, the checks, the pooling)
+  double ba_seconds = 0;       // wall time in the BA of update()
 };
 
 class ClassicalFlowSource final : public FlowSource {

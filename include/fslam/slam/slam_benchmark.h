@@ -1,14 +1,16 @@
 // The SLAM driver's benchmark behind `fslam bench slam` and the core-only program fslam_slam_bench: the whole
-// online system (SlamSystem with the network flow source) over a sequence generated in memory, end to end.
+// online system (SlamSystem with the network flow source, or a source the caller makes: `fslam bench slam
+// --flow-source classical`) over a sequence generated in memory, end to end.
 //
 // Sequence: a camera moving sideways and forwards with a gentle yaw in front of a textured plane, rendered with
 // LibTorch ops (no image files, no OpenCV; deterministic in `seed`). Network: HybridFlowNet with random weights
 // (the trainable parts as initialised, the frozen FoundationStereo-shaped prior N(0, 1/fan_in)); the cost does not
 // depend on the weights, but the motion filter's decision does, so the benchmark fixes the keyframe rate: the
-// network's motion-filter update runs for every frame (its cost is counted) and its value is replaced so that every
-// `keyframe_interval`-th frame becomes a keyframe. Everything else is the driver as `fslam slam` runs it with the
-// default SlamOptions: initialisation after 8 keyframes, frontend, keyframe removal, and in finish() the global BA
-// passes and the final trajectory filler (each non-keyframe read again from memory).
+// source's motion-filter measurement runs for every frame (its cost is counted) and its value is replaced so that
+// every `keyframe_interval`-th frame becomes a keyframe (for a caller's source too, so that sources compare at one
+// rate). Everything else is the driver as `fslam slam` runs it with the default SlamOptions: initialisation after 8
+// keyframes, frontend, keyframe removal, and in finish() the global BA passes and the final trajectory filler (each
+// non-keyframe read again from memory).
 //
 // Protocol: one warm-up run over the first `warmup_frames` frames (allocator, oneDNN / cuDNN plans, every stage
 // once), then the timed run over `frames` frames and finish(). Per-stage times come from the driver's own stage
@@ -20,10 +22,18 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <string>
 
 namespace fslam::slam {
+
+class FlowSource;
+
+// Makes the flow source of one driver run (each run gets a fresh one). The benchmark library is core-only
+// (LibTorch), so sources with other dependencies (the classical one: OpenCV) come from the caller.
+using BenchFlowSourceFactory = std::function<std::shared_ptr<FlowSource>()>;
 
 struct SlamBenchOptions {
   std::string device = "cpu";         // cpu | cuda | cuda:N
@@ -34,7 +44,7 @@ struct SlamBenchOptions {
   // on the project's 384×512 synthetic demo sequence (docs/slam.md: 40 made, 23 of them removed, over 150 frames);
   // a made keyframe costs its frontend updates whether it is removed afterwards or not.
   int64_t keyframe_interval = 4;
-  bool prior = true;  // the FoundationStereo-shaped prior (random weights), else prior none
+  bool prior = true;  // the network's FoundationStereo-shaped prior (random weights), else prior none
   // The prior's inference dtype and the trainable convolutions' autocast dtype: float32 | bfloat16 | float16 (also
   // fp32 | bf16 | fp16); the reduced ones need a CUDA device.
   std::string prior_dtype = "float32";
@@ -64,6 +74,8 @@ struct SyncProfile {
 
 struct SlamBenchResult {
   std::string device_name;
+  std::string flow_source;             // FlowSource::name() of the runs
+  std::shared_ptr<FlowSource> source;  // the timed run's source, for its own statistics
   int threads = 0;
   int64_t frames = 0;          // frames the driver counted (RunStats::frames)
   int64_t keyframes_made = 0;  // keyframes the interval rule made
@@ -87,7 +99,9 @@ struct SlamBenchResult {
   SyncProfile cuda_syncs;  // every CUDA synchronisation (LibTorch's sync debug mode), CUDA only
 };
 
-SlamBenchResult run_slam_benchmark(const SlamBenchOptions& options);
+// make_source empty: the network flow source (random weights, options.prior and the dtypes); else the caller's
+// source, and the network options are not used.
+SlamBenchResult run_slam_benchmark(const SlamBenchOptions& options, const BenchFlowSourceFactory& make_source = {});
 std::string slam_benchmark_markdown(const SlamBenchResult& result, const SlamBenchOptions& options);
 
 }  // namespace fslam::slam
