@@ -16,6 +16,8 @@ option(FSLAM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; docs/fuzzin
 option(FSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FSLAM_CORE_ONLY "Build only the core layers (geom, corr, ba, net) and their tests: LibTorch + Eigen" OFF)
 option(FSLAM_USE_PCH "Use precompiled headers" ON)
+option(FSLAM_UNITY_BUILD "Compile the program's libraries in batches of sources (docs/development.md, Build time)" ON)
+set(FSLAM_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per translation unit of a unity build")
 option(FSLAM_CUDA "Compile the CUDA kernels when nvcc is found (OFF: CPU paths only, e.g. for sanitizer builds)" ON)
 set(FSLAM_CUDA_ARCHITECTURES "80;90" CACHE STRING "CUDA architectures of the kernels")
 option(FSLAM_PYTHON_BINDINGS "Build the Python module fslam when FSLAM_PYTHON and its headers are found" ON)

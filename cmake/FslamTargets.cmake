@@ -19,11 +19,22 @@ function(fslam_setup_target target)
   endif()
 endfunction()
 
+# fslam_unity_build(target): with FSLAM_UNITY_BUILD, the target's C++ sources compile FSLAM_UNITY_BATCH_SIZE to a
+# translation unit. Each unit that includes LibTorch pays the precompiled header's load (a 470 MB image) and the
+# parse of the headers it adds; a batch pays them once. The program's libraries and its CLI use it; the tests do
+# not (their files repeat helper names in anonymous namespaces, and a test edit should rebuild one file).
+function(fslam_unity_build target)
+  if(FSLAM_UNITY_BUILD)
+    set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${FSLAM_UNITY_BATCH_SIZE})
+  endif()
+endfunction()
+
 # fslam_add_library(NAME name SOURCES ... DEPS ... [PRIVATE_DEPS ...] [WITHOUT_TORCH]): a layer library.
 function(fslam_add_library)
   cmake_parse_arguments(ARG "WITHOUT_TORCH" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  fslam_unity_build(${ARG_NAME})
   if(ARG_WITHOUT_TORCH)
     fslam_setup_target(${ARG_NAME} WITHOUT_TORCH)
   else()
@@ -34,7 +45,8 @@ endfunction()
 # fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, a CTest entry per suite.
 function(fslam_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
-  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads> $<TARGET_OBJECTS:fslam_test_main>)
+  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads> $<TARGET_OBJECTS:fslam_test_main>
+                             $<TARGET_OBJECTS:fslam_test_files>)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} fslam_test_support GTest::gtest)
   fslam_setup_target(${ARG_NAME})
   set(labels ${ARG_LABELS})

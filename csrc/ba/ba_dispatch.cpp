@@ -12,7 +12,7 @@
 namespace fslam::ba {
 namespace {
 
-constexpr int kDim = fused::kDim;
+using fused::kDim;
 
 // One pass (flow or geometry rows) over every (batch, edge) and pixel on the CPU. Like a CUDA thread, the geometry
 // pass recomputes each pixel's projection: storing it (~230 bytes per pixel-edge) costs more in fresh pages.

@@ -18,7 +18,7 @@
 
 namespace fslam::ba {
 namespace {
-constexpr int kDim = fused::kDim;
+using fused::kDim;
 }  // namespace
 
 EdgeTerms PackedEdgeTerms::unpack() const {

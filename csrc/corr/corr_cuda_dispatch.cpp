@@ -35,7 +35,7 @@ void check_launch(cudaError_t status, const char* op) {
   FSLAM_CHECK(status == cudaSuccess, op, ": CUDA kernel launch failed: ", cudaGetErrorString(status));
 }
 
-void check_radius(int64_t radius, const char* op) {
+void check_cuda_radius(int64_t radius, const char* op) {
   FSLAM_CHECK(radius <= kernels::kCudaMaxRadius, op, ": radius ", radius, " exceeds the CUDA kernels' maximum ",
               kernels::kCudaMaxRadius);
 }
@@ -48,7 +48,7 @@ bool cuda_kernels_compiled() {
 
 at::Tensor lookup_forward_cuda(const std::vector<at::Tensor>& levels, const at::Tensor& coords, int64_t radius) {
   const char* op = "corr_lookup";
-  check_radius(radius, op);
+  check_cuda_radius(radius, op);
   const at::Tensor& first = levels.front();
   const c10::cuda::CUDAGuard guard(first.device());
   const int64_t M = first.size(0), h = first.size(1), w = first.size(2), L = static_cast<int64_t>(levels.size());
@@ -73,7 +73,7 @@ std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward_cuda(const std::
                                                                      const std::vector<bool>& need_levels,
                                                                      bool need_coords) {
   const char* op = "corr_lookup backward";
-  check_radius(radius, op);
+  check_cuda_radius(radius, op);
   const at::Tensor& first = levels.front();
   const c10::cuda::CUDAGuard guard(first.device());
   const int64_t M = first.size(0), h = first.size(1), w = first.size(2), L = static_cast<int64_t>(levels.size());
@@ -100,7 +100,7 @@ std::tuple<std::vector<at::Tensor>, at::Tensor> lookup_backward_cuda(const std::
 at::Tensor alt_forward_cuda(const at::Tensor& fmap1, const at::Tensor& pooled, const at::Tensor& coords,
                             const at::Tensor& ii, const at::Tensor& jj, const kernels::AltSizes& s) {
   const char* op = "alt_corr_lookup";
-  check_radius(s.radius, op);
+  check_cuda_radius(s.radius, op);
   const c10::cuda::CUDAGuard guard(fmap1.device());
   const int64_t D = 2 * s.radius + 1;
   const at::Tensor coords32 = coords.to(at::kFloat).contiguous();
@@ -119,7 +119,7 @@ std::tuple<at::Tensor, at::Tensor, at::Tensor> alt_backward_cuda(const at::Tenso
                                                                  const kernels::AltSizes& s, bool need_fmap1,
                                                                  bool need_pooled, bool need_coords) {
   const char* op = "alt_corr_lookup backward";
-  check_radius(s.radius, op);
+  check_cuda_radius(s.radius, op);
   const c10::cuda::CUDAGuard guard(fmap1.device());
   const at::Tensor coords32 = coords.to(at::kFloat).contiguous();
   const auto f32 = fmap1.options().dtype(at::kFloat);

@@ -18,7 +18,7 @@ namespace {
 // One counter at a time (the callback is global); doubles accumulated under a mutex.
 std::mutex mutex;
 double forward_total = 0, backward_total = 0;
-at::CallbackHandle handle = 0;
+at::CallbackHandle flop_callback = 0;
 
 double product(c10::IntArrayRef sizes, size_t from) {
   double p = 1;
@@ -73,16 +73,16 @@ std::unique_ptr<at::ObserverContext> on_start(const at::RecordFunction& fn) {
 
 ConvolutionFlopCounter::ConvolutionFlopCounter() {
   const std::lock_guard<std::mutex> lock(mutex);
-  FSLAM_CHECK(handle == 0, "ConvolutionFlopCounter: only one counter may be alive at a time");
+  FSLAM_CHECK(flop_callback == 0, "ConvolutionFlopCounter: only one counter may be alive at a time");
   forward_total = backward_total = 0;
-  handle =
+  flop_callback =
       at::addGlobalCallback(at::RecordFunctionCallback(on_start).needsInputs(true).scopes({at::RecordScope::FUNCTION}));
 }
 
 ConvolutionFlopCounter::~ConvolutionFlopCounter() {
-  at::removeCallback(handle);
+  at::removeCallback(flop_callback);
   const std::lock_guard<std::mutex> lock(mutex);
-  handle = 0;
+  flop_callback = 0;
 }
 
 double ConvolutionFlopCounter::forward_flops() const {

@@ -56,7 +56,7 @@ void on_scope_end(const at::RecordFunction& fn, at::ObserverContext* context) {
   if (!observation.child_ms.empty()) observation.child_ms.back() += total;
 }
 
-thread_local at::CallbackHandle handle = 0;
+thread_local at::CallbackHandle stage_callback = 0;
 
 }  // namespace
 
@@ -65,12 +65,12 @@ StageProfiler::StageProfiler(const c10::Device& device) {
   observation = Observation{};
   observation.device = device;
   observation.active = true;
-  handle = at::addThreadLocalCallback(
+  stage_callback = at::addThreadLocalCallback(
       at::RecordFunctionCallback(on_scope_start, on_scope_end).scopes({at::RecordScope::USER_SCOPE}));
 }
 
 StageProfiler::~StageProfiler() {
-  at::removeCallback(handle);
+  at::removeCallback(stage_callback);
   observation.active = false;
 }
 

@@ -1,6 +1,7 @@
 # fslam_base_tests: without LibTorch, like fslam_base (base_test_support.h serves fslam_eval_tests too).
 add_executable(fslam_base_tests
   $<TARGET_OBJECTS:fslam_test_main>
+  $<TARGET_OBJECTS:fslam_test_files>
   rigid3_test.cpp
   text_table_test.cpp
   trajectory_io_test.cpp
@@ -10,6 +11,6 @@ add_executable(fslam_base_tests
   run_stats_test.cpp
   dataset_registry_test.cpp)
 target_link_libraries(fslam_base_tests PRIVATE fslam_base GTest::gtest)
-target_include_directories(fslam_base_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(fslam_base_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
 fslam_setup_target(fslam_base_tests WITHOUT_TORCH)
 fslam_add_test_suites(TARGET fslam_base_tests LABELS unit ENVIRONMENT "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,7 @@
 # fslam_eval_tests: without LibTorch (and so without fslam_test_support and the shared PCH), like fslam_eval.
 add_executable(fslam_eval_tests
   $<TARGET_OBJECTS:fslam_test_main>
+  $<TARGET_OBJECTS:fslam_test_files>
   association_test.cpp
   umeyama_test.cpp
   trajectory_metrics_test.cpp
@@ -11,7 +12,7 @@ add_executable(fslam_eval_tests
   depth_fusion_test.cpp
   evo_crosscheck_test.cpp)
 target_link_libraries(fslam_eval_tests PRIVATE fslam_eval fslam::opencv GTest::gtest)
-target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/base)
+target_include_directories(fslam_eval_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/base ${PROJECT_SOURCE_DIR}/tests/support)
 fslam_setup_target(fslam_eval_tests WITHOUT_TORCH)
 set(fslam_eval_test_env "FSLAM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 if(FSLAM_PYTHON)

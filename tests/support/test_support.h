@@ -1,4 +1,4 @@
-// Test support shared by every layer's tests: numerical Jacobians, gradient checks, data paths.
+// Test support shared by every layer's tests: numerical Jacobians, gradient checks; the data paths of test_files.h.
 #pragma once
 
 #include <ATen/ATen.h>
@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+
+#include "test_files.h"
 
 // Skips the test, visibly, when no CUDA device is present (scripts/device_check.sh fails on such a skip).
 #define FSLAM_REQUIRE_CUDA()                                                               \
@@ -27,13 +29,6 @@ at::Tensor autograd_jacobian(const TensorFunction& f, const at::Tensor& x);
 
 // max|a − b| / max(max|b|, floor): the relative error measure of every Jacobian test.
 double relative_error(const at::Tensor& a, const at::Tensor& b, double floor = 1e-12);
-
-// Root of the shared data (../shared/data next to the repository, or $FSLAM_SHARED_DIR/data).
-std::filesystem::path shared_data_dir();
-
-// A fresh empty directory under the system temp dir, unique per test. Made inside a test, it is removed when the
-// test ends without failing (kept for debugging when it fails); made by a suite's set-up, it stays.
-std::filesystem::path make_temp_dir(const std::string& name);
 
 // The message of the fslam::Error that `action` throws ("" when it throws none; another exception propagates).
 std::string error_of(const std::function<void()>& action);

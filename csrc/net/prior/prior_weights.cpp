@@ -21,7 +21,7 @@ std::map<std::string, at::Tensor> read_prior_weights(const std::filesystem::path
     caffe2::serialize::PyTorchStreamReader reader(path.string());
     value = torch::jit::readArchiveAndTensors("data", "", "", std::nullopt, std::nullopt, std::nullopt, reader);
   } catch (const std::exception& e) {
-    throw Error(detail::concat(
+    throw Error(::fslam::detail::concat(
         "prior weights: '", path.string(),
         "' is not a readable torch.save archive (truncated or wrong file?): ", std::string(e.what()).substr(0, 300)));
   }

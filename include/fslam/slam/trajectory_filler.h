@@ -1,7 +1,12 @@
-// Poses every non-keyframe (DROID-SLAM's trajectory filler, run online in batches so memory stays bounded).
+// Poses every non-keyframe (DROID-SLAM's trajectory filler), in one of two modes (FillerMode, slam_options.h):
+// final (DROID-SLAM's: after the global BA, every non-keyframe read again through a replay of the input and posed
+// one batch at a time, so at most one batch of encodings is held) or online (during the run, for a live input: the
+// non-keyframes wait with their encodings until the next keyframe, or until `max_pending` of them have
+// accumulated, and are posed against the map of that moment).
 //
-// Non-keyframes wait (with their encodings) until the next keyframe, or until `max_pending` of them have
-// accumulated. Each batch is posed by motion-only updates (DROID-SLAM trajectory_filler.py: BA with
+// A batch: the pending frames between two consecutive keyframes (at most 16 of them; DROID-SLAM batches
+// 16 consecutive frames of the stream instead, whichever keyframes they fall between). Each batch is posed by
+// motion-only updates (DROID-SLAM trajectory_filler.py: BA with
 // motion_only=True): the graph holds the keyframe before the batch and the one after it (when there is one) with
 // fixed poses and depths, and the batch's frames with edges from each keyframe to each frame (flow on the
 // keyframes' pixels; flow-only BA over the frames' poses alone), each frame starting at the pose interpolated

@@ -1,0 +1,18 @@
+// Where tests find their files: the shared data, and a temporary directory of their own. Without LibTorch, so that
+// every test binary (the torch-free base and eval tests too) has the same two rules.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+namespace fslam::testing {
+
+// Root of the shared data: $FSLAM_SHARED_DIR/data, else ../shared/data beside the sources ($FSLAM_SOURCE_DIR, else
+// the working directory).
+std::filesystem::path shared_data_dir();
+
+// A fresh empty directory under the system temp dir, unique per test. Made inside a test, it is removed when the
+// test ends without failing (kept for debugging when it fails); made by a suite's set-up, it stays.
+std::filesystem::path make_temp_dir(const std::string& name);
+
+}  // namespace fslam::testing
