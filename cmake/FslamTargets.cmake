@@ -26,6 +26,11 @@ endfunction()
 function(fslam_unity_build target)
   if(FSLAM_UNITY_BUILD)
     set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${FSLAM_UNITY_BATCH_SIZE})
+    # GCC takes every source a unity file includes for a header, and warns where a type of an anonymous namespace
+    # is a member of another type, which in a source file is fine.
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-subobject-linkage>)
+    endif()
   endif()
 endfunction()
 
