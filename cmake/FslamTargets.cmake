@@ -50,8 +50,7 @@ endfunction()
 # fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, a CTest entry per suite.
 function(fslam_add_test)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
-  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads> $<TARGET_OBJECTS:fslam_test_main>
-                             $<TARGET_OBJECTS:fslam_test_files>)
+  add_executable(${ARG_NAME} ${ARG_SOURCES} $<TARGET_OBJECTS:fslam_test_fixed_threads> $<TARGET_OBJECTS:fslam_test_main>)
   target_link_libraries(${ARG_NAME} PRIVATE ${ARG_DEPS} fslam_test_support GTest::gtest)
   fslam_setup_target(${ARG_NAME})
   set(labels ${ARG_LABELS})

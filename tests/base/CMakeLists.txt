@@ -1,7 +1,6 @@
 # fslam_base_tests: without LibTorch, like fslam_base (base_test_support.h serves fslam_eval_tests too).
 add_executable(fslam_base_tests
   $<TARGET_OBJECTS:fslam_test_main>
-  $<TARGET_OBJECTS:fslam_test_files>
   rigid3_test.cpp
   text_table_test.cpp
   trajectory_io_test.cpp

@@ -1,7 +1,6 @@
 # fslam_eval_tests: without LibTorch (and so without fslam_test_support and the shared PCH), like fslam_eval.
 add_executable(fslam_eval_tests
   $<TARGET_OBJECTS:fslam_test_main>
-  $<TARGET_OBJECTS:fslam_test_files>
   association_test.cpp
   umeyama_test.cpp
   trajectory_metrics_test.cpp
