@@ -11,7 +11,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(FSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(FSLAM_SANITIZE OFF CACHE STRING
+    "Sanitizers in every target: OFF, address (AddressSanitizer + UndefinedBehaviorSanitizer; ON says the same) or thread (ThreadSanitizer)")
+set_property(CACHE FSLAM_SANITIZE PROPERTY STRINGS OFF address thread)
 option(FSLAM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; docs/fuzzing.md)" OFF)
 option(FSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FSLAM_CORE_ONLY "Build only the core layers (geom, corr, ba, net) and their tests: LibTorch + Eigen" OFF)

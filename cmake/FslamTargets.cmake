@@ -1,7 +1,17 @@
 # Helpers that give every fslam target the same flags, so that the precompiled header can be shared.
 
 set(FSLAM_WARNINGS -Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
-set(FSLAM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer)
+# FSLAM_SANITIZE: ASan and TSan cannot share a process, so one tree has one or the other (scripts/sanitize.sh).
+string(TOLOWER "${FSLAM_SANITIZE}" FSLAM_SANITIZE_KIND)
+if(FSLAM_SANITIZE_KIND STREQUAL "thread")
+  set(FSLAM_SANITIZER_FLAGS -fsanitize=thread -fno-omit-frame-pointer)
+elseif(FSLAM_SANITIZE_KIND MATCHES "^(on|address|1|true|yes)$")
+  set(FSLAM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer)
+elseif(FSLAM_SANITIZE_KIND MATCHES "^(off|0|false|no|)$")
+  set(FSLAM_SANITIZER_FLAGS "")
+else()
+  message(FATAL_ERROR "FSLAM_SANITIZE must be OFF, address (or ON) or thread, got '${FSLAM_SANITIZE}'")
+endif()
 
 # One precompiled header for every target that includes LibTorch: ATen and the autograd Function API.
 # It is built once (target fslam_pch) and reused by all others (REUSE_FROM needs identical flags).
@@ -10,7 +20,7 @@ set(FSLAM_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer)
 function(fslam_setup_target target)
   target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_WARNINGS}>)
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-  if(FSLAM_SANITIZE)
+  if(FSLAM_SANITIZER_FLAGS)
     target_compile_options(${target} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSLAM_SANITIZER_FLAGS}>)
     target_link_options(${target} PUBLIC ${FSLAM_SANITIZER_FLAGS})
   endif()
