@@ -4,14 +4,25 @@
 
 #include <cmath>
 
+#include "fslam/ba/options_table.h"
 #include "fslam/util/check.h"
 #include "residuals.h"
 
 namespace fslam::ba {
 
+const util::OptionTable<ReliabilityOptions>& reliability_options_table() {
+  static const util::OptionTable<ReliabilityOptions> table = [] {
+    util::OptionTable<ReliabilityOptions> t;
+    t.add("tau_edge", &ReliabilityOptions::tau_edge, "edge reliability threshold (grid px)", util::greater_than(0.0))
+        .add("tau_node", &ReliabilityOptions::tau_node, "node reliability threshold (grid px)",
+             util::greater_than(0.0));
+    return t;
+  }();
+  return table;
+}
+
 void ReliabilityOptions::check() const {
-  FSLAM_CHECK(std::isfinite(tau_edge) && tau_edge > 0, "reliability option tau_edge = ", tau_edge, " must be > 0");
-  FSLAM_CHECK(std::isfinite(tau_node) && tau_node > 0, "reliability option tau_node = ", tau_node, " must be > 0");
+  reliability_options_table().check(*this, "reliability");
 }
 
 ReliabilityMasks reliability_masks(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,

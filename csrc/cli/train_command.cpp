@@ -10,6 +10,7 @@
 
 #include "command.h"
 #include "fslam/io/model_config.h"
+#include "fslam/train/options_table.h"
 #include "fslam/train/training_run.h"
 #include "fslam/train/worker_launcher.h"
 #include "fslam/util/check.h"
@@ -18,111 +19,8 @@
 namespace fslam::cli {
 namespace {
 
-// The train.*, model.* and data.* keys over TrainingRunOptions. The train keys are DROID-SLAM train.py's
-// vocabulary (lr, steps, ...) rather than field paths (trainer.schedule.max_lr): the table is the declared mapping,
-// and `fslam config --describe` prints it. runtime.seed seeds both the trainer and the loader.
-const util::OptionTable<train::TrainingRunOptions>& training_run_table() {
-  using Run = train::TrainingRunOptions;
-  static const util::OptionTable<Run> table = [] {
-    using util::at_least;
-    using util::greater_than;
-    using util::in_range;
-    util::OptionTable<Run> t;
-    t.add("train.data_root", &Run::data_root, "TartanAir layout (real TartanAir or `fslam synth` output)")
-        .add("train.output", &Run::output_dir, "config.yaml, log.csv, checkpoints/")
-        .add(
-            "train.steps", [](Run& o) -> int64_t& { return o.trainer.schedule.total_steps; },
-            "optimiser steps (the one-cycle schedule's length)", greater_than<int64_t>(1))
-        .add("train.batch", &Run::batch, "clips per step (per worker)", at_least<int64_t>(1))
-        .add(
-            "train.iterations", [](Run& o) -> int64_t& { return o.trainer.iterations; }, "update iterations per clip",
-            at_least<int64_t>(1))
-        .add(
-            "train.lr", [](Run& o) -> double& { return o.trainer.schedule.max_lr; },
-            "the one-cycle schedule's peak learning rate", greater_than(0.0))
-        .add(
-            "train.weight_decay", [](Run& o) -> double& { return o.trainer.weight_decay; }, "AdamW weight decay",
-            at_least(0.0))
-        .add_enum(
-            "train.optimizer", [](Run& o) -> train::OptimizerKind& { return o.trainer.optimizer; },
-            {{"adamw", train::OptimizerKind::kAdamW}, {"sgd", train::OptimizerKind::kSgd}},
-            "adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)")
-        .add_enum(
-            "train.ddp_gradients", [](Run& o) -> train::DdpGradients& { return o.trainer.ddp_gradients; },
-            {{"per_rank", train::DdpGradients::kPerRank}, {"global_batch", train::DdpGradients::kGlobalBatch}},
-            "per_rank (DROID-SLAM's DDP: the gradient gate sees one rank's clips) | global_batch")
-        .add_enum(
-            "train.amp", [](Run& o) -> train::MixedPrecision& { return o.trainer.amp; },
-            {{"none", train::MixedPrecision::kNone},
-             {"bf16", train::MixedPrecision::kBf16},
-             {"fp16", train::MixedPrecision::kFp16}},
-            "CUDA autocast of the convolutions and prior; fp16 scales the loss")
-        .add(
-            "train.pct_start", [](Run& o) -> double& { return o.trainer.schedule.pct_start; },
-            "fraction of the steps spent warming up", in_range(0.0, 1.0))
-        .add_enum(
-            "train.anneal", [](Run& o) -> train::Anneal& { return o.trainer.schedule.anneal; },
-            {{"cos", train::Anneal::kCos}, {"linear", train::Anneal::kLinear}},
-            "cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear")
-        .add(
-            "train.clip_norm", [](Run& o) -> double& { return o.trainer.clip_norm; }, "gradient-norm clip",
-            greater_than(0.0))
-        .add(
-            "train.gamma", [](Run& o) -> double& { return o.trainer.gamma; }, "weight gamma^(n-k-1) of iteration k",
-            in_range(0.0, 1.0))
-        .add(
-            "train.pose_weight", [](Run& o) -> double& { return o.trainer.pose_weight; }, "weight of the pose loss",
-            at_least(0.0))
-        .add(
-            "train.residual_weight", [](Run& o) -> double& { return o.trainer.residual_weight; },
-            "weight of the residual loss", at_least(0.0))
-        .add(
-            "train.flow_weight", [](Run& o) -> double& { return o.trainer.flow_weight; }, "weight of the flow loss",
-            at_least(0.0))
-        .add(
-            "train.restart_probability", [](Run& o) -> double& { return o.trainer.restart_probability; },
-            "probability of a second run of a clip from its last state", in_range(0.0, 1.0))
-        .add("train.checkpoint_every", &Run::checkpoint_every, "steps between checkpoints", at_least<int64_t>(1))
-        .add("train.log_every", &Run::log_every, "steps between progress lines and log.csv rows", at_least<int64_t>(1))
-        .add("train.max_skipped_in_row", &Run::max_skipped_in_row,
-             "stop after this many non-finite (skipped) steps in a row", at_least<int64_t>(1))
-        .add("train.validate_every", &Run::validate_every, "steps between validations (0: never)", at_least<int64_t>(0))
-        .add("train.validation_clips", &Run::validation_clips, "clips of the fixed validation set",
-             at_least<int64_t>(1));
-    io::add_model_section(t, &Run::model, &Run::prior_weights);
-    t.add(
-         "data.frames", [](Run& o) -> int64_t& { return o.clip.frames; }, "frames per clip", at_least<int64_t>(2))
-        .add(
-            "data.height", [](Run& o) -> int64_t& { return o.clip.height; }, "crop height (a multiple of 8)")
-        .add(
-            "data.width", [](Run& o) -> int64_t& { return o.clip.width; }, "crop width (a multiple of 8)")
-        .add(
-            "data.min_flow", [](Run& o) -> double& { return o.clip.min_flow; },
-            "least mean flow between consecutive clip frames (px)", at_least(0.0))
-        .add(
-            "data.max_flow", [](Run& o) -> double& { return o.clip.max_flow; },
-            "most mean flow between consecutive clip frames (px)", at_least(0.0))
-        .add(
-            "data.augment", [](Run& o) -> bool& { return o.clip.augment; }, "colour jitter, grayscale, random scale")
-        .add(
-            "data.normalize_by_quantile", [](Run& o) -> bool& { return o.clip.normalize_by_quantile; },
-            "DPVO's quantile scale rule (false: DROID-SLAM's mean)")
-        .add(
-            "data.depth_scale", [](Run& o) -> double& { return o.dataset.depth_scale; },
-            "depths and translations divided by this", greater_than(0.0))
-        .add(
-            "data.workers", [](Run& o) -> int64_t& { return o.loader.workers; }, "clip loader threads",
-            at_least<int64_t>(1))
-        .add(
-            "data.queue", [](Run& o) -> int64_t& { return o.loader.queue_size; }, "clips prepared ahead",
-            at_least<int64_t>(1));
-    return t;
-  }();
-  return table;
-}
-
 train::TrainingRunOptions to_run_options(const io::Config& config, bool resume) {
-  train::TrainingRunOptions o = training_run_table().read(config);
+  train::TrainingRunOptions o = train::training_run_options_table().read(config);
   o.resume = resume;
   o.config_yaml = config.dump();
   o.trainer.seed = o.loader.seed = static_cast<uint64_t>(config.get_int("runtime.seed"));
@@ -163,9 +61,9 @@ std::string format_duration(double seconds) {
 }  // namespace
 
 const CommandConfig& train_command_config() {
-  static const CommandConfig command{"train", training_run_table().yaml(), io::model_renamed_keys(),
+  static const CommandConfig command{"train", train::training_run_options_table().yaml(), io::model_renamed_keys(),
                                      [](const io::Config& config) { to_run_options(config, false).check_values(); },
-                                     training_run_table().describe()};
+                                     train::training_run_options_table().describe()};
   return command;
 }
 

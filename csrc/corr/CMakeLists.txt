@@ -1,6 +1,6 @@
 # Correlation layer (core: LibTorch only). CUDA kernels: fslam_add_cuda_kernels (cmake/FslamTargets.cmake).
 fslam_add_library(NAME fslam_corr
-  SOURCES corr_block.cpp corr_lookup.cpp alt_corr_block.cpp corr_reference.cpp corr_dispatch.cpp
+  SOURCES corr_options.cpp corr_block.cpp corr_lookup.cpp alt_corr_block.cpp corr_reference.cpp corr_dispatch.cpp
           corr_cuda_dispatch.cpp corr_cpu_kernels.cpp
   DEPS fslam_torch fslam_device)
 

@@ -2,22 +2,10 @@
 
 #include <ATen/ATen.h>
 
-#include <cmath>
-
 #include "corr_checks.h"
 #include "fslam/corr/corr_lookup.h"
 
 namespace fslam::corr {
-
-void CorrOptions::check() const {
-  FSLAM_CHECK(radius >= 0, "CorrOptions: radius must be >= 0, got ", radius);
-  FSLAM_CHECK(levels >= 1 && levels <= 16, "CorrOptions: levels must be in [1, 16], got ", levels);
-  FSLAM_CHECK(scale == CorrScale::kDroid || scale == CorrScale::kInvSqrtDim, "CorrOptions: unknown scale");
-}
-
-double CorrOptions::factor(int64_t channels) const {
-  return scale == CorrScale::kDroid ? 1.0 / 16.0 : 1.0 / std::sqrt(static_cast<double>(channels));
-}
 
 at::Tensor all_pairs_correlation(const at::Tensor& fmap1, const at::Tensor& fmap2, double factor) {
   const char* op = "all_pairs_correlation";

@@ -2,15 +2,26 @@
 
 #include <random>
 
+#include "fslam/data/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::data {
 
+const util::OptionTable<LoaderOptions>& loader_options_table() {
+  static const util::OptionTable<LoaderOptions> table = [] {
+    using util::at_least;
+    util::OptionTable<LoaderOptions> t;
+    t.add("workers", &LoaderOptions::workers, "clip loader threads", at_least<int64_t>(1))
+        .add("queue_size", &LoaderOptions::queue_size, "clips prepared ahead", at_least<int64_t>(1))
+        .add("rank", &LoaderOptions::rank, "data-parallel rank (ranks draw different clips)", at_least<int64_t>(0))
+        .add("start_index", &LoaderOptions::start_index, "first clip index (resume)", at_least<int64_t>(0));
+    return t;
+  }();
+  return table;
+}
+
 void LoaderOptions::check() const {
-  FSLAM_CHECK(workers >= 1, "loader: workers must be >= 1, got ", workers);
-  FSLAM_CHECK(queue_size >= 1, "loader: queue_size must be >= 1, got ", queue_size);
-  FSLAM_CHECK(rank >= 0, "loader: rank must be >= 0, got ", rank);
-  FSLAM_CHECK(start_index >= 0, "loader: start_index must be >= 0, got ", start_index);
+  loader_options_table().check(*this, "loader");
 }
 
 namespace {

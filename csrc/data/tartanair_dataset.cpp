@@ -16,6 +16,7 @@
 #include "fslam/base/fnv1a.h"
 #include "fslam/base/text_table.h"
 #include "fslam/base/trajectory_io.h"
+#include "fslam/data/options_table.h"
 #include "fslam/data/sequence.h"
 #include "fslam/geom/projective.h"
 #include "fslam/io/atomic_file.h"
@@ -118,10 +119,22 @@ at::Tensor load_depth_scaled(const fs::path& path, double depth_scale) {
 
 }  // namespace
 
+const util::OptionTable<TartanAirOptions>& tartanair_options_table() {
+  static const util::OptionTable<TartanAirOptions> table = [] {
+    util::OptionTable<TartanAirOptions> t;
+    t.add("depth_scale", &TartanAirOptions::depth_scale, "depths and translations divided by this",
+          util::greater_than(0.0))
+        .add("graph_subsample", &TartanAirOptions::graph_subsample, "pixel stride of the frame graph's depth",
+             util::at_least<int64_t>(1))
+        .add("min_valid_fraction", &TartanAirOptions::min_valid_fraction,
+             "least fraction of in-front subsampled pixels of a frame-graph pair", util::in_range(0.0, 1.0));
+    return t;
+  }();
+  return table;
+}
+
 void TartanAirOptions::check() const {
-  FSLAM_CHECK(depth_scale > 0, "tartanair: depth_scale must be > 0");
-  FSLAM_CHECK(graph_subsample >= 1, "tartanair: graph_subsample must be >= 1");
-  FSLAM_CHECK(min_valid_fraction >= 0 && min_valid_fraction <= 1, "tartanair: min_valid_fraction must be in [0, 1]");
+  tartanair_options_table().check(*this, "tartanair");
 }
 
 double clip_scale(const at::Tensor& disps, bool by_quantile) {
@@ -130,13 +143,42 @@ double clip_scale(const at::Tensor& disps, bool by_quantile) {
   return above.numel() > 0 ? above.to(at::kDouble).mean().item<double>() : 1.0;
 }
 
+const util::OptionTable<ClipOptions>& clip_options_table() {
+  static const util::OptionTable<ClipOptions> table = [] {
+    using util::at_least;
+    using util::greater_than;
+    util::OptionTable<ClipOptions> t;
+    t.add("frames", &ClipOptions::frames, "frames per clip", at_least<int64_t>(2))
+        .add("height", &ClipOptions::height, "crop height", util::positive_multiple_of(8))
+        .add("width", &ClipOptions::width, "crop width", util::positive_multiple_of(8))
+        .add("min_flow", &ClipOptions::min_flow, "least mean flow between consecutive clip frames (px)", at_least(0.0))
+        .add("max_flow", &ClipOptions::max_flow, "most mean flow between consecutive clip frames (px)", at_least(0.0))
+        .add("augment", &ClipOptions::augment, "colour jitter, grayscale, random scale")
+        .add("normalize_by_quantile", &ClipOptions::normalize_by_quantile,
+             "DPVO's quantile scale rule (false: DROID-SLAM's mean)")
+        .add("min_scale", &ClipOptions::min_scale, "least random resize of the native image", greater_than(0.0))
+        .add("max_scale", &ClipOptions::max_scale, "most random resize of the native image", greater_than(0.0))
+        .add("max_attempts", &ClipOptions::max_attempts, "sampling attempts per clip before it is an error",
+             at_least<int64_t>(1))
+        .add_rule([](const ClipOptions& o, const auto& key) {
+          return o.max_flow > o.min_flow
+                     ? std::string()
+                     : key("max_flow") + " must exceed " + key("min_flow") + ": the flow range [" +
+                           util::option_text(o.min_flow) + ", " + util::option_text(o.max_flow) + "] is empty";
+        })
+        .add_rule([](const ClipOptions& o, const auto& key) {
+          return o.max_scale >= o.min_scale
+                     ? std::string()
+                     : key("max_scale") + " must be >= " + key("min_scale") + ", got [" +
+                           util::option_text(o.min_scale) + ", " + util::option_text(o.max_scale) + "]";
+        });
+    return t;
+  }();
+  return table;
+}
+
 void ClipOptions::check() const {
-  FSLAM_CHECK(frames >= 2, "clip: frames must be >= 2, got ", frames);
-  FSLAM_CHECK(min_flow >= 0 && max_flow > min_flow, "clip: flow range [", min_flow, ", ", max_flow, "] is empty");
-  FSLAM_CHECK(height > 0 && width > 0 && height % 8 == 0 && width % 8 == 0, "clip: crop ", height, "x", width,
-              " must be a positive multiple of 8");
-  FSLAM_CHECK(min_scale > 0 && max_scale >= min_scale, "clip: scale range [", min_scale, ", ", max_scale, "]");
-  FSLAM_CHECK(max_attempts >= 1, "clip: max_attempts must be >= 1");
+  clip_options_table().check(*this, "clip");
 }
 
 at::Tensor compute_frame_graph(const TartanAirSequence& seq, const TartanAirOptions& options) {

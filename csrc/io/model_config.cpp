@@ -4,15 +4,10 @@
 
 #include <algorithm>
 
-#include "fslam/ba/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::io {
 namespace {
-
-// The network is built from these before any weight is read (a model.fslam's config): bounded, so that a bad file
-// is an error rather than an allocation of (2r + 1)^2 channels per level or thousands of blocks.
-constexpr int64_t kMaxCorrRadius = 16, kMaxFusionBlocks = 64;
 
 // The section as one struct, for its defaults document and for writing a model's section.
 struct ModelSection {
@@ -59,46 +54,6 @@ YAML::Node with_current_keys(const YAML::Node& section) {
 
 const char* const kPriorWeightsDoc = "training with foundationstereo: tools/convert_foundationstereo.py output";
 
-const util::OptionTable<net::HybridFlowNetOptions>& model_options_table() {
-  using Options = net::HybridFlowNetOptions;
-  static const util::OptionTable<Options> table = [] {
-    using util::at_least;
-    using util::greater_than;
-    using util::in_range;
-    util::OptionTable<Options> t;
-    t.add_enum("prior", &Options::prior,
-               {{"none", net::PriorKind::kNone}, {"foundationstereo", net::PriorKind::kFoundationStereo}},
-               "the geometric prior of the descriptor and context")
-        .add(
-            "corr.radius", [](Options& o) -> int64_t& { return o.corr.radius; },
-            "correlation window half-size (grid px)", in_range<int64_t>(0, kMaxCorrRadius))
-        .add(
-            "corr.levels", [](Options& o) -> int64_t& { return o.corr.levels; }, "correlation pyramid levels",
-            at_least<int64_t>(1))
-        .add_enum(
-            "corr.scale", [](Options& o) -> corr::CorrScale& { return o.corr.scale; },
-            {{"droid", corr::CorrScale::kDroid}, {"inv_sqrt_dim", corr::CorrScale::kInvSqrtDim}},
-            "droid (both maps / 4) | inv_sqrt_dim (1/sqrt(C))")
-        .add("motion_clamp", &Options::motion_clamp, "motion features clamped to +-this (grid px)", greater_than(0.0))
-        .add("fusion_blocks", &Options::fusion_blocks, "residual blocks of the descriptor fusion",
-             in_range<int64_t>(0, kMaxFusionBlocks))
-        .add("gradient_gate", &Options::gradient_gate,
-             "training: the update heads' gradient entries above this are zeroed (DROID-SLAM; 0 = off)", at_least(0.0))
-        .add(
-            "reliability.tau_edge", [](Options& o) -> double& { return o.reliability.tau_edge; },
-            "edge reliability threshold (grid px)", greater_than(0.0))
-        .add(
-            "reliability.tau_node", [](Options& o) -> double& { return o.reliability.tau_node; },
-            "node reliability threshold (grid px)", greater_than(0.0))
-        // motion_only and reset_disp_above are the call sites' (the filler's BA, the training rule).
-        .add_table("ba", &Options::ba, ba::ba_options_table(),
-                   {"steps", "ep", "lm", "eta_factor", "fixed_poses", "use_geometry", "geometry_tau", "weight_scale",
-                    "min_disp", "implementation"});
-    return t;
-  }();
-  return table;
-}
-
 const std::vector<RenamedKey>& model_renamed_keys() {
   static const std::vector<RenamedKey> renamed = {
       {"model.corr_radius", "model.corr.radius"},
@@ -126,7 +81,7 @@ const std::string& model_config_defaults() {
 }
 
 net::HybridFlowNetOptions model_options_from_config(const Config& c) {
-  net::HybridFlowNetOptions o = model_options_table().read(c, "model");
+  net::HybridFlowNetOptions o = net::hybrid_flow_net_options_table().read(c, "model");
   try {
     o.check();
   } catch (const Error& error) {

@@ -8,6 +8,7 @@ fslam_add_library(NAME fslam_net
     feature_pca.cpp
     gradient_gate.cpp
     hybrid_flow_net.cpp
+    options_table.cpp
     residual_encoder.cpp
     update_operator.cpp
     prior/context_net.cpp

@@ -41,15 +41,6 @@ std::string prior_kind_name(PriorKind kind) {
   return kind == PriorKind::kNone ? "none" : "foundationstereo";
 }
 
-void HybridFlowNetOptions::check() const {
-  corr.check();
-  ba.check();
-  reliability.check();
-  FSLAM_CHECK(motion_clamp > 0, "motion_clamp must be > 0, got ", motion_clamp);
-  FSLAM_CHECK(fusion_blocks >= 0, "fusion_blocks must be >= 0, got ", fusion_blocks);
-  FSLAM_CHECK(gradient_gate >= 0, "gradient_gate must be >= 0 (0: off), got ", gradient_gate);
-}
-
 at::Tensor normalize_images(const at::Tensor& images, at::ScalarType dtype) {
   FSLAM_CHECK(images.dim() == 5 && images.size(2) == 3, "images must be [B, N, 3, H, W], got ", images.sizes());
   const at::Tensor x = images.to(dtype) / 255.0;

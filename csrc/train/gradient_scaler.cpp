@@ -2,17 +2,29 @@
 
 #include <cmath>
 
+#include "fslam/train/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
 
+const util::OptionTable<GradientScalerOptions>& gradient_scaler_options_table() {
+  static const util::OptionTable<GradientScalerOptions> table = [] {
+    using Options = GradientScalerOptions;
+    util::OptionTable<Options> t;
+    t.add("initial_scale", &Options::initial_scale, "the first loss scale", util::greater_than(0.0))
+        .add("growth_factor", &Options::growth_factor, "the scale's factor after growth_interval finite steps",
+             util::greater_than(1.0))
+        .add("backoff_factor", &Options::backoff_factor, "the scale's factor after a non-finite step",
+             util::strictly_between(0.0, 1.0))
+        .add("growth_interval", &Options::growth_interval, "finite steps in a row before the scale grows",
+             util::at_least<int64_t>(1));
+    return t;
+  }();
+  return table;
+}
+
 void GradientScalerOptions::check() const {
-  FSLAM_CHECK(initial_scale > 0 && std::isfinite(initial_scale), "gradient scaler: initial scale must be > 0, got ",
-              initial_scale);
-  FSLAM_CHECK(growth_factor > 1, "gradient scaler: growth factor must be > 1, got ", growth_factor);
-  FSLAM_CHECK(backoff_factor > 0 && backoff_factor < 1, "gradient scaler: backoff factor must lie in (0, 1), got ",
-              backoff_factor);
-  FSLAM_CHECK(growth_interval >= 1, "gradient scaler: growth interval must be >= 1, got ", growth_interval);
+  gradient_scaler_options_table().check(*this, "gradient_scaler");
 }
 
 GradientScaler::GradientScaler(GradientScalerOptions options) : options_(options), scale_(options.initial_scale) {

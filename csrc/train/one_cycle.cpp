@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "fslam/train/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
@@ -12,14 +13,34 @@ Anneal parse_anneal(const std::string& name) {
   throw Error("unknown anneal strategy '" + name + "' (use linear or cos)");
 }
 
+const util::OptionTable<OneCycleOptions>& one_cycle_options_table() {
+  static const util::OptionTable<OneCycleOptions> table = [] {
+    using util::greater_than;
+    util::OptionTable<OneCycleOptions> t;
+    t.add("max_lr", &OneCycleOptions::max_lr, "the one-cycle schedule's peak learning rate", greater_than(0.0))
+        .add("total_steps", &OneCycleOptions::total_steps, "optimiser steps (the one-cycle schedule's length)",
+             greater_than<int64_t>(1))
+        .add("pct_start", &OneCycleOptions::pct_start, "fraction of the steps spent warming up",
+             util::strictly_between(0.0, 1.0))
+        .add("div_factor", &OneCycleOptions::div_factor, "the first learning rate is max_lr / this", greater_than(0.0))
+        .add("final_div_factor", &OneCycleOptions::final_div_factor, "the last learning rate is the first / this",
+             greater_than(0.0))
+        .add_enum("anneal", &OneCycleOptions::anneal, {{"cos", Anneal::kCos}, {"linear", Anneal::kLinear}},
+                  "cos (PyTorch's OneCycleLR default, DROID-SLAM train.py) | linear")
+        .add_rule([](const OneCycleOptions& o, const auto& key) {
+          const double warmup = o.pct_start * static_cast<double>(o.total_steps);
+          return warmup - 1 > 0
+                     ? std::string()
+                     : key("pct_start") + " * " + key("total_steps") +
+                           " must exceed 1 (the warm-up phase needs a step), got " + util::option_text(warmup);
+        });
+    return t;
+  }();
+  return table;
+}
+
 void OneCycleOptions::check() const {
-  FSLAM_CHECK(max_lr > 0, "one-cycle max_lr must be > 0, got ", max_lr);
-  FSLAM_CHECK(total_steps > 1, "one-cycle total_steps must be > 1, got ", total_steps);
-  FSLAM_CHECK(pct_start > 0 && pct_start < 1, "one-cycle pct_start must lie in (0, 1), got ", pct_start);
-  FSLAM_CHECK(div_factor > 0 && final_div_factor > 0, "one-cycle div_factor and final_div_factor must be > 0");
-  FSLAM_CHECK(pct_start * static_cast<double>(total_steps) - 1 > 0,
-              "one-cycle pct_start·total_steps must exceed 1 (the warm-up phase needs a step), got ",
-              pct_start * static_cast<double>(total_steps));
+  one_cycle_options_table().check(*this, "schedule");
 }
 
 OneCycleSchedule::OneCycleSchedule(OneCycleOptions options) : options_(options) {

@@ -18,6 +18,7 @@
 #include "fslam/net/convex_upsample.h"
 #include "fslam/train/distributed.h"
 #include "fslam/train/losses.h"
+#include "fslam/train/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
@@ -109,15 +110,36 @@ const char* optimizer_name(OptimizerKind kind) {
   return kind == OptimizerKind::kSgd ? "sgd" : "adamw";
 }
 
+const util::OptionTable<TrainerOptions>& trainer_options_table() {
+  static const util::OptionTable<TrainerOptions> table = [] {
+    using util::at_least;
+    using Options = TrainerOptions;
+    util::OptionTable<Options> t;
+    t.add("iterations", &Options::iterations, "update iterations per clip", at_least<int64_t>(1))
+        .add("gamma", &Options::gamma, "weight gamma^(n-k-1) of iteration k", util::above_and_at_most(0.0, 1.0))
+        .add("pose_weight", &Options::pose_weight, "weight of the pose loss", at_least(0.0))
+        .add("residual_weight", &Options::residual_weight, "weight of the residual loss", at_least(0.0))
+        .add("flow_weight", &Options::flow_weight, "weight of the flow loss", at_least(0.0))
+        .add("restart_probability", &Options::restart_probability,
+             "probability of a second run of a clip from its last state", util::at_least_and_below(0.0, 1.0))
+        .add("clip_norm", &Options::clip_norm, "gradient-norm clip", util::greater_than(0.0))
+        .add("weight_decay", &Options::weight_decay, "AdamW weight decay", at_least(0.0))
+        .add_enum("optimizer", &Options::optimizer, {{"adamw", OptimizerKind::kAdamW}, {"sgd", OptimizerKind::kSgd}},
+                  "adamw (DROID-SLAM, the paper) | sgd (plain, no momentum)")
+        .add_enum("ddp_gradients", &Options::ddp_gradients,
+                  {{"per_rank", DdpGradients::kPerRank}, {"global_batch", DdpGradients::kGlobalBatch}},
+                  "per_rank (DROID-SLAM's DDP: the gradient gate sees one rank's clips) | global_batch")
+        .add_enum("amp", &Options::amp,
+                  {{"none", MixedPrecision::kNone}, {"bf16", MixedPrecision::kBf16}, {"fp16", MixedPrecision::kFp16}},
+                  "CUDA autocast of the convolutions and prior; fp16 scales the loss")
+        .add_table("schedule", &Options::schedule, one_cycle_options_table());
+    return t;
+  }();
+  return table;
+}
+
 void TrainerOptions::check() const {
-  FSLAM_CHECK(iterations >= 1, "train.iterations must be >= 1, got ", iterations);
-  FSLAM_CHECK(gamma > 0 && gamma <= 1, "train.gamma must lie in (0, 1], got ", gamma);
-  FSLAM_CHECK(pose_weight >= 0 && residual_weight >= 0 && flow_weight >= 0, "train loss weights must be >= 0");
-  FSLAM_CHECK(restart_probability >= 0 && restart_probability < 1, "train.restart_probability must lie in [0, 1), got ",
-              restart_probability);
-  FSLAM_CHECK(clip_norm > 0, "train.clip_norm must be > 0, got ", clip_norm);
-  FSLAM_CHECK(weight_decay >= 0, "train.weight_decay must be >= 0, got ", weight_decay);
-  schedule.check();
+  trainer_options_table().check(*this, "trainer");
 }
 
 struct Trainer::Optimizer {

@@ -11,8 +11,11 @@
 #include <optional>
 #include <sstream>
 
+#include "fslam/data/options_table.h"
 #include "fslam/io/atomic_file.h"
+#include "fslam/io/model_config.h"
 #include "fslam/net/prior/prior_weights.h"
+#include "fslam/train/options_table.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
@@ -116,13 +119,67 @@ c10::Device training_device(const std::string& name, int64_t local_rank, int64_t
   return worker_training_device(name, local_rank, world_size, visible_cuda_devices());
 }
 
+const util::OptionTable<TrainingRunOptions>& training_run_options_table() {
+  using Run = TrainingRunOptions;
+  static const util::OptionTable<Run> table = [] {
+    using util::at_least;
+    const auto trainer = [](Run& o) -> TrainerOptions& { return o.trainer; };
+    const auto schedule = [](Run& o) -> OneCycleOptions& { return o.trainer.schedule; };
+    const std::vector<std::pair<std::string, std::string>> schedule_keys = {{"train.steps", "total_steps"},
+                                                                            {"train.lr", "max_lr"},
+                                                                            {"train.pct_start", "pct_start"},
+                                                                            {"train.anneal", "anneal"}};
+    const std::vector<std::pair<std::string, std::string>> clip_keys = {
+        {"data.frames", "frames"},
+        {"data.height", "height"},
+        {"data.width", "width"},
+        {"data.min_flow", "min_flow"},
+        {"data.max_flow", "max_flow"},
+        {"data.augment", "augment"},
+        {"data.normalize_by_quantile", "normalize_by_quantile"}};
+    util::OptionTable<Run> t;
+    t.add("train.data_root", &Run::data_root, "TartanAir layout (real TartanAir or `fslam synth` output)")
+        .add("train.output", &Run::output_dir, "config.yaml, log.csv, checkpoints/")
+        .add_renamed(schedule, one_cycle_options_table(), {schedule_keys[0]})
+        .add("train.batch", &Run::batch, "clips per step (per worker)", at_least<int64_t>(1))
+        .add_renamed(trainer, trainer_options_table(), {{"train.iterations", "iterations"}})
+        .add_renamed(schedule, one_cycle_options_table(), {schedule_keys[1]})
+        .add_renamed(trainer, trainer_options_table(),
+                     {{"train.weight_decay", "weight_decay"},
+                      {"train.optimizer", "optimizer"},
+                      {"train.ddp_gradients", "ddp_gradients"},
+                      {"train.amp", "amp"}})
+        .add_renamed(schedule, one_cycle_options_table(), {schedule_keys[2], schedule_keys[3]})
+        .add_renamed(trainer, trainer_options_table(),
+                     {{"train.clip_norm", "clip_norm"},
+                      {"train.gamma", "gamma"},
+                      {"train.pose_weight", "pose_weight"},
+                      {"train.residual_weight", "residual_weight"},
+                      {"train.flow_weight", "flow_weight"},
+                      {"train.restart_probability", "restart_probability"}})
+        .add_renamed_rules(schedule, one_cycle_options_table(), schedule_keys)
+        .add("train.checkpoint_every", &Run::checkpoint_every, "steps between checkpoints", at_least<int64_t>(1))
+        .add("train.log_every", &Run::log_every, "steps between progress lines and log.csv rows", at_least<int64_t>(1))
+        .add("train.max_skipped_in_row", &Run::max_skipped_in_row,
+             "stop after this many non-finite (skipped) steps in a row", at_least<int64_t>(1))
+        .add("train.validate_every", &Run::validate_every, "steps between validations (0: never)", at_least<int64_t>(0))
+        .add("train.validation_clips", &Run::validation_clips, "clips of the fixed validation set",
+             at_least<int64_t>(1));
+    io::add_model_section(t, &Run::model, &Run::prior_weights);
+    t.add_renamed(&Run::clip, data::clip_options_table(), clip_keys)
+        .add_renamed_rules(&Run::clip, data::clip_options_table(), clip_keys)
+        .add_renamed(&Run::dataset, data::tartanair_options_table(), {{"data.depth_scale", "depth_scale"}})
+        .add_renamed(&Run::loader, data::loader_options_table(),
+                     {{"data.workers", "workers"}, {"data.queue", "queue_size"}});
+    return t;
+  }();
+  return table;
+}
+
+// The table's keys first, so that a bad value is named by its config key; then every part's own table, which holds
+// the fields a config does not set too.
 void TrainingRunOptions::check_values() const {
-  FSLAM_CHECK(batch >= 1, "train.batch must be >= 1, got ", batch);
-  FSLAM_CHECK(checkpoint_every >= 1, "train.checkpoint_every must be >= 1, got ", checkpoint_every);
-  FSLAM_CHECK(log_every >= 1, "train.log_every must be >= 1, got ", log_every);
-  FSLAM_CHECK(max_skipped_in_row >= 1, "train.max_skipped_in_row must be >= 1, got ", max_skipped_in_row);
-  FSLAM_CHECK(validate_every >= 0, "train.validate_every must be >= 0 (0: never), got ", validate_every);
-  FSLAM_CHECK(validation_clips >= 1, "train.validation_clips must be >= 1, got ", validation_clips);
+  training_run_options_table().check(*this);
   model.check();
   trainer.check();
   dataset.check();

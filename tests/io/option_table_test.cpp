@@ -167,6 +167,50 @@ TEST(OptionTable, DescribeListsEveryKeyWithTypeDefaultAndConstraint) {
   EXPECT_EQ(docs[11].constraint, ">= 1");
 }
 
+TEST(OptionTable, RenamedKeysKeepTheirFieldsConstraintDocAndRules) {
+  OptionTable<Outer> t;
+  t.add("count", &Outer::count, "how many")
+      .add_renamed(&Outer::inner, inner_table(), {{"run.iterations", "steps"}})
+      .add_renamed(&Outer::inner, inner_table(), {{"run.damping", "damping"}})
+      .add_renamed_rules(&Outer::inner, inner_table(), {{"run.damping", "damping"}});
+  const std::vector<OptionDoc> docs = t.describe();
+  ASSERT_EQ(docs.size(), 3u);
+  EXPECT_EQ(docs[1].key, "run.iterations");
+  EXPECT_EQ(docs[1].constraint, ">= 1");
+  EXPECT_EQ(docs[1].doc, "steps per call");
+  EXPECT_EQ(docs[2].key, "run.damping");
+
+  io::Config config(t.yaml(), "defaults");
+  config.apply_override("run.iterations=12");
+  EXPECT_EQ(t.read(config).inner.steps, 12);
+  config.apply_override("run.damping=0.0");
+  EXPECT_EQ(error_of([&] { t.read(config); }), "run.damping must be > 0 above 10 steps");
+  Outer o;
+  o.inner.steps = 0;
+  EXPECT_EQ(error_of([&] { t.check(o); }), "run.iterations must be >= 1, got 0");
+  EXPECT_NE(error_of([&] {
+              t.add_renamed(&Outer::inner, inner_table(), {{"run.stride", "stride"}});
+            }).find("'stride'"),
+            std::string::npos);
+}
+
+TEST(OptionTable, IntervalsSayWhichEndsTheyInclude) {
+  EXPECT_EQ(above_and_at_most(0.0, 1.0).text, "in (0.0, 1.0]");
+  EXPECT_FALSE(above_and_at_most(0.0, 1.0)(0.0));
+  EXPECT_TRUE(above_and_at_most(0.0, 1.0)(1.0));
+  EXPECT_EQ(at_least_and_below(0.0, 1.0).text, "in [0.0, 1.0)");
+  EXPECT_TRUE(at_least_and_below(0.0, 1.0)(0.0));
+  EXPECT_FALSE(at_least_and_below(0.0, 1.0)(1.0));
+  EXPECT_EQ(strictly_between(0.0, 1.0).text, "in (0.0, 1.0)");
+  EXPECT_FALSE(strictly_between(0.0, 1.0)(0.0));
+  EXPECT_FALSE(strictly_between(0.0, 1.0)(1.0));
+  EXPECT_FALSE(strictly_between(0.0, 1.0)(std::numeric_limits<double>::quiet_NaN()));
+  EXPECT_EQ(positive_multiple_of(8).text, "a positive multiple of 8");
+  EXPECT_TRUE(positive_multiple_of(8)(int64_t{16}));
+  EXPECT_FALSE(positive_multiple_of(8)(int64_t{12}));
+  EXPECT_FALSE(positive_multiple_of(8)(int64_t{0}));
+}
+
 TEST(OptionTable, MistakesInATableAreErrors) {
   OptionTable<Inner> twice;
   twice.add("steps", &Inner::steps, "");

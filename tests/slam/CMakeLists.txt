@@ -4,6 +4,7 @@ fslam_add_test(NAME fslam_slam_tests
     classical_flow_source_test.cpp
     host_sync_test.cpp
     keyframe_buffer_test.cpp
+    option_tables_test.cpp
     point_cloud_test.cpp
     slam_benchmark_test.cpp
     slam_outputs_test.cpp

@@ -7,6 +7,7 @@ fslam_add_test(NAME fslam_train_tests
     host_reads_test.cpp
     losses_test.cpp
     one_cycle_test.cpp
+    option_tables_test.cpp
     train_benchmark_test.cpp
     training_device_test.cpp
     training_run_test.cpp

@@ -1,11 +1,11 @@
 // The `model:` section of a config: every choice that builds a HybridFlowNet (net/hybrid_flow_net.h), shared by
 // `fslam train` (which stores the resolved section in each checkpoint), `fslam export` and the model loader.
 //
-// The section maps 1:1 onto net::HybridFlowNetOptions through model_options_table(), plus `prior_weights` (the
-// training run's source of the frozen prior's weights; not part of the network's options). Keys a stored config lacks
-// take the defaults, so a checkpoint written before a key existed loads with the value it was trained with. The keys
-// are the field paths (`ba.steps`); files written when they were flat (`ba_steps`, model_renamed_keys()) still load:
-// model_options_from_yaml reads their keys as the current ones.
+// The section maps 1:1 onto net::HybridFlowNetOptions through net::hybrid_flow_net_options_table(), plus
+// `prior_weights` (the training run's source of the frozen prior's weights; not part of the network's options). Keys a
+// stored config lacks take the defaults, so a checkpoint written before a key existed loads with the value it was
+// trained with. The keys are the field paths (`ba.steps`); files written when they were flat (`ba_steps`,
+// model_renamed_keys()) still load: model_options_from_yaml reads their keys as the current ones.
 #pragma once
 
 #include <filesystem>
@@ -14,12 +14,11 @@
 
 #include "fslam/io/config.h"
 #include "fslam/net/hybrid_flow_net.h"
+#include "fslam/net/options_table.h"
 #include "fslam/util/option_table.h"
 
 namespace fslam::io {
 
-// The keys of the section below `model.` (without prior_weights), with constraints and docs.
-const util::OptionTable<net::HybridFlowNetOptions>& model_options_table();
 extern const char* const kPriorWeightsDoc;
 // The flat keys of earlier versions and their field paths (`model.ba_steps` -> `model.ba.steps`).
 const std::vector<RenamedKey>& model_renamed_keys();
@@ -28,7 +27,8 @@ const std::vector<RenamedKey>& model_renamed_keys();
 template <typename Options>
 void add_model_section(util::OptionTable<Options>& table, net::HybridFlowNetOptions Options::*network,
                        std::filesystem::path Options::*prior_weights) {
-  table.add_table("model", network, model_options_table()).add("model.prior_weights", prior_weights, kPriorWeightsDoc);
+  table.add_table("model", network, net::hybrid_flow_net_options_table())
+      .add("model.prior_weights", prior_weights, kPriorWeightsDoc);
 }
 
 // The YAML schema and defaults of the `model:` section ("model:\n  prior: none\n  ..."), to be placed at the top

@@ -209,6 +209,30 @@ auto in_range(B low, B high) {
     return is_finite_number(value) && value >= low && value <= high;
   });
 }
+// Intervals with an open end: (low, high], [low, high) and (low, high).
+template <typename B>
+auto above_and_at_most(B low, B high) {
+  return make_constraint("in (" + option_text(low) + ", " + option_text(high) + "]", [low, high](const auto& value) {
+    return is_finite_number(value) && value > low && value <= high;
+  });
+}
+template <typename B>
+auto at_least_and_below(B low, B high) {
+  return make_constraint("in [" + option_text(low) + ", " + option_text(high) + ")", [low, high](const auto& value) {
+    return is_finite_number(value) && value >= low && value < high;
+  });
+}
+template <typename B>
+auto strictly_between(B low, B high) {
+  return make_constraint("in (" + option_text(low) + ", " + option_text(high) + ")", [low, high](const auto& value) {
+    return is_finite_number(value) && value > low && value < high;
+  });
+}
+// A positive integer that `factor` divides (image sizes of the 1/8 feature grid).
+inline auto positive_multiple_of(int64_t factor) {
+  return make_constraint("a positive multiple of " + std::to_string(factor),
+                         [factor](const auto& value) { return value > 0 && value % factor == 0; });
+}
 // Every element of a list satisfies `element`.
 template <typename Test>
 auto each(Constraint<Test> element) {
@@ -310,32 +334,49 @@ class OptionTable {
                               [&](const typename OptionTable<Sub>::Row& row) { return row.key == key; }),
                   "option table: no key '", key, "' to take under '", prefix, "'");
     }
+    std::vector<std::pair<std::string, std::string>> keys;  // in sub's order
     for (const typename OptionTable<Sub>::Row& sub_row : sub.rows()) {
-      if (!only.empty() && std::find(only.begin(), only.end(), sub_row.key) == only.end()) continue;
-      Row row;
-      row.key = join_option_key(prefix, sub_row.key);
-      row.type = sub_row.type;
-      row.constraint = sub_row.constraint;
-      row.doc = sub_row.doc;
-      row.value = [field, f = sub_row.value](const Options& o) { return f(field(const_cast<Options&>(o))); };
-      row.read = [field, f = sub_row.read](const OptionValues& values, const std::string& full_key, Options& o) {
-        f(values, full_key, field(o));
-      };
-      row.holds = [field, f = sub_row.holds](const Options& o) { return f(field(const_cast<Options&>(o))); };
-      push(std::move(row));
+      if (only.empty() || std::find(only.begin(), only.end(), sub_row.key) != only.end())
+        keys.emplace_back(join_option_key(prefix, sub_row.key), sub_row.key);
     }
-    for (const typename OptionTable<Sub>::Rule& sub_rule : sub.rules()) {
-      rules_.push_back([field, prefix, sub_rule](const Options& o, const KeyOf& key) {
-        return sub_rule(field(const_cast<Options&>(o)),
-                        [&](const std::string& sub_key) { return key(join_option_key(prefix, sub_key)); });
-      });
-    }
+    adopt_rows(field, sub, keys, "under '" + prefix + "'");
+    adopt_rules(field, sub, [prefix](const std::string& sub_key) { return join_option_key(prefix, sub_key); });
+    return *this;
+  }
+  // Keys of `sub` under other names, in the order given: {"train.lr", "max_lr"} makes sub's `max_lr` this table's
+  // `train.lr`, with its type, constraint and doc. A table may take the keys of one sub table in several calls (to
+  // keep its own order); add_renamed_rules takes sub's rules once.
+  template <typename Field, typename Sub = std::decay_t<decltype(std::declval<Field>()(std::declval<Options&>()))>>
+  OptionTable& add_renamed(Field field, const OptionTable<Sub>& sub,
+                           const std::vector<std::pair<std::string, std::string>>& keys) {
+    adopt_rows(field, sub, keys, "to rename");
+    return *this;
+  }
+  // The rules of `sub`, their keys named as `keys` renames them (a key not renamed keeps sub's name).
+  template <typename Field, typename Sub = std::decay_t<decltype(std::declval<Field>()(std::declval<Options&>()))>>
+  OptionTable& add_renamed_rules(Field field, const OptionTable<Sub>& sub,
+                                 const std::vector<std::pair<std::string, std::string>>& keys) {
+    adopt_rules(field, sub, [keys](const std::string& sub_key) {
+      for (const auto& [key, renamed] : keys)
+        if (renamed == sub_key) return key;
+      return sub_key;
+    });
     return *this;
   }
   template <typename Sub>
   OptionTable& add_table(const std::string& prefix, Sub Options::*member, const OptionTable<Sub>& sub,
                          const std::vector<std::string>& only = {}) {
     return add_table(prefix, member_access(member), sub, only);
+  }
+  template <typename Sub>
+  OptionTable& add_renamed(Sub Options::*member, const OptionTable<Sub>& sub,
+                           const std::vector<std::pair<std::string, std::string>>& keys) {
+    return add_renamed(member_access(member), sub, keys);
+  }
+  template <typename Sub>
+  OptionTable& add_renamed_rules(Sub Options::*member, const OptionTable<Sub>& sub,
+                                 const std::vector<std::pair<std::string, std::string>>& keys) {
+    return add_renamed_rules(member_access(member), sub, keys);
   }
 
   OptionTable& add_rule(Rule rule) {
@@ -407,6 +448,37 @@ class OptionTable {
   }
 
  private:
+  // Rows of `sub` as this table's: keys[k] = {this table's key, sub's key}.
+  template <typename Field, typename Sub>
+  void adopt_rows(Field field, const OptionTable<Sub>& sub,
+                  const std::vector<std::pair<std::string, std::string>>& keys, const std::string& context) {
+    for (const auto& [key, sub_key] : keys) {
+      const auto sub_row = std::find_if(sub.rows().begin(), sub.rows().end(),
+                                        [&](const typename OptionTable<Sub>::Row& row) { return row.key == sub_key; });
+      FSLAM_CHECK(sub_row != sub.rows().end(), "option table: no key '", sub_key, "' to take ", context);
+      Row row;
+      row.key = key;
+      row.type = sub_row->type;
+      row.constraint = sub_row->constraint;
+      row.doc = sub_row->doc;
+      row.value = [field, f = sub_row->value](const Options& o) { return f(field(const_cast<Options&>(o))); };
+      row.read = [field, f = sub_row->read](const OptionValues& values, const std::string& full_key, Options& o) {
+        f(values, full_key, field(o));
+      };
+      row.holds = [field, f = sub_row->holds](const Options& o) { return f(field(const_cast<Options&>(o))); };
+      push(std::move(row));
+    }
+  }
+  // Rules of `sub` over this table's field, their keys named through `key_of_sub_key`.
+  template <typename Field, typename Sub, typename KeyOfSubKey>
+  void adopt_rules(Field field, const OptionTable<Sub>& sub, KeyOfSubKey key_of_sub_key) {
+    for (const typename OptionTable<Sub>::Rule& sub_rule : sub.rules()) {
+      rules_.push_back([field, key_of_sub_key, sub_rule](const Options& o, const KeyOf& key) {
+        return sub_rule(field(const_cast<Options&>(o)),
+                        [&](const std::string& sub_key) { return key(key_of_sub_key(sub_key)); });
+      });
+    }
+  }
   template <typename T>
   static auto member_access(T Options::*member) {
     return [member](Options& o) -> T& { return o.*member; };
