@@ -11,8 +11,8 @@ set(FSLAM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/fslam)
 # target → exported name. fslam_torch (LibTorch, OpenMP and the wheel's CUDA library paths) and fslam_opencv are
 # interface targets every layer links, exported as fslam::torch_deps and fslam::opencv.
 set(FSLAM_EXPORTED_TARGETS
-  fslam_torch=torch_deps fslam_atomic_file=atomic_file fslam_device=device fslam_geom=geom fslam_corr=corr fslam_ba=ba fslam_net=net fslam_slam_core=slam_core
-  fslam_opencv=opencv fslam_base=base fslam_io=io fslam_data=data fslam_eval=eval fslam_results=results fslam_train=train
+  fslam_torch=torch_deps fslam_atomic_file=atomic_file fslam_frame=frame fslam_run_stats=run_stats fslam_device=device fslam_geom=geom fslam_corr=corr fslam_ba=ba fslam_net=net fslam_slam_core=slam_core
+  fslam_opencv=opencv fslam_base=base fslam_io=io fslam_model_io=model_io fslam_data=data fslam_eval=eval fslam_results=results fslam_train=train
   fslam_slam=slam)
 set(FSLAM_INSTALL_TARGETS)
 foreach(pair ${FSLAM_EXPORTED_TARGETS})

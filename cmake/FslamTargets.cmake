@@ -44,9 +44,11 @@ function(fslam_unity_build target)
   endif()
 endfunction()
 
-# fslam_add_library(NAME name SOURCES ... DEPS ... [PRIVATE_DEPS ...] [WITHOUT_TORCH]): a layer library.
+# fslam_add_library(NAME name SOURCES ... [HEADERS ...] DEPS ... [PRIVATE_DEPS ...] [WITHOUT_TORCH]): a layer
+# library. HEADERS names the headers of include/fslam/<layer>/ without a source of their own that belong to it
+# (scripts/check_layers.py reads them; any other header belongs to the library with its .cpp, else to fslam_<layer>).
 function(fslam_add_library)
-  cmake_parse_arguments(ARG "WITHOUT_TORCH" "NAME" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "WITHOUT_TORCH" "NAME" "SOURCES;HEADERS;DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(${ARG_NAME} STATIC ${ARG_SOURCES})
   target_link_libraries(${ARG_NAME} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   fslam_unity_build(${ARG_NAME})
@@ -55,6 +57,15 @@ function(fslam_add_library)
   else()
     fslam_setup_target(${ARG_NAME})
   endif()
+endfunction()
+
+# fslam_add_header_library(NAME name DIRECTORY layer HEADERS ... [DEPS ...]): header-only value types of
+# include/fslam/<layer>/ that layers share without linking each other (an INTERFACE library).
+function(fslam_add_header_library)
+  cmake_parse_arguments(ARG "" "NAME;DIRECTORY" "HEADERS;DEPS" ${ARGN})
+  add_library(${ARG_NAME} INTERFACE)
+  target_include_directories(${ARG_NAME} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+  target_link_libraries(${ARG_NAME} INTERFACE ${ARG_DEPS})
 endfunction()
 
 # fslam_add_test(NAME name SOURCES ... DEPS ... [LABELS ...]): one gtest binary per layer, a CTest entry per suite.

@@ -7,6 +7,11 @@ if(FSLAM_USE_PCH)
 endif()
 fslam_setup_target(fslam_pch)
 
+# The SLAM driver's boundary (scripts/check_layers.py): what a reader hands it, what it reports. Header-only, so that
+# the core part of the driver (fslam_slam_core) takes them from the application layers without linking those.
+fslam_add_header_library(NAME fslam_frame DIRECTORY data HEADERS frame.h DEPS fslam_torch)
+fslam_add_header_library(NAME fslam_run_stats DIRECTORY base HEADERS run_stats.h)
+
 # Layers, bottom-up (DESIGN.md §2). A layer links only layers below it.
 # Core: LibTorch (+ Eigen) only.
 set(FSLAM_CORE_LAYERS device geom corr ba net)

@@ -7,6 +7,7 @@ BUILD_DIR=${1:-$ROOT/build}
 
 bash "$ROOT/scripts/setup.sh"
 bash "$ROOT/scripts/check_format.sh"  # before the build: a formatting slip fails in seconds, not after it
+python3 "$ROOT/scripts/check_layers.py" "$ROOT"  # likewise an include across a layer the link lists forbid
 start=$(date +%s)
 bash "$ROOT/scripts/build.sh" "$BUILD_DIR"
 echo "[test] build took $(( $(date +%s) - start )) s"

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fault injection (issue 17, docs/fault_injection.md): SIGKILL of `fslam train`, `fslam slam` and `fslam export` at
 # KILLS random points each, a share of them inside a write (the test hook FSLAM_TEST_SLOW_WRITE_MS of
-# include/fslam/io/atomic_file.h pauses every atomic write while its temporary file exists). After each kill:
+# include/fslam/base/atomic_file.h pauses every atomic write while its temporary file exists). After each kill:
 #   train:  runs in chains over one directory (a fresh run, then --resume after each kill): every new checkpoint
 #           loads (`fslam export --weights`, the real loader), log.csv holds whole rows, the next --resume continues
 #           at the step after the newest checkpoint, and a chain at its last step is finished by one more --resume

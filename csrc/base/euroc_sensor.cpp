@@ -9,7 +9,7 @@
 #include <sstream>
 #include <vector>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::base {
@@ -120,7 +120,7 @@ void write_euroc_camera(const fs::path& yaml, const EurocCamera& camera) {
   } else {
     text += "distortion_model: none\n";
   }
-  io::write_file_atomic(yaml, text);
+  base::write_file_atomic(yaml, text);
 }
 
 std::optional<Rigid3d> read_euroc_body_from_sensor(const fs::path& yaml) {

@@ -9,7 +9,7 @@
 #include <sstream>
 #include <string>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::base {
@@ -237,7 +237,7 @@ void write_ply(const std::filesystem::path& path, const PointCloud& cloud, PlyEn
       if (with_colour) out.append(reinterpret_cast<const char*>(cloud.colours[v].data()), 3);
     }
   }
-  io::write_file_atomic(path, out);
+  base::write_file_atomic(path, out);
 }
 
 }  // namespace fslam::base

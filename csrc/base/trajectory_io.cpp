@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/base/text_table.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::base {
@@ -262,7 +262,7 @@ void write_tum_trajectory(const std::filesystem::path& path, const Trajectory& t
   check_writable(path, trajectory);
   FSLAM_CHECK(trajectory.has_stamps() || trajectory.empty(), "write_tum_trajectory: ", path.string(),
               ": the TUM format needs one stamp per pose");
-  io::write_file_atomic(path, format_tum_trajectory(trajectory));
+  base::write_file_atomic(path, format_tum_trajectory(trajectory));
 }
 
 std::string format_tum_trajectory(const Trajectory& trajectory) {
@@ -288,7 +288,7 @@ void write_euroc_trajectory(const std::filesystem::path& path, const Trajectory&
                      static_cast<long long>(std::llround(trajectory.stamps[i] * 1e9)), p.x(), p.y(), p.z(), q.w(),
                      q.x(), q.y(), q.z());
   }
-  io::write_file_atomic(path, out);
+  base::write_file_atomic(path, out);
 }
 
 void write_kitti_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
@@ -300,7 +300,7 @@ void write_kitti_trajectory(const std::filesystem::path& path, const Trajectory&
       for (int c = 0; c < 4; ++c) append_formatted(out, r + c ? " %.17g" : "%.17g", m(r, c));
     out += '\n';
   }
-  io::write_file_atomic(path, out);
+  base::write_file_atomic(path, out);
 }
 
 void write_tartanair_trajectory(const std::filesystem::path& path, const Trajectory& trajectory) {
@@ -313,7 +313,7 @@ void write_tartanair_trajectory(const std::filesystem::path& path, const Traject
     append_formatted(out, "%.12e %.12e %.12e %.12e %.12e %.12e %.12e\n", p.z(), p.x(), p.y(), q.z(), q.x(), q.y(),
                      q.w());
   }
-  io::write_file_atomic(path, out);
+  base::write_file_atomic(path, out);
 }
 
 void write_trajectory(const std::filesystem::path& path, const Trajectory& trajectory, TrajectoryFormat format) {

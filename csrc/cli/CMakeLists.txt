@@ -15,7 +15,7 @@ add_executable(fslam
   evaluate_command.cpp
   evaluate_map_command.cpp)
 target_include_directories(fslam PRIVATE ${PROJECT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fslam PRIVATE fslam_io fslam_geom CLI11::CLI11 yaml-cpp)  # yaml-cpp: config_command.cpp
+target_link_libraries(fslam PRIVATE fslam_model_io fslam_geom CLI11::CLI11 yaml-cpp)  # yaml-cpp: config_command.cpp
 target_link_libraries(fslam PRIVATE fslam_eval)
 target_sources(fslam PRIVATE bench_command.cpp bench_corr_command.cpp)
 target_sources(fslam PRIVATE bench_ba_command.cpp)

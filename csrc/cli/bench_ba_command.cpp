@@ -6,7 +6,7 @@
 
 #include "command.h"
 #include "fslam/ba/ba_benchmark.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/cpu_block_cache.h"
 #include "fslam/io/runtime.h"
 #include "fslam/util/check.h"
@@ -45,7 +45,7 @@ void add_bench_ba_command(CLI::App& bench) {
     io::configure_cpu_block_cache(*cpu_cache_mb * (int64_t{1} << 20));
     const std::string table = ba::ba_benchmark_markdown(ba::run_ba_benchmark(*options), *options);
     std::cout << table;
-    if (!output->empty()) io::write_file_atomic(*output, table);
+    if (!output->empty()) base::write_file_atomic(*output, table);
   });
 }
 

@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "command.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/corr/corr_benchmark.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/io/runtime.h"
 #include "fslam/util/check.h"
 
@@ -39,7 +39,7 @@ void add_bench_corr_command(CLI::App& bench) {
     const corr::CorrBenchResult result = corr::run_corr_benchmark(*options);
     const std::string table = corr::corr_benchmark_markdown(result, *options);
     std::cout << table;
-    if (!output->empty()) io::write_file_atomic(*output, table);
+    if (!output->empty()) base::write_file_atomic(*output, table);
   });
 }
 

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "command.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/runtime.h"
 #include "fslam/net/net_benchmark.h"
 #include "fslam/util/check.h"
@@ -38,7 +38,7 @@ void add_bench_net_command(CLI::App& bench) {
     io::configure_threads(*threads);
     const std::string table = net::net_benchmark_markdown(net::run_net_benchmark(*options), *options);
     std::cout << table;
-    if (!output->empty()) io::write_file_atomic(*output, table);
+    if (!output->empty()) base::write_file_atomic(*output, table);
   });
 }
 

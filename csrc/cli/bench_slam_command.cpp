@@ -7,7 +7,7 @@
 #include <string>
 
 #include "command.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/runtime.h"
 #include "fslam/slam/classical_flow_source.h"
 #include "fslam/slam/slam_benchmark.h"
@@ -109,7 +109,7 @@ void add_bench_slam_command(CLI::App& bench) {
       table += classical_stages_markdown(classical->stats(), result);
     }
     std::cout << table;
-    if (!output->empty()) io::write_file_atomic(*output, table);
+    if (!output->empty()) base::write_file_atomic(*output, table);
   });
 }
 

@@ -3,7 +3,7 @@
 #include <memory>
 
 #include "command.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/runtime.h"
 #include "fslam/train/train_benchmark.h"
 #include "fslam/util/check.h"
@@ -36,7 +36,7 @@ void add_bench_train_command(CLI::App& bench) {
     io::configure_threads(*threads);
     const std::string table = train::train_benchmark_markdown(train::run_train_benchmark(*options), *options);
     std::cout << table;
-    if (!output->empty()) io::write_file_atomic(*output, table);
+    if (!output->empty()) base::write_file_atomic(*output, table);
   });
 }
 

@@ -6,9 +6,9 @@
 #include <vector>
 
 #include "command.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/base/dataset_registry.h"
 #include "fslam/eval/dataset_evaluation.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
@@ -61,8 +61,8 @@ void run(const EvaluateOptions& o) {
   const std::filesystem::path output(o.output.empty() ? o.results : o.output);
   std::filesystem::create_directories(output);
   const std::string stem = "ate_" + o.dataset + (o.keyframes ? "_keyframes" : "");
-  io::write_file_atomic(output / (stem + ".md"), markdown);
-  io::write_file_atomic(output / (stem + ".csv"), eval::to_csv(evaluation));
+  base::write_file_atomic(output / (stem + ".md"), markdown);
+  base::write_file_atomic(output / (stem + ".csv"), eval::to_csv(evaluation));
   std::cout << "\nwrote " << (output / (stem + ".md")).string() << " and .csv\n";
 }
 

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "command.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/model_file.h"
 #include "fslam/version.h"
 
@@ -41,7 +41,7 @@ void add_export_command(CLI::App& app) {
     // An export killed while writing left its temporary file beside the output (nothing else would remove it).
     const std::filesystem::path output(o->output);
     const std::filesystem::path dir = output.has_parent_path() ? output.parent_path() : ".";
-    if (const int64_t removed = io::remove_abandoned_temporaries(dir, output.filename().string()); removed > 0)
+    if (const int64_t removed = base::remove_abandoned_temporaries(dir, output.filename().string()); removed > 0)
       spdlog::info("export: removed {} temporary file(s) of a killed export of {}", removed, o->output);
     const io::ExportSummary summary = io::export_model(o->weights, o->output, o->half, kVersion);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "command.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
@@ -131,7 +131,7 @@ void plot_training(const fs::path& run_dir, const fs::path& output) {
   if (output.has_parent_path()) fs::create_directories(output.parent_path());
   std::vector<uchar> png;
   FSLAM_CHECK(cv::imencode(".png", image, png), "plot-training: cannot encode '", output.string(), "' as PNG");
-  io::write_file_atomic(output, std::string(png.begin(), png.end()));
+  base::write_file_atomic(output, std::string(png.begin(), png.end()));
 }
 
 }  // namespace

@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "command.h"
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/io/runtime.h"
 #include "fslam/net/feature_pca.h"
@@ -81,7 +81,7 @@ void write_png(const fs::path& path, const at::Tensor& rgb_hwc) {
   const cv::Mat image(static_cast<int>(bgr.size(0)), static_cast<int>(bgr.size(1)), CV_8UC3, bgr.data_ptr());
   std::vector<unsigned char> bytes;
   FSLAM_CHECK(cv::imencode(".png", image, bytes), "prior-features: cannot encode ", path.string());
-  io::write_file_atomic(path, std::string(bytes.begin(), bytes.end()));
+  base::write_file_atomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
 void run_prior_features(const PriorFeaturesOptions& o) {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
 
@@ -158,7 +158,7 @@ void write_png_atomic(const fs::path& path, const cv::Mat& image) {
   std::vector<uchar> png;
   FSLAM_CHECK(cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 1}), path.string(),
               ": PNG encoding failed");
-  io::write_file_atomic(path, std::string(png.begin(), png.end()));
+  base::write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
 }  // namespace fslam::data

@@ -5,10 +5,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/base/dataset_registry.h"
 #include "fslam/base/euroc_sensor.h"
 #include "fslam/base/trajectory_io.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 #include "image_utils.h"
 
@@ -92,13 +92,13 @@ std::vector<base::Rigid3d> write_synth_tum(const fs::path& dir, const SynthOptio
     poses.push_back(scene.cam_from_world(f));
     world_from_cam.push_back(std::stod(stem), poses.back().inverse());
   }
-  io::write_file_atomic(dir / "rgb.txt", rgb_list);
-  io::write_file_atomic(dir / "depth.txt", depth_list);
+  base::write_file_atomic(dir / "rgb.txt", rgb_list);
+  base::write_file_atomic(dir / "depth.txt", depth_list);
   base::write_tum_trajectory(dir / "groundtruth.txt", world_from_cam);
   cloud.write(dir / base::dataset_info(base::Dataset::kTum).reference_cloud);
   const auto& k = options.intrinsics;
-  io::write_file_atomic(dir / "calibration.txt", format("%.17g", k[0]) + " " + format("%.17g", k[1]) + " " +
-                                                     format("%.17g", k[2]) + " " + format("%.17g", k[3]) + "\n");
+  base::write_file_atomic(dir / "calibration.txt", format("%.17g", k[0]) + " " + format("%.17g", k[1]) + " " +
+                                                       format("%.17g", k[2]) + " " + format("%.17g", k[3]) + "\n");
   return poses;
 }
 
@@ -125,7 +125,7 @@ std::vector<base::Rigid3d> write_synth_euroc(const fs::path& dir, const SynthOpt
     // T_WB = T_WC · T_BS⁻¹ (the reader and fslam evaluate take T_WC = T_WB · T_BS).
     world_from_body.push_back(static_cast<double>(ns) * 1e-9, poses.back().inverse() * cam_from_body);
   }
-  io::write_file_atomic(cam0 / "data.csv", images);
+  base::write_file_atomic(cam0 / "data.csv", images);
   base::EurocCamera camera;
   camera.width = options.width;
   camera.height = options.height;

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/base/dataset_registry.h"
 #include "fslam/base/fnv1a.h"
 #include "fslam/base/text_table.h"
@@ -19,7 +20,6 @@
 #include "fslam/data/options_table.h"
 #include "fslam/data/sequence.h"
 #include "fslam/geom/projective.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/io/npy.h"
 #include "fslam/util/check.h"
 #include "image_utils.h"
@@ -311,7 +311,7 @@ TartanAirDataset::TartanAirDataset(const fs::path& root, Split split, const Tart
       graph = compute_frame_graph(seq, options_);
       try {  // a read-only dataset still works, without the cache
         io::write_npy(cache, graph);
-        io::write_file_atomic(key_file, key);
+        base::write_file_atomic(key_file, key);
       } catch (const std::exception&) {
       }
     }

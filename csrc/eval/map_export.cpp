@@ -9,8 +9,8 @@
 #include <sstream>
 #include <tuple>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/base/json_value.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -31,7 +31,7 @@ void make_directories(const fs::path& dir) {
 void write_png(const fs::path& path, const cv::Mat& image) {
   std::vector<uchar> png;
   FSLAM_CHECK(cv::imencode(".png", image, png), "export-map: cannot encode ", path.string(), " as PNG");
-  io::write_file_atomic(path, std::string(png.begin(), png.end()));
+  base::write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
 std::string image_name(const ResultKeyframe& k) {
@@ -112,7 +112,7 @@ MapExportSummary export_colmap(const SlamResults& results, const fs::path& dir) 
   }
   for (const auto& [name, text] : {std::pair{"cameras.txt", cameras.str()}, std::pair{"images.txt", image_lines.str()},
                                    std::pair{"points3D.txt", points.str()}}) {
-    io::write_file_atomic(sparse / name, text);
+    base::write_file_atomic(sparse / name, text);
     summary.written.push_back(sparse / name);
   }
   summary.images = results.keyframes.size();
@@ -156,7 +156,7 @@ MapExportSummary export_nerfstudio(const SlamResults& results, const fs::path& d
     json << "]\n    }";
   }
   json << "\n  ]\n}\n";
-  io::write_file_atomic(dir / "transforms.json", json.str());
+  base::write_file_atomic(dir / "transforms.json", json.str());
   summary.written.push_back(dir / "transforms.json");
   summary.images = results.keyframes.size();
   summary.points = results.cloud.points.size();

@@ -9,8 +9,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/eval/nice_ticks.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -139,7 +139,7 @@ TrajectoryPlotInfo write_trajectory_plot(const AteResult& result, const std::fil
   FSLAM_CHECK(cv::imencode(".png", image, png), "cannot encode the plot ", path.string(), " as PNG");
   FSLAM_CHECK(path.parent_path().empty() || std::filesystem::is_directory(path.parent_path()), "cannot write plot ",
               path.string(), ": no directory ", path.parent_path().string());
-  io::write_file_atomic(path, std::string(png.begin(), png.end()));
+  base::write_file_atomic(path, std::string(png.begin(), png.end()));
   return info;
 }
 

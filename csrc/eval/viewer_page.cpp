@@ -4,8 +4,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/eval/trajectory_metrics.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 #include "viewer_page_template.h"
 
@@ -143,7 +143,7 @@ std::string viewer_page_html(const SlamResults& results, const ViewerOptions& op
 
 ViewerPageInfo write_viewer_page(const fs::path& path, const SlamResults& results, const ViewerOptions& options) {
   ViewerPageInfo info;
-  io::write_file_atomic(path, viewer_page_html(results, options, &info));
+  base::write_file_atomic(path, viewer_page_html(results, options, &info));
   return info;
 }
 

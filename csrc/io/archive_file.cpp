@@ -4,7 +4,7 @@
 
 #include <exception>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 
 namespace fslam::io {
 
@@ -12,7 +12,7 @@ namespace fslam::io {
 // (which finishes the zip) while unwinding: std::terminate. So the first error is kept, the rest of the archive
 // swallowed, and the kept error, which names the file and the cause, thrown once save_to has returned.
 void write_archive_atomic(torch::serialize::OutputArchive& archive, const std::filesystem::path& path) {
-  write_atomic_streamed(path, [&](const ChunkSink& sink) {
+  base::write_atomic_streamed(path, [&](const base::ChunkSink& sink) {
     std::exception_ptr failure;
     archive.save_to([&](const void* data, size_t size) -> size_t {
       if (failure) return size;

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::io {
@@ -279,7 +279,7 @@ std::string Config::dump() const {
 }
 
 void Config::write(const std::filesystem::path& path) const {
-  write_file_atomic(path, dump());
+  base::write_file_atomic(path, dump());
 }
 
 }  // namespace fslam::io

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::io {
@@ -50,7 +50,7 @@ void write_inverse_depth_png(const std::filesystem::path& path, const at::Tensor
   cv::cvtColor(rgb_mat, bgr, cv::COLOR_RGB2BGR);
   std::vector<uchar> buffer;
   FSLAM_CHECK(cv::imencode(".png", bgr, buffer), "cannot encode the depth image ", path.string(), " as PNG");
-  write_file_atomic(path, std::string(buffer.begin(), buffer.end()));
+  base::write_file_atomic(path, std::string(buffer.begin(), buffer.end()));
 }
 
 }  // namespace fslam::io

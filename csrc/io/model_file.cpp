@@ -243,6 +243,11 @@ LoadedModel load_inference_model(const std::filesystem::path& path, const c10::D
   return load_training_checkpoint(archive, path, device, dtype);
 }
 
+void load_weights_into(net::HybridFlowNet& model, const std::filesystem::path& path) {
+  const LoadedModel source = load_inference_model(path);
+  copy_weights(model, model_tensors(source.model), path);
+}
+
 int64_t write_model_file(const std::filesystem::path& path, const net::HybridFlowNet& model,
                          const ModelWriteOptions& options) {
   NamedTensors stored;

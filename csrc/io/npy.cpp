@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::io {
@@ -325,7 +325,7 @@ void write_npy(const std::filesystem::path& path, const at::Tensor& tensor, cons
   if (options.big_endian == machine_is_little_endian()) {
     byte_swap(reinterpret_cast<uint8_t*>(out.data() + data_start), cpu.numel(), item_size);
   }
-  write_file_atomic(path, out);
+  base::write_file_atomic(path, out);
 }
 
 }  // namespace fslam::io

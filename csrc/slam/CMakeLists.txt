@@ -1,6 +1,7 @@
 # Online SLAM layer. One source per line.
-# The driver (fslam_slam_core) needs only LibTorch, the core layers and the header-only fslam/data/frame.h, so it
-# builds with FSLAM_CORE_ONLY (e.g. on a GPU machine with nothing but CUDA LibTorch) together with its benchmark.
+# The driver (fslam_slam_core) needs only LibTorch, the core layers and the header-only boundary types (fslam_frame,
+# fslam_run_stats: csrc/CMakeLists.txt), so it builds with FSLAM_CORE_ONLY (e.g. on a GPU machine with nothing but
+# CUDA LibTorch) together with its benchmark.
 fslam_add_library(NAME fslam_slam_core
   SOURCES
     factor_graph.cpp
@@ -17,7 +18,8 @@ fslam_add_library(NAME fslam_slam_core
     slam_options.cpp
     slam_system.cpp
     trajectory_filler.cpp
-  DEPS fslam_torch fslam_geom fslam_corr fslam_ba fslam_net)
+  HEADERS flow_source.h
+  DEPS fslam_torch fslam_geom fslam_corr fslam_ba fslam_net fslam_frame fslam_run_stats)
 if(FSLAM_WITH_CUDA)
   target_compile_definitions(fslam_slam_core PRIVATE FSLAM_SLAM_WITH_CUDA=1)
 endif()
@@ -45,6 +47,6 @@ if(NOT FSLAM_CORE_ONLY)
       slam_config.cpp
       slam_outputs.cpp
       slam_run.cpp
-    DEPS fslam_slam_core fslam_io fslam_data fslam_eval
+    DEPS fslam_slam_core fslam_model_io fslam_data fslam_eval
     PRIVATE_DEPS fslam::opencv)
 endif()

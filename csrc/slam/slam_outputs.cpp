@@ -8,10 +8,10 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "fslam/base/run_stats.h"
+#include "fslam/base/atomic_file.h"
+#include "fslam/base/run_stats_file.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/geom/se3.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/io/depth_image.h"
 #include "fslam/io/npy.h"
 #include "fslam/io/ply.h"
@@ -43,7 +43,7 @@ void write_colour_png(const fs::path& path, const at::Tensor& colour) {
   cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
   std::vector<uchar> png;
   FSLAM_CHECK(cv::imencode(".png", bgr, png), "cannot encode the keyframe image ", path.string(), " as PNG");
-  io::write_file_atomic(path, std::string(png.begin(), png.end()));
+  base::write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
 // "frame_index fx fy cx cy width height" at the working resolution: the grid's intrinsics and size times 8.
@@ -68,9 +68,9 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     FSLAM_CHECK(!error, "cannot create the output directory ", (dir / sub).string(), ": ", error.message());
   }
   // A run killed while writing left its temporary files (a partial cloud.ply can be large); they are not outputs.
-  for (const fs::path& subdir : {dir, dir / "depth", dir / "keyframes"}) io::remove_abandoned_temporaries(subdir);
+  for (const fs::path& subdir : {dir, dir / "depth", dir / "keyframes"}) base::remove_abandoned_temporaries(subdir);
   auto write_text = [&](const fs::path& path, const std::string& text) {
-    io::write_file_atomic(path, text);
+    base::write_file_atomic(path, text);
     files.written.push_back(path);
   };
   std::vector<double> stamps;

@@ -5,9 +5,9 @@
 #include <chrono>
 #include <vector>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/trajectory_plot.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/slam/slam_outputs.h"
 #include "fslam/util/check.h"
 
@@ -58,7 +58,7 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
   fs::create_directories(options.output);
   SlamRunSummary summary;
   if (!options.config_yaml.empty()) {
-    io::write_file_atomic(options.output / "config.yaml", options.config_yaml);
+    base::write_file_atomic(options.output / "config.yaml", options.config_yaml);
     summary.files.written.push_back(options.output / "config.yaml");
   }
   SlamOptions slam = options.slam;

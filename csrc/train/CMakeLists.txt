@@ -9,7 +9,7 @@ fslam_add_library(NAME fslam_train
     training_run.cpp
     validation.cpp
     worker_launcher.cpp
-  DEPS fslam_torch fslam_geom fslam_net fslam_io fslam_data)
+  DEPS fslam_torch fslam_geom fslam_net fslam_model_io fslam_data)
 
 # The training-step benchmark (`fslam bench train`): its own library, outside the production one.
 fslam_add_library(NAME fslam_train_benchmark SOURCES train_benchmark.cpp DEPS fslam_train fslam_net_benchmark)

@@ -11,9 +11,10 @@
 #include <optional>
 #include <sstream>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/data/options_table.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/io/model_config.h"
+#include "fslam/io/model_file.h"
 #include "fslam/net/prior/prior_weights.h"
 #include "fslam/train/options_table.h"
 #include "fslam/util/check.h"
@@ -158,6 +159,9 @@ const util::OptionTable<TrainingRunOptions>& training_run_options_table() {
                       {"train.flow_weight", "flow_weight"},
                       {"train.restart_probability", "restart_probability"}})
         .add_renamed_rules(schedule, one_cycle_options_table(), schedule_keys)
+        .add("train.initial_weights", &Run::initial_weights,
+             "start a fresh run from these weights (exported model or checkpoint) with a new optimiser and schedule; "
+             "empty: random")
         .add("train.checkpoint_every", &Run::checkpoint_every, "steps between checkpoints", at_least<int64_t>(1))
         .add("train.log_every", &Run::log_every, "steps between progress lines and log.csv rows", at_least<int64_t>(1))
         .add("train.max_skipped_in_row", &Run::max_skipped_in_row,
@@ -203,6 +207,8 @@ void TrainingRunOptions::check() const {
     FSLAM_CHECK(fs::is_regular_file(prior_weights), "train: model.prior_weights '", prior_weights.string(),
                 "' does not exist (make it with tools/convert_foundationstereo.py from the official checkpoint)");
   }
+  FSLAM_CHECK(initial_weights.empty() || fs::is_regular_file(initial_weights), "train: train.initial_weights '",
+              initial_weights.string(), "' does not exist (an exported model or a training checkpoint)");
 }
 
 fs::path latest_checkpoint(const fs::path& output_dir) {
@@ -231,15 +237,16 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
     fs::create_directories(checkpoints, error);
     FSLAM_CHECK(!error, "train: cannot create the checkpoint directory '", checkpoints.string(),
                 "' (train.output): ", error.message());
-    io::write_file_atomic(options.output_dir / "config.yaml", options.config_yaml);
+    base::write_file_atomic(options.output_dir / "config.yaml", options.config_yaml);
     for (const fs::path& dir : {options.output_dir, checkpoints})
-      summary.removed_temporaries += io::remove_abandoned_temporaries(dir);
+      summary.removed_temporaries += base::remove_abandoned_temporaries(dir);
   }
 
   // The initial weights follow runtime.seed, so that two runs of one config train identically.
   at::manual_seed(options.trainer.seed);
   net::HybridFlowNet model(options.model);
   if (model->prior_branch() != nullptr) net::prior::load_prior_weights(*model->prior_branch(), options.prior_weights);
+  if (!options.resume && !options.initial_weights.empty()) io::load_weights_into(model, options.initial_weights);
   model->to(options.device);
   Trainer trainer(model, options.trainer, options.parallel);
   data::LoaderOptions loader_options = options.loader;

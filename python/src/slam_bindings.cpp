@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "bindings.h"
-#include "fslam/base/run_stats.h"
+#include "fslam/base/atomic_file.h"
+#include "fslam/base/run_stats_file.h"
 #include "fslam/base/trajectory.h"
 #include "fslam/data/readers.h"
 #include "fslam/geom/se3.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/io/config.h"
 #include "fslam/io/runtime.h"
 #include "fslam/slam/flow_source_factory.h"
@@ -118,7 +118,7 @@ struct RunResult {
   std::vector<std::string> save(const py::object& dir) const {
     const fs::path output = path_string(dir);
     fs::create_directories(output);
-    io::write_file_atomic(output / "config.yaml", config_yaml);
+    base::write_file_atomic(output / "config.yaml", config_yaml);
     std::vector<std::string> written{(output / "config.yaml").string()};
     slam::KeyframeImageSource keyframe_image;
     if (!keyframe_images.empty()) keyframe_image = [this](int64_t index) { return keyframe_images.at(index); };

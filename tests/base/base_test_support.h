@@ -11,6 +11,7 @@
 namespace fslam::base::testing {
 
 using fslam::testing::make_temp_dir;
+using fslam::testing::read_file;
 using fslam::testing::shared_data_dir;
 
 inline std::filesystem::path trajectories_dir() {

@@ -10,6 +10,6 @@ endforeach()
 # `fslam prior-features` end to end (parity with the reference through the program, other sizes, errors).
 fslam_add_test(NAME fslam_cli_prior_features_tests
   SOURCES prior_features_test.cpp
-  DEPS fslam_prior_test_support fslam_io fslam::opencv)
+  DEPS fslam_prior_test_support fslam_model_io fslam::opencv)
 target_compile_definitions(fslam_cli_prior_features_tests PRIVATE FSLAM_BINARY="$<TARGET_FILE:fslam>")
 add_dependencies(fslam_cli_prior_features_tests fslam)

@@ -12,7 +12,7 @@ set(FSLAM_FUZZ_EVAL_TARGETS ply tum_trajectory euroc_trajectory kitti_trajectory
 set(FSLAM_FUZZ_TORCH_TARGETS npy calibration tum_sequence euroc_sequence seven_scenes_sequence config model_file
                              prior_weights)
 set(FSLAM_FUZZ_TARGETS ${FSLAM_FUZZ_EVAL_TARGETS} ${FSLAM_FUZZ_TORCH_TARGETS})
-set(FSLAM_FUZZ_TORCH_DEPS fslam_data fslam_io fslam_net fslam::opencv)
+set(FSLAM_FUZZ_TORCH_DEPS fslam_data fslam_model_io fslam::opencv)
 
 if(FSLAM_FUZZ)
   foreach(target ${FSLAM_FUZZ_TARGETS})

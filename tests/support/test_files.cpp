@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <system_error>
 #include <utility>
 #include <vector>
@@ -62,6 +64,13 @@ std::filesystem::path make_temp_dir(const std::string& name) {
   // Inside a test it is that test's alone; made by a suite's set-up it serves several tests and stays.
   if (info != nullptr) temp_dir_cleaner().add(dir);
   return dir;
+}
+
+std::string read_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream bytes;
+  bytes << in.rdbuf();
+  return bytes.str();
 }
 
 }  // namespace fslam::testing

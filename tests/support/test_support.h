@@ -33,7 +33,4 @@ double relative_error(const at::Tensor& a, const at::Tensor& b, double floor = 1
 // The message of the fslam::Error that `action` throws ("" when it throws none; another exception propagates).
 std::string error_of(const std::function<void()>& action);
 
-// The whole content of a file (binary; "" when it cannot be read).
-std::string read_file(const std::filesystem::path& path);
-
 }  // namespace fslam::testing

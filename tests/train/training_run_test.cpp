@@ -140,6 +140,53 @@ TEST(TrainingRun, ValidatesOnTheValidationSequencesAtStartAndPeriodically) {
   EXPECT_EQ(count_lines(options.output_dir / "validation.csv"), 1 + 3);
 }
 
+// Fine-tuning: a fresh run from another run's weights starts where that run ended (the same validation at step 0 as
+// the first run's last one, bit for bit: same clips, same weights), with a fresh step count and schedule.
+TEST(TrainingRun, StartsAFreshRunFromInitialWeights) {
+  const auto dir = testing::make_temp_dir("training_run");
+  TrainingRunOptions options = tiny_run(dir);
+  data::SynthOptions synth;
+  synth.width = 128;
+  synth.height = 96;
+  synth.intrinsics = {64.0, 64.0, 64.0, 48.0};
+  synth.frames = 16;
+  synth.seed = 6;
+  data::write_synth_dataset(dir / "validation_data", synth, 2);
+  options.data_root = dir / "validation_data";
+  options.dataset.validation = {"synth_001"};
+  options.validate_every = 3;
+  options.validation_clips = 1;
+  std::vector<ValidationReport> first;
+  const TrainingRunSummary trained =
+      run_training(options, {}, nullptr, [&](int64_t, const ValidationReport& v) { first.push_back(v); });
+  ASSERT_EQ(first.size(), 2u);  // steps 0 and 3
+  ASSERT_NE(first[0].flow_epe, first[1].flow_epe);
+
+  options.output_dir = dir / "fine_tuned";
+  options.initial_weights = trained.last_checkpoint;
+  std::vector<ValidationReport> second;
+  const TrainingRunSummary tuned =
+      run_training(options, {}, nullptr, [&](int64_t, const ValidationReport& v) { second.push_back(v); });
+  EXPECT_EQ(tuned.start_step, 0);
+  EXPECT_EQ(tuned.end_step, 3);
+  ASSERT_EQ(second.size(), 2u);
+  EXPECT_EQ(second[0].flow_epe, first[1].flow_epe);
+  EXPECT_EQ(second[0].rotation_error_deg, first[1].rotation_error_deg);
+
+  // Weights of another network (a correlation radius that changes the motion encoder's input) name the key.
+  options.output_dir = dir / "mismatched";
+  options.model.corr.radius = 2;
+  try {
+    run_training(options);
+    FAIL() << "weights of another network were accepted";
+  } catch (const fslam::Error& error) {
+    EXPECT_NE(std::string(error.what()).find(trained.last_checkpoint.string()), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("has shape"), std::string::npos) << error.what();
+  }
+  options.initial_weights = dir / "missing.fslam";
+  EXPECT_THROW(run_training(options), fslam::Error);
+}
+
 TEST(TrainingRun, ResumeWithoutACheckpointAndMissingDataAreErrors) {
   const auto dir = testing::make_temp_dir("training_run");
   TrainingRunOptions options = tiny_run(dir);

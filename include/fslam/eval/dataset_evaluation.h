@@ -34,7 +34,7 @@
 #include <string>
 #include <vector>
 
-#include "fslam/base/run_stats.h"
+#include "fslam/base/run_stats_file.h"
 #include "fslam/eval/auc.h"
 #include "fslam/eval/depth_fusion.h"
 #include "fslam/eval/map_metrics.h"

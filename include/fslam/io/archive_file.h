@@ -10,7 +10,7 @@ class OutputArchive;
 
 namespace fslam::io {
 
-// Writes `archive` to `path` through io::write_atomic_streamed. A failed write (full disk, EFBIG, I/O error) is an
+// Writes `archive` to `path` through base::write_atomic_streamed. A failed write (full disk, EFBIG, I/O error) is an
 // fslam::Error naming the file and the cause; the previous file at `path` stays as it was.
 void write_archive_atomic(torch::serialize::OutputArchive& archive, const std::filesystem::path& path);
 

@@ -58,6 +58,12 @@ struct LoadedModel {
 LoadedModel load_inference_model(const std::filesystem::path& path, const c10::Device& device = c10::kCPU,
                                  c10::ScalarType dtype = c10::kFloat);
 
+// Copies the weights of `path` (an exported model or a training checkpoint) into `model`, built by the caller from its
+// own config: fine-tuning from a trained network (`train.initial_weights`). Options that hold no weights (the BA's,
+// the loss weights) may differ from the file's; every parameter and buffer of `model` must be in the file with its
+// shape and the file must hold nothing else, or fslam::Error names `path` and the key.
+void load_weights_into(net::HybridFlowNet& model, const std::filesystem::path& path);
+
 struct ModelWriteOptions {
   bool half = false;  // store floating-point weights as float16
   int64_t step = 0;

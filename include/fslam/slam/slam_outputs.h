@@ -8,7 +8,7 @@
 //   keyframes/cameras.txt "frame_index fx fy cx cy width height" per keyframe, in keyframes.txt's order: the pinhole
 //                         intrinsics at the working resolution (the grid's times 8; pixel centres at integers)
 //   cloud.ply        keyframe points that agree across neighbouring keyframes, coloured (point_cloud.h)
-//   stats.json       base::write_run_stats (base/run_stats.h)
+//   stats.json       base::write_run_stats (base/run_stats_file.h)
 #pragma once
 
 #include <filesystem>

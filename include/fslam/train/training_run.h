@@ -31,6 +31,9 @@ struct TrainingRunOptions {
   int64_t checkpoint_every = 1000;  // steps between checkpoints (≥ 1); one is also written at the end
   int64_t log_every = 10;           // steps between progress reports and CSV rows (≥ 1)
   bool resume = false;              // continue from the newest checkpoint in output_dir/checkpoints
+  // Weights a fresh run starts from instead of random ones (an exported model or a training checkpoint whose network
+  // matches model:), with a fresh optimiser and schedule at step 0. Not read on --resume: the checkpoint holds them.
+  std::filesystem::path initial_weights;
   // Training stops with an error after this many skipped (non-finite) steps in a row (≥ 1).
   int64_t max_skipped_in_row = 20;
   // Validation on the dataset's validation sequences every this many steps and at step 0 of a fresh run (0: never).

@@ -1,4 +1,4 @@
-#include "fslam/base/run_stats.h"
+#include "fslam/base/run_stats_file.h"
 
 #include <cmath>
 #include <fstream>
@@ -6,8 +6,8 @@
 #include <sstream>
 #include <utility>
 
+#include "fslam/base/atomic_file.h"
 #include "fslam/base/json_value.h"
-#include "fslam/io/atomic_file.h"
 #include "fslam/util/check.h"
 
 namespace fslam::base {
@@ -65,7 +65,7 @@ std::string format_run_stats(const RunStats& stats) {
 }
 
 void write_run_stats(const std::filesystem::path& path, const RunStats& stats) {
-  io::write_file_atomic(path, format_run_stats(stats));
+  base::write_file_atomic(path, format_run_stats(stats));
 }
 
 RunStatsFile read_run_stats(const std::filesystem::path& path) {

@@ -14,7 +14,7 @@
 #include <functional>
 #include <string>
 
-namespace fslam::io {
+namespace fslam::base {
 
 // Writes `contents` to `path` through a temporary file in the same directory, flushed and then renamed.
 void write_file_atomic(const std::filesystem::path& path, const std::string& contents);
@@ -37,4 +37,4 @@ void write_atomic_streamed(const std::filesystem::path& path, const std::functio
 // removed; a missing `dir` holds none.
 int64_t remove_abandoned_temporaries(const std::filesystem::path& dir, const std::string& target = {});
 
-}  // namespace fslam::io
+}  // namespace fslam::base

@@ -1,4 +1,4 @@
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -15,7 +15,7 @@
 
 #include "fslam/util/check.h"
 
-namespace fslam::io {
+namespace fslam::base {
 namespace {
 
 constexpr const char* kTemporaryTag = ".tmp.";
@@ -158,4 +158,4 @@ int64_t remove_abandoned_temporaries(const std::filesystem::path& dir, const std
   return static_cast<int64_t>(abandoned.size());
 }
 
-}  // namespace fslam::io
+}  // namespace fslam::base

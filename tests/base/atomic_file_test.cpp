@@ -1,4 +1,4 @@
-#include "fslam/io/atomic_file.h"
+#include "fslam/base/atomic_file.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "base_test_support.h"
 #include "fslam/util/check.h"
-#include "test_support.h"
 
-namespace fslam::io {
+namespace fslam::base {
 namespace {
 
 TEST(AtomicFile, WritesAndReplaces) {
@@ -100,4 +100,4 @@ TEST(AtomicFile, RemovesOnlyAbandonedTemporaries) {
 }
 
 }  // namespace
-}  // namespace fslam::io
+}  // namespace fslam::base

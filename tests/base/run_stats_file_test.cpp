@@ -1,4 +1,4 @@
-#include "fslam/base/run_stats.h"
+#include "fslam/base/run_stats_file.h"
 
 #include <gtest/gtest.h>
 
