@@ -16,6 +16,7 @@ layer may use them, and they may include nothing of fslam outside util/.
 
   scripts/check_layers.py [ROOT]     exit status 1 and one line per violation, 0 when the graph is clean
 """
+
 import os
 import re
 import sys
@@ -160,21 +161,26 @@ def main():
                 problems.append("%s:%d: includes %s, which no library owns" % (path, line_number, match.group(1)))
             elif target_owner not in allowed:
                 via = "link publicly" if path.startswith("include") else "link"
-                problems.append("%s:%d: %s includes %s of %s, which %s does not %s" %
-                                (path, line_number, name, match.group(1), target_owner, name, via))
+                problems.append(
+                    "%s:%d: %s includes %s of %s, which %s does not %s"
+                    % (path, line_number, name, match.group(1), target_owner, name, via)
+                )
     for directory, _, files in os.walk(os.path.join(ROOT, "include", "fslam", "util")):
         for name in files:
             path = os.path.relpath(os.path.join(directory, name), ROOT)
             for line_number, line in enumerate(open(os.path.join(ROOT, path), encoding="utf-8"), 1):
                 match = INCLUDE.match(line)
                 if match and match.group(1).split("/")[1] not in FREE_LAYERS:
-                    problems.append("%s:%d: util/ includes %s: util/ may include only util/" %
-                                    (path, line_number, match.group(1)))
+                    problems.append(
+                        "%s:%d: util/ includes %s: util/ may include only util/" % (path, line_number, match.group(1))
+                    )
     for problem in problems:
         print(problem)
     checked = len([p for p in owner if os.path.exists(os.path.join(ROOT, p))])
-    print("check_layers: %d files of %d libraries, %d violation(s)" % (checked, len(libraries), len(problems)),
-          file=sys.stderr)
+    print(
+        "check_layers: %d files of %d libraries, %d violation(s)" % (checked, len(libraries), len(problems)),
+        file=sys.stderr,
+    )
     return 1 if problems else 0
 
 

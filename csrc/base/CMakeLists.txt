@@ -9,6 +9,6 @@ target_compile_options(fslam_atomic_file PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${FSL
 # no LibTorch.
 fslam_add_library(NAME fslam_base WITHOUT_TORCH
   SOURCES rigid3.cpp text_table.cpp trajectory.cpp trajectory_io.cpp euroc_sensor.cpp ply.cpp
-    json_value.cpp run_stats_file.cpp dataset_registry.cpp
+    json_value.cpp run_stats_file.cpp run_folder.cpp dataset_registry.cpp
   DEPS Eigen3::Eigen fslam_atomic_file fslam_run_stats
   PRIVATE_DEPS yaml-cpp)

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,38 +11,13 @@
 
 #include "command.h"
 #include "fslam/base/atomic_file.h"
+#include "fslam/train/training_folder.h"
 #include "fslam/util/check.h"
 
 namespace fslam::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// Columns of a CSV file with a header row, by name.
-std::map<std::string, std::vector<double>> read_columns(const fs::path& path) {
-  std::ifstream in(path);
-  FSLAM_CHECK(in.good(), "plot-training: cannot read '", path.string(), "'");
-  std::string line;
-  FSLAM_CHECK(static_cast<bool>(std::getline(in, line)), "plot-training: '", path.string(), "' is empty");
-  std::vector<std::string> names;
-  for (std::stringstream header(line); std::getline(header, line, ',');) names.push_back(line);
-  std::map<std::string, std::vector<double>> columns;
-  for (int64_t row = 2; std::getline(in, line); ++row) {
-    std::stringstream fields(line);
-    std::string field;
-    for (size_t k = 0; k < names.size(); ++k) {
-      FSLAM_CHECK(static_cast<bool>(std::getline(fields, field, ',')), "plot-training: '", path.string(), "' line ",
-                  row, " has fewer than ", names.size(), " fields");
-      try {
-        columns[names[k]].push_back(std::stod(field));
-      } catch (const std::exception&) {
-        throw Error("plot-training: '" + path.string() + "' line " + std::to_string(row) + ": '" + field +
-                    "' is not a number");
-      }
-    }
-  }
-  return columns;
-}
 
 struct Series {
   const std::vector<double>* x = nullptr;
@@ -109,25 +83,32 @@ void draw_panel(cv::Mat& image, const cv::Rect& area, const std::string& title, 
 }
 
 void plot_training(const fs::path& run_dir, const fs::path& output) {
-  const auto train = read_columns(run_dir / "log.csv");
-  std::map<std::string, std::vector<double>> validation;
-  if (fs::exists(run_dir / "validation.csv")) validation = read_columns(run_dir / "validation.csv");
-  for (const char* name : {"step", "loss", "rotation_error_deg", "translation_error", "flow_epe"}) {
-    FSLAM_CHECK(train.count(name), "plot-training: '", (run_dir / "log.csv").string(), "' has no column '", name, "'");
+  namespace column = train::log_column;
+  const train::TrainingFolder folder(run_dir);
+  std::map<std::string, std::vector<double>> training, validation;
+  try {
+    training = train::read_log_columns(folder.log());
+    if (fs::exists(folder.validation_log())) validation = train::read_log_columns(folder.validation_log());
+  } catch (const Error& error) {
+    throw Error(std::string("plot-training: ") + error.what());
+  }
+  for (const char* name :
+       {column::kStep, column::kLoss, column::kRotationError, column::kTranslationError, column::kFlowEpe}) {
+    FSLAM_CHECK(training.count(name), "plot-training: '", folder.log().string(), "' has no column '", name, "'");
   }
   const cv::Scalar blue(200, 90, 20), red(30, 30, 210);
-  auto panel_series = [&](const char* column) {
-    std::vector<Series> series{{&train.at("step"), &train.at(column), blue, "train"}};
-    if (validation.count(column) && validation.count("step"))
-      series.push_back({&validation.at("step"), &validation.at(column), red, "validation"});
+  auto panel_series = [&](const char* name) {
+    std::vector<Series> series{{&training.at(column::kStep), &training.at(name), blue, "train"}};
+    if (validation.count(name) && validation.count(column::kStep))
+      series.push_back({&validation.at(column::kStep), &validation.at(name), red, "validation"});
     return series;
   };
   const int panel_w = 560, panel_h = 320;
   cv::Mat image(2 * panel_h, 2 * panel_w, CV_8UC3, cv::Scalar(255, 255, 255));
-  draw_panel(image, {0, 0, panel_w, panel_h}, "loss", panel_series("loss"));
-  draw_panel(image, {panel_w, 0, panel_w, panel_h}, "rotation error (deg)", panel_series("rotation_error_deg"));
-  draw_panel(image, {0, panel_h, panel_w, panel_h}, "translation error", panel_series("translation_error"));
-  draw_panel(image, {panel_w, panel_h, panel_w, panel_h}, "flow end-point error (px)", panel_series("flow_epe"));
+  draw_panel(image, {0, 0, panel_w, panel_h}, "loss", panel_series(column::kLoss));
+  draw_panel(image, {panel_w, 0, panel_w, panel_h}, "rotation error (deg)", panel_series(column::kRotationError));
+  draw_panel(image, {0, panel_h, panel_w, panel_h}, "translation error", panel_series(column::kTranslationError));
+  draw_panel(image, {panel_w, panel_h, panel_w, panel_h}, "flow end-point error (px)", panel_series(column::kFlowEpe));
   if (output.has_parent_path()) fs::create_directories(output.parent_path());
   std::vector<uchar> png;
   FSLAM_CHECK(cv::imencode(".png", image, png), "plot-training: cannot encode '", output.string(), "' as PNG");
@@ -143,7 +124,7 @@ void add_plot_training_command(CLI::App& app) {
   command->add_option("run_dir", *run_dir, "the run's output directory (train.output)")->required();
   command->add_option("--output", *output, "PNG to write (default: RUN_DIR/training_curves.png)");
   command->callback([run_dir, output] {
-    const fs::path png = output->empty() ? fs::path(*run_dir) / "training_curves.png" : fs::path(*output);
+    const fs::path png = output->empty() ? train::TrainingFolder(*run_dir).curves_plot() : fs::path(*output);
     plot_training(*run_dir, png);
     std::printf("%s\n", png.string().c_str());
   });

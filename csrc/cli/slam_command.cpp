@@ -11,6 +11,7 @@
 
 #include "command.h"
 #include "fslam/base/dataset_registry.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
 #include "fslam/eval/viewer_page.h"
@@ -103,13 +104,13 @@ void run_slam_command(const SlamCommandOptions& o) {
       s.times.filler, s.peak_rss_bytes / 1048576.0);
   if (summary.ate_rmse) {
     spdlog::info("slam: Sim(3) ATE rmse {:.9g} m over {} frames; plot {}", *summary.ate_rmse, summary.ate_frames,
-                 (fs::path(o.output) / "trajectory.png").string());
+                 base::RunFolder(o.output).trajectory_plot().string());
   } else if (o.plot) {
     spdlog::warn("slam: --plot needs ground-truth poses (the plot shows the aligned estimate against them); none");
   }
   spdlog::info("slam: wrote {} files into {}", summary.files.written.size(), o.output);
   if (o.view) {
-    const fs::path page = fs::path(o.output) / "viewer.html";
+    const fs::path page = base::RunFolder(o.output).viewer_page();
     const eval::ViewerPageInfo info = eval::write_viewer_page(page, eval::read_slam_results(o.output));
     spdlog::info("slam: viewer {} ({} of {} points)", page.string(), info.points_shown, info.points_total);
   }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "command.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/eval/viewer_page.h"
 
@@ -27,7 +28,7 @@ void run_view_command(const ViewCommandOptions& o) {
   if (!o.ground_truth.empty())
     options.ground_truth =
         eval::ground_truth_in_estimate_frame(base::read_trajectory(o.ground_truth), results.trajectory);
-  const fs::path output = o.output.empty() ? fs::path(o.results) / "viewer.html" : fs::path(o.output);
+  const fs::path output = o.output.empty() ? base::RunFolder(o.results).viewer_page() : fs::path(o.output);
   const eval::ViewerPageInfo info = eval::write_viewer_page(output, results, options);
   spdlog::info("view: wrote {} ({:.1f} MB): {} of {} points, {} frames, {} keyframes{}", output.string(),
                info.bytes / 1e6, info.points_shown, info.points_total, results.trajectory.size(),

@@ -11,6 +11,7 @@
 #include "fslam/base/dataset_registry.h"
 #include "fslam/base/euroc_sensor.h"
 #include "fslam/base/ply.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/util/check.h"
 
@@ -100,9 +101,14 @@ std::vector<fs::path> result_dirs(const fs::path& results, const SequenceSpec& s
   return dirs;
 }
 
+// The run folder's file with the poses evaluated (base/run_folder.h).
+const char* estimate_file(const DatasetEvalOptions& o) {
+  return o.keyframes ? base::RunFolder::kKeyframePoses : base::RunFolder::kTrajectory;
+}
+
 fs::path estimate_path(const DatasetEvalOptions& o, const std::vector<fs::path>& dirs) {
   std::vector<fs::path> candidates;
-  for (const fs::path& d : dirs) candidates.push_back(d / (o.keyframes ? "keyframes.txt" : "trajectory.txt"));
+  for (const fs::path& d : dirs) candidates.push_back(d / estimate_file(o));
   if (!o.keyframes) {
     for (const fs::path& d : dirs) candidates.push_back(fs::path(d.string() + ".txt"));
   }
@@ -162,7 +168,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
   const std::vector<SequenceSpec> specs = sequences_of(o);
   ev.has_map = o.map;
   for (const SequenceSpec& spec : specs) {
-    if (!result_file(result_dirs(o.results, spec), "cloud.ply").empty()) ev.has_map = true;
+    if (!result_file(result_dirs(o.results, spec), base::RunFolder::kCloud).empty()) ev.has_map = true;
   }
   double sum = 0, sum_acc = 0, sum_comp = 0, sum_cf = 0, sum_fps = 0;
   std::vector<std::optional<double>> errors;
@@ -175,8 +181,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
     AteResult ate;
     try {
       const fs::path est_path = estimate_path(o, dirs);
-      FSLAM_CHECK(!est_path.empty(), "no ", o.keyframes ? "keyframes.txt" : "trajectory.txt", " for ", spec.name,
-                  " under ", o.results.string());
+      FSLAM_CHECK(!est_path.empty(), "no ", estimate_file(o), " for ", spec.name, " under ", o.results.string());
       const base::Trajectory est = base::read_trajectory(est_path);
       ate = compute_ate(read_ground_truth(o, seq, est.has_stamps()), est, o.trajectory);
       r.ok = true;
@@ -193,8 +198,8 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
     if (ev.has_map) {
       try {
         FSLAM_CHECK(r.ok, "no trajectory alignment (the ATE failed)");
-        const fs::path cloud = result_file(dirs, "cloud.ply");
-        FSLAM_CHECK(!cloud.empty(), "no cloud.ply for ", spec.name, " under ", o.results.string());
+        const fs::path cloud = result_file(dirs, base::RunFolder::kCloud);
+        FSLAM_CHECK(!cloud.empty(), "no ", base::RunFolder::kCloud, " for ", spec.name, " under ", o.results.string());
         r.map = compute_map_metrics(base::read_ply(cloud).points, read_reference_cloud(o, seq), ate.transform,
                                     o.map_metrics);
         sum_acc += r.map->accuracy;
@@ -205,7 +210,7 @@ DatasetEvaluation evaluate_dataset(const DatasetEvalOptions& o) {
         r.map_error = e.what();
       }
     }
-    const fs::path stats = result_file(dirs, "stats.json");
+    const fs::path stats = result_file(dirs, base::RunFolder::kStats);
     if (!stats.empty()) {
       try {
         r.run = base::read_run_stats(stats);

@@ -11,6 +11,7 @@
 
 #include "fslam/base/atomic_file.h"
 #include "fslam/base/json_value.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/util/check.h"
 
 namespace fslam::eval {
@@ -21,6 +22,8 @@ namespace {
 constexpr double kCornerOriginShift = 0.5;
 // Depth PNGs hold millimetres in 16 bits: nerfstudio's default depth_unit_scale_factor is 1e-3.
 constexpr double kDepthPngUnitsPerMetre = 1000.0;
+// The cloud of the nerfstudio and PLY exports (named after the run folder's, base/run_folder.h).
+constexpr const char* kExportedCloud = base::RunFolder::kCloud;
 
 void make_directories(const fs::path& dir) {
   std::error_code error;
@@ -127,9 +130,9 @@ MapExportSummary export_nerfstudio(const SlamResults& results, const fs::path& d
   std::ostringstream json;
   json << std::setprecision(17) << "{\n  \"camera_model\": \"OPENCV\",\n";
   if (!results.cloud.points.empty()) {
-    base::write_ply(dir / "cloud.ply", results.cloud);
-    summary.written.push_back(dir / "cloud.ply");
-    json << "  \"ply_file_path\": \"cloud.ply\",\n";
+    base::write_ply(dir / kExportedCloud, results.cloud);
+    summary.written.push_back(dir / kExportedCloud);
+    json << "  \"ply_file_path\": \"" << kExportedCloud << "\",\n";
   }
   json << "  \"frames\": [";
   for (std::size_t i = 0; i < results.keyframes.size(); ++i) {
@@ -164,12 +167,12 @@ MapExportSummary export_nerfstudio(const SlamResults& results, const fs::path& d
 }
 
 MapExportSummary export_ply(const SlamResults& results, const fs::path& dir) {
-  FSLAM_CHECK(!results.cloud.points.empty(), "export-map: ", (results.dir / "cloud.ply").string(),
+  FSLAM_CHECK(!results.cloud.points.empty(), "export-map: ", base::RunFolder(results.dir).cloud().string(),
               " is missing or empty: no cloud to export");
   make_directories(dir);
-  base::write_ply(dir / "cloud.ply", results.cloud);
+  base::write_ply(dir / kExportedCloud, results.cloud);
   MapExportSummary summary;
-  summary.written.push_back(dir / "cloud.ply");
+  summary.written.push_back(dir / kExportedCloud);
   summary.points = results.cloud.points.size();
   return summary;
 }

@@ -2,13 +2,13 @@
 
 #include <ATen/ATen.h>
 
-#include <cstdio>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "fslam/base/atomic_file.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/base/run_stats_file.h"
 #include "fslam/base/trajectory_io.h"
 #include "fslam/geom/se3.h"
@@ -46,15 +46,11 @@ void write_colour_png(const fs::path& path, const at::Tensor& colour) {
   base::write_file_atomic(path, std::string(png.begin(), png.end()));
 }
 
-// "frame_index fx fy cx cy width height" at the working resolution: the grid's intrinsics and size times 8.
-std::string format_camera_line(const SlamKeyframe& k) {
+// keyframes/cameras.txt's line at the working resolution: the grid's intrinsics and size times 8.
+base::KeyframeCamera working_camera(const SlamKeyframe& k) {
   const at::Tensor grid = k.intrinsics.to(at::kCPU, at::kDouble).contiguous();
   const double* g = grid.data_ptr<double>();
-  char line[256];
-  std::snprintf(line, sizeof(line), "%lld %.9g %.9g %.9g %.9g %lld %lld\n", static_cast<long long>(k.frame_index),
-                8 * g[0], 8 * g[1], 8 * g[2], 8 * g[3], static_cast<long long>(8 * k.disp.size(1)),
-                static_cast<long long>(8 * k.disp.size(0)));
-  return line;
+  return {k.frame_index, 8 * g[0], 8 * g[1], 8 * g[2], 8 * g[3], 8 * k.disp.size(1), 8 * k.disp.size(0)};
 }
 
 }  // namespace
@@ -62,13 +58,8 @@ std::string format_camera_line(const SlamKeyframe& k) {
 SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result, const PointCloudOptions& cloud,
                                    const KeyframeImageSource& keyframe_image) {
   SlamOutputFiles files;
-  for (const char* sub : {"depth", "keyframes"}) {
-    std::error_code error;
-    fs::create_directories(dir / sub, error);
-    FSLAM_CHECK(!error, "cannot create the output directory ", (dir / sub).string(), ": ", error.message());
-  }
-  // A run killed while writing left its temporary files (a partial cloud.ply can be large); they are not outputs.
-  for (const fs::path& subdir : {dir, dir / "depth", dir / "keyframes"}) base::remove_abandoned_temporaries(subdir);
+  const base::RunFolder folder(dir);
+  folder.prepare();
   auto write_text = [&](const fs::path& path, const std::string& text) {
     base::write_file_atomic(path, text);
     files.written.push_back(path);
@@ -79,30 +70,28 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     stamps.push_back(p.timestamp);
     poses.push_back(p.cam_from_world);
   }
-  write_text(dir / "trajectory.txt", base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
+  write_text(folder.trajectory(), base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
   stamps.clear();
   poses.clear();
   for (const SlamKeyframe& k : result.keyframes) {
     stamps.push_back(k.timestamp);
     poses.push_back(k.cam_from_world);
   }
-  write_text(dir / "keyframes.txt", base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
+  write_text(folder.keyframe_poses(), base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
   for (const SlamKeyframe& k : result.keyframes) {
-    char stem[32];
-    std::snprintf(stem, sizeof(stem), "%06lld", static_cast<long long>(k.frame_index));
-    const fs::path npy = dir / "depth" / (std::string(stem) + ".npy");
-    const fs::path png = dir / "depth" / (std::string(stem) + ".png");
+    const fs::path npy = folder.inverse_depth(k.frame_index);
+    const fs::path png = folder.depth_image(k.frame_index);
     io::write_npy(npy, k.disp.to(at::kFloat).contiguous());
     io::write_inverse_depth_png(png, k.disp);
     files.written.push_back(npy);
     files.written.push_back(png);
-    const fs::path image = dir / "keyframes" / (std::string(stem) + ".png");
+    const fs::path image = folder.keyframe_image(k.frame_index);
     write_colour_png(image, keyframe_image ? keyframe_image(k.frame_index) : k.colour);
     files.written.push_back(image);
   }
-  std::string cameras;
-  for (const SlamKeyframe& k : result.keyframes) cameras += format_camera_line(k);
-  write_text(dir / "keyframes" / "cameras.txt", cameras);
+  std::vector<base::KeyframeCamera> cameras;
+  for (const SlamKeyframe& k : result.keyframes) cameras.push_back(working_camera(k));
+  write_text(folder.cameras(), base::format_keyframe_cameras(cameras));
   if (result.keyframes.size() >= 2) {
     std::vector<at::Tensor> poses, disps, intrinsics, colours;
     for (const SlamKeyframe& k : result.keyframes) {
@@ -113,11 +102,11 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     }
     const PointCloud map =
         filtered_point_cloud(at::stack(poses), at::stack(disps), at::stack(intrinsics), at::stack(colours), cloud);
-    io::write_ply(dir / "cloud.ply", map.points, map.colors);
-    files.written.push_back(dir / "cloud.ply");
+    io::write_ply(folder.cloud(), map.points, map.colors);
+    files.written.push_back(folder.cloud());
     files.cloud_points = map.points.size(0);
   }
-  base::write_run_stats(dir / "stats.json", result.stats);
+  base::write_run_stats(folder.stats(), result.stats);
   return files;
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fslam/base/atomic_file.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/trajectory_plot.h"
 #include "fslam/slam/slam_outputs.h"
@@ -58,8 +59,9 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
   fs::create_directories(options.output);
   SlamRunSummary summary;
   if (!options.config_yaml.empty()) {
-    base::write_file_atomic(options.output / "config.yaml", options.config_yaml);
-    summary.files.written.push_back(options.output / "config.yaml");
+    const base::RunFolder folder(options.output);
+    base::write_file_atomic(folder.config(), options.config_yaml);
+    summary.files.written.push_back(folder.config());
   }
   SlamOptions slam = options.slam;
   if (slam.filler.mode == FillerMode::kAuto) {
@@ -127,8 +129,9 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
     evaluation.alignment = eval::Alignment::kSim3;
     const eval::AteResult ate = eval::compute_ate(world_from_cam_trajectory(truth_stamps, truth_poses),
                                                   world_from_cam_trajectory(stamps, poses), evaluation);
-    eval::write_trajectory_plot(ate, options.output / "trajectory.png");
-    summary.files.written.push_back(options.output / "trajectory.png");
+    const fs::path plot = base::RunFolder(options.output).trajectory_plot();
+    eval::write_trajectory_plot(ate, plot);
+    summary.files.written.push_back(plot);
     summary.ate_rmse = ate.stats.rmse;
     summary.ate_frames = static_cast<int64_t>(ate.est.size());
   }

@@ -6,6 +6,7 @@ fslam_add_library(NAME fslam_train
     losses.cpp
     one_cycle.cpp
     trainer.cpp
+    training_folder.cpp
     training_run.cpp
     validation.cpp
     worker_launcher.cpp

@@ -4,12 +4,8 @@
 #include <torch/cuda.h>
 
 #include <chrono>
-#include <cstdio>
-#include <fstream>
-#include <iomanip>
 #include <memory>
 #include <optional>
-#include <sstream>
 
 #include "fslam/base/atomic_file.h"
 #include "fslam/data/options_table.h"
@@ -17,18 +13,13 @@
 #include "fslam/io/model_file.h"
 #include "fslam/net/prior/prior_weights.h"
 #include "fslam/train/options_table.h"
+#include "fslam/train/training_folder.h"
 #include "fslam/util/check.h"
 
 namespace fslam::train {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path checkpoint_path(const fs::path& output_dir, int64_t step) {
-  char name[64];
-  std::snprintf(name, sizeof(name), "step_%08lld.pt", static_cast<long long>(step));
-  return output_dir / "checkpoints" / name;
-}
 
 TrainBatch stack_clips(const std::vector<data::Clip>& clips) {
   std::vector<at::Tensor> images, poses, disps, intrinsics;
@@ -46,28 +37,6 @@ TrainBatch stack_clips(const std::vector<data::Clip>& clips) {
   batch.ii = clips.front().ii;
   batch.jj = clips.front().jj;
   return batch;
-}
-
-void append_csv(const fs::path& path, const StepReport& r, double steps_per_second) {
-  const bool fresh = !fs::exists(path);
-  std::ofstream out(path, std::ios::app);
-  FSLAM_CHECK(out.good(), "cannot append to '", path.string(), "'");
-  if (fresh) {
-    out << "step,loss,pose_loss,residual_loss,flow_loss,rotation_error_deg,translation_error,flow_epe,lr,runs,skipped,"
-           "steps_per_second\n";
-  }
-  out << std::setprecision(9) << r.step << ',' << r.loss << ',' << r.pose_loss << ',' << r.residual_loss << ','
-      << r.flow_loss << ',' << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ',' << r.lr
-      << ',' << r.runs << ',' << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
-}
-
-void append_validation_csv(const fs::path& path, int64_t step, const ValidationReport& r) {
-  const bool fresh = !fs::exists(path);
-  std::ofstream out(path, std::ios::app);
-  FSLAM_CHECK(out.good(), "cannot append to '", path.string(), "'");
-  if (fresh) out << "step,clips,rotation_error_deg,translation_error,flow_epe,seconds\n";
-  out << std::setprecision(9) << step << ',' << r.clips << ',' << r.rotation_error_deg << ',' << r.translation_error
-      << ',' << r.flow_epe << ',' << r.seconds << '\n';
 }
 
 int64_t visible_cuda_devices() {
@@ -211,18 +180,6 @@ void TrainingRunOptions::check() const {
               initial_weights.string(), "' does not exist (an exported model or a training checkpoint)");
 }
 
-fs::path latest_checkpoint(const fs::path& output_dir) {
-  const fs::path dir = output_dir / "checkpoints";
-  if (!fs::is_directory(dir)) return {};
-  fs::path best;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("step_", 0) == 0 && entry.path().extension() == ".pt" && (best.empty() || name > best.filename()))
-      best = entry.path();
-  }
-  return best;
-}
-
 TrainingRunSummary run_training(const TrainingRunOptions& options,
                                 const std::function<void(const TrainingProgress&)>& on_progress,
                                 const std::atomic<bool>* stop,
@@ -230,14 +187,15 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   options.check();
   const auto start_time = std::chrono::steady_clock::now();
   const bool writer = options.parallel == nullptr || options.parallel->rank() == 0;
+  const TrainingFolder folder(options.output_dir);
   TrainingRunSummary summary;
   if (writer) {
-    const fs::path checkpoints = options.output_dir / "checkpoints";
+    const fs::path checkpoints = folder.checkpoints();
     std::error_code error;
     fs::create_directories(checkpoints, error);
     FSLAM_CHECK(!error, "train: cannot create the checkpoint directory '", checkpoints.string(),
                 "' (train.output): ", error.message());
-    base::write_file_atomic(options.output_dir / "config.yaml", options.config_yaml);
+    base::write_file_atomic(folder.config(), options.config_yaml);
     for (const fs::path& dir : {options.output_dir, checkpoints})
       summary.removed_temporaries += base::remove_abandoned_temporaries(dir);
   }
@@ -252,8 +210,8 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   data::LoaderOptions loader_options = options.loader;
   if (options.parallel != nullptr) loader_options.rank = options.parallel->rank();
   if (options.resume) {
-    const fs::path checkpoint = latest_checkpoint(options.output_dir);
-    FSLAM_CHECK(!checkpoint.empty(), "train: --resume given but '", (options.output_dir / "checkpoints").string(),
+    const fs::path checkpoint = folder.latest_checkpoint();
+    FSLAM_CHECK(!checkpoint.empty(), "train: --resume given but '", folder.checkpoints().string(),
                 "' holds no checkpoint");
     loader_options.start_index = trainer.load_checkpoint(checkpoint);
     summary.last_checkpoint = checkpoint;
@@ -273,7 +231,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   auto validate = [&] {
     if (validator == nullptr) return;
     const ValidationReport report = validator->evaluate(trainer.model(), options.trainer.iterations);
-    append_validation_csv(options.output_dir / "validation.csv", trainer.step(), report);
+    append_validation_log(folder.validation_log(), trainer.step(), report);
     if (on_validation) on_validation(trainer.step(), report);
   };
   if (trainer.step() == 0) validate();
@@ -295,7 +253,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
   int64_t trained_position = loader.position();
   std::optional<StagedBatch> ahead;
   auto save = [&] {
-    summary.last_checkpoint = checkpoint_path(options.output_dir, trainer.step());
+    summary.last_checkpoint = folder.checkpoint(trainer.step());
     if (writer) trainer.save_checkpoint(summary.last_checkpoint, options.config_yaml, trained_position);
   };
   auto window_start = std::chrono::steady_clock::now();
@@ -323,7 +281,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
       progress.total_steps = total;
       progress.steps_per_second = elapsed > 0 ? window_steps / elapsed : 0;
       progress.eta_seconds = progress.steps_per_second > 0 ? (total - report.step) / progress.steps_per_second : 0;
-      append_csv(options.output_dir / "log.csv", report, progress.steps_per_second);
+      append_training_log(folder.log(), report, progress.steps_per_second);
       if (on_progress) on_progress(progress);
       window_start = std::chrono::steady_clock::now();
       window_steps = 0;
@@ -337,7 +295,7 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
     if (options.validate_every > 0 && report.step % options.validate_every == 0) validate();
     if (report.step % options.checkpoint_every == 0) save();
   }
-  if (summary.last_checkpoint != checkpoint_path(options.output_dir, trainer.step())) save();
+  if (summary.last_checkpoint != folder.checkpoint(trainer.step())) save();
   if (!summary.interrupted && options.validate_every > 0 && trainer.step() % options.validate_every != 0) validate();
   summary.end_step = trainer.step();
   summary.skipped_steps = trainer.skipped_steps();

@@ -15,6 +15,7 @@
 
 #include "bindings.h"
 #include "fslam/base/atomic_file.h"
+#include "fslam/base/run_folder.h"
 #include "fslam/base/run_stats_file.h"
 #include "fslam/base/trajectory.h"
 #include "fslam/data/readers.h"
@@ -118,8 +119,9 @@ struct RunResult {
   std::vector<std::string> save(const py::object& dir) const {
     const fs::path output = path_string(dir);
     fs::create_directories(output);
-    base::write_file_atomic(output / "config.yaml", config_yaml);
-    std::vector<std::string> written{(output / "config.yaml").string()};
+    const base::RunFolder folder(output);
+    base::write_file_atomic(folder.config(), config_yaml);
+    std::vector<std::string> written{folder.config().string()};
     slam::KeyframeImageSource keyframe_image;
     if (!keyframe_images.empty()) keyframe_image = [this](int64_t index) { return keyframe_images.at(index); };
     for (const fs::path& p : slam::write_slam_outputs(output, result, {}, keyframe_image).written) {

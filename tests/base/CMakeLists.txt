@@ -3,6 +3,7 @@ add_executable(fslam_base_tests
   $<TARGET_OBJECTS:fslam_test_main>
   atomic_file_test.cpp
   rigid3_test.cpp
+  run_folder_test.cpp
   text_table_test.cpp
   trajectory_io_test.cpp
   euroc_sensor_test.cpp

@@ -10,6 +10,7 @@ fslam_add_test(NAME fslam_train_tests
     option_tables_test.cpp
     train_benchmark_test.cpp
     training_device_test.cpp
+    training_folder_test.cpp
     training_run_test.cpp
     trainer_test.cpp
     training_ba_test.cpp

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "fslam/data/synth.h"
+#include "fslam/train/training_folder.h"
 #include "fslam/util/check.h"
 #include "test_support.h"
 
@@ -58,7 +59,7 @@ TEST(TrainingRun, InterruptCheckpointAndResume) {
   EXPECT_TRUE(first.interrupted);
   EXPECT_EQ(first.end_step, 2);
   EXPECT_EQ(first.last_checkpoint.filename(), "step_00000002.pt");
-  EXPECT_EQ(latest_checkpoint(options.output_dir), first.last_checkpoint);
+  EXPECT_EQ(TrainingFolder(options.output_dir).latest_checkpoint(), first.last_checkpoint);
 
   options.resume = true;
   const TrainingRunSummary second = run_training(options);

@@ -1,13 +1,5 @@
-// A finished SLAM run read back from its output directory (`fslam slam --output DIR`, slam/slam_outputs.h), for
-// the viewer page and the map exports:
-//   trajectory.txt          every frame, TUM, camera→world
-//   keyframes.txt           the keyframes, TUM, camera→world
-//   keyframes/cameras.txt   "frame_index fx fy cx cy width height" per keyframe (working resolution, keyframes.txt's
-//                           order; pixel centres at integer coordinates, DESIGN.md §3)
-//   keyframes/NNNNNN.png    the keyframe's colour image (on the SLAM grid)
-//   depth/NNNNNN.npy        the keyframe's inverse depth on the grid [h, w] float32
-//   cloud.ply               the filtered, coloured point cloud (absent when the run kept fewer than 2 keyframes)
-// Every missing or malformed file is an fslam::Error that names it.
+// A finished SLAM run read back from its folder (`fslam slam --output DIR`; base/run_folder.h has the layout), for
+// the viewer page and the map exports. Every missing or malformed file is an fslam::Error that names it.
 #pragma once
 
 #include <Eigen/Core>

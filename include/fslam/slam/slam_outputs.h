@@ -1,14 +1,6 @@
-// Writing a SLAM run's results into an output directory, every file atomically:
-//   trajectory.txt   every frame, TUM (t tx ty tz qx qy qz qw), camera→world
-//   keyframes.txt    the keyframes, TUM, camera→world
-//   depth/NNNNNN.npy keyframe inverse depth on the grid [h, w] float32 (NNNNNN: the keyframe's frame index)
-//   depth/NNNNNN.png the same, colourised (io/depth_image.h)
-//   keyframes/NNNNNN.png  the keyframe's image, RGB (what the viewer and the map exports show): at the working
-//                         resolution when the frames can be read again (keyframe_image), else its grid colour
-//   keyframes/cameras.txt "frame_index fx fy cx cy width height" per keyframe, in keyframes.txt's order: the pinhole
-//                         intrinsics at the working resolution (the grid's times 8; pixel centres at integers)
-//   cloud.ply        keyframe points that agree across neighbouring keyframes, coloured (point_cloud.h)
-//   stats.json       base::write_run_stats (base/run_stats_file.h)
+// Writing a SLAM run's results into its folder (base/run_folder.h has the layout), every file atomically. The
+// keyframe images are at the working resolution when the frames can be read again (keyframe_image), else the
+// keyframes' grid colours.
 #pragma once
 
 #include <filesystem>

@@ -94,7 +94,4 @@ TrainingRunSummary run_training(const TrainingRunOptions& options,
                                 const std::atomic<bool>* stop = nullptr,
                                 const std::function<void(int64_t, const ValidationReport&)>& on_validation = {});
 
-// The newest checkpoints/step_*.pt under `output_dir`, or an empty path.
-std::filesystem::path latest_checkpoint(const std::filesystem::path& output_dir);
-
 }  // namespace fslam::train
