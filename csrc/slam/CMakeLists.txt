@@ -47,6 +47,7 @@ if(NOT FSLAM_CORE_ONLY)
       slam_config.cpp
       slam_outputs.cpp
       slam_run.cpp
+      slam_session.cpp
     DEPS fslam_slam_core fslam_model_io fslam_data fslam_eval
     PRIVATE_DEPS fslam::opencv)
 endif()

@@ -100,4 +100,12 @@ void SlamOptions::check() const {
   slam_options_table().check(*this);
 }
 
+FillerMode resolve_filler_mode(FillerMode mode, bool frames_readable_again, const std::string& input) {
+  if (mode == FillerMode::kAuto) return frames_readable_again ? FillerMode::kFinal : FillerMode::kOnline;
+  FSLAM_CHECK(mode != FillerMode::kFinal || frames_readable_again, input,
+              ": filler.mode final reads the frames again after the global BA, which a live stream cannot; use "
+              "filler.mode=online (or auto)");
+  return mode;
+}
+
 }  // namespace fslam::slam

@@ -33,6 +33,16 @@ base::Trajectory world_from_cam_trajectory(const std::vector<double>& stamps,
   return trajectory;
 }
 
+base::Trajectory world_from_cam_trajectory(const SlamResult& result) {
+  std::vector<double> stamps;
+  std::vector<at::Tensor> poses;
+  for (const FramePose& p : result.frames) {
+    stamps.push_back(p.timestamp);
+    poses.push_back(p.cam_from_world);
+  }
+  return world_from_cam_trajectory(stamps, poses);
+}
+
 namespace {
 
 // colour [3, h, w] uint8 RGB → an RGB PNG.
@@ -64,15 +74,9 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     base::write_file_atomic(path, text);
     files.written.push_back(path);
   };
+  write_text(folder.trajectory(), base::format_tum_trajectory(world_from_cam_trajectory(result)));
   std::vector<double> stamps;
   std::vector<at::Tensor> poses;
-  for (const FramePose& p : result.frames) {
-    stamps.push_back(p.timestamp);
-    poses.push_back(p.cam_from_world);
-  }
-  write_text(folder.trajectory(), base::format_tum_trajectory(world_from_cam_trajectory(stamps, poses)));
-  stamps.clear();
-  poses.clear();
   for (const SlamKeyframe& k : result.keyframes) {
     stamps.push_back(k.timestamp);
     poses.push_back(k.cam_from_world);

@@ -10,6 +10,7 @@
 #include "fslam/eval/trajectory_metrics.h"
 #include "fslam/eval/trajectory_plot.h"
 #include "fslam/slam/slam_outputs.h"
+#include "fslam/slam/slam_session.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -63,39 +64,19 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
     base::write_file_atomic(folder.config(), options.config_yaml);
     summary.files.written.push_back(folder.config());
   }
-  SlamOptions slam = options.slam;
-  if (slam.filler.mode == FillerMode::kAuto) {
-    slam.filler.mode = input.replayable() ? FillerMode::kFinal : FillerMode::kOnline;
-  }
-  FSLAM_CHECK(slam.filler.mode != FillerMode::kFinal || input.replayable(), input.name(),
-              ": filler.mode final reads the frames again after the global BA, which a live stream cannot; use "
-              "filler.mode=online (or auto)");
-  FSLAM_CHECK(
-      slam.track_stride == 1 || slam.filler.mode == FillerMode::kFinal, input.name(), ": slam.track_stride ",
-      slam.track_stride, " poses the untracked frames with the final filler, which ",
-      input.replayable() ? "filler.mode online disables" : "a live stream cannot run (it cannot be read again)");
-  SlamSystem system(slam, std::move(source), input.height(), input.width());
-  std::vector<double> truth_stamps;
-  std::vector<at::Tensor> truth_poses;
+  SlamSession session(options.slam, std::move(source), input.replayable(), input.name());
   const auto start = std::chrono::steady_clock::now();
-  int64_t frames = 0;
   while (std::optional<data::Frame> frame = input.next()) {
-    if (frame->cam_from_world) {
-      truth_stamps.push_back(frame->timestamp);
-      truth_poses.push_back(*frame->cam_from_world);
-    }
-    ++frames;
-    const bool tracked = (frames - 1) % slam.track_stride == 0;
-    if (!tracked) system.add_untracked(*frame);
-    const bool more = !tracked || system.track(*frame);
+    const bool more = session.add(*frame);
     if (on_progress) {
       SlamProgress progress;
-      progress.frames = frames;
+      progress.frames = session.frames();
       progress.total = input.size();
-      progress.keyframes = system.keyframes();
+      progress.keyframes = session.keyframes();
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      progress.fps = seconds > 0 ? frames / seconds : 0;
-      progress.eta_seconds = progress.total >= 0 && progress.fps > 0 ? (progress.total - frames) / progress.fps : 0;
+      progress.fps = seconds > 0 ? progress.frames / seconds : 0;
+      progress.eta_seconds =
+          progress.total >= 0 && progress.fps > 0 ? (progress.total - progress.frames) / progress.fps : 0;
       on_progress(progress);
     }
     if (!more) break;
@@ -105,11 +86,11 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
     }
   }
   summary.skipped = input.skipped();
-  FSLAM_CHECK(frames > 0, input.name(), ": no frames",
+  FSLAM_CHECK(session.frames() > 0, input.name(), ": no frames",
               summary.skipped.empty() ? std::string()
                                       : " (" + std::to_string(summary.skipped.size()) +
                                             " could not be read, the first: " + summary.skipped[0] + ")");
-  const SlamResult result = system.finish([&input](int64_t index) { return input.read(index); });
+  const SlamResult result = session.finish([&input](int64_t index) { return input.read(index); });
   // The keyframes' images at the working resolution where the input can be read again (a live stream keeps none).
   KeyframeImageSource keyframe_image;
   if (input.replayable()) keyframe_image = [&input](int64_t index) { return input.read(index).image; };
@@ -118,17 +99,11 @@ SlamRunSummary run_slam(const SlamRunOptions& options, FrameInput& input, std::s
   summary.files.cloud_points = outputs.cloud_points;
   summary.stats = result.stats;
   summary.complete = result.complete;
-  if (options.plot && truth_stamps.size() >= 3) {
-    std::vector<double> stamps;
-    std::vector<at::Tensor> poses;
-    for (const FramePose& p : result.frames) {
-      stamps.push_back(p.timestamp);
-      poses.push_back(p.cam_from_world);
-    }
+  if (options.plot && session.ground_truth().size() >= 3) {
     eval::TrajectoryEvalOptions evaluation;
     evaluation.alignment = eval::Alignment::kSim3;
-    const eval::AteResult ate = eval::compute_ate(world_from_cam_trajectory(truth_stamps, truth_poses),
-                                                  world_from_cam_trajectory(stamps, poses), evaluation);
+    const eval::AteResult ate =
+        eval::compute_ate(session.ground_truth(), world_from_cam_trajectory(result), evaluation);
     const fs::path plot = base::RunFolder(options.output).trajectory_plot();
     eval::write_trajectory_plot(ate, plot);
     summary.files.written.push_back(plot);

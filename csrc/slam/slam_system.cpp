@@ -54,10 +54,16 @@ at::Tensor grid_colour(const at::Tensor& image) {
   return at::avg_pool2d(image.to(at::kFloat).unsqueeze(0), 8).squeeze(0).round().clamp(0, 255).to(at::kByte);
 }
 
+// The system alone is handed a reader of the frames only at finish(): auto is online here (resolve_filler_mode).
+SlamOptions with_filler_mode_resolved(SlamOptions options) {
+  if (options.filler.mode == FillerMode::kAuto) options.filler.mode = resolve_filler_mode(FillerMode::kAuto, false);
+  return options;
+}
+
 }  // namespace
 
 SlamSystem::SlamSystem(SlamOptions options, std::shared_ptr<FlowSource> source, int64_t height, int64_t width)
-    : options_(std::move(options)),
+    : options_(with_filler_mode_resolved(std::move(options))),
       source_(std::move(source)),
       height_(height),
       width_(width),

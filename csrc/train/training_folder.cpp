@@ -48,14 +48,14 @@ fs::path TrainingFolder::latest_checkpoint() const {
 void append_training_log(const fs::path& path, const StepReport& r, double steps_per_second) {
   std::ofstream out = open_for_append(path, kTrainingLogHeader);
   out << r.step << ',' << r.loss << ',' << r.pose_loss << ',' << r.residual_loss << ',' << r.flow_loss << ','
-      << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ',' << r.lr << ',' << r.runs
-      << ',' << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
+      << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ',' << r.lr << ',' << r.runs << ','
+      << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
 }
 
 void append_validation_log(const fs::path& path, int64_t step, const ValidationReport& r) {
   std::ofstream out = open_for_append(path, kValidationLogHeader);
-  out << step << ',' << r.clips << ',' << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe
-      << ',' << r.seconds << '\n';
+  out << step << ',' << r.clips << ',' << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ','
+      << r.seconds << '\n';
 }
 
 std::map<std::string, std::vector<double>> read_log_columns(const fs::path& path) {

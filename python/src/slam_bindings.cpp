@@ -19,13 +19,13 @@
 #include "fslam/base/run_stats_file.h"
 #include "fslam/base/trajectory.h"
 #include "fslam/data/readers.h"
-#include "fslam/geom/se3.h"
 #include "fslam/io/config.h"
 #include "fslam/io/runtime.h"
 #include "fslam/slam/flow_source_factory.h"
 #include "fslam/slam/point_cloud.h"
 #include "fslam/slam/slam_config.h"
 #include "fslam/slam/slam_outputs.h"
+#include "fslam/slam/slam_session.h"
 #include "fslam/slam/slam_system.h"
 #include "fslam/util/check.h"
 
@@ -87,15 +87,7 @@ struct RunResult {
   // sequence; empty with filler.mode online (no frame is kept), when the grid colours are written instead.
   std::map<int64_t, at::Tensor> keyframe_images;
 
-  base::Trajectory trajectory() const {
-    base::Trajectory t;
-    for (const slam::FramePose& p : result.frames) {
-      const at::Tensor world_from_cam = geom::se3::inv(p.cam_from_world.to(at::kCPU, at::kDouble).view({7}));
-      const double* v = world_from_cam.contiguous().data_ptr<double>();
-      t.push_back(p.timestamp, Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Quaterniond(v[6], v[3], v[4], v[5]));
-    }
-    return t;
-  }
+  base::Trajectory trajectory() const { return slam::world_from_cam_trajectory(result); }
 
   at::Tensor keyframe_stack(at::Tensor slam::SlamKeyframe::*member) const {
     std::vector<at::Tensor> parts;
@@ -137,20 +129,17 @@ class Slam {
        const std::string& flow_source, const std::optional<std::string>& device,
        const std::vector<std::string>& overrides)
       : config_(resolve_slam_config(config_file, device ? with_device(overrides, *device) : overrides)),
-        options_(slam::slam_options_from_config(config_)),
         source_(slam::make_flow_source(
-            flow_source, weights && !weights->is_none() ? path_string(*weights) : std::string(), config_)) {
-    if (options_.filler.mode == slam::FillerMode::kAuto) options_.filler.mode = slam::FillerMode::kFinal;
-    FSLAM_CHECK(options_.track_stride == 1 || options_.filler.mode == slam::FillerMode::kFinal, "slam.track_stride ",
-                options_.track_stride,
-                " poses the untracked frames with the final filler, which filler.mode online disables");
-  }
+            flow_source, weights && !weights->is_none() ? path_string(*weights) : std::string(), config_)),
+        // The frames can be kept for finish(): filler.mode auto is final.
+        session_(slam::slam_options_from_config(config_), source_, /*frames_readable_again=*/true, "fslam.Slam"),
+        keep_frames_(session_.options().filler.mode == slam::FillerMode::kFinal) {}
 
   bool track(const py::object& image, double timestamp, const py::object& intrinsics, const py::object& depth,
              const py::object& pose) {
     FSLAM_CHECK(!finished_, "track() after finish(): make a new fslam.Slam for another run");
     data::Frame frame;
-    frame.index = frame.source_index = static_cast<int64_t>(tracked_);
+    frame.index = frame.source_index = session_.frames();
     frame.timestamp = timestamp;
     frame.image = image_argument(image);
     frame.intrinsics = intrinsics_argument(intrinsics);
@@ -166,29 +155,18 @@ class Slam {
                   "pose must be [7] world→camera (tx, ty, tz, qx, qy, qz, qw), got ", frame.cam_from_world->sizes());
     }
     py::gil_scoped_release release;
-    if (!system_) {
-      system_ = std::make_unique<slam::SlamSystem>(options_, source_, frame.height(), frame.width());
-      height_ = frame.height();
-      width_ = frame.width();
-    }
-    FSLAM_CHECK(frame.height() == height_ && frame.width() == width_, "image is ", frame.height(), "x", frame.width(),
-                " but the run's first frame was ", height_, "x", width_);
-    ++tracked_;
-    if (options_.filler.mode == slam::FillerMode::kFinal) kept_.push_back(frame);
-    if ((tracked_ - 1) % options_.track_stride != 0) {
-      system_->add_untracked(frame);
-      return !system_->stopped();
-    }
-    return system_->track(frame);
+    const bool more = session_.add(frame);
+    if (keep_frames_) kept_.push_back(frame);
+    return more;
   }
 
   std::shared_ptr<RunResult> finish() {
-    FSLAM_CHECK(system_ != nullptr, "finish() before any track()");
+    FSLAM_CHECK(session_.frames() > 0, "finish() before any track()");
     FSLAM_CHECK(!finished_, "finish() was called already; its result is Slam.result");
     auto run = std::make_shared<RunResult>();
     {
       py::gil_scoped_release release;
-      run->result = system_->finish([this](int64_t index) {
+      run->result = session_.finish([this](int64_t index) {
         FSLAM_CHECK(index >= 0 && index < static_cast<int64_t>(kept_.size()), "frame ", index, " was not tracked");
         return kept_[index];
       });
@@ -211,10 +189,10 @@ class Slam {
 
   std::shared_ptr<RunResult> result() const { return result_; }
   std::string config() const { return config_.dump(); }
-  int64_t frames() const { return static_cast<int64_t>(tracked_); }
-  int64_t keyframes() const { return system_ ? system_->keyframes() : 0; }
-  bool stopped() const { return system_ && system_->stopped(); }
-  std::string message() const { return system_ ? system_->message() : std::string(); }
+  int64_t frames() const { return session_.frames(); }
+  int64_t keyframes() const { return session_.keyframes(); }
+  bool stopped() const { return session_.stopped(); }
+  std::string message() const { return session_.message(); }
   std::string flow_source() const { return source_->name(); }
 
  private:
@@ -224,14 +202,12 @@ class Slam {
   }
 
   io::Config config_;
-  slam::SlamOptions options_;
   std::shared_ptr<slam::FlowSource> source_;
-  std::unique_ptr<slam::SlamSystem> system_;
-  std::vector<data::Frame> kept_;  // filler.mode final: every frame, read again by finish()
-  size_t tracked_ = 0;
+  slam::SlamSession session_;
+  bool keep_frames_;               // filler.mode final
+  std::vector<data::Frame> kept_;  // then every frame, read again by finish()
   bool finished_ = false;
   std::shared_ptr<RunResult> result_;
-  int64_t height_ = 0, width_ = 0;  // of the first frame: the run's working size
 };
 
 }  // namespace

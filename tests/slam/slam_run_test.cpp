@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "fslam/slam/oracle_flow_source.h"
+#include "fslam/slam/slam_session.h"
 #include "fslam/util/check.h"
 #include "oracle_run.h"
 #include "test_support.h"
@@ -135,6 +136,56 @@ TEST(SlamRun, TracksEveryKthFrameAndPosesEveryFrame) {
     ADD_FAILURE() << "track_stride 2 ran with the online filler";
   } catch (const fslam::Error& error) {
     EXPECT_NE(std::string(error.what()).find("slam.track_stride"), std::string::npos) << error.what();
+  }
+}
+
+// filler.mode auto has one meaning: final where the frames can be read again after the run, online where not.
+TEST(SlamSession, FillerModeAutoIsFinalWhereTheFramesCanBeReadAgain) {
+  EXPECT_EQ(resolve_filler_mode(FillerMode::kAuto, true), FillerMode::kFinal);
+  EXPECT_EQ(resolve_filler_mode(FillerMode::kAuto, false), FillerMode::kOnline);
+  EXPECT_EQ(resolve_filler_mode(FillerMode::kOnline, true), FillerMode::kOnline);
+  EXPECT_EQ(resolve_filler_mode(FillerMode::kFinal, true), FillerMode::kFinal);
+  try {
+    resolve_filler_mode(FillerMode::kFinal, false, "camera:0");
+    ADD_FAILURE() << "filler.mode final accepted for a live stream";
+  } catch (const fslam::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("camera:0: filler.mode final"), std::string::npos) << error.what();
+  }
+  const auto source = std::make_shared<OracleFlowSource>();
+  EXPECT_EQ(SlamSession(testing::small_grid_options(), source, true).options().filler.mode, FillerMode::kFinal);
+  EXPECT_EQ(SlamSession(testing::small_grid_options(), source, false).options().filler.mode, FillerMode::kOnline);
+  SlamOptions stride = testing::small_grid_options();
+  stride.track_stride = 3;
+  EXPECT_THROW(SlamSession(stride, source, false, "camera:0"), fslam::Error);
+}
+
+// The session keeps the frames' ground truth as camera→world poses (each frame's camera centre, mapped into the
+// camera by the frame's own world→camera pose, is the origin) and refuses a frame of another size than the first.
+TEST(SlamSession, KeepsTheGroundTruthAndRefusesAFrameOfAnotherSize) {
+  at::set_num_threads(1);
+  RenderedLoop loop(short_loop(), 3);
+  SlamSession session(testing::small_grid_options(), std::make_shared<OracleFlowSource>(), true, "rendered loop");
+  for (int64_t f = 0; f < loop.size(); ++f) EXPECT_TRUE(session.add(loop.read(f)));
+  EXPECT_EQ(session.frames(), 3);
+  ASSERT_EQ(session.ground_truth().size(), 3u);
+  for (int64_t f = 0; f < loop.size(); ++f) {
+    const at::Tensor pose = loop.read(f).cam_from_world->to(at::kDouble).contiguous();
+    const double* v = pose.data_ptr<double>();
+    const Eigen::Quaterniond rotation(v[6], v[3], v[4], v[5]);
+    const Eigen::Vector3d in_camera =
+        rotation.normalized() * session.ground_truth().positions[f] + Eigen::Vector3d(v[0], v[1], v[2]);
+    EXPECT_LT(in_camera.norm(), 1e-12) << f;
+    EXPECT_EQ(session.ground_truth().stamps[f], loop.read(f).timestamp);
+  }
+  data::Frame smaller = loop.read(0);
+  smaller.index = 3;
+  smaller.image = smaller.image.slice(1, 0, smaller.height() - 8).contiguous();
+  try {
+    session.add(smaller);
+    ADD_FAILURE() << "a frame of another size was tracked";
+  } catch (const fslam::Error& error) {
+    EXPECT_NE(std::string(error.what()).find("rendered loop: frame 3 is"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("but the run's first frame was"), std::string::npos) << error.what();
   }
 }
 

@@ -54,8 +54,8 @@ class RunFolder {
   std::filesystem::path depth_dir() const { return dir_ / "depth"; }
   std::filesystem::path keyframe_dir() const { return dir_ / "keyframes"; }
   std::filesystem::path cameras() const { return keyframe_dir() / "cameras.txt"; }
-  std::filesystem::path inverse_depth(int64_t frame_index) const;  // depth/NNNNNN.npy
-  std::filesystem::path depth_image(int64_t frame_index) const;    // depth/NNNNNN.png
+  std::filesystem::path inverse_depth(int64_t frame_index) const;   // depth/NNNNNN.npy
+  std::filesystem::path depth_image(int64_t frame_index) const;     // depth/NNNNNN.png
   std::filesystem::path keyframe_image(int64_t frame_index) const;  // keyframes/NNNNNN.png
 
   // Creates the folder and its subfolders and removes the temporary files of writes a killed run left there (a

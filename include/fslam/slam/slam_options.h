@@ -59,9 +59,13 @@ struct BackendOptions {
 
 // When the non-keyframes are posed. kFinal: after the global BA, each frame read again from the input (DROID-SLAM
 // trajectory_filler.py, run after the backend on the whole image stream); needs an input that can be read again.
-// kOnline: in batches during the run, against the map of the moment (live input). kAuto: run_slam picks kFinal for
-// a sequence and kOnline for a live stream; SlamSystem itself treats it as kOnline.
+// kOnline: in batches during the run, against the map of the moment (live input). kAuto: resolve_filler_mode.
 enum class FillerMode { kAuto, kFinal, kOnline };
+
+// The one meaning of filler.mode auto: final where every frame can be read again after the run (a dataset
+// sequence, or the frames Python's fslam.Slam keeps), online where not (a live stream; SlamSystem alone, which is
+// given a reader only at finish()). kFinal without `frames_readable_again` throws fslam::Error naming `input`.
+FillerMode resolve_filler_mode(FillerMode mode, bool frames_readable_again, const std::string& input = "the input");
 
 struct FillerOptions {
   FillerMode mode = FillerMode::kAuto;

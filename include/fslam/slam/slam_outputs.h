@@ -18,6 +18,8 @@ namespace fslam::slam {
 // inverted by geom::se3::inv, then converted to base::Rigid3d (the core boundary).
 base::Trajectory world_from_cam_trajectory(const std::vector<double>& stamps,
                                            const std::vector<at::Tensor>& cam_from_world);
+// Every frame of a run (trajectory.txt).
+base::Trajectory world_from_cam_trajectory(const SlamResult& result);
 
 struct SlamOutputFiles {
   std::vector<std::filesystem::path> written;

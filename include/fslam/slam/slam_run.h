@@ -1,12 +1,13 @@
 // The online SLAM run behind `fslam slam`, as train::run_training is the one behind `fslam train`: frames from an
-// input, one SlamSystem, a progress report per frame, a stop flag, and the results written into a directory.
+// input into one SlamSession (slam_session.h, the loop's body Python's fslam.Slam shares), a progress report per
+// frame, a stop flag, and the results written into a directory.
 //
 // filler.mode auto becomes final for a sequence (the non-keyframes are read again after the global BA, as
-// DROID-SLAM) and online for a live stream; final with a live stream is an error. The run tracks frames until the
-// input ends, the stop flag is set (Ctrl-C in the CLI: the run then finishes with
-// the frames so far) or the keyframe buffer is full; then the global BA and the filler run (SlamSystem::finish)
-// and every output is written atomically into options.output: config.yaml (options.config_yaml), the files of
-// slam_outputs.h, and with options.plot trajectory.png (the estimate Sim(3)-aligned to the input's ground truth).
+// DROID-SLAM) and online for a live stream (resolve_filler_mode); final with a live stream is an error. The run tracks
+// frames until the input ends, the stop flag is set (Ctrl-C in the CLI: the run then finishes with the frames so far)
+// or the keyframe buffer is full; then the global BA and the filler run (SlamSystem::finish) and every output is
+// written atomically into options.output: config.yaml (options.config_yaml), the files of slam_outputs.h, and with
+// options.plot trajectory.png (the estimate Sim(3)-aligned to the input's ground truth).
 #pragma once
 
 #include <atomic>
