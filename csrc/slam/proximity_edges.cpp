@@ -69,7 +69,11 @@ std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& b
 
   std::vector<std::pair<int64_t, int64_t>> edges;
   std::set<std::pair<int64_t, int64_t>> chosen;
+  // DROID-SLAM's budget counts its list `es`: every band edge, also one already in the graph, and the proximity edges
+  // chosen so far; a pair is taken while that count is ≤ the budget (`if len(es) > self.max_factors: break`).
+  int64_t counted = 0;
   auto push = [&](int64_t i, int64_t j) {
+    ++counted;
     if (i == j || graph.contains(i, j) || !chosen.insert({i, j}).second) return;
     edges.emplace_back(i, j);
   };
@@ -86,13 +90,12 @@ std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& b
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return distance[a] < distance[b]; });
   for (const size_t k : order) {
     if (!(distance[k] <= options.thresh)) continue;
-    if (max_edges >= 0 && static_cast<int64_t>(edges.size()) >= max_edges) break;
+    if (max_edges >= 0 && counted > max_edges) break;
     const int64_t i = cand_i[k], j = cand_j[k];
     push(i, j);
     push(j, i);
     suppress(i, j);
   }
-  if (max_edges >= 0 && static_cast<int64_t>(edges.size()) > max_edges) edges.resize(max_edges);
   return edges;
 }
 

@@ -14,9 +14,10 @@ SlamSession::SlamSession(SlamOptions options, std::shared_ptr<FlowSource> source
                          std::string input)
     : options_(std::move(options)), source_(std::move(source)), input_(std::move(input)) {
   options_.filler.mode = resolve_filler_mode(options_.filler.mode, frames_readable_again, input_);
-  FSLAM_CHECK(options_.track_stride == 1 || options_.filler.mode == FillerMode::kFinal, input_,
-              ": slam.track_stride ", options_.track_stride, " poses the untracked frames with the final filler, which ",
-              frames_readable_again ? "filler.mode online disables" : "a live stream cannot run (it cannot be read again)");
+  FSLAM_CHECK(
+      options_.track_stride == 1 || options_.filler.mode == FillerMode::kFinal, input_, ": slam.track_stride ",
+      options_.track_stride, " poses the untracked frames with the final filler, which ",
+      frames_readable_again ? "filler.mode online disables" : "a live stream cannot run (it cannot be read again)");
 }
 
 bool SlamSession::add(const data::Frame& frame) {

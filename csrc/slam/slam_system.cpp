@@ -31,6 +31,8 @@ class StageTimer {
 constexpr int64_t kInitRadius = 3;
 // Proximity edges of the initialisation (radius, nms); the threshold is the frontend's.
 constexpr int64_t kInitProximityRadius = 2, kInitProximityNms = 2;
+// droid_frontend.py __initialize passes no beta to add_proximity_factors: its default 0.25, not the frontend's.
+constexpr double kInitProximityBeta = 0.25;
 // After the initialisation, edges from the oldest keyframes are dropped: those from slots before size − this.
 constexpr int64_t kInitKeptKeyframes = 4;
 // The frontend considers proximity edges from the newest this-many keyframes.
@@ -194,7 +196,11 @@ void SlamSystem::initialize() {
   update.use_inactive = true;
   update_graph(*source_, buffer_, graph_, update);
   const ProximityOptions proximity{kInitProximityRadius, kInitProximityNms, options_.frontend.proximity.thresh};
-  for (const auto& [i, j] : proximity_edges(buffer_, graph_, 0, 0, proximity, options_.beta, -1)) graph_.add(i, j);
+  // Under the frontend's budget, as DROID-SLAM's graph applies its max_factors there too (no edge is removed).
+  for (const auto& [i, j] :
+       proximity_edges(buffer_, graph_, 0, 0, proximity, kInitProximityBeta, options_.frontend.max_edges)) {
+    graph_.add(i, j);
+  }
   update_graph(*source_, buffer_, graph_, update);
   graph_.remove_if([&](const GraphEdge& e) { return e.i < t - kInitKeptKeyframes; }, /*store=*/true);
   initialized_ = true;
@@ -204,11 +210,12 @@ void SlamSystem::frontend_update() {
   const FrontendOptions& f = options_.frontend;
   const int64_t t = buffer_.size();
   graph_.remove_if([&](const GraphEdge& e) { return e.age > f.max_age; }, /*store=*/true);
-  for (const auto& [i, j] :
-       proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity, options_.beta, f.max_edges)) {
-    graph_.add(i, j);
-  }
-  graph_.keep_youngest(f.max_edges);
+  const auto added =
+      proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity, options_.beta, f.max_edges);
+  for (const auto& [i, j] : added) graph_.add(i, j);
+  // factor_graph.py add_factors(remove=True): the oldest edges go (stored) so that the new ones and the youngest old
+  // ones make max_factors; the new edges all stay.
+  graph_.keep_youngest(std::max<int64_t>(f.max_edges, static_cast<int64_t>(added.size())));
 
   GraphUpdateOptions update;
   update.iterations = f.iterations;

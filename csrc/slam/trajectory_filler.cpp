@@ -167,6 +167,17 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
 void TrajectoryFiller::on_keyframe_removed(const KeyframeBuffer& buffer, int64_t slot) {
   FSLAM_CHECK(slot >= 1 && slot < buffer.size(), "trajectory filler: cannot remove keyframe slot ", slot);
   const int64_t removed = buffer.frame_index(slot), anchor = buffer.frame_index(slot - 1);
+  if (options_.mode == FillerMode::kFinal) {
+    // DROID-SLAM's filler poses every frame of the stream after the global BA (trajectory_filler.py __call__), a
+    // keyframe the frontend removed like any other: its record waits with the non-keyframes, read again at the end.
+    // (No other record refers to it: in final mode nothing is posed before the end.)
+    for (size_t r = 0; r < records_.size(); ++r) {
+      if (records_[r].frame_index != removed) continue;
+      records_[r] = {removed, records_[r].timestamp, -1, at::Tensor(), false, -1, 0};
+      pending_.push_back({static_cast<int64_t>(r), FrameEncoding{}, buffer.intrinsics()[slot].clone()});
+    }
+    return;
+  }
   const at::Tensor keyframe_poses = host_poses(buffer);
   // T_removed·T_anchor⁻¹: carries poses relative to the removed keyframe over to the one before it.
   const at::Tensor offset = geom::se3::mul(keyframe_poses[slot], geom::se3::inv(keyframe_poses[slot - 1]));

@@ -175,8 +175,21 @@ TEST(ProximityEdges, BandEdgesBothWaysThenNearbyPairsWithinTheBudget) {
     }
   }
   EXPECT_TRUE(chosen.contains(7, 0));  // 2.1 grid px < 5: a proximity edge
+  // DROID-SLAM's budget (add_proximity_factors: `if len(es) > max_factors: break` before each pair): the 13 band
+  // pairs' 26 edges always come, and count.
   const auto limited = proximity_edges(buffer, graph, 0, 0, options, 0.3, 10);
-  EXPECT_EQ(limited.size(), 10u);
+  EXPECT_EQ(limited.size(), 26u);
+  // With every band edge already in the graph they still count: at 28, pairs are taken at counts 26 and 28 (each
+  // ≤ 28), and none at 30.
+  FactorGraph banded;
+  for (int64_t i = 1; i < 8; ++i) {
+    for (int64_t j = std::max<int64_t>(0, i - 2); j < i; ++j) {
+      banded.add(i, j);
+      banded.add(j, i);
+    }
+  }
+  EXPECT_EQ(proximity_edges(buffer, banded, 0, 0, options, 0.3, 28).size(), 4u);
+  EXPECT_EQ(proximity_edges(buffer, banded, 0, 0, options, 0.3, 25).size(), 0u);
 }
 
 // An edge state as a flow source leaves it: target and confidence [h, w, 2] marked with the edge's value.
@@ -313,9 +326,33 @@ TEST(NextKeyframe, IsDroidSlamsNextStateOfMedianDepthAndDampedVelocity) {
   EXPECT_NEAR(next_keyframe_guess(buffer, options).disp[0][0].item<double>(), 0.1, 1e-6);
 }
 
+// DROID-SLAM's filler poses every frame of the stream after the global BA, a removed keyframe too: in final mode
+// it becomes a pending frame like the others (posed at the end against the keyframes around it).
+TEST(TrajectoryFiller, FinalModeReposesARemovedKeyframeAtTheEnd) {
+  KeyframeBuffer buffer = line_of_keyframes(3, 0.2);
+  FillerOptions options;
+  options.mode = FillerMode::kFinal;
+  TrajectoryFiller filler(options);
+  for (int64_t k = 0; k < 3; ++k) filler.add_keyframe(10 * k, k);
+  filler.add_pending(15, 1.5, FrameEncoding{}, buffer.intrinsics()[1].clone());
+  ASSERT_EQ(filler.pending(), 1);
+  filler.on_keyframe_removed(buffer, 1);
+  buffer.remove(1);
+  EXPECT_EQ(filler.pending(), 2);
+  const auto poses = filler.resolve(buffer);
+  ASSERT_EQ(poses.size(), 4u);
+  EXPECT_FALSE(poses[1].keyframe);
+  EXPECT_EQ(poses[1].frame_index, 10);
+  // Until it is posed it takes the pose of the keyframe before it, as every pending frame.
+  EXPECT_TRUE(at::allclose(poses[1].cam_from_world, buffer.poses()[0].to(at::kDouble), 1e-6, 1e-6));
+}
+
+// Online, a removed keyframe and its frames keep their poses of the moment, anchored at the keyframe before.
 TEST(TrajectoryFiller, RemovedKeyframeKeepsItsAndItsFramesAbsolutePoses) {
   KeyframeBuffer buffer = line_of_keyframes(3, 0.2);
-  TrajectoryFiller filler(FillerOptions{});
+  FillerOptions online;
+  online.mode = FillerMode::kOnline;
+  TrajectoryFiller filler(online);
   for (int64_t k = 0; k < 3; ++k) filler.add_keyframe(10 * k, k);
   const auto before = filler.resolve(buffer);
   filler.on_keyframe_removed(buffer, 1);

@@ -14,14 +14,19 @@
 namespace fslam::train {
 namespace {
 
-TrainingRunOptions tiny_run(const std::filesystem::path& dir) {
+// 16-frame rendered rooms at 128×96.
+data::SynthOptions small_rooms(uint64_t seed) {
   data::SynthOptions synth;
   synth.width = 128;
   synth.height = 96;
   synth.intrinsics = {64.0, 64.0, 64.0, 48.0};
   synth.frames = 16;
-  synth.seed = 5;
-  if (!std::filesystem::exists(dir / "data")) data::write_synth_dataset(dir / "data", synth, 1);
+  synth.seed = seed;
+  return synth;
+}
+
+TrainingRunOptions tiny_run(const std::filesystem::path& dir) {
+  if (!std::filesystem::exists(dir / "data")) data::write_synth_dataset(dir / "data", small_rooms(5), 1);
   TrainingRunOptions options;
   options.data_root = dir / "data";
   options.output_dir = dir / "run";
@@ -39,6 +44,13 @@ TrainingRunOptions tiny_run(const std::filesystem::path& dir) {
   options.clip.max_flow = 40.0;
   options.loader.workers = 1;
   return options;
+}
+
+// Two rendered scenes, the second held out for validation.
+void hold_out_a_validation_scene(TrainingRunOptions& options, const std::filesystem::path& dir) {
+  data::write_synth_dataset(dir / "validation_data", small_rooms(6), 2);
+  options.data_root = dir / "validation_data";
+  options.dataset.validation = {"synth_001"};
 }
 
 int64_t count_lines(const std::filesystem::path& path) {
@@ -116,15 +128,7 @@ TEST(TrainingRun, StopsAfterTooManyNonFiniteStepsInARow) {
 TEST(TrainingRun, ValidatesOnTheValidationSequencesAtStartAndPeriodically) {
   const auto dir = testing::make_temp_dir("training_run");
   TrainingRunOptions options = tiny_run(dir);
-  data::SynthOptions synth;
-  synth.width = 128;
-  synth.height = 96;
-  synth.intrinsics = {64.0, 64.0, 64.0, 48.0};
-  synth.frames = 16;
-  synth.seed = 6;
-  data::write_synth_dataset(dir / "validation_data", synth, 2);
-  options.data_root = dir / "validation_data";
-  options.dataset.validation = {"synth_001"};  // the second scene is held out
+  hold_out_a_validation_scene(options, dir);
   options.validate_every = 2;
   options.validation_clips = 2;
   std::vector<std::pair<int64_t, ValidationReport>> seen;
@@ -146,15 +150,7 @@ TEST(TrainingRun, ValidatesOnTheValidationSequencesAtStartAndPeriodically) {
 TEST(TrainingRun, StartsAFreshRunFromInitialWeights) {
   const auto dir = testing::make_temp_dir("training_run");
   TrainingRunOptions options = tiny_run(dir);
-  data::SynthOptions synth;
-  synth.width = 128;
-  synth.height = 96;
-  synth.intrinsics = {64.0, 64.0, 64.0, 48.0};
-  synth.frames = 16;
-  synth.seed = 6;
-  data::write_synth_dataset(dir / "validation_data", synth, 2);
-  options.data_root = dir / "validation_data";
-  options.dataset.validation = {"synth_001"};
+  hold_out_a_validation_scene(options, dir);
   options.validate_every = 3;
   options.validation_clips = 1;
   std::vector<ValidationReport> first;

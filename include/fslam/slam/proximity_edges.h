@@ -1,8 +1,10 @@
 // Choosing the edges of a keyframe graph (DROID-SLAM's add_proximity_factors): every slot i of [i_begin, size) gets
 // band edges to the `radius` + 1 slots before it (both directions); then candidate pairs i ∈ [i_begin, size),
 // j ∈ [j_begin, size) with |i − j| > radius are taken in order of increasing frame distance below `thresh`, both
-// directions, each suppressing its neighbours within `nms` (also around edges already in the graph), until the
-// edge budget is reached.
+// directions, each suppressing its neighbours within `nms` (also around edges already in the graph), while the edge
+// budget allows: DROID-SLAM counts every band edge (also one already in the graph) and the chosen pairs' edges, and
+// takes a pair while that count is ≤ max_edges, so the band edges all come and the result may pass the budget by
+// the last pair's two edges.
 #pragma once
 
 #include <cstdint>
@@ -15,7 +17,7 @@
 
 namespace fslam::slam {
 
-// The new edges (i, j) not already in `graph`, at most max_edges − graph.size() of them (−1: no budget).
+// The new edges (i, j) not already in `graph` (max_edges −1: no budget).
 std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& buffer, const FactorGraph& graph,
                                                          int64_t i_begin, int64_t j_begin,
                                                          const ProximityOptions& options, double beta,

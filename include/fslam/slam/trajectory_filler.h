@@ -14,7 +14,8 @@
 // then kept relative to the keyframe before it, T_rel = T_frame·T_anchor⁻¹, so later keyframe updates (frontend,
 // global BA) carry it along. The translation of T_rel is in the map's scale at filling time; it is rescaled by the
 // ratio of the current to the then distance between the two keyframes around the frame (monocular scale changes
-// with every global BA). When an anchor keyframe is removed its frames move to the keyframe before it.
+// with every global BA). When an anchor keyframe is removed (online mode) its frames move to the keyframe before it;
+// in final mode a removed keyframe is posed at the end like any non-keyframe, as DROID-SLAM poses the whole stream.
 #pragma once
 
 #include <ATen/core/Tensor.h>
@@ -51,7 +52,9 @@ class TrajectoryFiller {
   // its batch, so at most one batch of encodings is held.
   using FrameReplay = std::function<data::Frame(int64_t frame_index)>;
   void fill(FlowSource& source, const KeyframeBuffer& buffer, const FrameReplay& replay = {});
-  // Before buffer.remove(slot): the keyframe in `slot` becomes a frame anchored at slot − 1, and so do its frames.
+  // Before buffer.remove(slot): the keyframe in `slot` becomes a non-keyframe. Final mode: it waits to be posed at the
+  // end like the others (DROID-SLAM's filler poses every frame of the stream); online: it is anchored at slot − 1 with
+  // its pose of the moment, and so are its frames.
   void on_keyframe_removed(const KeyframeBuffer& buffer, int64_t slot);
   // Every frame seen so far, in order, with its pose from the buffer's current keyframe poses (pending frames take
   // their preceding keyframe's pose).
