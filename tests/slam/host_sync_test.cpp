@@ -93,9 +93,10 @@ TEST(HostSyncs, EachTrackedFrameReadsItsDriverReadsAndElevenPerNetworkUpdate) {
   EXPECT_EQ(syncs.keyframe_init.max, kMotion + 1 + 2 * (8 * kUpdate + 1));
   EXPECT_EQ(syncs.keyframe_frontend.frames, 3);
   // Motion, the proximity search, update_graph (3 updates, finiteness), the redundancy distance, then either the
-  // removal's re-anchoring (1) or the second update_graph (2 updates, finiteness).
+  // removal (the final filler, which the benchmark runs, queues the removed keyframe without a read; the online one
+  // re-anchors with 1) or the second update_graph (2 updates, finiteness).
   const int64_t frontend_before_the_choice = kMotion + 1 + (3 * kUpdate + 1) + 1;
-  EXPECT_GE(syncs.keyframe_frontend.max, frontend_before_the_choice + 1);
+  EXPECT_GE(syncs.keyframe_frontend.max, frontend_before_the_choice);
   EXPECT_LE(syncs.keyframe_frontend.max, frontend_before_the_choice + 2 * kUpdate + 1);
   // finish(): per global pass (7 and 12 updates) the proximity search, the scale, update_graph's updates and
   // finiteness; per filler batch (one per keyframe gap at most) its 2 reads and 6 updates; resolve and the map (5).
