@@ -1,7 +1,8 @@
 # `cmake --install build --prefix P`: the layer libraries, the public headers, configs/, tools/ and the `fslam`
 # program, and a CMake package: find_package(fslam CONFIG) gives fslam::device, fslam::geom, fslam::corr, fslam::ba,
-# fslam::net, fslam::slam_core (core layers; all a FSLAM_CORE_ONLY build has) and fslam::base, fslam::io, fslam::data, fslam::eval,
-# fslam::results, fslam::train, fslam::slam, with their dependencies found again for the consumer
+# fslam::net, fslam::slam_core (core layers; all a FSLAM_CORE_ONLY build has, with the header-only fslam::frame and
+# fslam::run_stats) and fslam::base, fslam::io, fslam::model_io, fslam::data, fslam::eval, fslam::results,
+# fslam::train, fslam::slam, with their dependencies found again for the consumer
 # (cmake/fslamConfig.cmake.in). Libraries are static: a consumer links what it uses and LibTorch's shared libraries.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
