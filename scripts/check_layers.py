@@ -79,6 +79,9 @@ def read_libraries():
         for words in calls(text, "add_executable"):  # programs: their sources, their link list
             program = libraries.setdefault(words[0], Library(words[0], rel))
             program.sources += [os.path.join(rel, s) for s in words[1:] if s.endswith((".cpp", ".cu"))]
+        for words in calls(text, "target_sources"):  # sources added to a target after its declaration
+            if words[0] in libraries:
+                libraries[words[0]].sources += [os.path.join(rel, s) for s in words[1:] if s.endswith((".cpp", ".cu"))]
         for words in calls(text, "configure_file"):  # generated headers: fslam/x.h for the targets beside them
             match = re.search(r"/generated/(fslam/.+\.h)$", words[1])
             if match:

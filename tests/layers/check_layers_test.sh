@@ -57,6 +57,12 @@ sed -i '4d' "$tree/csrc/upper/b.cpp"
 printf '#include "fslam/lower/a.h"\n' >"$tree/include/fslam/util/check.h"
 expect include/fslam/util/check.h:1 "util/ includes fslam/lower/a.h: util/ may include only util/"
 : >"$tree/include/fslam/util/check.h"
+# A source added by target_sources is checked as the target's own.
+echo 'target_sources(fslam_lower PRIVATE extra.cpp)' >>"$tree/csrc/lower/CMakeLists.txt"
+printf '#include "fslam/secret/s.h"\n' >"$tree/csrc/lower/extra.cpp"
+expect csrc/lower/extra.cpp:1 "fslam_lower includes fslam/secret/s.h of fslam_secret, which fslam_lower does not link"
+rm "$tree/csrc/lower/extra.cpp"
+sed -i '/target_sources/d' "$tree/csrc/lower/CMakeLists.txt"
 # A source listed but missing.
 rm "$tree/csrc/secret/s.cpp"
 expect csrc/secret/s.cpp "listed in fslam_secret's sources but missing"
