@@ -20,16 +20,18 @@
 namespace fslam::slam {
 namespace fs = std::filesystem;
 
+base::Rigid3d world_from_cam(const at::Tensor& cam_from_world) {
+  const at::Tensor inverse = geom::se3::inv(cam_from_world.to(at::kCPU, at::kDouble).view({7})).contiguous();
+  const double* v = inverse.data_ptr<double>();
+  return base::Rigid3d::from_array({v[0], v[1], v[2], v[3], v[4], v[5], v[6]});
+}
+
 base::Trajectory world_from_cam_trajectory(const std::vector<double>& stamps,
                                            const std::vector<at::Tensor>& cam_from_world) {
   FSLAM_CHECK(stamps.size() == cam_from_world.size(), "world_from_cam_trajectory: ", stamps.size(), " stamps for ",
               cam_from_world.size(), " poses");
   base::Trajectory trajectory;
-  for (size_t k = 0; k < stamps.size(); ++k) {
-    const at::Tensor world_from_cam = geom::se3::inv(cam_from_world[k].to(at::kDouble).view({7})).contiguous();
-    const double* v = world_from_cam.data_ptr<double>();
-    trajectory.push_back(stamps[k], base::Rigid3d::from_array({v[0], v[1], v[2], v[3], v[4], v[5], v[6]}));
-  }
+  for (size_t k = 0; k < stamps.size(); ++k) trajectory.push_back(stamps[k], world_from_cam(cam_from_world[k]));
   return trajectory;
 }
 

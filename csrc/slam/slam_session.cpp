@@ -1,11 +1,8 @@
 #include "fslam/slam/slam_session.h"
 
-#include <ATen/ATen.h>
-
-#include <array>
 #include <utility>
 
-#include "fslam/base/rigid3.h"
+#include "fslam/slam/slam_outputs.h"
 #include "fslam/util/check.h"
 
 namespace fslam::slam {
@@ -28,12 +25,7 @@ bool SlamSession::add(const data::Frame& frame) {
   }
   FSLAM_CHECK(frame.height() == height_ && frame.width() == width_, input_, ": frame ", frame.index, " is ",
               frame.height(), "x", frame.width(), " but the run's first frame was ", height_, "x", width_);
-  if (frame.cam_from_world) {
-    const at::Tensor pose = frame.cam_from_world->to(at::kCPU, at::kDouble).contiguous();
-    std::array<double, 7> values;
-    std::copy(pose.data_ptr<double>(), pose.data_ptr<double>() + 7, values.begin());
-    ground_truth_.push_back(frame.timestamp, base::Rigid3d::from_array(values).inverse());
-  }
+  if (frame.cam_from_world) ground_truth_.push_back(frame.timestamp, world_from_cam(*frame.cam_from_world));
   ++frames_;
   if ((frames_ - 1) % options_.track_stride != 0) {
     system_->add_untracked(frame);

@@ -14,8 +14,10 @@
 
 namespace fslam::slam {
 
-// The camera→world trajectory of world→camera poses [7] (float64) and their stamps, as trajectory.txt holds it:
-// inverted by geom::se3::inv, then converted to base::Rigid3d (the core boundary).
+// One world→camera pose [7] as the camera→world base::Rigid3d: inverted by geom::se3::inv in float64, then converted
+// (the core boundary; the ground truth of a run takes the same way).
+base::Rigid3d world_from_cam(const at::Tensor& cam_from_world);
+// The camera→world trajectory of world→camera poses [7] and their stamps, as trajectory.txt holds it.
 base::Trajectory world_from_cam_trajectory(const std::vector<double>& stamps,
                                            const std::vector<at::Tensor>& cam_from_world);
 // Every frame of a run (trajectory.txt).
