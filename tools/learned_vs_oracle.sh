@@ -6,16 +6,20 @@
 #
 #   tools/learned_vs_oracle.sh MODEL [OUT_DIR] [-- key=value ...]   defaults: OUT_DIR /tmp/fslam_learned_vs_oracle
 #
-# MODEL is an exported model (fslam export) or a training checkpoint. The runs use configs/slam/synth_cpu.yaml (the
-# working resolution the shipped model was trained at, 96x128) with one thread; the overrides after `--` go to every
-# run. Environment: FSLAM_BIN (default build/csrc/cli/fslam), FRAMES (default 200), SEEDS (default "41 42 43 44f":
-# an f marks a fast sequence).
+# MODEL is an exported model (fslam export) or a training checkpoint. The runs use CONFIG (default
+# configs/slam/synth_cpu.yaml: the working resolution the model was trained at, 96x128) with one thread; the
+# overrides after `--` go to every run. Environment: FSLAM_BIN (default build/csrc/cli/fslam), FRAMES (default 200),
+# SEEDS (default "41 42 43 44f": an f marks a fast sequence), CONFIG, WIDTH x HEIGHT (the rendered size, default
+# 128x96; the SLAM config's input size decides the working one).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 FSLAM=${FSLAM_BIN:-$ROOT/build/csrc/cli/fslam}
 FRAMES=${FRAMES:-200}
+CONFIG=${CONFIG:-$ROOT/configs/slam/synth_cpu.yaml}
+WIDTH=${WIDTH:-128}
+HEIGHT=${HEIGHT:-96}
 SEEDS=${SEEDS:-"41 42 43 44f"}
-[ $# -ge 1 ] || { sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 1 ] || { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 MODEL=$1; shift
 OUT=/tmp/fslam_learned_vs_oracle
 if [ $# -ge 1 ] && [ "$1" != "--" ]; then OUT=$1; shift; fi
@@ -39,7 +43,7 @@ for entry in $SEEDS; do
   if [ "$entry" != "$seed" ]; then step=0.12; label="$label, \`--step 0.12\`"; fi
   data=$OUT/data_$entry
   rm -rf "$data"
-  "$FSLAM" synth --output "$data" --scenes 1 --frames "$FRAMES" --width 128 --height 96 --seed "$seed" \
+  "$FSLAM" synth --output "$data" --scenes 1 --frames "$FRAMES" --width "$WIDTH" --height "$HEIGHT" --seed "$seed" \
     --step "$step" >"$OUT/synth_$entry.log"
   sequence=$(dirname "$(find "$data" -name pose_left.txt | head -n 1)")
   path=$(path_length "$sequence/pose_left.txt")
@@ -47,7 +51,7 @@ for entry in $SEEDS; do
     run=$OUT/${source}_$entry
     flow=(--flow-source "$source")
     [ "$source" = network ] && flow+=(--weights "$MODEL")
-    if ! "$FSLAM" slam --config "$ROOT/configs/slam/synth_cpu.yaml" --dataset tartanair --input "$sequence" \
+    if ! "$FSLAM" slam --config "$CONFIG" --dataset tartanair --input "$sequence" \
         "${flow[@]}" --output "$run" --plot runtime.threads=1 ${OVERRIDES[@]+"${OVERRIDES[@]}"} >"$run.log" 2>&1; then
       echo "| $label | $source | failed: see $run.log |||||"
       continue
