@@ -1,4 +1,4 @@
-# fslam slam --flow-source network with the model of configs/train/synth_cpu.yaml (models/synth_cpu/): the working
+# fslam slam --flow-source network with a model of configs/train/synth_cpu.yaml (none shipped: issue 29): the working
 # resolution is the one it was trained at, 96x128, where the 1/8 grid is 12x16 instead of demo.yaml's 48x64. Only
 # what differs from the defaults (DROID-SLAM's demo.py at 384x512) is listed:
 # - thresholds are in grid pixels, so demo.yaml's are scaled by 128/512 = 0.25 to stand for the same motion;
