@@ -1,5 +1,5 @@
 # The CPU recipe at 192x256 (issue 29): a second stage after configs/train/synth_cpu.yaml (96x128), started from
-# its weights with train.initial_weights. At 96x128 (a 12x16 grid) even exact-but-noisy classical flow does not
+# its weights with train.initial_weights. At 96x128 (a 12x16 grid) even the classical source's DIS flow does not
 # track (docs/training.md): SLAM needs the finer grid. 6-frame clips as the paper, prior none (docs/training.md).
 # Make the data (200 rooms at 320x240, cropped to 192x256 after the random resize; scenes 30 and 31, the same
 # rooms as synth_cpu.yaml's held-out ones, are held out for validation) with:
