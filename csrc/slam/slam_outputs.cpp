@@ -2,6 +2,7 @@
 
 #include <ATen/ATen.h>
 
+#include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -65,6 +66,19 @@ base::KeyframeCamera working_camera(const SlamKeyframe& k) {
   return {k.frame_index, 8 * g[0], 8 * g[1], 8 * g[2], 8 * g[3], 8 * k.disp.size(1), 8 * k.disp.size(0)};
 }
 
+// tracking.csv (base/run_folder.h): one row per tracked frame; an empty distance where no redundancy test ran.
+std::string format_tracking(const std::vector<TrackedFrame>& tracked) {
+  std::ostringstream out;
+  out << "frame_index,motion,keyframe,removed,redundancy_distance\n";
+  out.precision(9);
+  for (const TrackedFrame& f : tracked) {
+    out << f.frame_index << ',' << f.motion << ',' << (f.keyframe ? 1 : 0) << ',' << (f.removed ? 1 : 0) << ',';
+    if (!std::isnan(f.redundancy_distance)) out << f.redundancy_distance;
+    out << '\n';
+  }
+  return out.str();
+}
+
 }  // namespace
 
 SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result, const PointCloudOptions& cloud,
@@ -112,6 +126,7 @@ SlamOutputFiles write_slam_outputs(const fs::path& dir, const SlamResult& result
     files.written.push_back(folder.cloud());
     files.cloud_points = map.points.size(0);
   }
+  write_text(folder.tracking(), format_tracking(result.tracked));
   base::write_run_stats(folder.stats(), result.stats);
   return files;
 }

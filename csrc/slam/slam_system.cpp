@@ -97,7 +97,9 @@ bool SlamSystem::track(const data::Frame& frame) {
     encoding = source_->encode(frame, grid_intrinsics);
     if (buffer_.size() > 0) flow = source_->motion(buffer_.encoding(buffer_.size() - 1), encoding, grid_intrinsics);
   }
+  tracked_.push_back({frame.index, flow});
   if (buffer_.size() == 0) {
+    tracked_.back().keyframe = true;
     add_keyframe(frame, std::move(encoding), grid_intrinsics);
     return true;
   }
@@ -121,6 +123,7 @@ bool SlamSystem::track(const data::Frame& frame) {
                         grid_intrinsics);
     return false;
   }
+  tracked_.back().keyframe = true;
   add_keyframe(frame, std::move(encoding), grid_intrinsics);
   {
     StageTimer timer(times_.frontend);
@@ -180,6 +183,13 @@ void SlamSystem::add_keyframe(const data::Frame& frame, FrameEncoding encoding, 
   ++keyframes_added_;
 }
 
+void SlamSystem::mark_removed(int64_t frame_index) {
+  // Frame indices increase along tracked_, so the removed keyframe's row is found by bisection.
+  const auto row = std::lower_bound(tracked_.begin(), tracked_.end(), frame_index,
+                                    [](const TrackedFrame& f, int64_t index) { return f.frame_index < index; });
+  if (row != tracked_.end() && row->frame_index == frame_index) row->removed = true;
+}
+
 void SlamSystem::initialize() {
   const int64_t t = buffer_.size();
   for (int64_t i = 0; i < t; ++i) {
@@ -229,8 +239,11 @@ void SlamSystem::frontend_update() {
     const at::Tensor distance =  // on the host
         frame_distance(buffer_.poses(), buffer_.disps(), buffer_.intrinsics(), at::tensor({t - 4}, at::kLong),
                        at::tensor({t - 2}, at::kLong), options_.beta, true);
-    if (distance.item<double>() < kRemovalFactor * options_.keyframe_thresh) {
+    const double d = distance.item<double>();
+    tracked_.back().redundancy_distance = d;  // the frame that made keyframe t − 1
+    if (d < kRemovalFactor * options_.keyframe_thresh) {
       const int64_t slot = t - kRemovalOffset;
+      mark_removed(buffer_.frame_index(slot));
       filler_.on_keyframe_removed(buffer_, slot);
       graph_.remove_slot(slot);
       buffer_.remove(slot);
@@ -282,6 +295,7 @@ SlamResult SlamSystem::finish(const TrajectoryFiller::FrameReplay& replay) {
   }
   SlamResult result;
   result.frames = filler_.resolve(buffer_);
+  result.tracked = tracked_;
   // The map on the host, one read per tensor (copies: the buffer's own storage is never handed out).
   const at::Tensor poses = read_to_host(buffer_.poses(), at::kDouble).clone();
   const at::Tensor disps = read_to_host(buffer_.disps(), at::kFloat).clone();

@@ -18,6 +18,7 @@ TEST(RunFolder, NamesEveryFileOfTheRun) {
   EXPECT_EQ(folder.keyframe_poses(), fs::path("/runs/a/keyframes.txt"));
   EXPECT_EQ(folder.cloud(), fs::path("/runs/a/cloud.ply"));
   EXPECT_EQ(folder.stats(), fs::path("/runs/a/stats.json"));
+  EXPECT_EQ(folder.tracking(), fs::path("/runs/a/tracking.csv"));
   EXPECT_EQ(folder.cameras(), fs::path("/runs/a/keyframes/cameras.txt"));
   EXPECT_EQ(folder.inverse_depth(7), fs::path("/runs/a/depth/000007.npy"));
   EXPECT_EQ(folder.depth_image(7), fs::path("/runs/a/depth/000007.png"));

@@ -4,6 +4,7 @@
 #include <ATen/ATen.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -50,6 +51,55 @@ TEST(SlamOutputs, EveryFrameInTheTrajectoryAndOneDepthPerKeyframe) {
   EXPECT_TRUE(std::filesystem::exists(dir / "stats.json"));
   EXPECT_TRUE(std::filesystem::exists(dir / "cloud.ply"));
   EXPECT_GT(files.cloud_points, 0);
+  std::filesystem::remove_all(dir);
+}
+
+// tracking.csv: a row per tracked frame with the motion filter's value and the frame's fate, consistent with the
+// run: the kept keyframes are the result's, the removed ones the stats' count, and each decision follows the
+// threshold (the first frame is a keyframe without a measurement).
+TEST(SlamOutputs, TrackingCsvRecordsEveryDecisionOfTheRun) {
+  LoopPathOptions path;
+  path.loop_frames = 30;
+  const SlamOptions options = testing::small_grid_options();
+  const testing::OracleRun run = testing::run_oracle(path, options);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "fslam_slam_tracking_test";
+  std::filesystem::remove_all(dir);
+  write_slam_outputs(dir, run.result);
+  std::ifstream csv(dir / "tracking.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  EXPECT_EQ(line, "frame_index,motion,keyframe,removed,redundancy_distance");
+  size_t rows = 0, kept = 0, removed = 0, tests = 0;
+  while (std::getline(csv, line)) {
+    ASSERT_LT(rows, run.result.tracked.size());
+    const TrackedFrame& f = run.result.tracked[rows];
+    std::istringstream fields(line);
+    std::string index, motion, keyframe, gone, distance;
+    ASSERT_TRUE(std::getline(fields, index, ',') && std::getline(fields, motion, ',') &&
+                std::getline(fields, keyframe, ',') && std::getline(fields, gone, ','))
+        << line;
+    std::getline(fields, distance);
+    EXPECT_EQ(std::stoll(index), f.frame_index);
+    EXPECT_NEAR(std::stod(motion), f.motion, 1e-6 * (1 + f.motion));
+    EXPECT_EQ(keyframe == "1", f.keyframe);
+    EXPECT_EQ(gone == "1", f.removed);
+    EXPECT_EQ(distance.empty(), std::isnan(f.redundancy_distance)) << line;
+    if (rows == 0) {
+      EXPECT_TRUE(f.keyframe);
+    } else {
+      EXPECT_EQ(f.keyframe, f.motion > options.motion_thresh) << line;
+    }
+    EXPECT_TRUE(f.keyframe || !f.removed) << line;
+    kept += f.keyframe && !f.removed;
+    removed += f.removed;
+    tests += !distance.empty();
+    ++rows;
+  }
+  EXPECT_EQ(rows, run.result.tracked.size());
+  EXPECT_EQ(static_cast<int64_t>(rows), run.frames_fed);
+  EXPECT_EQ(kept, run.result.keyframes.size());
+  EXPECT_EQ(static_cast<int64_t>(removed), run.result.stats.removed_keyframes);
+  EXPECT_GT(tests, 0u);  // the frontend ran its redundancy test
   std::filesystem::remove_all(dir);
 }
 

@@ -71,7 +71,8 @@ TEST(SlamRun, RunsALoopReportingEveryFrameAndWritesItsOutputs) {
   EXPECT_EQ(summary.ate_frames, 48);
   // The oracle recovers the loop to 1 % of its length (a circle of radius 0.3 m), as SlamOracle's tests ask.
   EXPECT_LT(*summary.ate_rmse, 0.01 * 2 * M_PI * 0.3);
-  for (const char* name : {"config.yaml", "trajectory.txt", "keyframes.txt", "stats.json", "trajectory.png"}) {
+  for (const char* name :
+       {"config.yaml", "trajectory.txt", "keyframes.txt", "stats.json", "tracking.csv", "trajectory.png"}) {
     EXPECT_TRUE(std::filesystem::exists(options.output / name)) << name;
   }
   // The keyframe images are the frames read again at the working resolution, not the 1/8 grid's colours.

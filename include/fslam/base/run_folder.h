@@ -13,6 +13,9 @@
 //   cloud.ply               keyframe points that agree across neighbouring keyframes, coloured (absent with fewer
 //                           than 2 keyframes)
 //   stats.json              base/run_stats_file.h
+//   tracking.csv            one row per tracked frame: frame_index, motion (the motion filter's grid px), keyframe,
+//                           removed (0/1), redundancy_distance (grid px; empty where no test ran): slam/slam_system.h
+//                           TrackedFrame
 //   trajectory.png          with `--plot`: the estimate aligned to the ground truth (eval/trajectory_plot.h)
 //   viewer.html             with `--view` or `fslam view`: the map and trajectory in WebGL (eval/viewer_page.h)
 #pragma once
@@ -40,6 +43,7 @@ class RunFolder {
   static constexpr const char* kKeyframePoses = "keyframes.txt";
   static constexpr const char* kCloud = "cloud.ply";
   static constexpr const char* kStats = "stats.json";
+  static constexpr const char* kTracking = "tracking.csv";
 
   explicit RunFolder(std::filesystem::path dir) : dir_(std::move(dir)) {}
 
@@ -49,6 +53,7 @@ class RunFolder {
   std::filesystem::path keyframe_poses() const { return dir_ / kKeyframePoses; }
   std::filesystem::path cloud() const { return dir_ / kCloud; }
   std::filesystem::path stats() const { return dir_ / kStats; }
+  std::filesystem::path tracking() const { return dir_ / kTracking; }
   std::filesystem::path trajectory_plot() const { return dir_ / "trajectory.png"; }
   std::filesystem::path viewer_page() const { return dir_ / "viewer.html"; }
   std::filesystem::path depth_dir() const { return dir_ / "depth"; }

@@ -17,6 +17,7 @@
 #include <ATen/core/Tensor.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,11 +43,24 @@ struct SlamKeyframe {
   at::Tensor colour;          // [3, h, w] uint8
 };
 
+// What the system decided for one tracked frame (tracking.csv): the motion filter's value and the frame's fate.
+struct TrackedFrame {
+  int64_t frame_index = 0;
+  double motion = 0;      // the motion filter's mean flow against the last keyframe (grid px; 0 for the first frame)
+  bool keyframe = false;  // added as a keyframe (the first frame, or motion > slam.motion_thresh)
+  bool removed = false;   // a keyframe the frontend's redundancy test removed later
+  // The frontend's redundancy test after this keyframe was added as keyframe t: the bidirectional frame distance
+  // (grid px) of keyframes t − 3 and t − 1 (counting from 1), keyframe t − 2 removed when it is below
+  // 2·slam.keyframe_thresh; NaN where no test ran (warm-up, initialisation).
+  double redundancy_distance = std::nan("");
+};
+
 struct SlamResult {
   std::vector<FramePose> frames;  // every frame tracked, in order
   std::vector<SlamKeyframe> keyframes;
-  base::RunStats stats;  // stats.json
-  bool complete = true;  // false when the run stopped early (stats.message says why)
+  std::vector<TrackedFrame> tracked;  // every frame track() measured, in order (not the untracked ones)
+  base::RunStats stats;               // stats.json
+  bool complete = true;               // false when the run stopped early (stats.message says why)
 };
 
 class SlamSystem {
@@ -74,6 +88,7 @@ class SlamSystem {
   void initialize();
   void frontend_update();
   void backend_pass(int64_t iterations);
+  void mark_removed(int64_t frame_index);  // its row of tracked_
 
   SlamOptions options_;
   std::shared_ptr<FlowSource> source_;
@@ -87,6 +102,7 @@ class SlamSystem {
   std::string message_;
   int64_t keyframes_added_ = 0;
   int64_t removed_keyframes_ = 0;
+  std::vector<TrackedFrame> tracked_;
   base::StageTimes times_;
   std::chrono::steady_clock::time_point start_;
   int64_t syncs_at_start_ = 0;  // host_syncs() at the start of the run
