@@ -278,11 +278,34 @@ void bind_slam(py::module_& m) {
           },
           "the run statistics of stats.json, as a dict")
       .def_property_readonly(
+          "tracking",
+          [](const RunResult& r) {
+            std::vector<int64_t> index;
+            std::vector<double> motion, distance;
+            std::vector<uint8_t> keyframe, removed;
+            for (const slam::TrackedFrame& f : r.result.tracked) {
+              index.push_back(f.frame_index);
+              motion.push_back(f.motion);
+              keyframe.push_back(f.keyframe ? 1 : 0);
+              removed.push_back(f.removed ? 1 : 0);
+              distance.push_back(f.redundancy_distance);
+            }
+            py::dict out;
+            out["frame_index"] = at::tensor(index, at::kLong);
+            out["motion"] = at::tensor(motion, at::kDouble);
+            out["keyframe"] = at::tensor(keyframe, at::kByte).to(at::kBool);
+            out["removed"] = at::tensor(removed, at::kByte).to(at::kBool);
+            out["redundancy_distance"] = at::tensor(distance, at::kDouble);
+            return out;
+          },
+          "tracking.csv as a dict of [T] tensors, one entry per tracked frame: frame_index, motion (the motion "
+          "filter's grid px), keyframe, removed (bool), redundancy_distance (grid px, NaN where no test ran)")
+      .def_property_readonly(
           "complete", [](const RunResult& r) { return r.result.complete; },
           "False when the keyframe buffer filled up (stats['message'] says why)")
       .def("save", &RunResult::save, py::arg("dir"),
            "Writes config.yaml and the files of `fslam slam` (trajectory.txt, keyframes.txt, depth/, keyframes/, "
-           "cloud.ply, stats.json) into dir; returns their paths.")
+           "cloud.ply, stats.json, tracking.csv) into dir; returns their paths.")
       .def("__len__", [](const RunResult& r) { return r.result.frames.size(); });
 
   py::class_<Slam>(m, "Slam", R"(Online monocular SLAM fed frame by frame, as `fslam slam` runs a sequence.

@@ -10,7 +10,7 @@ import torch
 import fslam
 from conftest import SLAM_CONFIG, SLAM_OVERRIDES
 
-OUTPUT_FILES = ["trajectory.txt", "keyframes.txt", "cloud.ply", "keyframes/cameras.txt"]
+OUTPUT_FILES = ["trajectory.txt", "keyframes.txt", "cloud.ply", "keyframes/cameras.txt", "tracking.csv"]
 
 
 def run_module(sequence_dir, flow_source="oracle", weights=None, numpy_images=False, overrides=SLAM_OVERRIDES):
@@ -89,6 +89,10 @@ def test_result_arrays(oracle_runs, synth_sequence):
     vertices = int(next(line for line in header.splitlines() if line.startswith("element vertex")).split()[-1])
     assert points.shape == (vertices, 3) and colours.shape == (vertices, 3) and colours.dtype == torch.uint8
     assert result.stats["frames"] == n
+    tracking = result.tracking
+    assert tracking["frame_index"].shape == (n,) and tracking["motion"].dtype == torch.float64
+    assert int((tracking["keyframe"] & ~tracking["removed"]).sum()) == k
+    assert int(tracking["removed"].sum()) == result.stats["removed_keyframes"]
     # The oracle on exact ground truth: a small Sim(3) ATE against the sequence's poses.
     truth = fslam.read_trajectory(synth_sequence / "pose_left.txt", format="tartanair")
     truth = fslam.Trajectory(result.trajectory.timestamps, truth.poses)
