@@ -64,7 +64,10 @@ const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
 }
 
 ClassicalFlowSource::ClassicalFlowSource(ClassicalFlowOptions options)
-    : options_(checked_options(std::move(options))), dis_(options_.preset), cache_(options_.cache_pairs) {}
+    : options_(checked_options(std::move(options))),
+      forward_dis_(options_.preset),
+      backward_dis_(options_.preset),
+      cache_(options_.cache_pairs) {}
 
 FrameEncoding ClassicalFlowSource::encode(const data::Frame& frame, const at::Tensor&) {
   const at::Tensor& image = frame.image;
@@ -95,7 +98,8 @@ GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncodin
               "; every frame needs the working resolution");
   FSLAM_CHECK(i != j, "classical flow source: an edge from frame ", i, " to itself");
   const auto start = std::chrono::steady_clock::now();
-  PairFlow both = classical_pair_flow(dis_, grey_i, grey_j, from[kTexture], to[kTexture], options_, guess);
+  PairFlow both =
+      classical_pair_flow(forward_dis_, backward_dis_, grey_i, grey_j, from[kTexture], to[kTexture], options_, guess);
   stats_.pair_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++stats_.pairs_computed;
   cache_.insert(j, i, std::move(both.backward));

@@ -1,6 +1,7 @@
 #include "fslam/slam/classical_pair_flow.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 
 #include <algorithm>
 #include <cmath>
@@ -67,11 +68,10 @@ std::vector<uint8_t> trusted_pixels(const float* forward, const float* backward,
       if (!(tx >= 0 && ty >= 0 && tx <= width - 1 && ty <= height - 1)) continue;  // also NaN
       float back[2];
       sample(backward, height, width, 2, tx, ty, back);
-      const double magnitude = std::hypot(fx, fy);
-      if (!(std::hypot(fx + back[0], fy + back[1]) <
-            options.consistency_thresh + options.consistency_relative * magnitude)) {
-        continue;
-      }
+      // Squared lengths: libm's hypot (overflow-safe) costs several times a square root, and flows cannot overflow.
+      const float ex = fx + back[0], ey = fy + back[1];
+      const double allowed = options.consistency_thresh + options.consistency_relative * std::sqrt(fx * fx + fy * fy);
+      if (!(ex * ex + ey * ey < allowed * allowed)) continue;
       sample(grey_j, height, width, 1, tx, ty, &warped[p]);
       trusted[p] = 1;
       sum_i += grey_i[p];
@@ -261,15 +261,29 @@ at::Tensor DisFlow::operator()(const at::Tensor& grey_i, const at::Tensor& grey_
   return out;
 }
 
-PairFlow classical_pair_flow(DisFlow& dis, const at::Tensor& grey_i, const at::Tensor& grey_j,
-                             const at::Tensor& texture_i, const at::Tensor& texture_j,
+PairFlow classical_pair_flow(DisFlow& forward_dis, DisFlow& backward_dis, const at::Tensor& grey_i,
+                             const at::Tensor& grey_j, const at::Tensor& texture_i, const at::Tensor& texture_j,
                              const ClassicalFlowOptions& options, const PairFlowGuess& guess) {
   const at::Tensor i = grey_i.contiguous(), j = grey_j.contiguous();
-  const at::Tensor forward = dis(i, j, dense_guess(guess.forward, i.size(0), i.size(1)));
-  const at::Tensor backward = dis(j, i, dense_guess(guess.backward, i.size(0), i.size(1)));
+  // The directions are independent until the checks, and each check only reads the other's flow, so with two
+  // intra-op threads each direction runs on one. ATen's own pool, not a thread of ours: its idle workers spin and
+  // would take the core from another thread (measured: 7.95 against 9.65 FPS on seed 41, docs/slam.md).
+  at::Tensor flows[2];
   PairFlow out;
-  out.forward = one_direction(forward, backward, i, j, texture_i, options);
-  out.backward = one_direction(backward, forward, j, i, texture_j, options);
+  at::parallel_for(0, 2, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t d = begin; d < end; ++d) {
+      flows[d] = d == 0 ? forward_dis(i, j, dense_guess(guess.forward, i.size(0), i.size(1)))
+                        : backward_dis(j, i, dense_guess(guess.backward, i.size(0), i.size(1)));
+    }
+  });
+  at::parallel_for(0, 2, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t d = begin; d < end; ++d) {
+      if (d == 0)
+        out.forward = one_direction(flows[0], flows[1], i, j, texture_i, options);
+      else
+        out.backward = one_direction(flows[1], flows[0], j, i, texture_j, options);
+    }
+  });
   return out;
 }
 

@@ -196,6 +196,28 @@ TEST(ClassicalFlow, AWidePairStartsFromTheComposedFlowsOfTheFramesBetween) {
   EXPECT_LT(from_chain.mean_epe, from_zero.mean_epe);
 }
 
+// With two intra-op threads the pair's two DIS runs and checks run one per thread (classical_pair_flow.h): the
+// grid flows are the single thread's, bit for bit.
+TEST(ClassicalFlow, APairsFlowDoesNotDependOnTheThreadCount) {
+  const RenderedPair p = rendered_pair(96, 128, 3, 5);
+  ClassicalFlowSource reference_source;
+  const at::Tensor grey_i = reference_source.encode(p.frame_i, at::Tensor())[0];
+  const at::Tensor grey_j = reference_source.encode(p.frame_j, at::Tensor())[0];
+  const at::Tensor texture_i = grid_texture(grey_i), texture_j = grid_texture(grey_j);
+  PairFlow flows[2];
+  for (int threads = 1; threads <= 2; ++threads) {
+    at::set_num_threads(threads);
+    DisFlow forward(DisPreset::kMedium), backward(DisPreset::kMedium);
+    flows[threads - 1] = classical_pair_flow(forward, backward, grey_i, grey_j, texture_i, texture_j, {});
+  }
+  at::set_num_threads(1);
+  ASSERT_GT(flows[0].forward.weight.sum().item<double>(), 0);
+  EXPECT_TRUE(flows[1].forward.target.equal(flows[0].forward.target));
+  EXPECT_TRUE(flows[1].forward.weight.equal(flows[0].forward.weight));
+  EXPECT_TRUE(flows[1].backward.target.equal(flows[0].backward.target));
+  EXPECT_TRUE(flows[1].backward.weight.equal(flows[0].backward.weight));
+}
+
 TEST(ClassicalFlow, EachPairIsComputedOnceAndServesBothDirections) {
   at::set_num_threads(1);
   const auto frames = testing::small_loop_frames(3);

@@ -13,7 +13,8 @@
 // composed, or the flow the map induces, so wide-baseline edges stay within DIS's reach. A pair is computed once: an
 // edge keeps its target and confidence in its EdgeFlowState for its lifetime in a graph (update iterations then only
 // re-run the BA with those fixed targets), and the source keeps the last `cache_pairs` ordered pairs by frame index for
-// later graphs (the backend's, the filler's; pair_flow_cache.h). One computation gives both directions of the pair.
+// later graphs (the backend's, the filler's; pair_flow_cache.h). One computation gives both directions of the pair
+// (two DIS runs, on two threads when runtime.threads > 1).
 // stats() counts what was computed and reused.
 //
 // Bad input: an image that is not [3, H, W] uint8 is an error naming the frame; frames of different sizes are an
@@ -67,7 +68,8 @@ class ClassicalFlowSource final : public FlowSource {
   PairFlowGuess guess(const GraphUpdate& update, int64_t k, const at::Tensor& induced);
 
   ClassicalFlowOptions options_;
-  DisFlow dis_;
+  // One DIS per direction of a pair: with more than one intra-op thread (runtime.threads) both run at once.
+  DisFlow forward_dis_, backward_dis_;
   PairFlowCache cache_;
   ClassicalFlowStats stats_;
   // The motion filter's last pair (keyframe index, frame index; −1: none) and its flows, the next frame's guess.

@@ -85,10 +85,12 @@ struct PairFlowGuess {
   at::Tensor forward, backward;
 };
 
-// The pair's grid flow in both directions (two DIS runs). grey_*: [H, W] uint8 of one size (else fslam::Error naming
-// both sizes); texture_*: grid_texture of each; the grid is H/8 × W/8.
-PairFlow classical_pair_flow(DisFlow& dis, const at::Tensor& grey_i, const at::Tensor& grey_j,
-                             const at::Tensor& texture_i, const at::Tensor& texture_j,
+// The pair's grid flow in both directions (two DIS runs, i → j by forward_dis and j → i by backward_dis: two
+// instances, so that the directions can run on two intra-op threads; the result does not depend on the count).
+// grey_*: [H, W] uint8 of one size (else fslam::Error naming both sizes); texture_*: grid_texture of each; the grid
+// is H/8 × W/8.
+PairFlow classical_pair_flow(DisFlow& forward_dis, DisFlow& backward_dis, const at::Tensor& grey_i,
+                             const at::Tensor& grey_j, const at::Tensor& texture_i, const at::Tensor& texture_j,
                              const ClassicalFlowOptions& options, const PairFlowGuess& guess = {});
 
 // A grid flow [h, w, 2] (grid px) whose untrusted pixels (weight 0) take the confidence-weighted mean of their
