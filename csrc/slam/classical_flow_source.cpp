@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstring>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -44,6 +45,10 @@ const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
     t.add_enum("preset", &ClassicalFlowOptions::preset,
                {{"ultrafast", DisPreset::kUltrafast}, {"fast", DisPreset::kFast}, {"medium", DisPreset::kMedium}},
                "DIS optical flow preset (OpenCV): ultrafast | fast | medium (slower, more accurate)")
+        .add("refinement_iterations", &ClassicalFlowOptions::refinement_iterations,
+             "DIS variational refinement iterations per pyramid level; -1: the preset's (ultrafast 0, fast and medium "
+             "5)",
+             at_least(-1))
         .add("consistency_thresh", &ClassicalFlowOptions::consistency_thresh,
              "px (working resolution): allowed |forward + backward| flow, plus consistency_relative * |flow|",
              at_least(0.0))
@@ -56,6 +61,10 @@ const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
              "grey levels/px: a grid pixel with less structure-tensor texture gets confidence 0", at_least(0.0))
         .add("min_valid_fraction", &ClassicalFlowOptions::min_valid_fraction,
              "a grid pixel with fewer trusted pixels in its window gets confidence 0", in_range(0.0, 1.0))
+        .add("reach", &ClassicalFlowOptions::reach,
+             "grid px: largest full image motion between two frames asked of DIS (no edge beyond it, no keyframe "
+             "removal leaving a wider gap); 0: no limit",
+             at_least(0.0))
         .add("cache_pairs", &ClassicalFlowOptions::cache_pairs,
              "ordered frame pairs whose grid flow is kept for later graphs (16*h*w bytes each)", at_least(1));
     return t;
@@ -65,8 +74,8 @@ const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
 
 ClassicalFlowSource::ClassicalFlowSource(ClassicalFlowOptions options)
     : options_(checked_options(std::move(options))),
-      forward_dis_(options_.preset),
-      backward_dis_(options_.preset),
+      forward_dis_(options_.preset, options_.refinement_iterations),
+      backward_dis_(options_.preset, options_.refinement_iterations),
       cache_(options_.cache_pairs) {}
 
 FrameEncoding ClassicalFlowSource::encode(const data::Frame& frame, const at::Tensor&) {
@@ -83,6 +92,10 @@ FrameEncoding ClassicalFlowSource::encode(const data::Frame& frame, const at::Te
   cv::Mat grey_mat(static_cast<int>(height), static_cast<int>(width), CV_8UC1, grey.data_ptr<uint8_t>());
   cv::cvtColor(rgb_mat, grey_mat, cv::COLOR_RGB2GRAY);  // writes into grey: same size and type
   return {grey, grid_texture(grey), at::scalar_tensor(frame.index, at::kLong)};
+}
+
+double ClassicalFlowSource::reach() const {
+  return options_.reach > 0 ? options_.reach : std::numeric_limits<double>::infinity();
 }
 
 GridFlow ClassicalFlowSource::pair(const FrameEncoding& from, const FrameEncoding& to, const PairFlowGuess& guess) {

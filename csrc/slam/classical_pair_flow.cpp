@@ -220,15 +220,26 @@ at::Tensor grid_texture(const at::Tensor& grey) {
   return texture;
 }
 
+// Two instances: OpenCV's DIS (4.6 and 5.1) sets its use-the-input-flow flag on the first call given an initial flow
+// and never clears it, so a later call without one starts from whatever its output matrix holds (freshly allocated:
+// uninitialised memory; measured: 34.6 px from a fresh instance's flow). Calls with and without a guess each keep
+// their own instance, so every result depends on its images and guess only.
 struct DisFlow::Impl {
-  cv::Ptr<cv::DISOpticalFlow> dis;
+  cv::Ptr<cv::DISOpticalFlow> from_zero, from_guess;
 };
 
-DisFlow::DisFlow(DisPreset preset) : impl_(std::make_unique<Impl>()) {
+DisFlow::DisFlow(DisPreset preset, int64_t refinement_iterations) : impl_(std::make_unique<Impl>()) {
   const int id = preset == DisPreset::kUltrafast ? cv::DISOpticalFlow::PRESET_ULTRAFAST
                  : preset == DisPreset::kFast    ? cv::DISOpticalFlow::PRESET_FAST
                                                  : cv::DISOpticalFlow::PRESET_MEDIUM;
-  impl_->dis = cv::DISOpticalFlow::create(id);
+  impl_->from_zero = cv::DISOpticalFlow::create(id);
+  impl_->from_guess = cv::DISOpticalFlow::create(id);
+  FSLAM_CHECK(refinement_iterations >= -1,
+              "classical flow: refinement_iterations must be >= -1 (-1: the preset's), got ", refinement_iterations);
+  if (refinement_iterations >= 0) {
+    impl_->from_zero->setVariationalRefinementIterations(static_cast<int>(refinement_iterations));
+    impl_->from_guess->setVariationalRefinementIterations(static_cast<int>(refinement_iterations));
+  }
 }
 
 DisFlow::~DisFlow() = default;
@@ -253,7 +264,7 @@ at::Tensor DisFlow::operator()(const at::Tensor& grey_i, const at::Tensor& grey_
                    const_cast<float*>(start.data_ptr<float>()))
                .clone();
   }
-  impl_->dis->calc(grey_mat(a), grey_mat(b), flow);
+  (initial.defined() ? impl_->from_guess : impl_->from_zero)->calc(grey_mat(a), grey_mat(b), flow);
   FSLAM_CHECK(flow.type() == CV_32FC2 && flow.isContinuous() && flow.rows == a.size(0) && flow.cols == a.size(1),
               "classical flow: DIS returned an unexpected flow field");
   at::Tensor out = at::empty({a.size(0), a.size(1), 2}, at::kFloat);

@@ -21,7 +21,7 @@ constexpr double kMaxCandidateDistance = 100.0;
 std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& buffer, const FactorGraph& graph,
                                                          int64_t i_begin, int64_t j_begin,
                                                          const ProximityOptions& options, double beta,
-                                                         int64_t max_edges) {
+                                                         int64_t max_edges, double reach) {
   const int64_t t = buffer.size();
   i_begin = std::max<int64_t>(i_begin, 0);
   j_begin = std::max<int64_t>(j_begin, 0);
@@ -48,6 +48,14 @@ std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& b
     const double* values = d.data_ptr<double>();
     for (size_t k = 0; k < cand_i.size(); ++k) {
       distance[k] = values[k] > kMaxCandidateDistance ? std::numeric_limits<double>::infinity() : values[k];
+    }
+    if (std::isfinite(reach)) {
+      const at::Tensor full = frame_distance(buffer.poses(), buffer.disps(), buffer.intrinsics(),
+                                             at::tensor(cand_i, at::kLong), at::tensor(cand_j, at::kLong), 1.0, true);
+      const double* motion = full.data_ptr<double>();
+      for (size_t k = 0; k < cand_i.size(); ++k) {
+        if (!(motion[k] <= reach)) distance[k] = std::numeric_limits<double>::infinity();
+      }
     }
   }
   auto suppress = [&](int64_t i, int64_t j) {

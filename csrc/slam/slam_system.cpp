@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "fslam/slam/frame_distance.h"
 #include "fslam/slam/graph_update.h"
@@ -207,8 +208,8 @@ void SlamSystem::initialize() {
   update_graph(*source_, buffer_, graph_, update);
   const ProximityOptions proximity{kInitProximityRadius, kInitProximityNms, options_.frontend.proximity.thresh};
   // Under the frontend's budget, as DROID-SLAM's graph applies its max_factors there too (no edge is removed).
-  for (const auto& [i, j] :
-       proximity_edges(buffer_, graph_, 0, 0, proximity, kInitProximityBeta, options_.frontend.max_edges)) {
+  for (const auto& [i, j] : proximity_edges(buffer_, graph_, 0, 0, proximity, kInitProximityBeta,
+                                            options_.frontend.max_edges, source_->reach())) {
     graph_.add(i, j);
   }
   update_graph(*source_, buffer_, graph_, update);
@@ -220,8 +221,8 @@ void SlamSystem::frontend_update() {
   const FrontendOptions& f = options_.frontend;
   const int64_t t = buffer_.size();
   graph_.remove_if([&](const GraphEdge& e) { return e.age > f.max_age; }, /*store=*/true);
-  const auto added =
-      proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity, options_.beta, f.max_edges);
+  const auto added = proximity_edges(buffer_, graph_, t - kFrontendNewest, t - f.window, f.proximity, options_.beta,
+                                     f.max_edges, source_->reach());
   for (const auto& [i, j] : added) graph_.add(i, j);
   // factor_graph.py add_factors(remove=True): the oldest edges go (stored) so that the new ones and the youngest old
   // ones make max_factors; the new edges all stay.
@@ -241,7 +242,7 @@ void SlamSystem::frontend_update() {
                        at::tensor({t - 2}, at::kLong), options_.beta, true);
     const double d = distance.item<double>();
     tracked_.back().redundancy_distance = d;  // the frame that made keyframe t − 1
-    if (d < kRemovalFactor * options_.keyframe_thresh) {
+    if (d < kRemovalFactor * options_.keyframe_thresh && within_reach(t - 4, t - 2)) {
       const int64_t slot = t - kRemovalOffset;
       mark_removed(buffer_.frame_index(slot));
       filler_.on_keyframe_removed(buffer_, slot);
@@ -256,6 +257,14 @@ void SlamSystem::frontend_update() {
   update_graph(*source_, buffer_, graph_, update);
 }
 
+bool SlamSystem::within_reach(int64_t slot_a, int64_t slot_b) const {
+  const double reach = source_->reach();
+  if (!std::isfinite(reach)) return true;
+  const at::Tensor full = frame_distance(buffer_.poses(), buffer_.disps(), buffer_.intrinsics(),
+                                         at::tensor({slot_a}, at::kLong), at::tensor({slot_b}, at::kLong), 1.0, true);
+  return full.item<double>() <= reach;
+}
+
 void SlamSystem::backend_pass(int64_t iterations) {
   if (buffer_.size() < 2) return;
   // droid_backend.py: video.normalize() before every global BA of a monocular map. The filler's relative poses
@@ -263,7 +272,7 @@ void SlamSystem::backend_pass(int64_t iterations) {
   buffer_.normalize_scale();
   FactorGraph global;
   for (const auto& [i, j] : proximity_edges(buffer_, global, 0, 0, options_.backend.proximity, options_.beta,
-                                            options_.backend.edges_per_keyframe * buffer_.size())) {
+                                            options_.backend.edges_per_keyframe * buffer_.size(), source_->reach())) {
     global.add(i, j);
   }
   GraphUpdateOptions update;

@@ -218,6 +218,25 @@ TEST(ClassicalFlow, APairsFlowDoesNotDependOnTheThreadCount) {
   EXPECT_TRUE(flows[1].backward.weight.equal(flows[0].backward.weight));
 }
 
+// OpenCV's DIS, once given an initial flow, starts every later call from its output's contents; DisFlow keeps the
+// calls without a guess apart, so a flow depends on its images and guess only.
+TEST(ClassicalFlow, DisFlowDoesNotDependOnEarlierCalls) {
+  at::set_num_threads(1);
+  const RenderedPair p = rendered_pair(96, 128, 3, 5);
+  ClassicalFlowSource encoder;
+  const at::Tensor grey_i = encoder.encode(p.frame_i, at::Tensor())[0];
+  const at::Tensor grey_j = encoder.encode(p.frame_j, at::Tensor())[0];
+  DisFlow fresh(DisPreset::kMedium);
+  const at::Tensor from_zero = fresh(grey_i, grey_j);
+  const at::Tensor guess = at::full({96, 128, 2}, 3.0f);
+  const at::Tensor from_guess = fresh(grey_i, grey_j, guess);
+  DisFlow used(DisPreset::kMedium);
+  used(grey_j, grey_i, guess);
+  EXPECT_TRUE(used(grey_i, grey_j).equal(from_zero));
+  EXPECT_TRUE(used(grey_i, grey_j, guess).equal(from_guess));
+  EXPECT_TRUE(fresh(grey_i, grey_j).equal(from_zero));
+}
+
 TEST(ClassicalFlow, EachPairIsComputedOnceAndServesBothDirections) {
   at::set_num_threads(1);
   const auto frames = testing::small_loop_frames(3);

@@ -29,7 +29,9 @@ inline SlamOptions small_grid_options() {
   return o;
 }
 
-inline OracleRun run_oracle(const LoopPathOptions& path, const SlamOptions& options, uint64_t seed = 3) {
+// source: the oracle's flow source (nullptr: a new OracleFlowSource).
+inline OracleRun run_oracle(const LoopPathOptions& path, const SlamOptions& options, uint64_t seed = 3,
+                            std::shared_ptr<FlowSource> source = nullptr) {
   // One intra-op thread: the problems are small, and on a loaded machine thread barriers dominate.
   at::set_num_threads(1);
   data::SynthOptions s = scene_options(path);
@@ -37,7 +39,8 @@ inline OracleRun run_oracle(const LoopPathOptions& path, const SlamOptions& opti
   const data::SynthScene scene(s, 0);
   OracleRun run;
   run.truth = loop_path(scene, path);
-  SlamSystem system(options, std::make_shared<OracleFlowSource>(), path.height, path.width);
+  SlamSystem system(options, source != nullptr ? source : std::make_shared<OracleFlowSource>(), path.height,
+                    path.width);
   for (size_t f = 0; f < run.truth.size(); ++f) {
     ++run.frames_fed;
     if (!system.track(render_frame(scene, s, run.truth[f], static_cast<int64_t>(f)))) break;

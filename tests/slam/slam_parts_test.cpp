@@ -192,6 +192,24 @@ TEST(ProximityEdges, BandEdgesBothWaysThenNearbyPairsWithinTheBudget) {
   EXPECT_EQ(proximity_edges(buffer, banded, 0, 0, options, 0.3, 25).size(), 0u);
 }
 
+TEST(ProximityEdges, NoCandidateBeyondTheFlowSourcesReach) {
+  // Translation only along x at one depth: every pixel moves 0.3 grid px per neighbour, so a pair's full motion is
+  // 0.3 |i − j| (both ways), whatever β.
+  const KeyframeBuffer buffer = line_of_keyframes(8, 0.1);
+  const ProximityOptions options{1, 0, 5.0};
+  const auto near = proximity_edges(buffer, FactorGraph(), 0, 0, options, 0.3, -1, 1.0);
+  FactorGraph chosen;
+  for (const auto& [i, j] : near) chosen.add(i, j);
+  for (int64_t i = 0; i < 8; ++i) {
+    for (int64_t j = 0; j < 8; ++j) {
+      if (i == j) continue;
+      // Band edges (|i − j| ≤ 2) always; proximity pairs while 0.3 |i − j| ≤ 1.0, i.e. 3 apart; none further.
+      EXPECT_EQ(chosen.contains(i, j), std::abs(i - j) <= 3) << i << "," << j;
+    }
+  }
+  EXPECT_EQ(proximity_edges(buffer, FactorGraph(), 0, 0, options, 0.3, -1, 0.5).size(), 26u);  // band edges only
+}
+
 // An edge state as a flow source leaves it: target and confidence [h, w, 2] marked with the edge's value.
 EdgeFlowState state_marked(double value) {
   EdgeFlowState s;

@@ -66,6 +66,47 @@ TEST(SlamOracle, LoopWithPureRotationIsAccurateAndEveryFramePosed) {
       << "ATE " << ate.rmse << " m over a " << ate.path_length << " m path, " << r.stats.keyframes << " keyframes";
 }
 
+// The oracle with a limited reach (FlowSource::reach), as the classical source has.
+class ReachLimitedOracle final : public FlowSource {
+ public:
+  explicit ReachLimitedOracle(double reach) : reach_(reach) {}
+  FrameEncoding encode(const data::Frame& frame, const at::Tensor& k) override { return oracle_.encode(frame, k); }
+  void encode_keyframe(const data::Frame& frame, FrameEncoding& e) override { oracle_.encode_keyframe(frame, e); }
+  double motion(const FrameEncoding& a, const FrameEncoding& b, const at::Tensor& k) override {
+    return oracle_.motion(a, b, k);
+  }
+  void update(GraphUpdate& update) override { oracle_.update(update); }
+  std::string name() const override { return "oracle with a reach"; }
+  double reach() const override { return reach_; }
+
+ private:
+  OracleFlowSource oracle_;
+  double reach_;
+};
+
+TEST(SlamOracle, AKeyframeWhoseRemovalWouldPassTheSourcesReachStays) {
+  const testing::OracleRun& unlimited = loop_with_rotation();
+  ASSERT_GT(unlimited.result.stats.removed_keyframes, 0);
+  // With a reach of 1e-3 grid px a keyframe goes only where its neighbours coincide (the path passes a pose twice),
+  // and no proximity edge is added: the band edges alone still make an exact map.
+  LoopPathOptions path;
+  path.loop_frames = 48;
+  path.rotation_frames = 16;
+  const testing::OracleRun run =
+      testing::run_oracle(path, testing::small_grid_options(), 3, std::make_shared<ReachLimitedOracle>(1e-3));
+  const SlamResult& r = run.result;
+  ASSERT_TRUE(r.complete) << r.stats.message;
+  std::printf("reach 1e-3: %lld keyframes (%lld removed); unlimited: %lld (%lld removed)\n",
+              static_cast<long long>(r.stats.keyframes), static_cast<long long>(r.stats.removed_keyframes),
+              static_cast<long long>(unlimited.result.stats.keyframes),
+              static_cast<long long>(unlimited.result.stats.removed_keyframes));
+  EXPECT_LT(r.stats.removed_keyframes, unlimited.result.stats.removed_keyframes);
+  EXPECT_GT(r.stats.keyframes, unlimited.result.stats.keyframes);
+  ASSERT_EQ(r.frames.size(), run.truth.size());
+  const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
+  EXPECT_LT(ate.rmse, 1e-4 * ate.path_length);
+}
+
 // Camera-0 → camera-f rotation of a world→camera pose [7] (independent of the world's gauge and scale).
 Eigen::Matrix3d rotation_of(const at::Tensor& pose) {
   const at::Tensor p = pose.to(at::kDouble).contiguous();

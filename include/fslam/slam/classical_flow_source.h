@@ -55,6 +55,7 @@ class ClassicalFlowSource final : public FlowSource {
   double motion(const FrameEncoding& keyframe, const FrameEncoding& frame, const at::Tensor& grid_intrinsics) override;
   void update(GraphUpdate& update) override;
   std::string name() const override { return "classical"; }
+  double reach() const override;
 
   const ClassicalFlowStats& stats() const { return stats_; }
   const ClassicalFlowOptions& options() const { return options_; }

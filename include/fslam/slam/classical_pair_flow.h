@@ -32,6 +32,8 @@ enum class DisPreset { kUltrafast, kFast, kMedium };
 
 struct ClassicalFlowOptions {
   DisPreset preset = DisPreset::kMedium;
+  // DIS's variational refinement iterations per pyramid level; −1: the preset's (ultrafast 0, fast 5, medium 5).
+  int64_t refinement_iterations = -1;
   // Forward–backward consistency: working-resolution px, plus this fraction of the flow's magnitude.
   double consistency_thresh = 1.0;
   double consistency_relative = 0.05;
@@ -42,6 +44,10 @@ struct ClassicalFlowOptions {
   double min_texture = 2.0;
   // A grid pixel's confidence is 0 when fewer of its window's pixels than this fraction are trusted.
   double min_valid_fraction = 0.5;
+  // The largest image motion between two frames (grid px, frame distance with β = 1) that the driver asks the
+  // source to measure (FlowSource::reach): beyond a few tens of working pixels DIS settles on a consistent but
+  // wrong flow that no check rejects (docs/slam.md). 0: no limit (DROID-SLAM's rules).
+  double reach = 0.0;
   // Ordered pairs whose grid flow the source keeps for later graphs (least recently used go first); ≥ 1.
   int64_t cache_pairs = 4096;
 };
@@ -61,10 +67,12 @@ struct PairFlow {
 // The texture measure of min_texture on the grid: [h, w] float32 grey levels per px, for a grey image [H, W] uint8.
 at::Tensor grid_texture(const at::Tensor& grey);
 
-// DIS flow between two grey images of one size, with a fixed preset. Not thread-safe (DIS keeps buffers).
+// DIS flow between two grey images of one size, with a fixed preset; the result depends on the images and the initial
+// flow only, not on earlier calls. Not thread-safe (DIS keeps buffers).
 class DisFlow {
  public:
-  explicit DisFlow(DisPreset preset);
+  // refinement_iterations: as ClassicalFlowOptions (−1: the preset's).
+  explicit DisFlow(DisPreset preset, int64_t refinement_iterations = -1);
   ~DisFlow();
   DisFlow(DisFlow&&) noexcept;
   DisFlow& operator=(DisFlow&&) noexcept;

@@ -13,6 +13,7 @@
 #include <c10/core/Device.h>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,11 @@ class FlowSource {
   // One iteration: targets and confidences on every edge, then BA on update.poses / update.disps.
   virtual void update(GraphUpdate& update) = 0;
   virtual std::string name() const = 0;
+  // The largest image motion between two frames (grid px: their frame distance with β = 1, both ways) whose flow
+  // this source measures reliably. The driver adds no proximity edge beyond it and keeps a keyframe whose removal
+  // would leave its neighbours further apart (docs/slam.md, "The classical flow source"); ∞: no limit, DROID-SLAM's
+  // rules.
+  virtual double reach() const { return std::numeric_limits<double>::infinity(); }
   // Where the source computes: the driver keeps its keyframe buffer and per-frame state there (docs/slam_gpu.md).
   virtual c10::Device device() const { return c10::Device(c10::kCPU); }
 };

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -17,10 +18,12 @@
 
 namespace fslam::slam {
 
-// The new edges (i, j) not already in `graph` (max_edges −1: no budget).
+// The new edges (i, j) not already in `graph` (max_edges −1: no budget). A candidate whose full motion (frame
+// distance with β = 1) exceeds `reach` (FlowSource::reach) is none; band edges are always added.
 std::vector<std::pair<int64_t, int64_t>> proximity_edges(const KeyframeBuffer& buffer, const FactorGraph& graph,
                                                          int64_t i_begin, int64_t j_begin,
                                                          const ProximityOptions& options, double beta,
-                                                         int64_t max_edges);
+                                                         int64_t max_edges,
+                                                         double reach = std::numeric_limits<double>::infinity());
 
 }  // namespace fslam::slam

@@ -88,6 +88,8 @@ class SlamSystem {
   void initialize();
   void frontend_update();
   void backend_pass(int64_t iterations);
+  // Whether two keyframes' full motion (frame distance, β = 1) is within the flow source's reach (FlowSource::reach).
+  bool within_reach(int64_t slot_a, int64_t slot_b) const;
   void mark_removed(int64_t frame_index);  // its row of tracked_
 
   SlamOptions options_;
