@@ -46,8 +46,8 @@ struct ClassicalFlowOptions {
   double min_valid_fraction = 0.5;
   // The largest image motion between two frames (grid px, frame distance with β = 1) that the driver asks the
   // source to measure (FlowSource::reach): beyond a few tens of working pixels DIS settles on a consistent but
-  // wrong flow that no check rejects (docs/slam.md). 0: no limit (DROID-SLAM's rules).
-  double reach = 0.0;
+  // wrong flow that no check rejects (docs/slam.md). 4 grid px = 32 working px. 0: no limit (DROID-SLAM's rules).
+  double reach = 4.0;
   // Ordered pairs whose grid flow the source keeps for later graphs (least recently used go first); ≥ 1.
   int64_t cache_pairs = 4096;
 };
