@@ -15,6 +15,7 @@
 #include "fslam/data/live_stream.h"
 #include "fslam/data/readers.h"
 #include "fslam/eval/viewer_page.h"
+#include "fslam/slam/classical_flow_source.h"
 #include "fslam/slam/flow_source_factory.h"
 #include "fslam/slam/slam_config.h"
 #include "fslam/slam/slam_run.h"
@@ -102,6 +103,13 @@ void run_slam_command(const SlamCommandOptions& o) {
       "backend {:.1f}, filler {:.1f} s), peak RSS {:.0f} MiB",
       s.frames, s.keyframes, s.removed_keyframes, s.fps(), s.times.motion_filter, s.times.frontend, s.times.backend,
       s.times.filler, s.peak_rss_bytes / 1048576.0);
+  if (const auto* classical = dynamic_cast<const slam::ClassicalFlowSource*>(source.get())) {
+    const slam::ClassicalFlowStats& c = classical->stats();
+    spdlog::info(
+        "slam: classical flow: {} pairs computed ({:.1f} s, DIS both ways and the checks), {} served by the "
+        "pair cache, {} edge updates on stored targets; BA of the updates {:.1f} s",
+        c.pairs_computed, c.pair_seconds, c.cache_hits, c.edge_reuses, c.ba_seconds);
+  }
   if (summary.ate_rmse) {
     spdlog::info("slam: Sim(3) ATE rmse {:.9g} m over {} frames; plot {}", *summary.ate_rmse, summary.ate_frames,
                  base::RunFolder(o.output).trajectory_plot().string());
