@@ -338,10 +338,12 @@ FSLAM_BA_HD void pixel_terms(int64_t be, int64_t p, int64_t hw, int64_t rows, co
         esj[k] += wb * sample;
       }
     }
-    c += weight * d * d;
+    // With a sample (geometry rows) the row's depth Jacobian is a = (d, c_k·s): the diagonal w·|a_k|·‖a‖₁ ⪰ w·a·aᵀ
+    // keeps the approximate Hessian positive semi-definite without the own–sample cross terms.
+    c += weight * ::fabs(d) * (::fabs(d) + ::fabs(sample));
     wz += weight * d * res;
     if (row >= first_geometry_row) {
-      cs += weight * sample * sample;
+      cs += weight * ::fabs(sample) * (::fabs(d) + ::fabs(sample));
       wsr += weight * sample * res;
     }
   }

@@ -62,12 +62,21 @@ EdgeTerms edge_terms_torch(const Linearization& lin) {
   t.v_j = at::einsum("bepri,bepr->bei", {w_jj, r});
   t.e_i = at::einsum("bepri,bepr->beip", {w_ji, lin.jac_disp});
   t.e_j = at::einsum("bepri,bepr->beip", {w_jj, lin.jac_disp});
-  t.c = (w * lin.jac_disp * lin.jac_disp).sum(-1);
   t.w = (w * lin.jac_disp * r).sum(-1);
-  if (lin.jac_sample.defined()) {
+  if (!lin.jac_sample.defined()) {
+    t.c = (w * lin.jac_disp * lin.jac_disp).sum(-1);
+  } else {
     const int64_t rows = r.size(3);
     const at::Tensor ws = w.narrow(-1, rows - 2, 2) * lin.jac_sample;  // W·J_s [B, E, hw, 2]
-    t.c_sample = (ws * lin.jac_sample).sum(-1);
+    // A geometry row's depth terms, own |J_d| and sample |J_s|: the diagonal w·|a_k|·‖a‖₁ dominates the dropped
+    // own–sample cross terms (fused_pixel.h pixel_terms).
+    const at::Tensor sample_abs =
+        at::cat({at::zeros_like(lin.jac_disp.narrow(-1, 0, rows - 2)), lin.jac_sample.abs()}, -1);
+    const at::Tensor disp_abs = lin.jac_disp.abs();
+    t.c = (w * disp_abs * (disp_abs + sample_abs)).sum(-1);
+    t.c_sample =
+        (w.narrow(-1, rows - 2, 2) * lin.jac_sample.abs() * (disp_abs.narrow(-1, rows - 2, 2) + lin.jac_sample.abs()))
+            .sum(-1);
     t.w_sample = (ws * r.narrow(-1, rows - 2, 2)).sum(-1);
     t.e_sample_i = at::einsum("bepri,bepr->bepi", {lin.jac_pose_i.narrow(-2, rows - 2, 2), ws});
     t.e_sample_j = at::einsum("bepri,bepr->bepi", {lin.jac_pose_j.narrow(-2, rows - 2, 2), ws});

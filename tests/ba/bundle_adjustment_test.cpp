@@ -61,9 +61,10 @@ void check_convergence(const ConvergenceCase& c) {
   // 16×24 grids have 1/8 of the pixels of the 48×64 SLAM grid: the constant damping shrinks with them (the
   // training default 0.1 would dominate this smaller reduced system and slow the convergence ~10×).
   options.ep = 1e-2;
-  // Flow only, GN converges quadratically; with the geometry term the depth block is replaced by its diagonal
-  // and the iteration converges linearly (~0.94 per step on these graphs near the end; docs/bi_ba.md).
-  options.steps = c.geometry ? (c.frames > 6 ? 120 : 50) : 30;
+  // Flow only, GN converges quadratically; with the geometry term the depth block is replaced by a diagonal that
+  // dominates it (positive definite, fused_pixel.h pixel_terms) and the iteration converges linearly, more slowly
+  // than with the plain diagonal (which could make the reduced system indefinite; docs/bi_ba.md).
+  options.steps = c.geometry ? (c.frames > 6 ? 480 : 100) : 30;
   options.use_geometry = c.geometry;
   options.implementation = c.implementation;
   at::NoGradGuard no_grad;
