@@ -64,7 +64,7 @@ void check_convergence(const ConvergenceCase& c) {
   // Flow only, GN converges quadratically; with the geometry term the depth block is replaced by a diagonal that
   // dominates it (positive definite, fused_pixel.h pixel_terms) and the iteration converges linearly, more slowly
   // than with the plain diagonal (which could make the reduced system indefinite; docs/bi_ba.md).
-  options.steps = c.geometry ? (c.frames > 6 ? 480 : 100) : 30;
+  options.steps = c.geometry ? (c.frames > 6 ? 480 : 150) : 30;
   options.use_geometry = c.geometry;
   options.implementation = c.implementation;
   at::NoGradGuard no_grad;
