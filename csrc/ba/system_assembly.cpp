@@ -70,13 +70,10 @@ EdgeTerms edge_terms_torch(const Linearization& lin) {
     const at::Tensor ws = w.narrow(-1, rows - 2, 2) * lin.jac_sample;  // W·J_s [B, E, hw, 2]
     // A geometry row's depth terms, own |J_d| and sample |J_s|: the diagonal w·|a_k|·‖a‖₁ dominates the dropped
     // own–sample cross terms (fused_pixel.h pixel_terms).
-    const at::Tensor sample_abs =
-        at::cat({at::zeros_like(lin.jac_disp.narrow(-1, 0, rows - 2)), lin.jac_sample.abs()}, -1);
-    const at::Tensor disp_abs = lin.jac_disp.abs();
-    t.c = (w * disp_abs * (disp_abs + sample_abs)).sum(-1);
-    t.c_sample =
-        (w.narrow(-1, rows - 2, 2) * lin.jac_sample.abs() * (disp_abs.narrow(-1, rows - 2, 2) + lin.jac_sample.abs()))
-            .sum(-1);
+    const at::Tensor sample_abs = lin.jac_sample.abs(), disp_abs = lin.jac_disp.abs();
+    const at::Tensor row_sample_abs = at::cat({at::zeros_like(disp_abs.narrow(-1, 0, rows - 2)), sample_abs}, -1);
+    t.c = (w * disp_abs * (disp_abs + row_sample_abs)).sum(-1);
+    t.c_sample = (w.narrow(-1, rows - 2, 2) * sample_abs * (disp_abs.narrow(-1, rows - 2, 2) + sample_abs)).sum(-1);
     t.w_sample = (ws * r.narrow(-1, rows - 2, 2)).sum(-1);
     t.e_sample_i = at::einsum("bepri,bepr->bepi", {lin.jac_pose_i.narrow(-2, rows - 2, 2), ws});
     t.e_sample_j = at::einsum("bepri,bepr->bepi", {lin.jac_pose_j.narrow(-2, rows - 2, 2), ws});
