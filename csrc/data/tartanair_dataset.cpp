@@ -160,6 +160,9 @@ const util::OptionTable<ClipOptions>& clip_options_table() {
         .add("max_scale", &ClipOptions::max_scale, "most random resize of the native image", greater_than(0.0))
         .add("max_attempts", &ClipOptions::max_attempts, "sampling attempts per clip before it is an error",
              at_least<int64_t>(1))
+        .add("still_probability", &ClipOptions::still_probability,
+             "probability that a clip shows one frame twice in a row (zero motion for one step)",
+             util::in_range(0.0, 1.0))
         .add_rule([](const ClipOptions& o, const auto& key) {
           return o.max_flow > o.min_flow
                      ? std::string()
@@ -344,8 +347,12 @@ std::pair<at::Tensor, at::Tensor> band_graph(int64_t n, int64_t radius) {
 std::vector<int64_t> sample_clip_frames(const TartanAirSequence& seq, const ClipOptions& options, std::mt19937_64& rng,
                                         SamplerStats& stats) {
   const int64_t n = static_cast<int64_t>(seq.images.size());
+  // Drawn only when enabled, so that clips without it are DROID-SLAM's sampler draw for draw.
+  const bool still =
+      options.still_probability > 0 && std::uniform_real_distribution<double>(0, 1)(rng) < options.still_probability;
+  const int64_t chain = still ? options.frames - 1 : options.frames;
   std::vector<int64_t> frames{static_cast<int64_t>(rng() % static_cast<uint64_t>(n))};
-  while (static_cast<int64_t>(frames.size()) < options.frames) {
+  while (static_cast<int64_t>(frames.size()) < chain) {
     const int64_t current = frames.back();
     std::vector<int64_t> forward, any;
     for (const auto& [j, flow] : seq.graph[static_cast<size_t>(current)]) {
@@ -365,6 +372,10 @@ std::vector<int64_t> sample_clip_frames(const TartanAirSequence& seq, const Clip
   if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
     ++stats.rejected_repeated;
     return {};
+  }
+  if (still) {
+    const auto held = static_cast<std::ptrdiff_t>(rng() % static_cast<uint64_t>(chain));
+    frames.insert(frames.begin() + held + 1, frames[static_cast<size_t>(held)]);
   }
   return frames;
 }

@@ -14,6 +14,7 @@ fslam_add_library(NAME fslam_slam_core
     oracle_flow_source.cpp
     point_cloud.cpp
     proximity_edges.cpp
+    robust_reweighting.cpp
     peak_memory.cpp
     slam_options.cpp
     slam_system.cpp

@@ -10,6 +10,7 @@
 
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/geom/projective.h"
+#include "fslam/slam/robust_reweighting.h"
 #include "fslam/util/check.h"
 #include "fslam/util/option_table.h"
 
@@ -66,7 +67,12 @@ const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
              "removal leaving a wider gap); 0: no limit",
              at_least(0.0))
         .add("cache_pairs", &ClassicalFlowOptions::cache_pairs,
-             "ordered frame pairs whose grid flow is kept for later graphs (16*h*w bytes each)", at_least(1));
+             "ordered frame pairs whose grid flow is kept for later graphs (16*h*w bytes each)", at_least(1))
+        .add("robust", &ClassicalFlowOptions::robust,
+             "scale each update's confidences by the Cauchy loss's weight of the residual at the current map")
+        .add("robust_floor", &ClassicalFlowOptions::robust_floor,
+             "grid px: least per-edge Cauchy scale (the scale is 2.03 x the edge's median residual)",
+             greater_than(0.0));
     return t;
   }();
   return table;
@@ -213,6 +219,13 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
     problem.jj = at::cat({update.inactive_jj, update.jj});
     problem.target = at::cat({update.inactive_target.to(at::kFloat), problem.target}, 1);
     problem.weight = at::cat({update.inactive_weight.to(at::kFloat), problem.weight}, 1);
+  }
+  if (options_.robust) {
+    const geom::EdgeProjection at_map =
+        geom::project_edges(update.poses, update.disps, update.intrinsics, problem.ii, problem.jj, false);
+    const at::Tensor coords = at::where(at_map.in_front.unsqueeze(-1), at_map.coords,
+                                        at::full({}, std::numeric_limits<float>::quiet_NaN(), at_map.coords.options()));
+    problem.weight = cauchy_reweighted(problem.weight, problem.target, coords.to(at::kFloat), options_.robust_floor);
   }
   const auto start = std::chrono::steady_clock::now();
   const ba::BaResult solved = ba::bundle_adjust(problem, update.ba);

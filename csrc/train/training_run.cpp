@@ -106,7 +106,8 @@ const util::OptionTable<TrainingRunOptions>& training_run_options_table() {
         {"data.min_flow", "min_flow"},
         {"data.max_flow", "max_flow"},
         {"data.augment", "augment"},
-        {"data.normalize_by_quantile", "normalize_by_quantile"}};
+        {"data.normalize_by_quantile", "normalize_by_quantile"},
+        {"data.still_probability", "still_probability"}};
     util::OptionTable<Run> t;
     t.add("train.data_root", &Run::data_root, "TartanAir layout (real TartanAir or `fslam synth` output)")
         .add("train.output", &Run::output_dir, "config.yaml, log.csv, checkpoints/")

@@ -19,6 +19,7 @@ Validator::Validator(std::shared_ptr<const data::TartanAirDataset> dataset, data
               "sequence (list them in data.validation or <root>/validation.txt)");
   FSLAM_CHECK(clips >= 1, "train.validation_clips must be >= 1, got ", clips);
   clip.augment = false;
+  clip.still_probability = 0;  // the fixed validation set stays DROID-SLAM's clips, comparable across recipes
   clip.check();
   std::mt19937_64 rng(seed);
   data::SamplerStats stats;

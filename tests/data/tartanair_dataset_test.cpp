@@ -7,7 +7,9 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -247,6 +249,57 @@ TEST_F(TartanAirDatasetTest, ClipsHave18EdgesChainedFlowsAndConsistentIntrinsics
     EXPECT_LT(error, 0.25 * identity) << "identity " << identity;
   }
   EXPECT_EQ(stats.clips.load(), 2);
+}
+
+// still_probability: a still clip is a valid chain of 5 distinct frames with one of them shown twice in a row;
+// the rest of the clip follows the flow range as before, and the fraction of still clips is the probability.
+TEST_F(TartanAirDatasetTest, StillClipsShowOneFrameTwiceInARowAndKeepTheFlowRange) {
+  const TartanAirDataset dataset(*root_, Split::kAll);
+  ClipOptions options;
+  options.max_flow = 24;
+  options.still_probability = 0.25;
+  SamplerStats stats;
+  std::mt19937_64 rng(5);
+  int64_t drawn = 0, still = 0;
+  std::set<int64_t> held_positions;
+  for (const TartanAirSequence& seq : dataset.sequences()) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const std::vector<int64_t> frames = sample_clip_frames(seq, options, rng, stats);
+      if (frames.empty()) continue;
+      ++drawn;
+      ASSERT_EQ(frames.size(), 6u);
+      int64_t repeats = 0;
+      for (size_t f = 1; f < frames.size(); ++f) {
+        if (frames[f] == frames[f - 1]) {
+          ++repeats;
+          held_positions.insert(static_cast<int64_t>(f));
+          continue;
+        }
+        std::map<int64_t, float> row(seq.graph[frames[f - 1]].begin(), seq.graph[frames[f - 1]].end());
+        ASSERT_EQ(row.count(frames[f]), 1u);
+        EXPECT_GE(row[frames[f]], 8.0);
+        EXPECT_LE(row[frames[f]], 24.0);
+      }
+      ASSERT_LE(repeats, 1);
+      still += repeats;
+      EXPECT_EQ(std::set<int64_t>(frames.begin(), frames.end()).size(), static_cast<size_t>(6 - repeats));
+    }
+  }
+  ASSERT_GT(drawn, 200);
+  // Binomial: 0.25 ± 4.5 standard deviations of the draws' fraction.
+  const double fraction = static_cast<double>(still) / static_cast<double>(drawn);
+  EXPECT_NEAR(fraction, 0.25, 4.5 * std::sqrt(0.25 * 0.75 / static_cast<double>(drawn))) << still << " of " << drawn;
+  EXPECT_EQ(held_positions, (std::set<int64_t>{1, 2, 3, 4, 5}));  // any frame may be the held one
+
+  options.still_probability = 0;
+  for (const TartanAirSequence& seq : dataset.sequences()) {
+    for (int trial = 0; trial < 50; ++trial) {
+      const std::vector<int64_t> frames = sample_clip_frames(seq, options, rng, stats);
+      EXPECT_EQ(std::set<int64_t>(frames.begin(), frames.end()).size(), frames.size());
+    }
+  }
+  options.still_probability = 1.5;
+  EXPECT_THROW(options.check(), Error);
 }
 
 // Bilinear sample of a [C, H, W] float image at pixel coordinates [h, w, 2] (align_corners: pixel centres).

@@ -6,6 +6,7 @@ fslam_add_test(NAME fslam_slam_tests
     keyframe_buffer_test.cpp
     option_tables_test.cpp
     point_cloud_test.cpp
+    robust_reweighting_test.cpp
     slam_benchmark_test.cpp
     slam_outputs_test.cpp
     slam_parts_test.cpp

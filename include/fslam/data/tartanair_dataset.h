@@ -18,7 +18,9 @@
 //
 // Clip: a random frame, then 5 times a next frame whose flow from the current one lies in [min_flow, max_flow]
 // (preferring frames later in time), as DROID-SLAM. A clip with a repeated frame is rejected and counted; a start
-// frame without any neighbour in range is skipped and counted.
+// frame without any neighbour in range is skipped and counted. With `still_probability` (a departure from DROID-SLAM,
+// docs/training.md) a clip holds the camera still for one step: a chain of N − 1 frames with one of its frames
+// shown twice in a row, so one pair of consecutive frames (and its two band edges) has zero motion.
 #pragma once
 
 #include <ATen/core/Tensor.h>
@@ -86,6 +88,9 @@ struct ClipOptions {
   double grayscale_probability = 0.1;
   bool normalize_by_quantile = false;  // clip_scale's DROID-SLAM rule (default) or DPVO's quantile rule
   int64_t max_attempts = 100;          // sampling attempts per clip before it is an error
+  // Probability that a clip shows one frame twice in a row (a still camera for one step): the network's first update
+  // at the identity then also sees pairs whose right answer is no motion, as the SLAM motion filter's often are.
+  double still_probability = 0;
   void check() const;
 };
 

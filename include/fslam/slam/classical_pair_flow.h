@@ -50,6 +50,10 @@ struct ClassicalFlowOptions {
   double reach = 4.0;
   // Ordered pairs whose grid flow the source keeps for later graphs (least recently used go first); ≥ 1.
   int64_t cache_pairs = 4096;
+  // Each update scales the edges' confidences by the Cauchy loss's weight of their residual at the current map
+  // (robust_reweighting.h), with the per-edge scale floored at robust_floor grid px.
+  bool robust = false;
+  double robust_floor = 0.25;
 };
 
 // The grid correspondences of one ordered pair (i, j).
