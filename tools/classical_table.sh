@@ -2,7 +2,7 @@
 # The classical flow source's accuracy table of docs/slam.md (not a test): renders the eleven sequences of the table
 # once (`fslam synth`, seeds no test uses), runs `fslam slam --flow-source classical` on each with one thread,
 # JOBS runs at a time, and prints one Markdown row per sequence (Sim(3) ATE rmse as a percentage of the path,
-# keyframes, FPS), then the mean percentage and how many rows are within 2 %.
+# keyframes, FPS, peak RSS), then the mean percentage and how many rows are within 2 %.
 #
 #   tools/classical_table.sh [OUT_DIR] [-- key=value ...]   default OUT_DIR /tmp/fslam_classical_table
 #
@@ -72,21 +72,22 @@ export -f row_setup path_length run_row
 export FSLAM OUT ROOT OVERRIDE_LINES
 printf '%s\n' $ROWS | xargs -P "$JOBS" -I{} bash -c 'mapfile -t OVERRIDES < <(printf "%s" "$OVERRIDE_LINES" | sed "/^$/d"); run_row {}'
 
-echo "| sequence | frames | path | Sim(3) ATE rmse (% of path) | keyframes (removed) | FPS |"
-echo "|---|---|---|---|---|---|"
+echo "| sequence | frames | path | Sim(3) ATE rmse (% of path) | keyframes (removed) | FPS | peak RSS |"
+echo "|---|---|---|---|---|---|---|"
 for row in $ROWS; do
   run=$OUT/runs/$row
   path=$(cat "$run.path")
   summary=$(grep -o 'slam: [0-9]* frames, [0-9]* keyframes ([0-9]* removed), [0-9.]* FPS' "$run.log" || true)
   ate=$(grep -o 'ATE rmse [0-9.e+-]* m' "$run.log" | awk '{print $3}' || true)
   if [ -z "$summary" ] || [ -z "$ate" ]; then
-    echo "| $row | failed: see $run.log |||||"
+    echo "| $row | failed: see $run.log ||||||"
     continue
   fi
   read -r frames keyframes removed fps <<<"$(sed -E 's/slam: ([0-9]+) frames, ([0-9]+) keyframes \(([0-9]+) removed\), ([0-9.]+) FPS/\1 \2 \3 \4/' <<<"$summary")"
+  rss=$(grep -o 'peak RSS [0-9]* MiB' "$run.log" | awk '{print $3}')
   percent=$(awk -v a="$ate" -v p="$path" 'BEGIN { printf "%.2f", 100 * a / p }')
   echo "$percent" >>"$OUT/runs/percentages"
-  echo "| $row | $frames | $path m | $(printf '%.3g' "$ate") m ($percent %) | $keyframes ($removed) | $fps |"
+  echo "| $row | $frames | $path m | $(printf '%.3g' "$ate") m ($percent %) | $keyframes ($removed) | $fps | $rss MiB |"
 done
 awk '{ s += $1; n++; if ($1 <= 2) k++ } END { if (n) printf "\nmean %.2f %% of the path over %d rows; %d within 2 %%\n", s / n, n, k }' \
   "$OUT/runs/percentages"

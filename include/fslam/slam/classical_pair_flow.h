@@ -52,7 +52,7 @@ struct ClassicalFlowOptions {
   int64_t cache_pairs = 4096;
   // Each update scales the edges' confidences by the Cauchy loss's weight of their residual at the current map
   // (robust_reweighting.h), with the per-edge scale floored at robust_floor grid px.
-  bool robust = false;
+  bool robust = true;
   double robust_floor = 0.25;
 };
 
