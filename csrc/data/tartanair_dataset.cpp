@@ -374,7 +374,9 @@ std::vector<int64_t> sample_clip_frames(const TartanAirSequence& seq, const Clip
     return {};
   }
   if (still) {
-    const auto held = static_cast<std::ptrdiff_t>(rng() % static_cast<uint64_t>(chain));
+    // Never the first frame: the training BA fixes the first two poses for the gauge and the scale, which a pair
+    // without baseline would leave undetermined.
+    const auto held = chain > 1 ? 1 + static_cast<std::ptrdiff_t>(rng() % static_cast<uint64_t>(chain - 1)) : 0;
     frames.insert(frames.begin() + held + 1, frames[static_cast<size_t>(held)]);
   }
   return frames;

@@ -251,7 +251,8 @@ TEST_F(TartanAirDatasetTest, ClipsHave18EdgesChainedFlowsAndConsistentIntrinsics
   EXPECT_EQ(stats.clips.load(), 2);
 }
 
-// still_probability: a still clip is a valid chain of 5 distinct frames with one of them shown twice in a row;
+// still_probability: a still clip is a valid chain of 5 distinct frames with one of them (not the first) shown twice
+// in a row;
 // the rest of the clip follows the flow range as before, and the fraction of still clips is the probability.
 TEST_F(TartanAirDatasetTest, StillClipsShowOneFrameTwiceInARowAndKeepTheFlowRange) {
   const TartanAirDataset dataset(*root_, Split::kAll);
@@ -289,7 +290,9 @@ TEST_F(TartanAirDatasetTest, StillClipsShowOneFrameTwiceInARowAndKeepTheFlowRang
   // Binomial: 0.25 ± 4.5 standard deviations of the draws' fraction.
   const double fraction = static_cast<double>(still) / static_cast<double>(drawn);
   EXPECT_NEAR(fraction, 0.25, 4.5 * std::sqrt(0.25 * 0.75 / static_cast<double>(drawn))) << still << " of " << drawn;
-  EXPECT_EQ(held_positions, (std::set<int64_t>{1, 2, 3, 4, 5}));  // any frame may be the held one
+  // Any frame but the first may be held: the first two poses fix the training BA's gauge and scale, so they must
+  // have a baseline.
+  EXPECT_EQ(held_positions, (std::set<int64_t>{2, 3, 4, 5}));
 
   options.still_probability = 0;
   for (const TartanAirSequence& seq : dataset.sequences()) {

@@ -20,7 +20,8 @@
 // (preferring frames later in time), as DROID-SLAM. A clip with a repeated frame is rejected and counted; a start
 // frame without any neighbour in range is skipped and counted. With `still_probability` (a departure from DROID-SLAM,
 // docs/training.md) a clip holds the camera still for one step: a chain of N − 1 frames with one of its frames
-// shown twice in a row, so one pair of consecutive frames (and its two band edges) has zero motion.
+// but the first shown twice in a row (the first two poses fix the training BA's gauge and scale: they need a
+// baseline), so one pair of consecutive frames (and its two band edges) has zero motion.
 #pragma once
 
 #include <ATen/core/Tensor.h>
