@@ -41,7 +41,7 @@ struct ClassicalFlowOptions {
   double photometric_thresh = 20.0;
   // Square root of the smaller eigenvalue of frame i's mean structure tensor over a grid pixel's window, in grey
   // levels per px (Sobel gradients): below it, the grid pixel has no texture to measure flow on.
-  double min_texture = 2.0;
+  double min_texture = 1.0;
   // A grid pixel's confidence is 0 when fewer of its window's pixels than this fraction are trusted.
   double min_valid_fraction = 0.5;
   // The largest image motion between two frames (grid px, frame distance with β = 1) that the driver asks the
