@@ -15,6 +15,8 @@
 // re-run the BA with those fixed targets), and the source keeps the last `cache_pairs` ordered pairs by frame index for
 // later graphs (the backend's, the filler's; pair_flow_cache.h). One computation gives both directions of the pair
 // (two DIS runs, on two threads when runtime.threads > 1).
+// Each update scales the edges' stored confidences by the Cauchy loss's weight of their residual at the current map
+// (`robust`, robust_reweighting.h): fixed targets have no network to re-weigh them.
 // stats() counts what was computed and reused.
 //
 // Bad input: an image that is not [3, H, W] uint8 is an error naming the frame; frames of different sizes are an
