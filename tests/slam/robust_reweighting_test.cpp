@@ -24,8 +24,8 @@ TEST(CauchyReweighting, MatchesTheLossWeightWithEachEdgesMedianScale) {
   const at::Tensor coords = at::rand({1, e, h, w, 2}) * 10;
   at::Tensor target = coords + at::randn({1, e, h, w, 2}) * 0.8;
   at::Tensor weight = at::rand({1, e, h, w, 1}).expand({1, e, h, w, 2}).contiguous();
-  weight.index_put_({0, 0, 0}, 0.0);                   // unconfident pixels: not in the median
-  weight.index_put_({0, 2}, 0.0);                      // an edge without a confident pixel
+  weight.index_put_({0, 0, 0}, 0.0);  // unconfident pixels: not in the median
+  weight.index_put_({0, 2}, 0.0);     // an edge without a confident pixel
   at::Tensor with_hole = coords.clone();
   with_hole.index_put_({0, 1, 2, 3}, std::numeric_limits<float>::quiet_NaN());  // behind the camera
   target.index_put_({0, 1, 1, 1}, target.index({0, 1, 1, 1}) + 40.0);           // an outlier
