@@ -46,7 +46,7 @@ TEST(OptionTables, EveryPartOfTheRunStatesItsChecks) {
       expect_constraints_enforced<ba::BaOptions>(ba::ba_options_table(), [](const ba::BaOptions& o) { o.check(); }), 9);
   EXPECT_EQ(expect_constraints_enforced<data::ClipOptions>(data::clip_options_table(),
                                                            [](const data::ClipOptions& o) { o.check(); }),
-            8);
+            9);
   EXPECT_EQ(expect_constraints_enforced<data::TartanAirOptions>(data::tartanair_options_table(),
                                                                 [](const data::TartanAirOptions& o) { o.check(); }),
             3);
