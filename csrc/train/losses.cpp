@@ -92,4 +92,25 @@ FlowLoss flow_loss(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const
   return out;
 }
 
+GridFlowTruth grid_flow_truth(const at::Tensor& gt_poses, const at::Tensor& gt_disps, const at::Tensor& grid_intrinsics,
+                              const at::Tensor& ii, const at::Tensor& jj) {
+  FSLAM_CHECK(gt_disps.dim() == 4 && gt_disps.size(2) % 8 == 0 && gt_disps.size(3) % 8 == 0,
+              "grid flow truth: ground-truth inverse depth must be [B, N, H, W] with H and W multiples of 8, got ",
+              gt_disps.sizes());
+  const at::Tensor grid_disps = gt_disps.slice(2, 0, at::indexing::None, 8).slice(3, 0, at::indexing::None, 8);
+  const at::Tensor ii_d = ii.to(gt_disps.device()), jj_d = jj.to(gt_disps.device());
+  const geom::EdgeProjection truth = geom::project_edges(gt_poses, grid_disps.clamp_min(0).contiguous(),
+                                                         grid_intrinsics, ii_d, jj_d, /*with_jacobians=*/false);
+  GridFlowTruth out;
+  out.coords = truth.coords.detach();
+  out.valid = (truth.in_front & (grid_disps.index_select(1, ii_d) > 0)).to(gt_disps.scalar_type());
+  return out;
+}
+
+at::Tensor target_flow_loss(const at::Tensor& target, const GridFlowTruth& truth) {
+  FSLAM_CHECK(target.sizes() == truth.coords.sizes(), "target loss: target must be ", truth.coords.sizes(),
+              " as the ground truth's grid coordinates, got ", target.sizes());
+  return (truth.valid * (target - truth.coords).norm(2, -1)).mean();
+}
+
 }  // namespace fslam::train

@@ -120,6 +120,9 @@ const util::OptionTable<TrainerOptions>& trainer_options_table() {
         .add("pose_weight", &Options::pose_weight, "weight of the pose loss", at_least(0.0))
         .add("residual_weight", &Options::residual_weight, "weight of the residual loss", at_least(0.0))
         .add("flow_weight", &Options::flow_weight, "weight of the flow loss", at_least(0.0))
+        .add("target_weight", &Options::target_weight,
+             "weight of the target loss (the update's flow against the ground truth's; 0: DROID-SLAM's losses only)",
+             at_least(0.0))
         .add("restart_probability", &Options::restart_probability,
              "probability of a second run of a clip from its last state", util::at_least_and_below(0.0, 1.0))
         .add("clip_norm", &Options::clip_norm, "gradient-norm clip", util::greater_than(0.0))
@@ -208,6 +211,11 @@ RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const a
   out.pose = at::zeros({}, batch.disps.options());
   out.residual = at::zeros({}, batch.disps.options());
   out.flow = at::zeros({}, batch.disps.options());
+  out.target = at::zeros({}, batch.disps.options());
+  const std::optional<GridFlowTruth> grid_truth =
+      options.target_weight > 0.0 ? std::optional<GridFlowTruth>(grid_flow_truth(
+                                        batch.poses, batch.disps, initial.intrinsics, batch.ii, batch.jj))
+                                  : std::nullopt;
   run_graph_iterations(
       model, batch, state, options.iterations,
       [&](int64_t k, const net::GraphState& current, const net::StepOutput& step) {
@@ -226,6 +234,7 @@ RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const a
         out.pose = out.pose + weight * pose.loss;
         out.residual = out.residual + weight * residual;
         out.flow = out.flow + weight * flow.loss;
+        if (grid_truth) out.target = out.target + weight * target_flow_loss(step.target, *grid_truth);
         if (last) {
           out.next_disps = restart_disparity(upsampled);
           out.rotation_error_deg = pose.rotation_error_deg;
@@ -234,7 +243,8 @@ RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const a
         }
       });
   out.final_poses = state.poses;
-  out.loss = options.pose_weight * out.pose + options.residual_weight * out.residual + options.flow_weight * out.flow;
+  out.loss = options.pose_weight * out.pose + options.residual_weight * out.residual + options.flow_weight * out.flow +
+             options.target_weight * out.target;
   return out;
 }
 
@@ -303,16 +313,18 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
     report.rotation_error_deg = run.rotation_error_deg;
     report.translation_error = run.translation_error;
     report.flow_epe = run.flow_epe;
-    // One read for the four (float32 values are exact in float64).
-    const at::Tensor values = device::read_to_host(at::stack({loss.to(at::kDouble), run.pose.to(at::kDouble),
-                                                              run.residual.to(at::kDouble), run.flow.to(at::kDouble)})
-                                                       .detach(),
-                                                   at::kDouble);
+    // One read for the five (float32 values are exact in float64).
+    const at::Tensor values =
+        device::read_to_host(at::stack({loss.to(at::kDouble), run.pose.to(at::kDouble), run.residual.to(at::kDouble),
+                                        run.flow.to(at::kDouble), run.target.to(at::kDouble)})
+                                 .detach(),
+                             at::kDouble);
     const double loss_value = values[0].item<double>();
     report.loss += loss_value;
     report.pose_loss += values[1].item<double>();
     report.residual_loss += values[2].item<double>();
     report.flow_loss += values[3].item<double>();
+    report.target_loss += values[4].item<double>();
     // A non-finite loss skips this rank's backward (its gradients would be garbage); the step is skipped below.
     if (std::isfinite(loss_value)) {
       // Data-parallel, global_batch: each rank's loss is its share of the global batch mean, so every gradient entry
@@ -336,16 +348,17 @@ StepReport Trainer::train_step(const TrainBatch& host_batch) {
   const bool finite = losses_finite && all_gradients_finite(parameters);
   report.skipped = parallel_ != nullptr ? !parallel_->all_ranks(finite) : !finite;
   if (parallel_ != nullptr) {
-    const std::vector<double> means =
-        parallel_->mean_over_ranks({report.loss, report.pose_loss, report.residual_loss, report.flow_loss,
-                                    report.rotation_error_deg, report.translation_error, report.flow_epe});
+    const std::vector<double> means = parallel_->mean_over_ranks(
+        {report.loss, report.pose_loss, report.residual_loss, report.flow_loss, report.target_loss,
+         report.rotation_error_deg, report.translation_error, report.flow_epe});
     report.loss = means[0];
     report.pose_loss = means[1];
     report.residual_loss = means[2];
     report.flow_loss = means[3];
-    report.rotation_error_deg = means[4];
-    report.translation_error = means[5];
-    report.flow_epe = means[6];
+    report.target_loss = means[4];
+    report.rotation_error_deg = means[5];
+    report.translation_error = means[6];
+    report.flow_epe = means[7];
     if (!report.skipped) {
       RECORD_USER_SCOPE("fslam::gradient all-reduce");
       const bool average = options_.ddp_gradients == DdpGradients::kPerRank;

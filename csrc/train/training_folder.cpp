@@ -12,7 +12,7 @@ namespace fs = std::filesystem;
 
 const char* const kTrainingLogHeader =
     "step,loss,pose_loss,residual_loss,flow_loss,rotation_error_deg,translation_error,flow_epe,lr,runs,skipped,"
-    "steps_per_second";
+    "steps_per_second,target_loss";
 const char* const kValidationLogHeader = "step,clips,rotation_error_deg,translation_error,flow_epe,seconds";
 
 namespace {
@@ -49,7 +49,7 @@ void append_training_log(const fs::path& path, const StepReport& r, double steps
   std::ofstream out = open_for_append(path, kTrainingLogHeader);
   out << r.step << ',' << r.loss << ',' << r.pose_loss << ',' << r.residual_loss << ',' << r.flow_loss << ','
       << r.rotation_error_deg << ',' << r.translation_error << ',' << r.flow_epe << ',' << r.lr << ',' << r.runs << ','
-      << (r.skipped ? 1 : 0) << ',' << steps_per_second << '\n';
+      << (r.skipped ? 1 : 0) << ',' << steps_per_second << ',' << r.target_loss << '\n';
 }
 
 void append_validation_log(const fs::path& path, int64_t step, const ValidationReport& r) {

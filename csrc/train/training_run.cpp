@@ -127,6 +127,7 @@ const util::OptionTable<TrainingRunOptions>& training_run_options_table() {
                       {"train.pose_weight", "pose_weight"},
                       {"train.residual_weight", "residual_weight"},
                       {"train.flow_weight", "flow_weight"},
+                      {"train.target_weight", "target_weight"},
                       {"train.restart_probability", "restart_probability"}})
         .add_renamed_rules(schedule, one_cycle_options_table(), schedule_keys)
         .add("train.initial_weights", &Run::initial_weights,

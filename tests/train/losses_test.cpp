@@ -75,6 +75,48 @@ TEST(FlowLoss, ZeroAtTheTruthAndPositiveOtherwise) {
   EXPECT_DOUBLE_EQ(none.loss.item<double>(), 0.0);
 }
 
+// A translation t along x with inverse depth d everywhere moves every grid pixel by f·t·d along x (f the grid focal
+// length): the ground truth's grid coordinates, from the full-resolution inverse depth at pixels (8x, 8y).
+TEST(TargetFlowLoss, GridTruthIsTheTranslationsFlowAndTheLossItsMeanError) {
+  const at::Tensor poses = poses_along_x(2);  // world→camera: a point's coordinates in camera 1 are 0.1 further along x
+  at::Tensor disps = at::full({1, 2, 16, 24}, 0.5, at::kDouble);
+  disps[0][0][8][16] = 0.0;       // full-resolution pixel (16, 8): grid pixel (2, 1) of frame 0 has no depth
+  disps.select(2, 9).fill_(7.0);  // rows between the grid's rays are never read
+  const at::Tensor grid_intrinsics = at::tensor({2.5, 2.5, 1.4, 0.9}, at::kDouble).repeat({1, 2, 1});
+  const at::Tensor ii = at::tensor({0, 1}, at::kLong), jj = at::tensor({1, 0}, at::kLong);
+  const GridFlowTruth truth = grid_flow_truth(poses, disps, grid_intrinsics, ii, jj);
+  ASSERT_EQ(truth.coords.sizes(), (at::IntArrayRef{1, 2, 2, 3, 2}));
+  const at::Tensor grid = at::stack(at::meshgrid({at::arange(3, at::kDouble), at::arange(2, at::kDouble)}, "xy"), -1);
+  // Edge 0 → 1: x' = x + f·t·d with t = 0.1 (d = 0 at the pixel without depth: a point at infinity stays); edge
+  // 1 → 0 the opposite.
+  at::Tensor shift = at::full({2, 3}, 2.5 * 0.1 * 0.5, at::kDouble);
+  EXPECT_TRUE(at::allclose(truth.coords[0][1].select(-1, 0), grid.select(-1, 0) - shift, 1e-12, 1e-12));
+  shift[1][2] = 0.0;
+  EXPECT_TRUE(at::allclose(truth.coords[0][0].select(-1, 0), grid.select(-1, 0) + shift, 1e-12, 1e-12));
+  EXPECT_TRUE(at::allclose(truth.coords.select(-1, 1), grid.select(-1, 1).expand({1, 2, 2, 3}), 1e-12, 1e-12));
+  EXPECT_DOUBLE_EQ(truth.valid.sum().item<double>(), 11.0);
+  EXPECT_DOUBLE_EQ(truth.valid[0][0][1][2].item<double>(), 0.0);
+
+  // Each valid pixel 0.3 off along y, the pixel without depth 5 off: the mean counts it as 0.
+  at::Tensor target = truth.coords.clone();
+  target.select(-1, 1).add_(0.3);
+  target[0][0][1][2][0] += 5.0;
+  EXPECT_NEAR(target_flow_loss(target, truth).item<double>(), 11.0 * 0.3 / 12.0, 1e-12);
+  EXPECT_THROW(target_flow_loss(target.narrow(1, 0, 1), truth), fslam::Error);
+  EXPECT_THROW(grid_flow_truth(poses, disps.narrow(2, 0, 12), grid_intrinsics, ii, jj), fslam::Error);
+}
+
+TEST(TargetFlowLoss, GradientMatchesFiniteDifferences) {
+  const at::Tensor poses = poses_along_x(3);
+  const at::Tensor disps = 0.5 + at::rand({1, 3, 16, 24}, at::kDouble);
+  const at::Tensor grid_intrinsics = at::tensor({2.5, 2.5, 1.4, 0.9}, at::kDouble).repeat({1, 3, 1});
+  const at::Tensor ii = at::tensor({0, 1, 2}, at::kLong), jj = at::tensor({1, 2, 0}, at::kLong);
+  const GridFlowTruth truth = grid_flow_truth(poses, disps, grid_intrinsics, ii, jj);
+  const at::Tensor target = truth.coords + 0.2 * at::randn_like(truth.coords);
+  auto f = [&](const at::Tensor& t) { return target_flow_loss(t, truth); };
+  EXPECT_LT(testing::relative_error(testing::autograd_jacobian(f, target), testing::numeric_jacobian(f, target)), 1e-6);
+}
+
 // The trainer's iterations before the last skip the metrics (a host read each on a GPU): the same loss, bit for bit,
 // and metrics that say they were not read.
 TEST(LossMetrics, SkippedMetricsAreNaNAndLeaveTheLossAsItIs) {

@@ -26,7 +26,7 @@ TEST(OptionTables, TheTrainingRunStatesEveryCheckOfItsKeys) {
 TEST(OptionTables, EveryPartOfTheRunStatesItsChecks) {
   EXPECT_EQ(
       expect_constraints_enforced<TrainerOptions>(trainer_options_table(), [](const TrainerOptions& o) { o.check(); }),
-      13);
+      14);
   EXPECT_EQ(expect_constraints_enforced<OneCycleOptions>(one_cycle_options_table(),
                                                          [](const OneCycleOptions& o) { o.check(); }),
             5);

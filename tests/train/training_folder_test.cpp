@@ -32,7 +32,8 @@ TEST(TrainingFolder, LogsAreReadBackByColumnName) {
   EXPECT_EQ(columns.at(log_column::kFlowEpe)[1], 2.5);
   EXPECT_EQ(columns.at("skipped"), (std::vector<double>{0, 1}));
   EXPECT_EQ(columns.at("steps_per_second"), (std::vector<double>{0.5, 0.25}));
-  EXPECT_EQ(columns.size(), 12u);
+  EXPECT_EQ(columns.at("target_loss"), (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(columns.size(), 13u);
 
   ValidationReport validation;
   validation.clips = 8;

@@ -56,9 +56,10 @@ struct TrainerOptions {
   int64_t iterations = 15;  // update iterations per run of a clip (≥ 1)
   double gamma = 0.9;       // weight γ^(n−k−1) of iteration k of n, in (0, 1]
   double pose_weight = 10.0, residual_weight = 0.01, flow_weight = 0.05;  // ≥ 0
-  double restart_probability = 0.2;                                       // in [0, 1)
-  double clip_norm = 2.5;                                                 // gradient-norm clip (> 0)
-  double weight_decay = 1e-5;  // ≥ 0; the learning rate comes from `schedule`
+  double target_weight = 0.0;        // ≥ 0; the target loss (losses.h), not DROID-SLAM's: 0 leaves it out
+  double restart_probability = 0.2;  // in [0, 1)
+  double clip_norm = 2.5;            // gradient-norm clip (> 0)
+  double weight_decay = 1e-5;        // ≥ 0; the learning rate comes from `schedule`
   OptimizerKind optimizer = OptimizerKind::kAdamW;
   DdpGradients ddp_gradients = DdpGradients::kPerRank;
   MixedPrecision amp = MixedPrecision::kNone;  // not kNone: the model must be on a CUDA device
@@ -99,10 +100,10 @@ at::Tensor restart_disparity(const at::Tensor& upsampled);
 // with `poses` and `disps`, the losses summed over the iterations with weight γ^(n−k−1). The training step
 // backpropagates `loss`; the whole-step gradient check differentiates it.
 struct RunLosses {
-  at::Tensor loss;                  // pose_weight·pose + residual_weight·residual + flow_weight·flow
-  at::Tensor pose, residual, flow;  // the γ-weighted sums of each term
-  at::Tensor final_poses;           // [B, N, 7] after the last iteration (carries the graph)
-  at::Tensor next_disps;            // a restart's inverse depths (restart_disparity), detached
+  at::Tensor loss;  // pose_weight·pose + residual_weight·residual + flow_weight·flow + target_weight·target
+  at::Tensor pose, residual, flow, target;  // the γ-weighted sums of each term (target 0 when its weight is 0)
+  at::Tensor final_poses;                   // [B, N, 7] after the last iteration (carries the graph)
+  at::Tensor next_disps;                    // a restart's inverse depths (restart_disparity), detached
   double rotation_error_deg = 0, translation_error = 0, flow_epe = 0;  // of the last iteration
 };
 RunLosses run_losses(net::HybridFlowNet& model, const TrainBatch& batch, const at::Tensor& poses,
@@ -112,7 +113,7 @@ class DataParallel;
 
 struct StepReport {
   int64_t step = 0;  // optimiser steps done after this one
-  double loss = 0, pose_loss = 0, residual_loss = 0, flow_loss = 0;
+  double loss = 0, pose_loss = 0, residual_loss = 0, flow_loss = 0, target_loss = 0;
   double rotation_error_deg = 0, translation_error = 0, flow_epe = 0;
   double lr = 0;  // learning rate used by this step
   // Data-parallel: the losses and errors are the means over the ranks (as one process with all clips as a batch).
