@@ -14,6 +14,9 @@ train:
   lr: 5.0e-4
   pct_start: 0.05
   restart_probability: 0.0   # one run per step: more steps per CPU hour
+  # The update's flow supervised directly on every edge (not one of DROID-SLAM's losses; docs/training.md "The target
+  # loss"): at step 300 the validation rotation error 3.64 deg against 6.17 without it.
+  target_weight: 1.0
   checkpoint_every: 50
   validate_every: 100
 data:
@@ -21,6 +24,9 @@ data:
   width: 128
   min_flow: 1.0
   max_flow: 40.0
+  # One clip in ten shows a frame twice: the first update learns that no motion reads as none (the motion filter's
+  # offset at zero motion, docs/training.md "Still clips").
+  still_probability: 0.1
   workers: 1
   queue: 4
 model:

@@ -16,6 +16,7 @@ train:
   lr: 2.5e-4
   pct_start: 0.05
   restart_probability: 0.0   # one run per step: more steps per CPU hour
+  target_weight: 1.0         # as synth_cpu.yaml
   checkpoint_every: 25
   validate_every: 100
 data:
@@ -24,6 +25,7 @@ data:
   # DROID-SLAM's flow range between clip frames (8 to 96 px at TartanAir's native 640 width), at the data's 320.
   min_flow: 4.0
   max_flow: 48.0
+  still_probability: 0.1     # as synth_cpu.yaml
   workers: 1
   queue: 4
 model:
