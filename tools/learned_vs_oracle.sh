@@ -10,7 +10,8 @@
 # configs/slam/synth_cpu.yaml: the working resolution the model was trained at, 96x128) with one thread; the
 # overrides after `--` go to every run. Environment: FSLAM_BIN (default build/csrc/cli/fslam), FRAMES (default 200),
 # SEEDS (default "41 42 43 44f": an f marks a fast sequence), CONFIG, WIDTH x HEIGHT (the rendered size, default
-# 128x96; the SLAM config's input size decides the working one).
+# 128x96; the SLAM config's input size decides the working one), SOURCES (default "network oracle"; add classical
+# for the DIS flow source under the same config).
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 FSLAM=${FSLAM_BIN:-$ROOT/build/csrc/cli/fslam}
@@ -19,7 +20,8 @@ CONFIG=${CONFIG:-$ROOT/configs/slam/synth_cpu.yaml}
 WIDTH=${WIDTH:-128}
 HEIGHT=${HEIGHT:-96}
 SEEDS=${SEEDS:-"41 42 43 44f"}
-[ $# -ge 1 ] || { sed -n '2,13p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+SOURCES=${SOURCES:-"network oracle"}
+[ $# -ge 1 ] || { sed -n '2,14p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 MODEL=$1; shift
 OUT=/tmp/fslam_learned_vs_oracle
 if [ $# -ge 1 ] && [ "$1" != "--" ]; then OUT=$1; shift; fi
@@ -47,7 +49,7 @@ for entry in $SEEDS; do
     --step "$step" >"$OUT/synth_$entry.log"
   sequence=$(dirname "$(find "$data" -name pose_left.txt | head -n 1)")
   path=$(path_length "$sequence/pose_left.txt")
-  for source in network oracle; do
+  for source in $SOURCES; do
     run=$OUT/${source}_$entry
     flow=(--flow-source "$source")
     [ "$source" = network ] && flow+=(--weights "$MODEL")
