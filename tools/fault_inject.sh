@@ -232,7 +232,7 @@ for ((trial = 1; trial <= KILLS; ++trial)); do
   done
   # The killed run logged whole rows, and a resumed one continued at the step after the newest checkpoint.
   if [ -f "$dir/log.csv" ]; then
-    awk -F, 'NF != 12 { exit 1 }' "$dir/log.csv" \
+    awk -F, 'NR == 1 { fields = NF } NF != fields { exit 1 }' "$dir/log.csv" \
       || { CORRUPT[train]=$((CORRUPT[train] + 1)); fail "train trial $trial: a partial row in log.csv"; }
     first=$(sed -n "$((rows_before + 1))p" "$dir/log.csv" | cut -d, -f1)
     [ "$rows_before" -eq 0 ] && first=$(sed -n 2p "$dir/log.csv" | cut -d, -f1)

@@ -228,7 +228,10 @@ PY
     [ ! -f "$TMP/killed/checkpoints/step_00000006.pt" ] || { echo "the run ended before SIGKILL reached it"; exit 1; }
     "$FSLAM" train "${tiny[@]}" train.output="$TMP/killed" --resume >/dev/null 2>&1 || { echo "resume failed"; exit 1; }
     # Per step, the last logged row (a resumed run logs again the steps after its checkpoint), without steps/s.
-    rows() { awk -F, 'NR > 1 { NF--; row[$1] = $0 } END { for (s in row) print row[s] }' OFS=, "$1" | sort -n; }
+    rows() {
+      awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "steps_per_second") rate = i; next }
+               { $rate = ""; row[$1] = $0 } END { for (s in row) print row[s] }' OFS=, "$1" | sort -n
+    }
     diff <(rows "$TMP/whole/log.csv") <(rows "$TMP/killed/log.csv") || { echo "losses differ after the resume"; exit 1; }
     [ "$(rows "$TMP/killed/log.csv" | wc -l)" -eq 6 ] || { cat "$TMP/killed/log.csv"; exit 1; }
     ;;

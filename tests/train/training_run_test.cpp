@@ -117,12 +117,7 @@ TEST(TrainingRun, StopsAfterTooManyNonFiniteStepsInARow) {
   EXPECT_NE(message.find("3 steps in a row were skipped at step 4"), std::string::npos) << message;
   EXPECT_NE(message.find("max_skipped_in_row"), std::string::npos) << message;
   // The log counts them: step 1 trained, steps 2–4 skipped.
-  std::ifstream log(options.output_dir / "log.csv");
-  std::string row;
-  std::getline(log, row);
-  std::vector<std::string> skipped;
-  while (std::getline(log, row)) skipped.push_back(row.substr(row.rfind(',', row.rfind(',') - 1) + 1, 1));
-  EXPECT_EQ(skipped, (std::vector<std::string>{"0", "1", "1", "1"}));
+  EXPECT_EQ(read_log_columns(options.output_dir / "log.csv").at("skipped"), (std::vector<double>{0, 1, 1, 1}));
 }
 
 TEST(TrainingRun, ValidatesOnTheValidationSequencesAtStartAndPeriodically) {
