@@ -1,7 +1,8 @@
 # The CPU recipe (issue 29): 6-frame clips as the paper at 96×128 on `fslam synth` data, for a 2-core CPU.
-# docs/training.md ("Does it learn") has the measured runs (no model of it is shipped: it does not track; its
-# weights start configs/train/synth_cpu_256.yaml). Make the data (400 rooms; scenes 30 and 31 are held out for
-# validation) with:
+# docs/training.md ("Does it learn", "The target loss") has the measured runs: 1500 steps in 65 min on a 2-core Zen 5
+# track held-out sequences at 96x128 as well as DIS does there (3-9 % of the path), not within the 2 % that a shipped
+# model needs; its weights start configs/train/synth_cpu_256.yaml. Make the data (400 rooms; scenes 30 and 31 are
+# held out for validation) with:
 #   fslam synth --output runs/synth_cpu_data --scenes 400 --frames 40 --width 160 --height 120
 #   printf 'synth_030\nsynth_031\n' > runs/synth_cpu_data/validation.txt
 # 32 scenes are too few: after 300 steps on 30 of them the validation on two training scenes had improved by a

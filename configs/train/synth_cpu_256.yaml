@@ -7,7 +7,7 @@
 #   printf 'synth_030\nsynth_031\n' > runs/synth_cpu_data_256/validation.txt
 # and train with:
 #   fslam train --config configs/train/synth_cpu_256.yaml \
-#     train.initial_weights=runs/synth_cpu/checkpoints/step_00003000.pt   (synth_cpu.yaml run with train.steps=3000)
+#     train.initial_weights=runs/synth_cpu/checkpoints/step_00001500.pt   (the end of a synth_cpu.yaml run)
 train:
   data_root: runs/synth_cpu_data_256
   output: runs/synth_cpu_256
