@@ -109,9 +109,8 @@ void add_train_command(CLI::App& app) {
         [](const train::TrainingProgress& p) {
           const train::StepReport& r = p.report;
           spdlog::info(
-              "step {}/{} loss {:.4f} (pose {:.4f} res {:.4f} flow {:.4f} target {:.4f}) rot {:.3f}° tr {:.4f} epe "
-              "{:.2f} "
-              "lr {:.3e} {:.2f} steps/s ETA {}{}",
+              "step {}/{} loss {:.4f} (pose {:.4f} res {:.4f} flow {:.4f} target {:.4f}) "
+              "rot {:.3f}° tr {:.4f} epe {:.2f} lr {:.3e} {:.2f} steps/s ETA {}{}",
               r.step, p.total_steps, r.loss, r.pose_loss, r.residual_loss, r.flow_loss, r.target_loss,
               r.rotation_error_deg, r.translation_error, r.flow_epe, r.lr, p.steps_per_second,
               format_duration(p.eta_seconds), r.skipped ? " [skipped: non-finite]" : "");
