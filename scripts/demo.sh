@@ -3,12 +3,15 @@
 # (`fslam slam`), evaluate the trajectory the way the benchmark tables do (`fslam evaluate`), print the ATE and where
 # the outputs are.
 #
-#   scripts/demo.sh [--weights MODEL | --classical] [--output DIR] [--frames N] [--width W --height H] [--seed S]
-#                   [-- key=value ...]
+#   scripts/demo.sh [--network | --weights MODEL | --classical] [--output DIR] [--frames N] [--width W --height H]
+#                   [--seed S] [-- key=value ...]
 #
 # Arguments after `--` are config overrides for `fslam slam` (e.g. slam.motion_thresh=0.6 at a small resolution:
 # the thresholds of configs/slam/demo.yaml are in 1/8-grid pixels at 384x512).
 #
+# With --network the shipped model (models/synth_cpu/model.fslam, trained by `fslam train` on rendered rooms; its
+# card is models/synth_cpu/README.md) gives the flow, with configs/slam/synth_cpu_256.yaml at the 192x256 it was
+# trained at (rendered at 320x240, 100 frames, unless --width/--height/--frames say otherwise).
 # With --weights (a training checkpoint such as the `configs/train/synthetic_small.yaml` run's, or an exported
 # model.fslam) the trained network gives the flow; without it the ground-truth oracle does, which exercises the SLAM
 # machinery (motion filter, keyframe graph, local and global BA, trajectory filler) on its own. With --classical,
@@ -18,19 +21,21 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 FSLAM=${FSLAM_BIN:-$ROOT/build/csrc/cli/fslam}
 OUTPUT=runs/demo
-FRAMES=150
-WIDTH=512
-HEIGHT=384
+FRAMES=""
+WIDTH=""
+HEIGHT=""
 SEED=7
 WEIGHTS=""
 CLASSICAL=0
+NETWORK=0
 OVERRIDES=()
 
-usage() { sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; }
 while [ $# -gt 0 ]; do
   case "$1" in
+    --network) NETWORK=1; WEIGHTS=$ROOT/models/synth_cpu/model.fslam; shift ;;
     --weights) WEIGHTS=$2; shift 2 ;;
-    --classical) CLASSICAL=1; WIDTH=320; HEIGHT=240; shift ;;
+    --classical) CLASSICAL=1; shift ;;
     --output) OUTPUT=$2; shift 2 ;;
     --frames) FRAMES=$2; shift 2 ;;
     --width) WIDTH=$2; shift 2 ;;
@@ -41,6 +46,13 @@ while [ $# -gt 0 ]; do
     *) echo "demo.sh: unknown argument '$1'" >&2; usage >&2; exit 2 ;;
   esac
 done
+# Defaults after the arguments, so that the order of the flags does not matter.
+if [ "$NETWORK" = 1 ] || [ "$CLASSICAL" = 1 ]; then
+  WIDTH=${WIDTH:-320}; HEIGHT=${HEIGHT:-240}
+else
+  WIDTH=${WIDTH:-512}; HEIGHT=${HEIGHT:-384}
+fi
+if [ "$NETWORK" = 1 ]; then FRAMES=${FRAMES:-100}; else FRAMES=${FRAMES:-150}; fi
 [ -x "$FSLAM" ] || { echo "demo.sh: $FSLAM not found: build first (bash scripts/build.sh) or set FSLAM_BIN" >&2; exit 1; }
 [ -z "$WEIGHTS" ] || [ -f "$WEIGHTS" ] || { echo "demo.sh: weights '$WEIGHTS' do not exist" >&2; exit 1; }
 
@@ -53,7 +65,13 @@ SEQUENCE_DIR=$(dirname "$(find "$DATA" -name pose_left.txt | head -n 1)")
 SEQUENCE=${SEQUENCE_DIR#"$DATA"/}
 
 CONFIG=$ROOT/configs/slam/demo.yaml
-if [ -n "$WEIGHTS" ]; then
+# The working size: the rendered one, except for the shipped model, which runs at the size of its config.
+INPUT_SIZE=(input.height="$HEIGHT" input.width="$WIDTH")
+if [ "$NETWORK" = 1 ]; then
+  FLOW=(--flow-source network --weights "$WEIGHTS")
+  CONFIG=$ROOT/configs/slam/synth_cpu_256.yaml
+  INPUT_SIZE=()
+elif [ -n "$WEIGHTS" ]; then
   FLOW=(--flow-source network --weights "$WEIGHTS")
 elif [ "$CLASSICAL" = 1 ]; then
   FLOW=(--flow-source classical)
@@ -63,7 +81,7 @@ else
 fi
 echo "== 2/3 fslam slam (${FLOW[*]}) on $SEQUENCE -> $RESULTS/$SEQUENCE"
 "$FSLAM" slam --config "$CONFIG" --dataset tartanair --input "$SEQUENCE_DIR" "${FLOW[@]}" \
-  --output "$RESULTS/$SEQUENCE" --plot input.height="$HEIGHT" input.width="$WIDTH" ${OVERRIDES[@]+"${OVERRIDES[@]}"}
+  --output "$RESULTS/$SEQUENCE" --plot ${INPUT_SIZE[@]+"${INPUT_SIZE[@]}"} ${OVERRIDES[@]+"${OVERRIDES[@]}"}
 
 echo "== 3/3 fslam evaluate (Sim(3) ATE, as the monocular tables)"
 "$FSLAM" evaluate --dataset tartanair --root "$DATA" --results "$RESULTS"

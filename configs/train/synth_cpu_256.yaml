@@ -8,6 +8,8 @@
 # and train with:
 #   fslam train --config configs/train/synth_cpu_256.yaml \
 #     train.initial_weights=runs/synth_cpu/checkpoints/step_00001500.pt   (the end of a synth_cpu.yaml run)
+# Its step 400 (from the target-loss run of synth_cpu.yaml) is the shipped models/synth_cpu/model.fslam; the card
+# there has the numbers.
 train:
   data_root: runs/synth_cpu_data_256
   output: runs/synth_cpu_256

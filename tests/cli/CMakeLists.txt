@@ -2,7 +2,8 @@
 foreach(case help unknown_subcommand view_and_export_map version config_unknown_key config_malformed config_missing_file config_resolved config_of_every_command train_bad_config train_nproc train_worker_killed train_sigkill_resume export_errors
              slam_live_and_signal write_fails_when_the_disk_is_full bad_log_level bench_slam bench_slam_bad_options
              output_not_writable missing_inputs_named nan_intrinsics disk_full_keeps_previous_outputs
-             reruns_clear_abandoned_temporaries train_kill_inside_checkpoint_write export_disk_full_keeps_previous_model)
+             reruns_clear_abandoned_temporaries train_kill_inside_checkpoint_write export_disk_full_keeps_previous_model
+             shipped_model_tracks)
   add_test(NAME cli.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:fslam> ${case})
   set_tests_properties(cli.${case} PROPERTIES LABELS unit)
 endforeach()

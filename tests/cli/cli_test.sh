@@ -457,6 +457,30 @@ PY
     if grep -qF "Network stages" <<<"$out"; then echo "network stages without a network: $out"; exit 1; fi
     echo "ok: bench slam --flow-source classical at 96x128"
     ;;
+  shipped_model_tracks)
+    # The shipped model (models/synth_cpu) through the README's demo: network SLAM on the first frames of a rendered
+    # room no training run saw (seed 7), every frame posed and finite, Sim(3) ATE within the bound that
+    # models/synth_cpu/README.md states for it (a percentage of the path length).
+    root=$(cd "$(dirname "$0")/../.." && pwd)
+    SHIPPED_FRAMES=60
+    SHIPPED_BOUND_PERCENT=5  # measured: 3.0 % (models/synth_cpu/README.md)
+    out=$(FSLAM_BIN=$FSLAM bash "$root/scripts/demo.sh" --network --frames "$SHIPPED_FRAMES" --output "$TMP/demo" \
+      2>&1) || { echo "$out"; exit 1; }
+    seq=$(dirname "$(find "$TMP/demo/data" -name pose_left.txt | head -n 1)")
+    run=$(find "$TMP/demo/results" -name trajectory.txt | head -n 1)
+    [ "$(wc -l <"$run")" -eq "$SHIPPED_FRAMES" ] || { echo "not every frame posed: $(wc -l <"$run")"; exit 1; }
+    if grep -qiE "nan|inf" "$run"; then echo "non-finite poses in $run"; exit 1; fi
+    python3 - "$seq/pose_left.txt" "$TMP/demo/results/ate_tartanair.csv" "$SHIPPED_BOUND_PERCENT" <<'PY' || exit 1
+import csv, math, sys
+path = [[float(v) for v in line.split()[:3]] for line in open(sys.argv[1]) if line.strip()]
+length = sum(math.dist(a, b) for a, b in zip(path, path[1:]))
+rows = list(csv.DictReader(open(sys.argv[2])))
+ate = float(rows[0]["ate_rmse_m"])
+percent = 100 * ate / length
+print(f"shipped model: Sim(3) ATE {ate:.4f} m over a {length:.2f} m path ({percent:.2f} %), bound {sys.argv[3]} %")
+sys.exit(0 if rows[0]["status"] == "ok" and percent <= float(sys.argv[3]) else 1)
+PY
+    ;;
   bench_slam_bad_options)
     expect_failure "multiples of 64 with the prior" "$FSLAM" bench slam --height 100
     expect_failure "keyframe interval must be >= 1" "$FSLAM" bench slam --keyframe-interval 0 --prior none
