@@ -38,7 +38,9 @@ install(EXPORT fslamTargets NAMESPACE fslam:: DESTINATION ${FSLAM_INSTALL_CMAKED
 # The benchmarks' headers stay out: their libraries (fslam_<layer>_benchmark) serve `fslam bench` and are not exported.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/fslam DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
         PATTERN "*benchmark*" EXCLUDE PATTERN "stage_profiler.h" EXCLUDE)
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs ${PROJECT_SOURCE_DIR}/tools DESTINATION ${CMAKE_INSTALL_DATADIR}/fslam)
+# The shipped model (models/synth_cpu: the exported network and its card) beside the configs it runs with.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs ${PROJECT_SOURCE_DIR}/models ${PROJECT_SOURCE_DIR}/tools
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/fslam)
 if(TARGET fslam)
   # The installed program finds LibTorch and the wheel's CUDA libraries where the build found them.
   set_target_properties(fslam PROPERTIES INSTALL_RPATH_USE_LINK_PATH ON)

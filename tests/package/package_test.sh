@@ -19,6 +19,8 @@ for f in bin/fslam lib/cmake/fslam/fslamConfig.cmake include/fslam/slam/slam_run
          share/fslam/tools/convert_foundationstereo.py; do
   [ -e "$TMP/prefix/$f" ] || { echo "not installed: $f"; exit 1; }
 done
+cmp -s "$SOURCE/models/synth_cpu/model.fslam" "$TMP/prefix/share/fslam/models/synth_cpu/model.fslam" ||
+  { echo "the shipped model is not installed as share/fslam/models/synth_cpu/model.fslam"; exit 1; }
 "$TMP/prefix/bin/fslam" version | grep -q "^fslam " || { echo "the installed fslam does not run"; exit 1; }
 
 launcher=()
