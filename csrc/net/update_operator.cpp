@@ -1,7 +1,11 @@
 #include "fslam/net/update_operator.h"
 
 #include <ATen/ATen.h>
+#include <c10/core/GradMode.h>
 #include <torch/nn/modules/activation.h>
+
+#include <algorithm>
+#include <vector>
 
 #include "fslam/device/host_read.h"
 #include "fslam/device/upload.h"
@@ -12,6 +16,9 @@ namespace {
 
 constexpr int64_t kMotionChannels = 4;  // [coords1 − coords0, target − coords1]
 constexpr int64_t kMotionFeatures = 64;
+// Edges per chunk of the per-edge layers without autograd: about 10 MiB of activations per edge at a 24x32 grid
+// (`fslam bench net --parts step`: 553 MiB for 58 edges at 192x256).
+constexpr int64_t kInferenceEdgeChunk = 32;
 
 torch::nn::Conv2d conv(int64_t in, int64_t out, int64_t kernel) {
   return torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).padding(kernel / 2));
@@ -78,19 +85,35 @@ UpdateOutput UpdateOperatorImpl::forward(const at::Tensor& hidden, const at::Ten
   FSLAM_CHECK(ii.dim() == 1 && ii.size(0) == e && ii.scalar_type() == at::kLong, "update operator: ii must be int64 [",
               e, "], got ", ii.sizes());
 
-  const at::Tensor corr_features = correlation_features(corr, mask);
-  const at::Tensor motion_features = motion_encoder_->forward(at::cat({motion, mask}, 2).flatten(0, 1));
-  const at::Tensor new_hidden =
-      gru_->forward(hidden.flatten(0, 1), at::cat({context.flatten(0, 1), corr_features, motion_features}, 1));
+  // The per-edge layers, in chunks of edges when nothing is recorded for a backward pass: each chunk's activations
+  // are freed before the next, so the peak follows the chunk, not the graph (a global BA over hundreds of edges).
+  // Training keeps one chunk, as autograd holds every activation anyway.
+  const int64_t chunk = std::max<int64_t>(1, c10::GradMode::is_enabled() ? e : std::min(e, kInferenceEdgeChunk));
+  std::vector<at::Tensor> hiddens, deltas, weights, edge_features_chunks;
+  for (int64_t start = 0; start == 0 || start < e; start += chunk) {  // once for a graph without edges
+    const int64_t n = std::min(chunk, e - start);
+    const auto edges = [&](const at::Tensor& t) { return t.narrow(1, start, n); };
+    const at::Tensor corr_features = correlation_features(edges(corr), edges(mask));
+    const at::Tensor motion_features = motion_encoder_->forward(at::cat({edges(motion), edges(mask)}, 2).flatten(0, 1));
+    const at::Tensor new_hidden = gru_->forward(
+        edges(hidden).flatten(0, 1), at::cat({edges(context).flatten(0, 1), corr_features, motion_features}, 1));
+    const auto per_edge_field = [&](const at::Tensor& x) { return x.unflatten(0, {b, n}).permute({0, 1, 3, 4, 2}); };
+    deltas.push_back(per_edge_field(gradient_gate(delta_head_->forward(new_hidden), gradient_gate_)));
+    weights.push_back(per_edge_field(at::sigmoid(gradient_gate(weight_head_->forward(new_hidden), gradient_gate_))));
+    edge_features_chunks.push_back(at::relu(agg_conv1_->forward(new_hidden)).unflatten(0, {b, n}));
+    hiddens.push_back(new_hidden.unflatten(0, {b, n}));
+  }
+  const auto join = [](const std::vector<at::Tensor>& parts) {
+    return parts.size() == 1 ? parts[0] : at::cat(parts, 1);
+  };
 
   UpdateOutput out;
-  auto per_edge_field = [&](const at::Tensor& x) { return x.unflatten(0, {b, e}).permute({0, 1, 3, 4, 2}); };
-  out.delta = per_edge_field(gradient_gate(delta_head_->forward(new_hidden), gradient_gate_));
-  out.weight = per_edge_field(at::sigmoid(gradient_gate(weight_head_->forward(new_hidden), gradient_gate_)));
-  out.hidden = new_hidden.unflatten(0, {b, e});
+  out.delta = join(deltas);
+  out.weight = join(weights);
+  out.hidden = join(hiddens);
 
   // Per-frame heads: mean over the edges leaving each frame.
-  const at::Tensor edge_features = at::relu(agg_conv1_->forward(new_hidden)).unflatten(0, {b, e});
+  const at::Tensor edge_features = join(edge_features_chunks);
   auto [frame_features, frames] = mean_over_source_frames(edge_features, ii);
   const int64_t u = frames.size(0);
   const at::Tensor features = at::relu(agg_conv2_->forward(frame_features.flatten(0, 1)));

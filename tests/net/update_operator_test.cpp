@@ -154,6 +154,36 @@ TEST(UpdateOperator, FrameHeadsAverageTheEdgesOfEachSourceFrame) {
   EXPECT_TRUE(at::allclose(mean[0][1], (per_edge[0][0] + per_edge[0][2] + per_edge[0][3]) / 3));
 }
 
+TEST(UpdateOperator, InferenceInChunksOfEdgesEqualsOnePassOverAllOfThem) {
+  // 70 edges: without autograd the per-edge layers run in chunks (32, 32, 6); with it in one pass. The frame heads
+  // average edges of every chunk (ii cycles over 3 frames), so a chunk boundary that broke them would show there.
+  UpdateOperator update;
+  const UpdateInputs in = make_inputs(70, 4, 6, 5);
+  at::Tensor one_pass_hidden, one_pass_delta, one_pass_weight, one_pass_eta, one_pass_upmask;
+  {
+    const at::AutoGradMode grad(true);
+    const UpdateOutput out = update->forward(in.hidden, in.context, in.corr, in.motion, in.mask, in.ii);
+    ASSERT_TRUE(out.hidden.requires_grad());
+    one_pass_hidden = out.hidden.detach();
+    one_pass_delta = out.delta.detach();
+    one_pass_weight = out.weight.detach();
+    one_pass_eta = out.eta.detach();
+    one_pass_upmask = out.upmask.detach();
+  }
+  const at::NoGradGuard no_grad;
+  const UpdateOutput chunked = update->forward(in.hidden, in.context, in.corr, in.motion, in.mask, in.ii);
+  ASSERT_FALSE(chunked.hidden.requires_grad());
+  // The same convolutions on fewer rows: equal up to the backend's batch-size-dependent summation order.
+  const auto same = [](const at::Tensor& a, const at::Tensor& b) {
+    return a.sizes() == b.sizes() && at::allclose(a, b, 1e-5, 1e-6);
+  };
+  EXPECT_TRUE(same(chunked.hidden, one_pass_hidden));
+  EXPECT_TRUE(same(chunked.delta, one_pass_delta));
+  EXPECT_TRUE(same(chunked.weight, one_pass_weight));
+  EXPECT_TRUE(same(chunked.eta, one_pass_eta));
+  EXPECT_TRUE(same(chunked.upmask, one_pass_upmask));
+}
+
 TEST(UpdateOperator, BackwardReachesEveryParameterWithoutNan) {
   UpdateOperator update;
   const UpdateInputs in = make_inputs(3, 4, 6, 4);
