@@ -71,8 +71,11 @@ const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
         .add("robust", &ClassicalFlowOptions::robust,
              "scale each update's confidences by the Cauchy loss's weight of the residual at the current map")
         .add("robust_floor", &ClassicalFlowOptions::robust_floor,
-             "grid px: least per-edge Cauchy scale (the scale is 2.03 x the edge's median residual)",
-             greater_than(0.0));
+             "grid px: least per-edge Cauchy scale (the scale is 2.03 x the edge's median residual)", greater_than(0.0))
+        .add("converged_decrease", &ClassicalFlowOptions::converged_decrease,
+             "fraction: an update whose BA lowers the cost by less ends the updates of its call (the targets are "
+             "fixed); 0: every update runs",
+             in_range(0.0, 1.0));
     return t;
   }();
   return table;
@@ -232,6 +235,9 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
   stats_.ba_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   update.poses = solved.poses;
   update.disps = solved.disps;
+  const std::vector<double>& cost = solved.summary.cost;
+  if (options_.converged_decrease > 0 && cost.size() >= 2 && cost.front() > 0)
+    update.converged = (cost.front() - cost.back()) < options_.converged_decrease * cost.front();
 }
 
 }  // namespace fslam::slam

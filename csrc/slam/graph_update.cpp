@@ -60,7 +60,9 @@ void update_graph(FlowSource& source, KeyframeBuffer& buffer, FactorGraph& graph
   update.ba.fixed_poses = std::clamp<int64_t>(first_free - s0, 0, n);
   for (int64_t iteration = 0; iteration < options.iterations; ++iteration) {
     update.ba.use_geometry = options.ba.use_geometry && !(options.geometry_after_first && iteration == 0);
-    source.update(update);
+    // Edges age by the call's iterations whether or not they ran, so the graph's bookkeeping (max_age) is the
+    // same with and without the early stop.
+    if (!update.converged) source.update(update);
     graph.age_all();
   }
   // One read per call, after all its iterations (none inside an update).

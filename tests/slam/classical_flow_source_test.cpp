@@ -286,6 +286,43 @@ TEST(ClassicalFlow, EachPairIsComputedOnceAndServesBothDirections) {
   EXPECT_EQ(forgetful.stats().pairs_computed, 3);
 }
 
+// converged_decrease: an update reports convergence once its BA lowers the cost by less than that fraction; the
+// first update from unit depths lowers it by far more, and with the option at 0 no update reports it.
+TEST(ClassicalFlow, AnUpdateReportsConvergenceOnceItsBaNoLongerLowersTheCost) {
+  at::set_num_threads(1);
+  const auto frames = testing::small_loop_frames(3);
+  for (const double tolerance : {0.0, 0.01}) {
+    ClassicalFlowOptions options;
+    options.converged_decrease = tolerance;
+    ClassicalFlowSource source(options);
+    std::vector<FrameEncoding> encodings;
+    for (const data::Frame& f : frames) encodings.push_back(source.encode(f, at::Tensor()));
+    std::vector<EdgeFlowState> states(4);
+    GraphUpdate update;
+    update.poses = at::zeros({1, 3, 7});
+    update.poses.select(-1, 6).fill_(1);
+    update.disps = at::ones({1, 3, 8, 8});
+    update.intrinsics = at::tensor({6.4f, 6.4f, 3.9375f, 3.9375f}).view({1, 1, 4}).expand({1, 3, 4}).contiguous();
+    update.ii = at::tensor({0, 1, 1, 2}, at::kLong);
+    update.jj = at::tensor({1, 0, 2, 1}, at::kLong);
+    for (const FrameEncoding& e : encodings) update.encodings.push_back(&e);
+    for (EdgeFlowState& s : states) update.edge_states.push_back(&s);
+    update.ba.fixed_poses = 1;
+    update.ba.implementation = ba::Implementation::kFused;
+    int first_converged = -1;
+    for (int iteration = 0; iteration < 30 && first_converged < 0; ++iteration) {
+      source.update(update);
+      if (update.converged) first_converged = iteration;
+    }
+    if (tolerance == 0) {
+      EXPECT_EQ(first_converged, -1);
+    } else {
+      EXPECT_GT(first_converged, 0) << "the first update starts from unit depths";
+      EXPECT_GE(first_converged, 0) << "30 updates on fixed targets did not converge";
+    }
+  }
+}
+
 TEST(ClassicalFlow, ShortSlamRunIsAccurateWithEveryFramePosed) {
   at::set_num_threads(1);
   LoopPathOptions path;

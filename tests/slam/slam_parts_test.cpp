@@ -268,8 +268,10 @@ class RecordingSource : public FlowSource {
     inactive_ii = update.inactive_ii;
     inactive_jj = update.inactive_jj;
     inactive_target = update.inactive_target;
+    update.converged = calls >= converged_after;
   }
   std::string name() const override { return "recording"; }
+  int converged_after = 1 << 30;  // calls after which the source reports convergence
   int calls = 0;
   int64_t window = 0, fixed = 0;
   at::Tensor inactive_ii, inactive_jj, inactive_target;
@@ -306,6 +308,25 @@ TEST(GraphUpdate, InactiveEdgesNearTheWindowJoinTheBaWithTheirStoredTargets) {
   update_graph(source, buffer, graph, options);
   EXPECT_EQ(source.window, 3);
   EXPECT_FALSE(source.inactive_ii.defined());
+}
+
+// A source that reports convergence is not called again in that update_graph call, but every edge still ages by
+// all of the call's iterations (the removal rules read the age); the next call starts afresh.
+TEST(GraphUpdate, AConvergedSourceIsNotCalledAgainAndTheEdgesStillAge) {
+  KeyframeBuffer buffer = line_of_keyframes(4, 0.1);
+  FactorGraph graph;
+  graph.add(1, 2);
+  graph.add(2, 3);
+  RecordingSource source;
+  source.converged_after = 2;
+  GraphUpdateOptions options;
+  options.iterations = 5;
+  update_graph(source, buffer, graph, options);
+  EXPECT_EQ(source.calls, 2);
+  for (const GraphEdge& e : graph.edges()) EXPECT_EQ(e.age, 5);
+  update_graph(source, buffer, graph, options);
+  EXPECT_EQ(source.calls, 3) << "a new call runs its first update whatever the last call reported";
+  for (const GraphEdge& e : graph.edges()) EXPECT_EQ(e.age, 10);
 }
 
 // depth_video.py normalize: the mean inverse depth becomes 1, the translations scale with it, and every flow the

@@ -54,6 +54,10 @@ struct ClassicalFlowOptions {
   // (robust_reweighting.h), with the per-edge scale floored at robust_floor grid px.
   bool robust = true;
   double robust_floor = 0.25;
+  // > 0: an update whose BA lowered its cost by less than this fraction ends the updates of its call
+  // (GraphUpdate::converged): the targets are fixed, so the next updates would change little (Ceres'
+  // function_tolerance). 0: every update runs, as DROID-SLAM's fixed iteration counts.
+  double converged_decrease = 0.01;
 };
 
 // The grid correspondences of one ordered pair (i, j).

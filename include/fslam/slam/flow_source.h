@@ -47,6 +47,9 @@ struct GraphUpdate {
   at::Tensor inactive_ii, inactive_jj, inactive_target, inactive_weight;
   ba::BaOptions ba;               // with fixed_poses
   bool memory_efficient = false;  // correlation without the stored volume (global BA)
+  // Set by a source whose targets stay fixed when its last update's BA no longer lowered the cost by its
+  // tolerance: further updates of this call would repeat nearly the same steps, so update_graph stops calling it.
+  bool converged = false;
 };
 
 class FlowSource {
