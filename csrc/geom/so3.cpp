@@ -1,6 +1,7 @@
 #include "fslam/geom/so3.h"
 
 #include <ATen/ATen.h>
+#include <c10/util/accumulate.h>
 
 #include "batch_ops.h"
 #include "fslam/util/check.h"
@@ -75,6 +76,16 @@ at::Tensor quat_inv(const at::Tensor& q) {
 at::Tensor rotate(const at::Tensor& q, const at::Tensor& p) {
   check_last_dim(q, 4, "q");
   check_last_dim(p, 3, "p");
+  // One rotation shared by many points (an edge's pose over its pixels): its matrix once, then three multiply-adds
+  // per point, about 3x fewer passes over the points than the two cross products below.
+  constexpr int64_t kSharedPoints = 4;
+  const int64_t points = c10::multiply_integers(
+      at::infer_size(q.sizes().slice(0, q.dim() - 1), p.sizes().slice(0, p.dim() - 1)));
+  if (points >= kSharedPoints * (q.numel() / 4)) {
+    const at::Tensor r = matrix(q);  // column l, r.select(-1, l), is [..., 3]
+    const at::Tensor out = r.select(-1, 0) * p.narrow(-1, 0, 1);
+    return at::addcmul(at::addcmul(out, r.select(-1, 1), p.narrow(-1, 1, 1)), r.select(-1, 2), p.narrow(-1, 2, 1));
+  }
   const auto [qb, pb] = detail::broadcast_batch(q, p);
   const at::Tensor v = qb.narrow(-1, 0, 3), w = qb.narrow(-1, 3, 1);
   // p + 2w(v × p) + 2v × (v × p), valid for unit q.

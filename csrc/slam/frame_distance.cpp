@@ -44,7 +44,8 @@ at::Tensor directed_distance(const at::Tensor& poses, const at::Tensor& disps, c
   const at::Tensor x = (u - k.select(-1, 2).view({-1, 1, 1})) / k.select(-1, 0).view({-1, 1, 1});
   const at::Tensor y = (v - k.select(-1, 3).view({-1, 1, 1})) / k.select(-1, 1).view({-1, 1, 1});
   const at::Tensor homogeneous = at::stack({x, y, at::ones_like(x), d}, -1);  // [E, h, w, 4]
-  const at::Tensor pose = relative.to(at::kDouble).view({-1, 1, 1, 7}).expand({-1, h, w, 7});
+  // Not expanded over the pixels: so3::rotate then rotates them by the edge's matrix.
+  const at::Tensor pose = relative.to(at::kDouble).view({-1, 1, 1, 7});
   const at::Tensor full = geom::se3::act(pose, homogeneous).narrow(-1, 0, 3);
   const at::Tensor translated = homogeneous.narrow(-1, 0, 3) + d.unsqueeze(-1) * pose.narrow(-1, 0, 3);
   const auto [full_flow, full_valid] = flow_magnitude(full, u, v, k);

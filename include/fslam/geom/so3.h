@@ -23,7 +23,8 @@ at::Tensor log(const at::Tensor& q);
 at::Tensor quat_mul(const at::Tensor& a, const at::Tensor& b);
 // Inverse of a unit quaternion (its conjugate).
 at::Tensor quat_inv(const at::Tensor& q);
-// R(q)·p for p [..., 3]; batch dimensions broadcast.
+// R(q)·p for p [..., 3]; batch dimensions broadcast. Valid for unit q (the two forms it switches between, by how
+// many points share a quaternion, agree on unit quaternions only).
 at::Tensor rotate(const at::Tensor& q, const at::Tensor& p);
 // Rotation matrix [..., 3, 3].
 at::Tensor matrix(const at::Tensor& q);
