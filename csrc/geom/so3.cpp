@@ -79,8 +79,8 @@ at::Tensor rotate(const at::Tensor& q, const at::Tensor& p) {
   // One rotation shared by many points (an edge's pose over its pixels): its matrix once, then three multiply-adds
   // per point, about 3x fewer passes over the points than the two cross products below.
   constexpr int64_t kSharedPoints = 4;
-  const int64_t points = c10::multiply_integers(
-      at::infer_size(q.sizes().slice(0, q.dim() - 1), p.sizes().slice(0, p.dim() - 1)));
+  const int64_t points =
+      c10::multiply_integers(at::infer_size(q.sizes().slice(0, q.dim() - 1), p.sizes().slice(0, p.dim() - 1)));
   if (points >= kSharedPoints * (q.numel() / 4)) {
     const at::Tensor r = matrix(q);  // column l, r.select(-1, l), is [..., 3]
     const at::Tensor out = r.select(-1, 0) * p.narrow(-1, 0, 1);
