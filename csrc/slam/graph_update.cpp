@@ -59,7 +59,11 @@ void update_graph(FlowSource& source, KeyframeBuffer& buffer, FactorGraph& graph
   update.ba = options.ba;
   update.ba.fixed_poses = std::clamp<int64_t>(first_free - s0, 0, n);
   for (int64_t iteration = 0; iteration < options.iterations; ++iteration) {
-    update.ba.use_geometry = options.ba.use_geometry && !(options.geometry_after_first && iteration == 0);
+    const bool use_geometry = options.ba.use_geometry && !(options.geometry_after_first && iteration == 0);
+    // A source's convergence holds for the cost it minimised: the first geometry iteration after a flow-only one
+    // solves another problem, so it runs whatever the flow-only update reported.
+    if (use_geometry != update.ba.use_geometry) update.converged = false;
+    update.ba.use_geometry = use_geometry;
     // Edges age by the call's iterations whether or not they ran, so the graph's bookkeeping (max_age) is the
     // same with and without the early stop.
     if (!update.converged) source.update(update);

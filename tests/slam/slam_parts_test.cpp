@@ -327,6 +327,11 @@ TEST(GraphUpdate, AConvergedSourceIsNotCalledAgainAndTheEdgesStillAge) {
   update_graph(source, buffer, graph, options);
   EXPECT_EQ(source.calls, 3) << "a new call runs its first update whatever the last call reported";
   for (const GraphEdge& e : graph.edges()) EXPECT_EQ(e.age, 10);
+  // Converged on the flow-only first iteration: the first geometry iteration runs (a different cost), then stops.
+  options.geometry_after_first = true;
+  update_graph(source, buffer, graph, options);
+  EXPECT_EQ(source.calls, 5);
+  for (const GraphEdge& e : graph.edges()) EXPECT_EQ(e.age, 15);
 }
 
 // depth_video.py normalize: the mean inverse depth becomes 1, the translations scale with it, and every flow the
