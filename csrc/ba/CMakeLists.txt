@@ -1,6 +1,6 @@
 # BA layer (core: LibTorch + Eigen). CUDA kernels: fslam_add_cuda_kernels (cmake/FslamTargets.cmake).
 fslam_add_library(NAME fslam_ba
-  SOURCES options.cpp residuals.cpp system_layout.cpp system_assembly.cpp step_solve.cpp fused_cpu.cpp
+  SOURCES options.cpp residuals.cpp system_layout.cpp system_assembly.cpp step_solve.cpp fused_cpu.cpp edge_terms_cpu.cpp row_dots.cpp
           fused_linearize.cpp ba_dispatch.cpp ba_cuda_dispatch.cpp bundle_adjustment.cpp reliability.cpp
   DEPS fslam_geom fslam_torch Eigen3::Eigen)
 

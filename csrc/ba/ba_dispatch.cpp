@@ -3,9 +3,7 @@
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 
-#include <algorithm>
-#include <array>
-
+#include "edge_terms_cpu.h"
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/util/check.h"
 
@@ -34,21 +32,14 @@ void linearize_cpu(const at::Tensor& geometry, const fused::PixelConstants& c,
   });
 }
 
-// Per-edge sums over its pixels (fused_pixel.h): h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], and the
+// Per-edge sums over its pixels (edge_terms_cpu.h): h_out [BE, 3, 6, 6] (ii, ij, jj), v_out [BE, 2, 6], and the
 // per-pixel terms of `data`.
 template <typename scalar_t>
 void accumulate_edges(const fused::PixelTermData<scalar_t>& data, int64_t num_edges, int64_t hw, int64_t rows,
                       double* h_out, double* v_out) {
   at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
     for (int64_t e = begin; e < end; ++e) {
-      std::array<double, 3 * kDim * kDim> h{};
-      std::array<double, 2 * kDim> v{};
-      for (int64_t p = 0; p < hw; ++p) {
-        fused::accumulate_hessian(e, p, hw, rows, data, h.data(), v.data());
-        fused::pixel_terms(e, p, hw, rows, data);
-      }
-      std::copy(h.begin(), h.end(), h_out + e * 3 * kDim * kDim);
-      std::copy(v.begin(), v.end(), v_out + e * 2 * kDim);
+      edge_terms_cpu(data, e, hw, rows, h_out + e * 3 * kDim * kDim, v_out + e * 2 * kDim);
     }
   });
 }

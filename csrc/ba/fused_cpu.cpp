@@ -14,6 +14,7 @@
 #include "edge_terms.h"
 #include "fslam/util/check.h"
 #include "fused_pixel.h"
+#include "row_dots.h"
 #include "system_assembly.h"
 
 namespace fslam::ba {
@@ -217,16 +218,7 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
         for (int k = 0; k < kDim; ++k) {
           for (int64_t x = 0; x < hw; ++x) scaled[k * hw + x] = ea[k * hw + x] * q[x];
         }
-        // All 36 sums advance together over the pixels (each in pixel order, as one sum at a time would, but as
-        // 36 independent dependency chains instead of one).
-        std::array<double, kDim * kDim> sum{};
-        for (int64_t x = 0; x < hw; ++x) {
-          for (int k = 0; k < kDim; ++k) {
-            const double left = scaled[k * hw + x];
-            for (int l = 0; l < kDim; ++l) sum[k * kDim + l] += left * ebb[l * hw + x];
-          }
-        }
-        std::copy(sum.begin(), sum.end(), fp + bp * kDim * kDim);
+        row_dots(scaled.data(), ebb, kDim, kDim, hw, fp + bp * kDim * kDim);
       }
     });
     at::parallel_for(0, b * num_k, 1, [&](int64_t begin, int64_t end) {

@@ -365,37 +365,9 @@ FSLAM_BA_HD void pixel_terms(int64_t be, int64_t p, int64_t hw, int64_t rows, co
   }
 }
 
-// An edge's Hessian blocks h[108] (Σ J_ξiᵀ·W·J_ξi, Σ J_ξiᵀ·W·J_ξj, Σ J_ξjᵀ·W·J_ξj, 6×6 row-major) and gradients
-// v[12] (Σ J_ξiᵀ·W·r, Σ J_ξjᵀ·W·r), summed over the rows of pixel p (the CPU's per-edge accumulation).
-template <typename T>
-FSLAM_BA_HD void accumulate_hessian(int64_t be, int64_t p, int64_t hw, int64_t rows, const PixelTermData<T>& data,
-                                    double h[108], double v[12]) {
-  const int64_t base = (be * hw + p) * rows;
-  for (int64_t row = 0; row < rows; ++row) {
-    const double weight = static_cast<double>(data.weight[base + row]);
-    if (weight == 0.0) continue;
-    const double res = static_cast<double>(data.residual[base + row]);
-    double a[kDim], b[kDim], wa[kDim], wb[kDim];
-    for (int k = 0; k < kDim; ++k) {
-      a[k] = static_cast<double>(data.jac_pose_i[(base + row) * kDim + k]);
-      b[k] = static_cast<double>(data.jac_pose_j[(base + row) * kDim + k]);
-      wa[k] = weight * a[k];
-      wb[k] = weight * b[k];
-    }
-    for (int k = 0; k < kDim; ++k) {
-      for (int l = 0; l < kDim; ++l) {
-        h[k * kDim + l] += wa[k] * a[l];
-        h[36 + k * kDim + l] += wa[k] * b[l];
-        h[72 + k * kDim + l] += wb[k] * b[l];
-      }
-      v[k] += wa[k] * res;
-      v[kDim + k] += wb[k] * res;
-    }
-  }
-}
-
-// One of the four groups of accumulate_hessian's sums, into acc[36] (the CUDA kernel: one thread block per edge
-// and group keeps 36 accumulators per thread in registers): group 0, 1, 2: the h blocks ii, ij, jj; 3: v.
+// One of the four groups of an edge's sums over the rows of pixel p, into acc[36] (the CUDA kernel: one thread block
+// per edge and group keeps 36 accumulators per thread in registers; the CPU's are edge_terms_cpu.h): group 0, 1, 2: the
+// h blocks ii, ij, jj; 3: v.
 template <typename T>
 FSLAM_BA_HD void accumulate_hessian_group(int group, int64_t be, int64_t p, int64_t hw, int64_t rows,
                                           const PixelTermData<T>& data, double acc[36]) {

@@ -7,10 +7,12 @@
 
 #include "ba_scene.h"
 #include "edge_terms.h"
+#include "edge_terms_cpu.h"
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/util/check.h"
 #include "fused_pixel.h"
 #include "residuals.h"
+#include "row_dots.h"
 #include "step_solve.h"
 #include "system_assembly.h"
 #include "system_layout.h"
@@ -59,31 +61,73 @@ TEST(BaFused, ReportsTheDevicesItRunsOn) {
   EXPECT_FALSE(fused_supports(at::Device(at::kMeta)));
 }
 
-// The CUDA kernel sums an edge's Hessian in four groups of 36 accumulators (fused_pixel.h); the CPU in one pass.
-TEST(BaFused, HessianGroupsMatchTheCombinedSum) {
-  const int64_t edges = 3, hw = 5, rows = 4;
+// The CPU sums an edge's pose blocks as dot products over chunks of its weighted rows (edge_terms_cpu.h); the CUDA
+// kernel per pixel in four groups of 36 accumulators (fused_pixel.h). Both against ATen's einsum, on an edge of
+// several chunks whose rows of weight 0 hold NaN Jacobians (left out, so the sums stay finite).
+TEST(BaFused, CpuEdgeTermsMatchTheCudaGroupsAndAten) {
+  const int64_t edges = 2, hw = 301, rows = 4;
   at::manual_seed(3);
-  const at::Tensor r = at::randn({edges, hw, rows}, at::kDouble), w = at::rand({edges, hw, rows}, at::kDouble);
-  w.select(2, 1).zero_();  // rows with weight 0 are skipped
+  const at::Tensor r = at::randn({edges, hw, rows}, at::kDouble);
+  const at::Tensor w = at::rand({edges, hw, rows}, at::kDouble) * at::rand({edges, hw, rows}, at::kDouble).gt(0.4);
   const at::Tensor ji = at::randn({edges, hw, rows, 6}, at::kDouble), jj = at::randn({edges, hw, rows, 6}, at::kDouble);
+  const at::Tensor jd = at::randn({edges, hw, rows}, at::kDouble), js = at::randn({edges, hw, 2}, at::kDouble);
+  const at::Tensor unused = w.eq(0).unsqueeze(-1).expand_as(ji);
+  ji.masked_fill_(unused, std::numeric_limits<double>::quiet_NaN());
+  jj.masked_fill_(unused, std::numeric_limits<double>::quiet_NaN());
+  jd.masked_fill_(w.eq(0), std::numeric_limits<double>::quiet_NaN());
+  const at::TensorOptions d = at::TensorOptions().dtype(at::kDouble);
+  const at::Tensor e_blocks = at::empty({edges, 2, 6, hw}, d), c = at::empty({edges, hw}, d);
+  const at::Tensor wz = at::empty({edges, hw}, d), e_sample = at::empty({edges, 2, hw, 6}, d);
+  const at::Tensor c_sample = at::empty({edges, hw}, d), w_sample = at::empty({edges, hw}, d);
   fused::PixelTermData<double> data{};
   data.residual = r.data_ptr<double>();
   data.weight = w.data_ptr<double>();
   data.jac_pose_i = ji.data_ptr<double>();
   data.jac_pose_j = jj.data_ptr<double>();
+  data.jac_disp = jd.data_ptr<double>();
+  data.jac_sample = js.data_ptr<double>();
+  data.e_blocks = e_blocks.data_ptr<double>();
+  data.c = c.data_ptr<double>();
+  data.w = wz.data_ptr<double>();
+  data.e_sample = e_sample.data_ptr<double>();
+  data.c_sample = c_sample.data_ptr<double>();
+  data.w_sample = w_sample.data_ptr<double>();
   for (int64_t e = 0; e < edges; ++e) {
-    double h[108] = {0}, v[12] = {0}, groups[4][36] = {{0}};
+    double h[108], v[12], groups[4][36] = {{0}};
+    edge_terms_cpu(data, e, hw, rows, h, v);
     for (int64_t p = 0; p < hw; ++p) {
-      fused::accumulate_hessian(e, p, hw, rows, data, h, v);
       for (int g = 0; g < 4; ++g) fused::accumulate_hessian_group(g, e, p, hw, rows, data, groups[g]);
     }
-    for (int k = 0; k < 108; ++k) EXPECT_NEAR(groups[k / 36][k % 36], h[k], 1e-12) << "edge " << e << " entry " << k;
-    for (int k = 0; k < 12; ++k) EXPECT_NEAR(groups[3][k], v[k], 1e-12);
-    // And both against ATen: H_ij = Σ J_iᵀ·W·J_j.
-    const at::Tensor wji = ji[e] * w[e].unsqueeze(-1);
-    const at::Tensor h_ij = at::einsum("pri,prj->ij", {wji, jj[e]});
-    for (int k = 0; k < 36; ++k) EXPECT_NEAR(h[36 + k], h_ij.view(-1)[k].item<double>(), 1e-12);
+    for (int k = 0; k < 108; ++k) EXPECT_NEAR(groups[k / 36][k % 36], h[k], 1e-10) << "edge " << e << " entry " << k;
+    for (int k = 0; k < 12; ++k) EXPECT_NEAR(groups[3][k], v[k], 1e-10);
+    const at::Tensor wt = w[e].unsqueeze(-1);
+    const at::Tensor a = at::nan_to_num(ji[e]), b = at::nan_to_num(jj[e]);
+    const std::vector<at::Tensor> expected = {at::einsum("pri,prj->ij", {a * wt, a}),
+                                              at::einsum("pri,prj->ij", {a * wt, b}),
+                                              at::einsum("pri,prj->ij", {b * wt, b})};
+    for (int k = 0; k < 108; ++k) {
+      EXPECT_NEAR(h[k], expected[k / 36].view(-1)[k % 36].item<double>(), 1e-10) << "edge " << e << " entry " << k;
+    }
+    const at::Tensor v_i = (a * (w[e] * r[e]).unsqueeze(-1)).sum({0, 1}),
+                     v_j = (b * (w[e] * r[e]).unsqueeze(-1)).sum({0, 1});
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(v[k], v_i[k].item<double>(), 1e-10);
+      EXPECT_NEAR(v[6 + k], v_j[k].item<double>(), 1e-10);
+    }
   }
+  // The per-pixel terms are fused::pixel_terms' (one sample: E_i of pixel 7 of edge 1 against its rows).
+  const at::Tensor rows7 =
+      (w[1][7].unsqueeze(-1) * at::nan_to_num(ji[1][7]) * at::nan_to_num(jd[1][7]).unsqueeze(-1)).sum(0);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(e_blocks[1][0][k][7].item<double>(), rows7[k].item<double>(), 1e-12);
+}
+
+// The Schur fill's dot products (row_dots.h), with a length that leaves a tail past the last whole group of lanes.
+TEST(BaFused, RowDotsMatchAten) {
+  at::manual_seed(5);
+  const at::Tensor a = at::randn({6, 37}, at::kDouble), b = at::randn({5, 37}, at::kDouble);
+  at::Tensor out = at::empty({6, 5}, at::kDouble);
+  row_dots(a.data_ptr<double>(), b.data_ptr<double>(), 6, 5, 37, out.data_ptr<double>());
+  EXPECT_LT(relative_error(out, a.mm(b.t())), 1e-14);
 }
 
 TEST(BaFusedCuda, RunsOnTheCudaDevice) {
