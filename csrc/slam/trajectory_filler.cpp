@@ -146,7 +146,9 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
   update.ba.use_geometry = false;                // the batch's frames have no optimised depth (DESIGN.md §7)
   update.ba.motion_only = options_.motion_only;  // DROID-SLAM: the keyframes' depths stay as the map has them
   update.memory_efficient = true;
-  for (int64_t iteration = 0; iteration < options_.iterations; ++iteration) source.update(update);
+  // A source with fixed targets reports when its updates stop lowering the cost (GraphUpdate::converged): the
+  // batch's remaining updates would repeat the same steps.
+  for (int64_t iteration = 0; iteration < options_.iterations && !update.converged; ++iteration) source.update(update);
 
   // Two reads per batch: its solved poses and the keyframes' poses.
   const at::Tensor poses = read_to_host(update.poses[0], at::kDouble);

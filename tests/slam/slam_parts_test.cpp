@@ -391,6 +391,28 @@ TEST(TrajectoryFiller, FinalModeReposesARemovedKeyframeAtTheEnd) {
   EXPECT_TRUE(at::allclose(poses[1].cam_from_world, buffer.poses()[0].to(at::kDouble), 1e-6, 1e-6));
 }
 
+// The filler's updates of a batch stop once the source reports convergence, as update_graph's do.
+TEST(TrajectoryFiller, AConvergedSourceEndsTheBatchsUpdates) {
+  KeyframeBuffer buffer = line_of_keyframes(2, 0.2);
+  FillerOptions options;
+  options.mode = FillerMode::kFinal;
+  options.iterations = 6;
+  TrajectoryFiller filler(options);
+  filler.add_keyframe(0, 0);
+  filler.add_keyframe(10, 1);
+  filler.add_pending(5, 0.5, FrameEncoding{at::zeros({1})}, buffer.intrinsics()[0].clone());
+  RecordingSource source;
+  source.converged_after = 2;
+  filler.fill(source, buffer);
+  EXPECT_EQ(source.calls, 2);
+  EXPECT_EQ(filler.pending(), 0);
+  // A source that never converges gets every update.
+  filler.add_pending(6, 0.6, FrameEncoding{at::zeros({1})}, buffer.intrinsics()[0].clone());
+  RecordingSource unconverged;
+  filler.fill(unconverged, buffer);
+  EXPECT_EQ(unconverged.calls, 6);
+}
+
 // Online, a removed keyframe and its frames keep their poses of the moment, anchored at the keyframe before.
 TEST(TrajectoryFiller, RemovedKeyframeKeepsItsAndItsFramesAbsolutePoses) {
   KeyframeBuffer buffer = line_of_keyframes(3, 0.2);
