@@ -14,3 +14,5 @@ frontend:
 backend:
   proximity:
     thresh: 13.75           # 22.0 * 0.625
+filler:
+  from_next_keyframe: false # one flow per non-keyframe, from the keyframe before it (docs/slam.md, "Filler edges")

@@ -56,6 +56,8 @@ util::OptionTable<FillerOptions> filler_table() {
              {{"auto", FillerMode::kAuto}, {"final", FillerMode::kFinal}, {"online", FillerMode::kOnline}},
              "final (after the global BA: DROID-SLAM) | online (live) | auto (final for a sequence)")
       .add("motion_only", &FillerOptions::motion_only, "keyframe depths fixed in the filler's BA (DROID-SLAM)")
+      .add("from_next_keyframe", &FillerOptions::from_next_keyframe,
+           "edges into each frame from the keyframe after it too (DROID-SLAM); false: from the one before only")
       .add("iterations", &FillerOptions::iterations, "updates per batch of non-keyframes", at_least(1))
       .add("max_pending", &FillerOptions::max_pending, "online: non-keyframes held before they are posed", at_least(1))
       .add_table("ba", &FillerOptions::ba, ba::ba_options_table(), {"steps", "ep", "lm", "eta_factor"});

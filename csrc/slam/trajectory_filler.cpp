@@ -97,7 +97,7 @@ void TrajectoryFiller::fill_batch(FlowSource& source, const KeyframeBuffer& buff
     p.encoding = source.encode(replay(records_[p.record].frame_index), p.intrinsics);
   }
   std::vector<int64_t> keyframes{before_slot};
-  if (after_slot >= 0) keyframes.push_back(after_slot);
+  if (after_slot >= 0 && options_.from_next_keyframe) keyframes.push_back(after_slot);
   const int64_t k = static_cast<int64_t>(keyframes.size()), m = static_cast<int64_t>(batch.size());
   const int64_t h = buffer.grid_height(), w = buffer.grid_width();
   const at::Tensor slots = upload(at::tensor(keyframes, at::kLong), buffer.device());

@@ -153,6 +153,7 @@ KeyframeBuffer line_of_keyframes(int64_t n, double spacing) {
   for (int64_t k = 0; k < n; ++k) {
     KeyframeData kf;
     kf.frame_index = 10 * k;
+    kf.timestamp = static_cast<double>(k);
     kf.pose = pose(-spacing * k, 0, 0);
     kf.disp = at::full({6, 8}, 0.5, at::kFloat);
     kf.intrinsics = at::tensor({6.0, 6.0, 3.5, 2.5}, at::kFloat);
@@ -265,6 +266,8 @@ class RecordingSource : public FlowSource {
     ++calls;
     window = update.poses.size(1);
     fixed = update.ba.fixed_poses;
+    edges = update.ii.numel();
+    edges_from_first = update.ii.eq(0).sum().item<int64_t>();
     inactive_ii = update.inactive_ii;
     inactive_jj = update.inactive_jj;
     inactive_target = update.inactive_target;
@@ -273,7 +276,7 @@ class RecordingSource : public FlowSource {
   std::string name() const override { return "recording"; }
   int converged_after = 1 << 30;  // calls after which the source reports convergence
   int calls = 0;
-  int64_t window = 0, fixed = 0;
+  int64_t window = 0, fixed = 0, edges = 0, edges_from_first = 0;
   at::Tensor inactive_ii, inactive_jj, inactive_target;
 };
 
@@ -411,6 +414,35 @@ TEST(TrajectoryFiller, AConvergedSourceEndsTheBatchsUpdates) {
   RecordingSource unconverged;
   filler.fill(unconverged, buffer);
   EXPECT_EQ(unconverged.calls, 6);
+}
+
+// DROID-SLAM's filler graph: the keyframes before and after a batch, both fixed, then its frames. Without the
+// next keyframe's edges the graph holds the keyframe before alone.
+TEST(TrajectoryFiller, TheNextKeyframeJoinsTheBatchsGraphOnlyWhenAsked) {
+  KeyframeBuffer buffer = line_of_keyframes(2, 0.2);
+  for (const bool from_next : {true, false}) {
+    FillerOptions options;
+    options.mode = FillerMode::kFinal;
+    options.from_next_keyframe = from_next;
+    TrajectoryFiller filler(options);
+    filler.add_keyframe(0, 0);
+    filler.add_keyframe(10, 1);
+    filler.add_pending(4, 0.4, FrameEncoding{at::zeros({1})}, buffer.intrinsics()[0].clone());
+    filler.add_pending(6, 0.6, FrameEncoding{at::zeros({1})}, buffer.intrinsics()[0].clone());
+    RecordingSource source;
+    filler.fill(source, buffer);
+    const int64_t keyframes = from_next ? 2 : 1;
+    EXPECT_EQ(source.window, keyframes + 2) << from_next;
+    EXPECT_EQ(source.fixed, keyframes) << from_next;
+    EXPECT_EQ(source.edges, keyframes * 2) << from_next;
+    EXPECT_EQ(source.edges_from_first, 2) << from_next;
+    // Either way each frame starts between the keyframes (interpolated by time): 0.4 and 0.6 of the way.
+    const auto poses = filler.resolve(buffer);  // in the order added: the keyframes, then frames 4 and 6
+    ASSERT_EQ(poses.size(), 4u);
+    ASSERT_EQ(poses[2].frame_index, 4);
+    EXPECT_NEAR(poses[2].cam_from_world[0].item<double>(), -0.08, 1e-6) << from_next;
+    EXPECT_NEAR(poses[3].cam_from_world[0].item<double>(), -0.12, 1e-6) << from_next;
+  }
 }
 
 // Online, a removed keyframe and its frames keep their poses of the moment, anchored at the keyframe before.

@@ -66,6 +66,22 @@ TEST(SlamOracle, LoopWithPureRotationIsAccurateAndEveryFramePosed) {
       << "ATE " << ate.rmse << " m over a " << ate.path_length << " m path, " << r.stats.keyframes << " keyframes";
 }
 
+// The filler with edges from the keyframe before each frame alone (filler.from_next_keyframe false): one exact flow
+// per frame still poses it exactly.
+TEST(SlamOracle, TheFillerPosesEveryFrameFromTheKeyframeBeforeAlone) {
+  LoopPathOptions path;
+  path.loop_frames = 48;
+  SlamOptions options = testing::small_grid_options();
+  options.filler.from_next_keyframe = false;
+  const testing::OracleRun run = testing::run_oracle(path, options);
+  const SlamResult& r = run.result;
+  ASSERT_TRUE(r.complete) << r.stats.message;
+  ASSERT_EQ(r.frames.size(), run.truth.size());
+  EXPECT_TRUE(all_finite(r));
+  const AteSummary ate = testing::sim3_ate(r.frames, run.truth);
+  EXPECT_LT(ate.rmse, 1e-4 * ate.path_length) << "ATE " << ate.rmse << " m over " << ate.path_length << " m";
+}
+
 // The oracle with a limited reach (FlowSource::reach), as the classical source has.
 class ReachLimitedOracle final : public FlowSource {
  public:

@@ -72,6 +72,9 @@ struct FillerOptions {
   // DROID-SLAM's rule: the keyframes' depths are constants of the filler's BA. false: the filler's BA also adjusts
   // them (locally; the map keeps its own), which fits the frames better where the map's depths are poor.
   bool motion_only = true;
+  // DROID-SLAM's rule: each frame has edges from the keyframes before and after it. false: from the one before only
+  // (the one after still gives the frame's starting pose), which halves the flows the filler needs.
+  bool from_next_keyframe = true;
   int64_t iterations = 6;    // updates per batch of non-keyframes
   int64_t max_pending = 64;  // non-keyframes held before they are posed against the last keyframe alone (≥ 1)
   ba::BaOptions ba = inference_ba_options(0.1, 1e-4, 0.2);

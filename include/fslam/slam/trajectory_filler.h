@@ -10,7 +10,8 @@
 // motion_only=True): the graph holds the keyframe before the batch and the one after it (when there is one) with
 // fixed poses and depths, and the batch's frames with edges from each keyframe to each frame (flow on the
 // keyframes' pixels; flow-only BA over the frames' poses alone), each frame starting at the pose interpolated
-// between the two keyframes by its timestamp. A frame's pose is
+// between the two keyframes by its timestamp. With `from_next_keyframe` false the graph holds the keyframe before
+// alone (the one after still gives the starting pose). A frame's pose is
 // then kept relative to the keyframe before it, T_rel = T_frame·T_anchor⁻¹, so later keyframe updates (frontend,
 // global BA) carry it along. The translation of T_rel is in the map's scale at filling time; it is rescaled by the
 // ratio of the current to the then distance between the two keyframes around the frame (monocular scale changes
