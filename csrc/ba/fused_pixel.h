@@ -130,7 +130,9 @@ struct FlowPixel {
   double jd[2];   // ∂u_j/∂d_i
 };
 
-FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d, const PixelConstants& c) {
+// Without `jacobians` only u, v, in_front and inside are set.
+FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d, const PixelConstants& c,
+                                    bool jacobians = true) {
   FlowPixel f;
   const double ray[3] = {(x - g.k_i[2]) / g.k_i[0], (y - g.k_i[3]) / g.k_i[1], 1.0};
   double pt[3];
@@ -140,6 +142,7 @@ FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y,
   project(g.k_j, pt, f.u, f.v);
   f.in_front = pt[2] > c.min_depth && finite(f.u) && finite(f.v);
   f.inside = f.in_front && f.u >= 0 && f.u <= c.w - 1 && f.v >= 0 && f.v <= c.h - 1;
+  if (!jacobians) return f;
   double a[6];
   projection_jacobian(g.k_j, pt, a);
   point_jacobian(a, d, pt, f.jj);
@@ -153,14 +156,25 @@ FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y,
 // The projection of pixel `idx` = (b·E + e)·hw + p of the edge's frame i.
 template <typename T>
 FSLAM_BA_HD FlowPixel project_pixel_at(const EdgeGeometry& g, int64_t idx, const PixelConstants& c,
-                                       const LinearizationData<T>& data) {
+                                       const LinearizationData<T>& data, bool jacobians = true) {
   const int64_t hw = c.h * c.w;
   const int64_t p = idx % hw;
   const double d = static_cast<double>(data.disps[(g.batch * c.frames + g.i) * hw + p]);
-  return project_pixel(g, p % c.w, p / c.w, d, c);
+  return project_pixel(g, p % c.w, p / c.w, d, c, jacobians);
 }
 
-// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support.
+// Whether the flow rows of pixel `idx` can carry weight: a finite target and a finite, nonzero ω in some row. Only
+// then does the flow pass compute their Jacobians; a row of weight 0 adds nothing to the normal equations, and with
+// a classical flow most rows have it (texture gate, occlusions; 83 % of the pixel-edges on fslam synth seed 43).
+template <typename T>
+FSLAM_BA_HD bool flow_rows_weighted(int64_t idx, const LinearizationData<T>& data) {
+  const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
+  const double o0 = static_cast<double>(data.weight[idx * 2]), o1 = static_cast<double>(data.weight[idx * 2 + 1]);
+  return finite(tx) && finite(ty) && ((finite(o0) && o0 != 0.0) || (finite(o1) && o1 != 0.0));
+}
+
+// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at, with Jacobians where
+// flow_rows_weighted), and its row_support. Rows that are not valid, or whose ω are both 0, get zero Jacobians.
 template <typename T>
 FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx, const PixelConstants& c,
                                       const LinearizationData<T>& data) {
@@ -173,16 +187,17 @@ FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f,
     om[k] = finite(o) ? o : 0.0;
   }
   data.row_support[idx] = valid && (om[0] + om[1] > 0);
+  const bool weighted = valid && (om[0] != 0.0 || om[1] != 0.0);
   const double res[2] = {tx - f.u, ty - f.v};
   for (int k = 0; k < 2; ++k) {
     const int64_t row = idx * c.rows + k;
     data.residual[row] = static_cast<T>(valid ? res[k] : 0.0);
     data.row_weight[row] = static_cast<T>(valid ? c.weight_scale * om[k] : 0.0);
     for (int l = 0; l < kDim; ++l) {
-      data.jac_pose_i[row * kDim + l] = static_cast<T>(valid ? f.ji[k * kDim + l] : 0.0);
-      data.jac_pose_j[row * kDim + l] = static_cast<T>(valid ? f.jj[k * kDim + l] : 0.0);
+      data.jac_pose_i[row * kDim + l] = static_cast<T>(weighted ? f.ji[k * kDim + l] : 0.0);
+      data.jac_pose_j[row * kDim + l] = static_cast<T>(weighted ? f.jj[k * kDim + l] : 0.0);
     }
-    data.jac_disp[row] = static_cast<T>(valid ? f.jd[k] : 0.0);
+    data.jac_disp[row] = static_cast<T>(weighted ? f.jd[k] : 0.0);
   }
 }
 

@@ -382,7 +382,13 @@ TEST(BundleAdjustment, FusedAgreesWithTorch) {
       o.graph = GraphKind::kRandom;
       o.seed = 31;
       o.dtype = dtype;
-      const Scene s = testing::make_scene(o);
+      Scene s = testing::make_scene(o);
+      // A third of the pixels without flow weight (as a classical flow's texture gate leaves them), whose flow rows
+      // the fused linearisation gives no Jacobians, and one pixel with one weighted row.
+      at::Tensor weight = s.weight.clone();
+      weight.masked_fill_((at::arange(o.h * o.w).reshape({o.h, o.w}) % 3 == 0).view({1, 1, o.h, o.w, 1}), 0.0);
+      weight[0][0][1][1][0] = 0.0;
+      s.weight = weight;
       const auto [poses0, disps0] = testing::perturb(s, 2, 32, 0.02, 0.02, 0.1, 0.2);
       BaOptions options;
       options.use_geometry = geometry;

@@ -224,6 +224,19 @@ TEST(BaResiduals, FusedLinearizationMatchesComposite) {
   target[0][1][3][4][0] = std::numeric_limits<double>::quiet_NaN();
   at::Tensor weight = s.weight.clone();
   weight[0][2][5][5][1] = std::numeric_limits<double>::quiet_NaN();
+  // Pixels without flow weight: the fused pass leaves their flow rows' Jacobians at 0 (they add nothing to the
+  // normal equations); the composite computes them. One pixel with one weighted row keeps both rows' Jacobians.
+  weight.select(2, 7).select(2, 9).zero_();
+  weight.narrow(3, 2, 3).zero_();
+  weight[0][3][6][10][0] = 0.0;
+  const at::Tensor unweighted =  // [1, E, hw, 1, 1] over the flow rows
+      (weight.nan_to_num(0.0) == 0).all(-1).reshape({1, weight.size(1), -1, 1, 1});
+  ASSERT_GT(unweighted.sum().item<int64_t>(), 100);
+  const at::Tensor flow_rows = at::arange(4).lt(2).view({1, 1, 1, 4, 1});
+  const auto without_unweighted_flow_rows = [&](const at::Tensor& jacobian) {
+    const at::Tensor shaped = jacobian.dim() == 4 ? jacobian.unsqueeze(-1) : jacobian;
+    return at::where(unweighted & flow_rows.narrow(3, 0, shaped.size(3)), at::zeros({}, shaped.options()), shaped);
+  };
   for (const bool geometry : {false, true}) {
     BaOptions options;
     options.use_geometry = geometry;
@@ -237,9 +250,12 @@ TEST(BaResiduals, FusedLinearizationMatchesComposite) {
     // Both in float64; the composite takes other operation orders: ~1e-13 relative.
     EXPECT_LT(relative_error(b.residual, a.residual), 1e-10) << geometry;
     EXPECT_LT(relative_error(b.weight, a.weight), 1e-12);
-    EXPECT_LT(relative_error(b.jac_pose_i, a.jac_pose_i), 1e-10);
-    EXPECT_LT(relative_error(b.jac_pose_j, a.jac_pose_j), 1e-10);
-    EXPECT_LT(relative_error(b.jac_disp, a.jac_disp), 1e-10);
+    for (const auto& [fused, composite] : {std::pair{b.jac_pose_i, a.jac_pose_i}, std::pair{b.jac_pose_j, a.jac_pose_j},
+                                           std::pair{b.jac_disp, a.jac_disp}}) {
+      EXPECT_LT(relative_error(without_unweighted_flow_rows(fused), without_unweighted_flow_rows(composite)), 1e-10);
+      EXPECT_TRUE(at::equal(without_unweighted_flow_rows(fused), fused.dim() == 4 ? fused.unsqueeze(-1) : fused))
+          << "unweighted flow rows: no Jacobian";
+    }
     if (geometry) {
       EXPECT_LT(relative_error(b.jac_sample, a.jac_sample), 1e-10);
       EXPECT_TRUE(at::equal(b.corner_index, a.corner_index));
