@@ -224,11 +224,8 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
     problem.weight = at::cat({update.inactive_weight.to(at::kFloat), problem.weight}, 1);
   }
   if (options_.robust) {
-    const geom::EdgeProjection at_map =
-        geom::project_edges(update.poses, update.disps, update.intrinsics, problem.ii, problem.jj, false);
-    const at::Tensor coords = at::where(at_map.in_front.unsqueeze(-1), at_map.coords,
-                                        at::full({}, std::numeric_limits<float>::quiet_NaN(), at_map.coords.options()));
-    problem.weight = cauchy_reweighted(problem.weight, problem.target, coords.to(at::kFloat), options_.robust_floor);
+    problem.weight = cauchy_reweighted_at_map(problem.weight, problem.target, update.poses, update.disps,
+                                              update.intrinsics, problem.ii, problem.jj, options_.robust_floor);
   }
   const auto start = std::chrono::steady_clock::now();
   const ba::BaResult solved = ba::bundle_adjust(problem, update.ba);

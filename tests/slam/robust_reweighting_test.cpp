@@ -68,6 +68,55 @@ TEST(CauchyReweighting, MatchesTheLossWeightWithEachEdgesMedianScale) {
   EXPECT_THROW(cauchy_reweighted(weight, target.narrow(1, 0, 2), coords, floor), Error);
 }
 
+// The CPU's one pass per edge (cauchy_reweighted_at_map) against the composite it replaces, geom::project_edges then
+// cauchy_reweighted, on a perturbed map with outliers, unconfident pixels, points behind camera j, and a batch of 2.
+TEST(CauchyReweighting, TheCpuPassMatchesTheProjectionComposite) {
+  ba::testing::SceneOptions o;
+  o.frames = 5;
+  o.h = 12;
+  o.w = 16;
+  o.seed = 6;
+  o.graph = ba::testing::GraphKind::kRandom;
+  o.dtype = at::kFloat;
+  const ba::testing::Scene s = ba::testing::make_scene(o);
+  auto [poses, disps] = ba::testing::perturb(s, 1, 8, 0.03, 0.03, 0.1, 0.3);
+  at::manual_seed(5);
+  const int64_t e = s.ii.size(0);
+  at::Tensor target = s.target + at::randn(s.target.sizes(), s.target.options()) * 0.3;
+  target.masked_fill_((at::rand({1, e, o.h, o.w, 1}) < 0.05).expand_as(target), 25.0);  // outliers
+  at::Tensor weight = s.weight.clone();
+  weight.masked_fill_((at::rand({1, e, o.h, o.w, 1}) < 0.3).expand_as(weight), 0.0);
+  weight[0][1].zero_();  // an edge without a confident pixel
+  const auto batch = [](const at::Tensor& t) { return at::cat({t, t}, 0); };
+  // The second batch: the truth with camera 3 turned half around (q = (0, 1, 0, 0)): the points of its edges are
+  // behind the other camera, no projection.
+  at::Tensor turned = s.poses.clone();
+  turned[0][3].narrow(0, 3, 4).copy_(at::tensor({0.0f, 1.0f, 0.0f, 0.0f}));
+  const at::Tensor poses2 = at::cat({poses, turned}, 0), disps2 = at::cat({disps, s.disps}, 0);
+  const at::Tensor intrinsics2 = batch(s.intrinsics), target2 = batch(target), weight2 = batch(weight);
+
+  const at::Tensor direct = cauchy_reweighted_at_map(weight2, target2, poses2, disps2, intrinsics2, s.ii, s.jj, 0.25);
+  const geom::EdgeProjection at_map = geom::project_edges(poses2, disps2, intrinsics2, s.ii, s.jj, false);
+  const at::Tensor coords = at::where(at_map.in_front.unsqueeze(-1), at_map.coords,
+                                      at::full({}, std::numeric_limits<float>::quiet_NaN(), at_map.coords.options()));
+  const at::Tensor composite = cauchy_reweighted(weight2, target2, coords, 0.25);
+  ASSERT_EQ(direct.sizes(), composite.sizes());
+  ASSERT_GT((~at_map.in_front).sum().item<int64_t>(), 0);
+  ASSERT_LT((composite - weight2).abs().max().item<double>(), 1.0) << "some weights change";
+  // float32 against float64 arithmetic: weights in [0, 1] agree to ~1e-6.
+  EXPECT_LT((direct - composite).abs().max().item<double>(), 1e-5);
+  EXPECT_TRUE(at::equal(direct[0][1], weight2[0][1]));
+  // Other dtypes take the composite itself.
+  const at::Tensor in_double =
+      cauchy_reweighted_at_map(weight2.to(at::kDouble), target2.to(at::kDouble), poses2.to(at::kDouble),
+                               disps2.to(at::kDouble), intrinsics2.to(at::kDouble), s.ii, s.jj, 0.25);
+  EXPECT_LT((in_double - composite.to(at::kDouble)).abs().max().item<double>(), 1e-5);
+  EXPECT_THROW(cauchy_reweighted_at_map(weight2, target2, poses2, disps2, intrinsics2, s.ii, s.jj, 0.0), Error);
+  EXPECT_THROW(cauchy_reweighted_at_map(weight2.narrow(1, 0, 2), target2.narrow(1, 0, 2), poses2, disps2, intrinsics2,
+                                        s.ii, s.jj, 0.25),
+               Error);
+}
+
 // Why a source with fixed targets reweighs: a quarter of every edge's targets one pattern period (1.5 grid px) off,
 // a consistent error no check of the flow rejects. Plain Gauss–Newton settles on a compromise between the true and
 // the shifted correspondences; with the weights renewed between BA calls (as each update iteration does) the

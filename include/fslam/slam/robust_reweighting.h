@@ -22,4 +22,13 @@ namespace fslam::slam {
 at::Tensor cauchy_reweighted(const at::Tensor& weight, const at::Tensor& target, const at::Tensor& coords,
                              double floor);
 
+// The same at the map's current state: coords are where poses [B, N, 7] (world→camera), disps [B, N, h, w] and
+// intrinsics [B, N, 4] put each pixel of frame ii[e] in frame jj[e] (geom::project_edges; no projection where the
+// point is not in front of camera j by geom::kMinDepth). On the CPU one pass per edge over its pixels, in float64:
+// the composite's [B, E, h, w, 4] temporaries made its projection two thirds of the reweighting's time, 7 % of a
+// classical run. On other devices: geom::project_edges, then cauchy_reweighted.
+at::Tensor cauchy_reweighted_at_map(const at::Tensor& weight, const at::Tensor& target, const at::Tensor& poses,
+                                    const at::Tensor& disps, const at::Tensor& intrinsics, const at::Tensor& ii,
+                                    const at::Tensor& jj, double floor);
+
 }  // namespace fslam::slam
