@@ -18,8 +18,7 @@ __global__ void linearize_kernel(const fused::EdgeGeometry* __restrict__ geometr
   const int64_t idx = blockIdx.x * static_cast<int64_t>(blockDim.x) + threadIdx.x;
   if (idx >= pixels) return;
   const fused::EdgeGeometry& g = geometry[idx / (constants.h * constants.w)];
-  const fused::FlowPixel f =
-      fused::project_pixel_at(g, idx, constants, data, kGeometryRows || fused::flow_rows_weighted(idx, data));
+  fused::FlowPixel f = fused::project_pixel_at(g, idx, constants, data);
   if (kGeometryRows) {
     fused::linearize_geometry_pixel(g, f, idx, constants, data);
   } else {

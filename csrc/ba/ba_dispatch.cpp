@@ -22,8 +22,7 @@ void linearize_cpu(const at::Tensor& geometry, const fused::PixelConstants& c,
   at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
     for (int64_t idx = begin * hw; idx < end * hw; ++idx) {
       const fused::EdgeGeometry& g = geo[idx / hw];
-      const fused::FlowPixel f =
-          fused::project_pixel_at(g, idx, c, data, kGeometryRows || fused::flow_rows_weighted(idx, data));
+      fused::FlowPixel f = fused::project_pixel_at(g, idx, c, data);
       if constexpr (kGeometryRows) {
         fused::linearize_geometry_pixel(g, f, idx, c, data);
       } else {

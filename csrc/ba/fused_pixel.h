@@ -120,63 +120,58 @@ FSLAM_BA_HD void times6(const double j[12], const double* m, double out[12]) {
   }
 }
 
-// The forward projection of pixel (x, y) of frame i with inverse depth d into frame j and its Jacobians.
+// The forward projection of pixel (x, y) of frame i with inverse depth d into frame j, and (add_jacobians) its
+// Jacobians. Each pass computes the Jacobians only for the rows that use them: a row of weight 0 adds nothing to
+// the normal equations, and with a classical flow most rows have it (the texture gate, occlusions: 83 % of the
+// pixel-edges of fslam synth seed 43 carry no flow weight, and their frames' geometry rows then lack support).
 struct FlowPixel {
   double u, v;
-  bool in_front;  // in front of camera j (Z > min_depth) and finite: the flow rows count (DROID-SLAM)
-  bool inside;    // and inside frame j: the geometry rows can sample D_j
-  double ji[12];  // ∂u_j/∂ξ_i
+  bool in_front;    // in front of camera j (Z > min_depth) and finite: the flow rows count (DROID-SLAM)
+  bool inside;      // and inside frame j: the geometry rows can sample D_j
+  double point[3];  // in camera j, homogeneous with the inverse depth d: R_ji·ray + t_ji·d
+  double d;
+  double ji[12];  // ∂u_j/∂ξ_i (add_jacobians)
   double jj[12];  // ∂u_j/∂ξ_j
   double jd[2];   // ∂u_j/∂d_i
 };
 
-// Without `jacobians` only u, v, in_front and inside are set.
-FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d, const PixelConstants& c,
-                                    bool jacobians = true) {
+FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d, const PixelConstants& c) {
   FlowPixel f;
   const double ray[3] = {(x - g.k_i[2]) / g.k_i[0], (y - g.k_i[3]) / g.k_i[1], 1.0};
-  double pt[3];
   for (int r = 0; r < 3; ++r) {
-    pt[r] = g.r_ji[r * 3] * ray[0] + g.r_ji[r * 3 + 1] * ray[1] + g.r_ji[r * 3 + 2] + g.t_ji[r] * d;
+    f.point[r] = g.r_ji[r * 3] * ray[0] + g.r_ji[r * 3 + 1] * ray[1] + g.r_ji[r * 3 + 2] + g.t_ji[r] * d;
   }
-  project(g.k_j, pt, f.u, f.v);
-  f.in_front = pt[2] > c.min_depth && finite(f.u) && finite(f.v);
+  f.d = d;
+  project(g.k_j, f.point, f.u, f.v);
+  f.in_front = f.point[2] > c.min_depth && finite(f.u) && finite(f.v);
   f.inside = f.in_front && f.u >= 0 && f.u <= c.w - 1 && f.v >= 0 && f.v <= c.h - 1;
-  if (!jacobians) return f;
+  return f;
+}
+
+FSLAM_BA_HD void add_jacobians(const EdgeGeometry& g, FlowPixel& f) {
   double a[6];
-  projection_jacobian(g.k_j, pt, a);
-  point_jacobian(a, d, pt, f.jj);
+  projection_jacobian(g.k_j, f.point, a);
+  point_jacobian(a, f.d, f.point, f.jj);
   times6(f.jj, g.adj_ji, f.ji);
   for (double& value : f.ji) value = -value;
   f.jd[0] = a[0] * g.t_ji[0] + a[1] * g.t_ji[1] + a[2] * g.t_ji[2];
   f.jd[1] = a[3] * g.t_ji[0] + a[4] * g.t_ji[1] + a[5] * g.t_ji[2];
-  return f;
 }
 
 // The projection of pixel `idx` = (b·E + e)·hw + p of the edge's frame i.
 template <typename T>
 FSLAM_BA_HD FlowPixel project_pixel_at(const EdgeGeometry& g, int64_t idx, const PixelConstants& c,
-                                       const LinearizationData<T>& data, bool jacobians = true) {
+                                       const LinearizationData<T>& data) {
   const int64_t hw = c.h * c.w;
   const int64_t p = idx % hw;
   const double d = static_cast<double>(data.disps[(g.batch * c.frames + g.i) * hw + p]);
-  return project_pixel(g, p % c.w, p / c.w, d, c, jacobians);
+  return project_pixel(g, p % c.w, p / c.w, d, c);
 }
 
-// Whether the flow rows of pixel `idx` can carry weight: a finite target and a finite, nonzero ω in some row. Only
-// then does the flow pass compute their Jacobians; a row of weight 0 adds nothing to the normal equations, and with
-// a classical flow most rows have it (texture gate, occlusions; 83 % of the pixel-edges on fslam synth seed 43).
+// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support. Rows that are
+// not valid, or whose ω are both 0, get zero Jacobians (not computed).
 template <typename T>
-FSLAM_BA_HD bool flow_rows_weighted(int64_t idx, const LinearizationData<T>& data) {
-  const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
-  const double o0 = static_cast<double>(data.weight[idx * 2]), o1 = static_cast<double>(data.weight[idx * 2 + 1]);
-  return finite(tx) && finite(ty) && ((finite(o0) && o0 != 0.0) || (finite(o1) && o1 != 0.0));
-}
-
-// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at, with Jacobians where
-// flow_rows_weighted), and its row_support. Rows that are not valid, or whose ω are both 0, get zero Jacobians.
-template <typename T>
-FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx, const PixelConstants& c,
+FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, FlowPixel& f, int64_t idx, const PixelConstants& c,
                                       const LinearizationData<T>& data) {
   const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
   const bool valid = f.in_front && finite(tx) && finite(ty);
@@ -188,6 +183,7 @@ FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, const FlowPixel& f,
   }
   data.row_support[idx] = valid && (om[0] + om[1] > 0);
   const bool weighted = valid && (om[0] != 0.0 || om[1] != 0.0);
+  if (weighted) add_jacobians(g, f);
   const double res[2] = {tx - f.u, ty - f.v};
   for (int k = 0; k < 2; ++k) {
     const int64_t row = idx * c.rows + k;
@@ -208,8 +204,8 @@ FSLAM_BA_HD int64_t clamp_index(int64_t v, int64_t hi) {
 // The geometry rows (2, 3) of pixel `idx` with its projection f, after every flow row (it reads frame_support of
 // frame j).
 template <typename T>
-FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, const FlowPixel& f, int64_t idx,
-                                          const PixelConstants& c, const LinearizationData<T>& data) {
+FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, FlowPixel& f, int64_t idx, const PixelConstants& c,
+                                          const LinearizationData<T>& data) {
   const int64_t hw = c.h * c.w, h = c.h, w = c.w;
   const int64_t p = idx % hw, x = p % w, y = p / w;
   const T* d_j = data.disps + (g.batch * c.frames + g.j) * hw;
@@ -255,6 +251,7 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, const FlowPixel
     res[1] = y - vb;
     active = yp[2] > c.min_depth && finite(ub) && finite(vb) && res[0] * res[0] + res[1] * res[1] < c.tau2;
     if (active) {
+      add_jacobians(g, f);
       double a[6], ab[12], abj[12];
       projection_jacobian(g.k_i, yp, a);
       point_jacobian(a, s, yp, ab);
