@@ -86,9 +86,10 @@ at::Tensor cauchy_reweighted(const at::Tensor& weight, const at::Tensor& target,
 at::Tensor cauchy_reweighted_at_map(const at::Tensor& weight, const at::Tensor& target, const at::Tensor& poses,
                                     const at::Tensor& disps, const at::Tensor& intrinsics, const at::Tensor& ii,
                                     const at::Tensor& jj, double floor) {
-  const bool direct = weight.is_cpu() && weight.scalar_type() == at::kFloat && target.scalar_type() == at::kFloat &&
-                      poses.scalar_type() == at::kFloat && disps.scalar_type() == at::kFloat &&
-                      intrinsics.scalar_type() == at::kFloat;
+  bool direct = true;
+  for (const at::Tensor* t : {&weight, &target, &poses, &disps, &intrinsics}) {
+    direct = direct && t->is_cpu() && t->scalar_type() == at::kFloat;
+  }
   if (!direct) {
     const geom::EdgeProjection at_map = geom::project_edges(poses, disps, intrinsics, ii, jj, false);
     const at::Tensor coords = at::where(at_map.in_front.unsqueeze(-1), at_map.coords,
