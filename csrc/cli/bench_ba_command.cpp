@@ -36,7 +36,7 @@ void add_bench_ba_command(CLI::App& bench) {
   command->add_option("--threads", *threads, "intra-op threads (0: all cores)")->capture_default_str();
   command
       ->add_option("--cpu-cache-mb", *cpu_cache_mb,
-                   "freed CPU blocks kept for reuse, MiB (as runtime.cpu_cache_mb; 0 = off)")
+                   "freed CPU memory kept for reuse, MiB (as runtime.cpu_cache_mb; 0 = off)")
       ->capture_default_str();
   command->add_option("--output", *output, "also write the Markdown table to this file");
   command->callback([options, output, threads, cpu_cache_mb] {

@@ -4,6 +4,13 @@
 #include <c10/core/CPUAllocator.h>
 #include <c10/core/impl/alloc_cpu.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <algorithm>
+#include <iterator>
+#include <limits>
 #include <list>
 #include <mutex>
 #include <unordered_map>
@@ -16,6 +23,7 @@ namespace {
 // Above c10's default allocator (0) and below the corr benchmark's counting wrapper (100), which wraps whatever is
 // installed.
 constexpr uint8_t kPriority = 50;
+constexpr int kGlibcDefaultTrimThreshold = 128 * 1024;  // M_TRIM_THRESHOLD's default (mallopt(3))
 
 // Every allocation comes from c10::alloc_cpu with the data pointer as its context and one deleter (`release`), so
 // that LibTorch's raw_allocate / raw_deallocate (used by oneDNN's convolutions) work too. The sizes of live
@@ -27,10 +35,11 @@ class CpuBlockCache final : public c10::Allocator {
   c10::DataPtr allocate(size_t bytes) override {
     void* data = nullptr;
     if (bytes >= kCpuBlockCacheMinBytes) {
+      const size_t block_bytes = cpu_block_size_class(bytes);
       std::lock_guard<std::mutex> lock(mutex_);
-      data = take(bytes);
-      if (data == nullptr) data = c10::alloc_cpu(bytes);
-      live_[data] = bytes;
+      data = take(block_bytes);
+      if (data == nullptr) data = c10::alloc_cpu(block_bytes);
+      live_[data] = block_bytes;
     } else {
       data = c10::alloc_cpu(bytes);
     }
@@ -73,13 +82,13 @@ class CpuBlockCache final : public c10::Allocator {
     evict_to_limit();
   }
 
-  // A kept block of exactly `bytes`, or null. Called with the mutex held.
+  // The most recently kept block of `bytes` (a size class), or null. Called with the mutex held.
   void* take(size_t bytes) {
-    for (auto it = free_.begin(); it != free_.end(); ++it) {
+    for (auto it = free_.rbegin(); it != free_.rend(); ++it) {
       if (it->bytes == bytes) {
         void* data = it->data;
         cached_bytes_ -= static_cast<int64_t>(bytes);
-        free_.erase(it);
+        free_.erase(std::next(it).base());
         ++hits_;
         return data;
       }
@@ -114,13 +123,41 @@ void CpuBlockCache::release(void* data) {
   cache().give_back(data);
 }
 
+// glibc's heap below kCpuBlockCacheMinBytes: every block from its free lists (a fixed mmap threshold at glibc's
+// largest dynamic one) and up to `keep_bytes` of free memory at the top of the heap kept. Without a limit the
+// trim threshold goes back to glibc's default (the mmap threshold stays fixed: glibc cannot return to its dynamic
+// one, and the fixed one only keeps more blocks in the heap).
+void configure_glibc_heap(int64_t keep_bytes) {
+#if defined(__GLIBC__)
+  static bool tuned = false;
+  if (keep_bytes > 0) {
+    mallopt(M_MMAP_THRESHOLD, static_cast<int>(kCpuBlockCacheMinBytes));
+    mallopt(M_TRIM_THRESHOLD, static_cast<int>(std::min<int64_t>(keep_bytes, std::numeric_limits<int>::max())));
+    tuned = true;
+  } else if (tuned) {
+    mallopt(M_TRIM_THRESHOLD, kGlibcDefaultTrimThreshold);
+    malloc_trim(0);
+  }
+#else
+  (void)keep_bytes;
+#endif
+}
+
 }  // namespace
+
+size_t cpu_block_size_class(size_t bytes) {
+  size_t octave = 1;
+  while (octave <= bytes / 2) octave *= 2;
+  const size_t quarter = std::max<size_t>(1, octave / 4);
+  return (bytes + quarter - 1) / quarter * quarter;
+}
 
 void configure_cpu_block_cache(int64_t max_cached_bytes) {
   FSLAM_CHECK(max_cached_bytes >= 0, "runtime.cpu_cache_mb must be >= 0, got ", max_cached_bytes / (1 << 20));
   CpuBlockCache& c = cache();
   c.set_limit(max_cached_bytes);
   c10::SetCPUAllocator(max_cached_bytes > 0 ? static_cast<c10::Allocator*>(&c) : c.base(), kPriority);
+  configure_glibc_heap(max_cached_bytes);
 }
 
 CpuBlockCacheStats cpu_block_cache_stats() {

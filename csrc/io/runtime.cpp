@@ -39,8 +39,8 @@ const util::OptionTable<RuntimeOptions>& runtime_options_table() {
     t.add("runtime.threads", &RuntimeOptions::threads, "intra-op threads; 0 = all cores", util::at_least(0))
         .add("runtime.device", &RuntimeOptions::device, "auto (CUDA when present), cpu, cuda, cuda:N")
         .add("runtime.seed", &RuntimeOptions::seed, "initial weights, data order, augmentation", util::at_least(0))
-        .add("runtime.cpu_cache_mb", &RuntimeOptions::cpu_cache_mb, "freed CPU blocks kept for reuse, MiB; 0 = off",
-             util::at_least(0));
+        .add("runtime.cpu_cache_mb", &RuntimeOptions::cpu_cache_mb,
+             "freed CPU memory kept for reuse (block cache, glibc heap), MiB; 0 = off", util::at_least(0));
     return t;
   }();
   return table;

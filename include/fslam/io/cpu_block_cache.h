@@ -1,12 +1,15 @@
-// A CPU allocator for LibTorch that keeps freed large blocks for reuse. The BA, correlation and network steps
-// allocate the same hundreds of MB of tensors every iteration; glibc returns blocks above its mmap threshold (a
-// dynamic one, at most 32 MiB) to the kernel on free, so every step faults the same pages in again, zero-filled
-// (at 128 keyframes that was ~25–40 % of a fused BA step). Blocks of at least kCpuBlockCacheMinBytes that are freed
-// are kept, up to a byte limit (oldest evicted first), and handed out again for an allocation of exactly their
-// size. Smaller allocations go to c10's allocator untouched.
+// CPU memory reuse for LibTorch's tensors. The BA, correlation and network steps allocate the same hundreds of MB of
+// tensors every iteration; glibc returns blocks above its mmap threshold (a dynamic one, at most 32 MiB) and free
+// memory at the top of its heap to the kernel, so every step faults the same pages in again, zero-filled (at 128
+// keyframes that was ~25–40 % of a fused BA step; a classical-flow SLAM run at 240×320 took 1.3 M page faults).
+// Two parts, one limit:
+// - blocks of at least kCpuBlockCacheMinBytes (glibc's largest mmap threshold) come from a cache of freed blocks,
+//   by size class (cpu_block_size_class), most recently freed first, up to the limit (oldest evicted first);
+// - smaller ones come from glibc's heap, told to serve all of them from its free lists and to keep up to the limit
+//   of free memory instead of returning it (mallopt M_MMAP_THRESHOLD, M_TRIM_THRESHOLD; glibc only).
 //
 // Process-wide, like the thread count: installed by each CLI command from `runtime.cpu_cache_mb` (io/runtime.h),
-// never from library code. Thread-safe. The price: up to the limit in resident memory (docs/benchmarks.md).
+// never from library code. Thread-safe. The price: up to the limit in resident memory, twice (docs/benchmarks.md).
 #pragma once
 
 #include <cstddef>
@@ -14,11 +17,16 @@
 
 namespace fslam::io {
 
-inline constexpr size_t kCpuBlockCacheMinBytes = size_t{1} << 20;
+inline constexpr size_t kCpuBlockCacheMinBytes = size_t{32} << 20;
 
-// Installs the cache with this limit (bytes held by freed blocks), or with 0 removes it and frees what it holds
-// (c10's allocator serves new allocations again; blocks it handed out are still freed correctly). Callable again
-// to change the limit.
+// The bytes of the block that serves a request: rounded up to a quarter of the request's octave ([2^k, 2^(k+1))), so
+// that tensors whose sizes change by a few edges or keyframes from one BA call to the next share blocks (at most
+// 25 % more memory, 12 % on average).
+size_t cpu_block_size_class(size_t bytes);
+
+// Installs the cache and tunes glibc's heap with this limit (bytes of freed memory kept, each), or with 0 removes the
+// cache, frees what it holds and lets glibc return free memory again (c10's allocator serves new allocations; blocks
+// the cache handed out are still freed correctly). Callable again to change the limit.
 void configure_cpu_block_cache(int64_t max_cached_bytes);
 
 struct CpuBlockCacheStats {

@@ -27,7 +27,7 @@ struct RuntimeOptions {
   int64_t threads = 0;          // intra-op threads; 0 = all cores
   std::string device = "auto";  // auto (CUDA when present), cpu, cuda, cuda:N
   int64_t seed = 0;             // initial weights, data order, augmentation
-  int64_t cpu_cache_mb = 512;   // freed CPU tensor blocks >= 1 MiB kept for reuse, at most this many MiB; 0 = off
+  int64_t cpu_cache_mb = 512;   // freed CPU memory kept for reuse (io/cpu_block_cache.h), MiB; 0 = off
 };
 // Its option table (util/option_table.h), keyed `runtime.threads`, ...
 const util::OptionTable<RuntimeOptions>& runtime_options_table();
