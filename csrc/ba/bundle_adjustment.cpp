@@ -1,10 +1,13 @@
 #include "fslam/ba/bundle_adjustment.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Dispatch.h>
+#include <ATen/Parallel.h>
 #include <c10/core/GradMode.h>
 
 #include <algorithm>
 #include <sstream>
+#include <vector>
 
 #include "ba_dispatch.h"
 #include "fslam/device/host_read.h"
@@ -65,6 +68,53 @@ void check_problem(const BaProblem& problem) {
                        "BA input intrinsics must be finite with fx, fy > 0");
 }
 
+// A step's [cost Σ ω·r², valid flow pixels, active geometry pixels] (float64). On the CPU one pass per edge, summed
+// in edge order in float64 (the same for every thread count), instead of three full-size ATen temporaries per step;
+// elsewhere, or under autograd, ATen's reductions.
+at::Tensor step_summary(const Linearization& lin) {
+  at::NoGradGuard no_grad;
+  const at::Tensor &residual = lin.residual, &weight = lin.weight;
+  const bool plain_cpu = residual.device().is_cpu() && residual.is_contiguous() && weight.is_contiguous() &&
+                         residual.scalar_type() == weight.scalar_type() && lin.flow_valid.is_contiguous() &&
+                         (!lin.geometry_active.defined() || lin.geometry_active.is_contiguous());
+  if (!plain_cpu) {
+    const at::Tensor cost = (weight * residual * residual).sum().to(at::kDouble);
+    return at::stack(
+        {cost, lin.flow_valid.sum().to(at::kDouble),
+         lin.geometry_active.defined() ? lin.geometry_active.sum().to(at::kDouble) : at::zeros_like(cost)});
+  }
+  const int64_t edges = residual.size(0) * residual.size(1), rows = residual.numel() / std::max<int64_t>(edges, 1);
+  const int64_t pixels = lin.flow_valid.numel() / std::max<int64_t>(edges, 1);
+  std::vector<double> cost(static_cast<size_t>(edges), 0.0);
+  std::vector<int64_t> valid(static_cast<size_t>(edges), 0), active(static_cast<size_t>(edges), 0);
+  const bool* flow_valid = lin.flow_valid.data_ptr<bool>();
+  const bool* geometry_active = lin.geometry_active.defined() ? lin.geometry_active.data_ptr<bool>() : nullptr;
+  AT_DISPATCH_FLOATING_TYPES(residual.scalar_type(), "ba_step_summary", [&] {
+    const scalar_t* r = residual.data_ptr<scalar_t>();
+    const scalar_t* w = weight.data_ptr<scalar_t>();
+    at::parallel_for(0, edges, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t e = begin; e < end; ++e) {
+        double sum = 0.0;
+        for (int64_t k = e * rows; k < (e + 1) * rows; ++k) sum += static_cast<double>(w[k]) * r[k] * r[k];
+        cost[e] = sum;
+        for (int64_t p = e * pixels; p < (e + 1) * pixels; ++p) {
+          valid[e] += flow_valid[p];
+          if (geometry_active != nullptr) active[e] += geometry_active[p];
+        }
+      }
+    });
+  });
+  double total_cost = 0.0;
+  int64_t total_valid = 0, total_active = 0;
+  for (int64_t e = 0; e < edges; ++e) {
+    total_cost += cost[e];
+    total_valid += valid[e];
+    total_active += active[e];
+  }
+  return at::tensor({total_cost, static_cast<double>(total_valid), static_cast<double>(total_active)},
+                    at::TensorOptions().dtype(at::kDouble));
+}
+
 bool any_requires_grad(const BaProblem& p) {
   for (const at::Tensor* t : {&p.poses, &p.disps, &p.intrinsics, &p.target, &p.weight, &p.eta}) {
     if (t->defined() && t->requires_grad()) return true;
@@ -109,13 +159,7 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
                                                       problem.target, problem.weight, options)
                                     : linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj,
                                                 problem.target, problem.weight, options);
-    std::vector<at::Tensor> summary;
-    {
-      at::NoGradGuard no_grad;
-      const at::Tensor cost = (lin.weight * lin.residual * lin.residual).sum().to(at::kDouble);
-      summary = {cost, lin.flow_valid.sum().to(at::kDouble),
-                 lin.geometry_active.defined() ? lin.geometry_active.sum().to(at::kDouble) : at::zeros_like(cost)};
-    }
+    const at::Tensor summary = step_summary(lin);
     StepSolution solution;
     if (fused) {
       at::NoGradGuard no_grad;
@@ -123,8 +167,7 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
     } else {
       solution = solve_dense(assemble_torch(lin, problem.eta, layout, options), layout, options);
     }
-    summary.push_back(solution.failed.any().to(at::kDouble));
-    step_summaries.push_back(at::stack(summary));
+    step_summaries.push_back(at::cat({summary, solution.failed.any().to(at::kDouble).view({1})}));
     if (layout.num_poses > 0) {
       const at::Tensor moved = geom::se3::retr(poses.narrow(1, fixed, n - fixed), solution.dx.to(poses.scalar_type()));
       poses = at::cat({fixed_part, moved}, 1);

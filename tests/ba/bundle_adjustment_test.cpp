@@ -128,6 +128,45 @@ TEST(BundleAdjustment, GeometryTermStaysAtTheTruth) {
   }
 }
 
+// The step summary (cost Σ ω·r², valid flow and active geometry pixels) the fused CPU path sums edge by edge in
+// float64 equals ATen's reductions over the same linearisation, with the geometry term and without, and does not
+// depend on the thread count.
+TEST(BundleAdjustment, TheStepSummaryMatchesTheLinearisationsReductions) {
+  SceneOptions o;
+  o.frames = 6;
+  o.seed = 7;
+  o.h = 16;
+  o.w = 24;
+  const Scene s = testing::make_scene(o);
+  const auto [poses0, disps0] = testing::perturb(s, 2, 107, 0.03, 0.026, 0.1, 0.2);
+  at::NoGradGuard no_grad;
+  for (const bool geometry : {false, true}) {
+    BaOptions options;
+    options.steps = 1;
+    options.use_geometry = geometry;
+    options.implementation = Implementation::kFused;
+    const BaProblem problem = problem_of(s, poses0, disps0);
+    const Linearization lin = linearize_fused(problem.poses, problem.disps, problem.intrinsics, problem.ii, problem.jj,
+                                              problem.target, problem.weight, options);
+    const double cost = (lin.weight.to(at::kDouble) * lin.residual.to(at::kDouble).square()).sum().item<double>();
+    const int64_t valid = lin.flow_valid.sum().item<int64_t>();
+    const int64_t active = geometry ? lin.geometry_active.sum().item<int64_t>() : 0;
+    ASSERT_GT(cost, 0.0);
+    ASSERT_GT(valid, 0);
+    if (geometry) ASSERT_GT(active, 0);
+    const int threads = at::get_num_threads();
+    for (const int n : {1, 2}) {
+      at::set_num_threads(n);
+      const BaResult result = bundle_adjust(problem, options);
+      ASSERT_EQ(result.summary.cost.size(), 1u);
+      EXPECT_NEAR(result.summary.cost[0], cost, 1e-12 * cost) << "geometry " << geometry << ", threads " << n;
+      EXPECT_EQ(result.summary.valid_flow_pixels[0], valid);
+      EXPECT_EQ(result.summary.active_geometry_pixels[0], active);
+    }
+    at::set_num_threads(threads);
+  }
+}
+
 // Cross-view depth consistency (docs/bi_ba.md): over the valid pixels u of the edges leaving `frame` inside `box`,
 // mean |d_j(X) − D_j(u_j)| / D_j(u_j), where d_j(X) is the inverse depth in camera j of the point that pixel u of
 // frame i reconstructs (X_w / X_z of X = T_ji·π⁻¹(u, d_i)) and D_j(u_j) frame j's own map sampled where X lands.
