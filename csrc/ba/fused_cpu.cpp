@@ -197,8 +197,13 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
     });
   }
 
-  // Schur fill per pair and E·C⁻¹·w per block (parallel, each output by one thread).
+  // Schur fill per pair and E·C⁻¹·w per block (parallel, each output by one thread). A pair whose S block lies above
+  // the diagonal (pose a < pose b) takes the transpose of its mirror's fill instead of its own sums: half the work,
+  // and the lower triangle, the one the solver reads (solve_sparse), keeps its sums.
   at::Tensor fill = at::empty({b, num_pairs, kDim, kDim}, dopts);
+  const auto upper = [&](int64_t pair) {
+    return layout.e_blocks[layout.pair_a[pair]].first < layout.e_blocks[layout.pair_b[pair]].first;
+  };
   at::Tensor ecw = at::empty({b, num_k, kDim}, dopts);
   {
     const double* eb = e_blocks.data_ptr<double>();
@@ -210,6 +215,7 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
       std::vector<double> scaled(static_cast<size_t>(kDim * hw));
       for (int64_t bp = begin; bp < end; ++bp) {
         const int64_t batch = bp / num_pairs, pair = bp % num_pairs;
+        if (upper(pair)) continue;
         const int64_t a = layout.pair_a[pair], bb = layout.pair_b[pair];
         const int64_t frame = layout.e_blocks[a].second;
         const double* ea = eb + (batch * num_k + a) * kDim * hw;
@@ -221,6 +227,15 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
         row_dots(scaled.data(), ebb, kDim, kDim, hw, fp + bp * kDim * kDim);
       }
     });
+    for (int64_t bp = 0; bp < b * num_pairs; ++bp) {
+      const int64_t batch = bp / num_pairs, pair = bp % num_pairs;
+      if (!upper(pair)) continue;
+      const double* source = fp + (batch * num_pairs + layout.pair_mirror[pair]) * kDim * kDim;
+      double* target = fp + bp * kDim * kDim;
+      for (int k = 0; k < kDim; ++k) {
+        for (int l = 0; l < kDim; ++l) target[k * kDim + l] = source[l * kDim + k];
+      }
+    }
     at::parallel_for(0, b * num_k, 1, [&](int64_t begin, int64_t end) {
       for (int64_t bk = begin; bk < end; ++bk) {
         const int64_t batch = bk / num_k, block = bk % num_k;

@@ -97,11 +97,14 @@ SystemLayout make_layout(const at::Tensor& ii, const at::Tensor& jj, int64_t num
     layout.edge_e_sample_j.push_back(coupled && geometry && kj >= 0 ? e_map.at({kj, pj[e]}) : -1);
   }
   for (const auto& blocks : blocks_of_frame) {
-    for (int64_t a : blocks) {
-      for (int64_t b : blocks) {
+    const int64_t first = static_cast<int64_t>(layout.pair_a.size()), count = static_cast<int64_t>(blocks.size());
+    for (int64_t ia = 0; ia < count; ++ia) {
+      for (int64_t ib = 0; ib < count; ++ib) {
+        const int64_t a = blocks[ia], b = blocks[ib];
         layout.pair_a.push_back(a);
         layout.pair_b.push_back(b);
         layout.pair_s.push_back(s_map.at({layout.e_blocks[a].first, layout.e_blocks[b].first}));
+        layout.pair_mirror.push_back(first + ib * count + ia);
       }
     }
   }

@@ -33,6 +33,8 @@ struct SystemLayout {
   std::vector<int64_t> edge_e_sample_i, edge_e_sample_j;
   // Schur pairs: E blocks a, b sharing a frame contribute −E_a·C⁻¹·E_bᵀ to S block pair_s (all ordered pairs).
   std::vector<int64_t> pair_a, pair_b, pair_s;
+  // The pair (b, a) of each pair (a, b): its fill is the transpose.
+  std::vector<int64_t> pair_mirror;
 };
 
 // `geometry`: the E blocks of the geometry rows' frame-j terms are part of the system (for a symmetric graph they
