@@ -138,6 +138,8 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
         for (int64_t e : edges_into_frame[frame]) {
           const int64_t be = batch * num_edges + e;
           for (int64_t q = 0; q < hw; ++q) {
+            // An inactive geometry row adds exact zeros (most rows, with a classical flow): skipped, same sums.
+            if (cs[be * hw + q] == 0.0 && ws[be * hw + q] == 0.0) continue;
             for (int k = 0; k < 4; ++k) {
               const int64_t corner = corners[(be * hw + q) * 4 + k];
               const double weight = corner_w[(be * hw + q) * 4 + k];
@@ -186,6 +188,10 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
           }
           const double* src = es + (be * 2 + side - 2) * hw * kDim;
           for (int64_t q = 0; q < hw; ++q) {
+            const double* term = src + q * kDim;
+            if (term[0] == 0.0 && term[1] == 0.0 && term[2] == 0.0 && term[3] == 0.0 && term[4] == 0.0 &&
+                term[5] == 0.0)
+              continue;  // an inactive geometry row: exact zeros
             for (int k = 0; k < 4; ++k) {
               const int64_t corner = corners[(be * hw + q) * 4 + k];
               const double weight = corner_w[(be * hw + q) * 4 + k];
