@@ -129,6 +129,78 @@ TEST(FrameDistance, IsDroidSlamsKernelPerPixel) {
             0.4);
 }
 
+// The plain LibTorch composite frame_distance was until 2026-12-25 (float64 tensors [E, h, w] through se3::act): the
+// host loop must give its values on a map like a SLAM run's. The poses are float64 here: float32 quaternions are unit
+// to ~1e-7 only, and then composing them as quaternions (the composite) or as matrices (the loop) differs at ~1e-6 px.
+at::Tensor composite_frame_distance(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                                    const at::Tensor& ii, const at::Tensor& jj, double beta) {
+  const at::Tensor relative = geom::se3::mul(poses.index_select(0, jj), geom::se3::inv(poses.index_select(0, ii)));
+  const at::Tensor d = disps.index_select(0, ii).to(at::kDouble);
+  const at::Tensor k = intrinsics.index_select(0, ii).to(at::kDouble);
+  const int64_t h = d.size(1), w = d.size(2);
+  const at::Tensor v = at::arange(h, d.options()).view({1, h, 1}).expand_as(d);
+  const at::Tensor u = at::arange(w, d.options()).view({1, 1, w}).expand_as(d);
+  auto column = [&](int64_t c) { return k.select(-1, c).view({-1, 1, 1}); };
+  const at::Tensor x = (u - column(2)) / column(0), y = (v - column(3)) / column(1);
+  const at::Tensor homogeneous = at::stack({x, y, at::ones_like(x), d}, -1);
+  const at::Tensor pose = relative.to(at::kDouble).view({-1, 1, 1, 7});
+  const at::Tensor full = geom::se3::act(pose, homogeneous).narrow(-1, 0, 3);
+  const at::Tensor translated = homogeneous.narrow(-1, 0, 3) + d.unsqueeze(-1) * pose.narrow(-1, 0, 3);
+  auto magnitude = [&](const at::Tensor& p) {
+    const at::Tensor z = p.select(-1, 2), in_front = z > 0.25, safe_z = at::where(in_front, z, at::ones_like(z));
+    const at::Tensor du = column(0) * p.select(-1, 0) / safe_z + column(2) - u;
+    const at::Tensor dv = column(1) * p.select(-1, 1) / safe_z + column(3) - v;
+    return std::pair{at::sqrt(du * du + dv * dv), in_front.to(at::kDouble)};
+  };
+  const auto [full_flow, full_valid] = magnitude(full);
+  const auto [translation_flow, translation_valid] = magnitude(translated);
+  const at::Tensor accum =
+      (beta * full_valid * full_flow + (1 - beta) * translation_valid * translation_flow).flatten(1).sum(1);
+  const at::Tensor valid = (beta * full_valid + (1 - beta) * translation_valid).flatten(1).sum(1);
+  return at::where(valid / (h * w + 1e-8) < 0.75, at::full_like(valid, 1000.0), accum / valid.clamp_min(1e-12));
+}
+
+TEST(FrameDistance, MatchesThePlainLibTorchComposite) {
+  const int64_t n = 10, h = 30, w = 40;
+  at::manual_seed(11);
+  std::vector<at::Tensor> keyframes;
+  auto unit_pose = [](double tx, double ty, double tz, double yaw) {
+    return at::tensor({tx, ty, tz, 0.0, std::sin(yaw / 2), 0.0, std::cos(yaw / 2)}, at::kDouble);
+  };
+  for (int64_t k = 0; k < n; ++k) keyframes.push_back(unit_pose(0.07 * k, 0.01 * k, -0.05 * k, 0.04 * k));
+  keyframes.push_back(unit_pose(0, 0, -4.0, 0));  // the scene ends behind it: its pairs are "far"
+  const at::Tensor poses = at::stack(keyframes);
+  const at::Tensor disps = 0.2 + 0.5 * at::rand({n + 1, h, w});
+  const at::Tensor intrinsics = at::tensor({40.0, 41.0, 19.5, 14.5}, at::kFloat).repeat({n + 1, 1});
+  std::vector<int64_t> is, js;
+  for (int64_t i = 0; i <= n; ++i) {
+    for (int64_t j = 0; j <= n; ++j) is.push_back(i), js.push_back(j);
+  }
+  const at::Tensor ii = at::tensor(is, at::kLong), jj = at::tensor(js, at::kLong);
+  for (const double beta : {0.0, 0.3, 1.0}) {
+    const at::Tensor forward = composite_frame_distance(poses, disps, intrinsics, ii, jj, beta);
+    const at::Tensor backward = composite_frame_distance(poses, disps, intrinsics, jj, ii, beta);
+    EXPECT_TRUE(at::allclose(frame_distance(poses, disps, intrinsics, ii, jj, beta, false), forward, 1e-9, 1e-9))
+        << "beta " << beta;
+    EXPECT_TRUE(at::allclose(frame_distance(poses, disps, intrinsics, ii, jj, beta, true), 0.5 * (forward + backward),
+                             1e-9, 1e-9))
+        << "beta " << beta;
+    EXPECT_EQ(forward[n].item<double>(), 1000.0) << "keyframe 0 seen from behind keyframe 10 should be far";
+    EXPECT_LT(forward[1].item<double>(), 1000.0);
+  }
+}
+
+TEST(FrameDistance, RefusesAPairOutsideTheMap) {
+  const at::Tensor poses = at::stack({pose(0, 0, 0), pose(0.1, 0, 0)});
+  const at::Tensor disps = at::ones({2, 4, 5}), intrinsics = at::tensor({4.0, 4.0, 2.0, 1.5}).repeat({2, 1});
+  try {
+    frame_distance(poses, disps, intrinsics, at::tensor({0}, at::kLong), at::tensor({2}, at::kLong), 0.3, true);
+    FAIL() << "a pair outside the map should be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("pair 0 (0, 2) is outside the 2 frames"), std::string::npos) << e.what();
+  }
+}
+
 TEST(FactorGraph, RemovingASlotDropsItsEdgesAndRenumbersLaterOnes) {
   FactorGraph graph;
   EXPECT_TRUE(graph.add(0, 1));

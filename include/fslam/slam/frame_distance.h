@@ -6,8 +6,9 @@
 //   MIN_DEPTH), inside the image or not;
 //   d(i, j) = Σ_counted w·‖F‖ / Σ_counted w, or 1000 when Σ_counted w < 0.75·Σ_all w.
 // Bidirectional (DepthVideo.distance): (d(i, j) + d(j, i)) / 2. Grid pixels.
-// Computed on the device of `poses` (ii, jj may be host tensors); the result [E] float64 comes back to the host in
-// one read (the callers branch on it).
+// Computed on the host in float64, one loop over each pair's pixels, from one read of the map (poses, intrinsics and
+// depths, on any device): the callers branch on the result anyway, and the ATen composite it replaced (now the
+// test's reference) made ~15 [E, h, w] float64 temporaries per direction, 3.5 s of a 24 s classical run.
 #pragma once
 
 #include <ATen/core/Tensor.h>
@@ -19,7 +20,7 @@ namespace fslam::slam {
 // The value of a pair too few of whose points stay in front of the camera (DROID-SLAM's 1000).
 inline constexpr double kFarFrameDistance = 1000.0;
 
-// poses [N, 7], disps [N, h, w], intrinsics [N, 4]; ii, jj [E] int64 → [E] float64 on the CPU.
+// poses [N, 7], disps [N, h, w], intrinsics [N, 4]; ii, jj [E] int64 host tensors → [E] float64 on the CPU.
 at::Tensor frame_distance(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                           const at::Tensor& ii, const at::Tensor& jj, double beta, bool bidirectional);
 
