@@ -135,9 +135,11 @@ double ClassicalFlowSource::motion(const FrameEncoding& keyframe, const FrameEnc
   const GridFlow flow = pair(keyframe, frame, guess);
   last_keyframe_ = k;
   last_frame_ = f;
-  last_motion_.forward = filled_grid_flow(flow);
-  const GridFlow* back = cache_.find(f, k);
-  last_motion_.backward = back != nullptr ? filled_grid_flow(*back) : at::Tensor();
+  const at::Tensor* forward = cache_.find_filled(k, f);  // pair() has just kept (k, f), also in a cache of 1 pair
+  FSLAM_CHECK(forward != nullptr, "classical flow source: the pair (", k, ", ", f, ") left the cache");
+  last_motion_.forward = *forward;
+  const at::Tensor* back = cache_.find_filled(f, k);
+  last_motion_.backward = back != nullptr ? *back : at::Tensor();
   const int64_t h = flow.target.size(0), w = flow.target.size(1);
   const at::Tensor coords0 = geom::pixel_grid(h, w, flow.target.options());
   const at::Tensor weight = flow.weight.select(-1, 0);
@@ -153,11 +155,11 @@ PairFlowGuess ClassicalFlowSource::guess(const GraphUpdate& update, int64_t k, c
   for (int64_t s = a; s != b && std::abs(b - a) >= 2; s += step) {
     const int64_t from = index_of(checked(update.encodings.at(s))),
                   to = index_of(checked(update.encodings.at(s + step)));
-    const GridFlow* there = cache_.find(from, to);
-    const GridFlow* back = cache_.find(to, from);
+    const at::Tensor* there = cache_.find_filled(from, to);
+    const at::Tensor* back = cache_.find_filled(to, from);
     if (there == nullptr || back == nullptr) break;
-    forward.push_back(filled_grid_flow(*there));
-    backward.insert(backward.begin(), filled_grid_flow(*back));
+    forward.push_back(*there);
+    backward.insert(backward.begin(), *back);
   }
   if (!forward.empty() && static_cast<int64_t>(forward.size()) == std::abs(b - a))
     return {composed_grid_flow(forward), composed_grid_flow(backward)};

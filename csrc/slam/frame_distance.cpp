@@ -80,18 +80,20 @@ double directed_distance(const HostMap& map, int64_t i, int64_t j, int64_t h, in
     const double du = fx * x / z + cx - u, dv = fy * y / z + cy - v;
     return std::sqrt(du * du + dv * dv);
   };
+  // A flow of weight 0 is not computed (the reach test asks for β = 1).
+  const bool use_full = beta != 0.0, use_translation = beta != 1.0;
   for (int64_t row = 0; row < h; ++row) {
     const double v = static_cast<double>(row), y = (v - cy) / fy;
     for (int64_t col = 0; col < w; ++col) {
       const double u = static_cast<double>(col), x = (u - cx) / fx, d = disp[row * w + col];
       const double fz = g.r[2][0] * x + g.r[2][1] * y + g.r[2][2] + g.t[2] * d;
-      if (fz > kMinDepth) {
+      if (use_full && fz > kMinDepth) {
         full_sum += flow(g.r[0][0] * x + g.r[0][1] * y + g.r[0][2] + g.t[0] * d,
                          g.r[1][0] * x + g.r[1][1] * y + g.r[1][2] + g.t[1] * d, fz, u, v);
         full_count += 1;
       }
       const double tz = 1 + g.t[2] * d;
-      if (tz > kMinDepth) {
+      if (use_translation && tz > kMinDepth) {
         translation_sum += flow(x + g.t[0] * d, y + g.t[1] * d, tz, u, v);
         translation_count += 1;
       }

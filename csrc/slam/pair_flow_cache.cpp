@@ -15,16 +15,26 @@ const GridFlow* PairFlowCache::find(int64_t i, int64_t j) {
   return &found->second.flow;
 }
 
+const at::Tensor* PairFlowCache::find_filled(int64_t i, int64_t j) {
+  const auto found = entries_.find({i, j});
+  if (found == entries_.end()) return nullptr;
+  recency_.splice(recency_.begin(), recency_, found->second.position);
+  Entry& entry = found->second;
+  if (!entry.filled.defined()) entry.filled = filled_grid_flow(entry.flow);
+  return &entry.filled;
+}
+
 void PairFlowCache::insert(int64_t i, int64_t j, GridFlow flow) {
   const Key key{i, j};
   const auto found = entries_.find(key);
   if (found != entries_.end()) {
     found->second.flow = std::move(flow);
+    found->second.filled = at::Tensor();
     recency_.splice(recency_.begin(), recency_, found->second.position);
     return;
   }
   recency_.push_front(key);
-  entries_.emplace(key, Entry{std::move(flow), recency_.begin()});
+  entries_.emplace(key, Entry{std::move(flow), recency_.begin(), at::Tensor()});
   while (static_cast<int64_t>(entries_.size()) > capacity_) {
     entries_.erase(recency_.back());
     recency_.pop_back();

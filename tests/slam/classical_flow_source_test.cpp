@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "fslam/slam/pair_flow_cache.h"
 #include "fslam/util/option_table.h"
 #include "oracle_run.h"
 #include "synthetic_sequence.h"
@@ -284,6 +285,36 @@ TEST(ClassicalFlow, EachPairIsComputedOnceAndServesBothDirections) {
   forgetful.motion(encodings[0], encodings[2], at::Tensor());
   forgetful.motion(encodings[0], encodings[1], at::Tensor());
   EXPECT_EQ(forgetful.stats().pairs_computed, 3);
+}
+
+// The filled flow (the motion filter's and the guess chains' starting flow) is computed once per kept pair, from
+// that pair's flow, and goes with it.
+TEST(PairFlowCache, KeepsAPairsFilledFlowUntilThePairIsReplacedOrDropped) {
+  const auto grid_flow = [](double shift) {
+    const at::Tensor u = at::arange(5, at::kFloat).view({1, 5}).expand({4, 5});
+    const at::Tensor v = at::arange(4, at::kFloat).view({4, 1}).expand({4, 5});
+    GridFlow flow;
+    flow.target = at::stack({u + shift, v - shift}, -1).contiguous();
+    flow.weight = at::ones({4, 5, 2});
+    flow.weight.select(1, 0).zero_();  // an untrusted column: filled from its neighbours
+    return flow;
+  };
+  PairFlowCache cache(2);
+  EXPECT_EQ(cache.find_filled(0, 1), nullptr);
+  const GridFlow flow = grid_flow(1.5);
+  cache.insert(0, 1, flow);
+  const at::Tensor* filled = cache.find_filled(0, 1);
+  ASSERT_NE(filled, nullptr);
+  EXPECT_TRUE(filled->equal(filled_grid_flow(flow)));
+  EXPECT_TRUE(filled->select(1, 0).select(-1, 0).eq(1.5).all().item<bool>()) << *filled;
+  EXPECT_TRUE(cache.find_filled(0, 1)->is_same(*filled)) << "computed again";
+  const GridFlow other = grid_flow(-2.0);
+  cache.insert(0, 1, other);
+  EXPECT_TRUE(cache.find_filled(0, 1)->equal(filled_grid_flow(other)));
+  cache.insert(1, 2, flow);
+  cache.insert(2, 3, flow);
+  EXPECT_EQ(cache.find_filled(0, 1), nullptr);
+  EXPECT_EQ(cache.find(0, 1), nullptr);
 }
 
 // converged_decrease: an update reports convergence once its BA lowers the cost by less than that fraction; the
