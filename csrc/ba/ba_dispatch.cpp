@@ -6,22 +6,24 @@
 #include "edge_terms_cpu.h"
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/util/check.h"
+#include "parallel_for_each.h"
 
 namespace fslam::ba {
 namespace {
 
 using fused::kDim;
 
-// One pass (flow or geometry rows) over every (batch, edge) and pixel on the CPU. Like a CUDA thread, the geometry
-// pass recomputes each pixel's projection: storing it (~230 bytes per pixel-edge) costs more in fresh pages.
+// One pass (flow or geometry rows) over every (batch, edge) and pixel on the CPU, an edge at a time per thread
+// (parallel_for_each.h). Like a CUDA thread, the geometry pass recomputes each pixel's projection: storing it (~230
+// bytes per pixel-edge) costs more in fresh pages.
 template <typename scalar_t, bool kGeometryRows>
 void linearize_cpu(const at::Tensor& geometry, const fused::PixelConstants& c,
                    const fused::LinearizationData<scalar_t>& data) {
   const auto* geo = reinterpret_cast<const fused::EdgeGeometry*>(geometry.data_ptr<uint8_t>());
   const int64_t hw = c.h * c.w, num_edges = geometry.numel() / static_cast<int64_t>(sizeof(fused::EdgeGeometry));
-  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t idx = begin * hw; idx < end * hw; ++idx) {
-      const fused::EdgeGeometry& g = geo[idx / hw];
+  parallel_for_each(num_edges, [&](int64_t e) {
+    const fused::EdgeGeometry& g = geo[e];
+    for (int64_t idx = e * hw; idx < (e + 1) * hw; ++idx) {
       fused::FlowPixel f = fused::project_pixel_at(g, idx, c, data);
       if constexpr (kGeometryRows) {
         fused::linearize_geometry_pixel(g, f, idx, c, data);
@@ -37,10 +39,8 @@ void linearize_cpu(const at::Tensor& geometry, const fused::PixelConstants& c,
 template <typename scalar_t>
 void accumulate_edges(const fused::PixelTermData<scalar_t>& data, int64_t num_edges, int64_t hw, int64_t rows,
                       double* h_out, double* v_out) {
-  at::parallel_for(0, num_edges, 1, [&](int64_t begin, int64_t end) {
-    for (int64_t e = begin; e < end; ++e) {
-      edge_terms_cpu(data, e, hw, rows, h_out + e * 3 * kDim * kDim, v_out + e * 2 * kDim);
-    }
+  parallel_for_each(num_edges, [&](int64_t e) {
+    edge_terms_cpu(data, e, hw, rows, h_out + e * 3 * kDim * kDim, v_out + e * 2 * kDim);
   });
 }
 

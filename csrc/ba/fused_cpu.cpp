@@ -14,6 +14,7 @@
 #include "edge_terms.h"
 #include "fslam/util/check.h"
 #include "fused_pixel.h"
+#include "parallel_for_each.h"
 #include "row_dots.h"
 #include "system_assembly.h"
 
@@ -124,35 +125,33 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
     const double* et = eta_d.defined() ? eta_d.data_ptr<double>() : nullptr;
     double* cp = c.data_ptr<double>();
     double* wp = wz.data_ptr<double>();
-    at::parallel_for(0, b * n, 1, [&](int64_t begin, int64_t end) {
-      for (int64_t bm = begin; bm < end; ++bm) {
-        const int64_t batch = bm / n, frame = bm % n;
-        double* sc = cp + bm * hw;
-        double* sw = wp + bm * hw;
-        for (int64_t e : edges_of_frame[frame]) {
-          for (int64_t q = 0; q < hw; ++q) {
-            sc[q] += ce[(batch * num_edges + e) * hw + q];
-            sw[q] += we[(batch * num_edges + e) * hw + q];
-          }
-        }
-        for (int64_t e : edges_into_frame[frame]) {
-          const int64_t be = batch * num_edges + e;
-          for (int64_t q = 0; q < hw; ++q) {
-            // An inactive geometry row adds exact zeros (most rows, with a classical flow): skipped, same sums.
-            if (cs[be * hw + q] == 0.0 && ws[be * hw + q] == 0.0) continue;
-            for (int k = 0; k < 4; ++k) {
-              const int64_t corner = corners[(be * hw + q) * 4 + k];
-              const double weight = corner_w[(be * hw + q) * 4 + k];
-              sc[corner] += weight * cs[be * hw + q];
-              sw[corner] += weight * ws[be * hw + q];
-            }
-          }
-        }
+    parallel_for_each(b * n, [&](int64_t bm) {
+      const int64_t batch = bm / n, frame = bm % n;
+      double* sc = cp + bm * hw;
+      double* sw = wp + bm * hw;
+      for (int64_t e : edges_of_frame[frame]) {
         for (int64_t q = 0; q < hw; ++q) {
-          double total = sc[q] + 1e-7;
-          if (et != nullptr) total += options.eta_factor * et[bm * hw + q];
-          sc[q] = 1.0 / total;
+          sc[q] += ce[(batch * num_edges + e) * hw + q];
+          sw[q] += we[(batch * num_edges + e) * hw + q];
         }
+      }
+      for (int64_t e : edges_into_frame[frame]) {
+        const int64_t be = batch * num_edges + e;
+        for (int64_t q = 0; q < hw; ++q) {
+          // An inactive geometry row adds exact zeros (most rows, with a classical flow): skipped, same sums.
+          if (cs[be * hw + q] == 0.0 && ws[be * hw + q] == 0.0) continue;
+          for (int k = 0; k < 4; ++k) {
+            const int64_t corner = corners[(be * hw + q) * 4 + k];
+            const double weight = corner_w[(be * hw + q) * 4 + k];
+            sc[corner] += weight * cs[be * hw + q];
+            sw[corner] += weight * ws[be * hw + q];
+          }
+        }
+      }
+      for (int64_t q = 0; q < hw; ++q) {
+        double total = sc[q] + 1e-7;
+        if (et != nullptr) total += options.eta_factor * et[bm * hw + q];
+        sc[q] = 1.0 / total;
       }
     });
   }
@@ -175,28 +174,25 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
     const double* ee = e_e.data_ptr<double>();
     const double* es = geometry ? es_e.data_ptr<double>() : nullptr;
     double* eb = e_blocks.data_ptr<double>();
-    at::parallel_for(0, b * num_k, 1, [&](int64_t begin, int64_t end) {
-      for (int64_t bk = begin; bk < end; ++bk) {
-        const int64_t batch = bk / num_k, block = bk % num_k;
-        double* out = eb + bk * kDim * hw;
-        for (const auto& [e, side] : contributions[block]) {
-          const int64_t be = batch * num_edges + e;
-          if (side < 2) {
-            const double* src = ee + (be * 2 + side) * kDim * hw;
-            for (int64_t q = 0; q < kDim * hw; ++q) out[q] += src[q];
-            continue;
-          }
-          const double* src = es + (be * 2 + side - 2) * hw * kDim;
-          for (int64_t q = 0; q < hw; ++q) {
-            const double* term = src + q * kDim;
-            if (term[0] == 0.0 && term[1] == 0.0 && term[2] == 0.0 && term[3] == 0.0 && term[4] == 0.0 &&
-                term[5] == 0.0)
-              continue;  // an inactive geometry row: exact zeros
-            for (int k = 0; k < 4; ++k) {
-              const int64_t corner = corners[(be * hw + q) * 4 + k];
-              const double weight = corner_w[(be * hw + q) * 4 + k];
-              for (int l = 0; l < kDim; ++l) out[l * hw + corner] += weight * src[q * kDim + l];
-            }
+    parallel_for_each(b * num_k, [&](int64_t bk) {
+      const int64_t batch = bk / num_k, block = bk % num_k;
+      double* out = eb + bk * kDim * hw;
+      for (const auto& [e, side] : contributions[block]) {
+        const int64_t be = batch * num_edges + e;
+        if (side < 2) {
+          const double* src = ee + (be * 2 + side) * kDim * hw;
+          for (int64_t q = 0; q < kDim * hw; ++q) out[q] += src[q];
+          continue;
+        }
+        const double* src = es + (be * 2 + side - 2) * hw * kDim;
+        for (int64_t q = 0; q < hw; ++q) {
+          const double* term = src + q * kDim;
+          if (term[0] == 0.0 && term[1] == 0.0 && term[2] == 0.0 && term[3] == 0.0 && term[4] == 0.0 && term[5] == 0.0)
+            continue;  // an inactive geometry row: exact zeros
+          for (int k = 0; k < 4; ++k) {
+            const int64_t corner = corners[(be * hw + q) * 4 + k];
+            const double weight = corner_w[(be * hw + q) * 4 + k];
+            for (int l = 0; l < kDim; ++l) out[l * hw + corner] += weight * src[q * kDim + l];
           }
         }
       }
@@ -217,21 +213,20 @@ ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Lineariz
     const double* wp = wz.data_ptr<double>();
     double* fp = fill.data_ptr<double>();
     double* ep = ecw.data_ptr<double>();
-    at::parallel_for(0, b * num_pairs, 1, [&](int64_t begin, int64_t end) {
-      std::vector<double> scaled(static_cast<size_t>(kDim * hw));
-      for (int64_t bp = begin; bp < end; ++bp) {
-        const int64_t batch = bp / num_pairs, pair = bp % num_pairs;
-        if (upper(pair)) continue;
-        const int64_t a = layout.pair_a[pair], bb = layout.pair_b[pair];
-        const int64_t frame = layout.e_blocks[a].second;
-        const double* ea = eb + (batch * num_k + a) * kDim * hw;
-        const double* ebb = eb + (batch * num_k + bb) * kDim * hw;
-        const double* q = qc + (batch * n + frame) * hw;
-        for (int k = 0; k < kDim; ++k) {
-          for (int64_t x = 0; x < hw; ++x) scaled[k * hw + x] = ea[k * hw + x] * q[x];
-        }
-        row_dots(scaled.data(), ebb, kDim, kDim, hw, fp + bp * kDim * kDim);
+    parallel_for_each(b * num_pairs, [&](int64_t bp) {
+      const int64_t batch = bp / num_pairs, pair = bp % num_pairs;
+      if (upper(pair)) return;
+      thread_local std::vector<double> scaled;  // one per thread, not one allocation per pair
+      scaled.resize(static_cast<size_t>(kDim * hw));
+      const int64_t a = layout.pair_a[pair], bb = layout.pair_b[pair];
+      const int64_t frame = layout.e_blocks[a].second;
+      const double* ea = eb + (batch * num_k + a) * kDim * hw;
+      const double* ebb = eb + (batch * num_k + bb) * kDim * hw;
+      const double* q = qc + (batch * n + frame) * hw;
+      for (int k = 0; k < kDim; ++k) {
+        for (int64_t x = 0; x < hw; ++x) scaled[k * hw + x] = ea[k * hw + x] * q[x];
       }
+      row_dots(scaled.data(), ebb, kDim, kDim, hw, fp + bp * kDim * kDim);
     });
     for (int64_t bp = 0; bp < b * num_pairs; ++bp) {
       const int64_t batch = bp / num_pairs, pair = bp % num_pairs;

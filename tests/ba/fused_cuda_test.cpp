@@ -1,9 +1,11 @@
 // The fused BA implementation on CUDA tensors against its CPU kernels and the torch implementation on the same
 // inputs. Skipped, visibly, when no CUDA device is present (scripts/device_check.sh runs them on a GPU machine).
+#include <ATen/Parallel.h>
 #include <gtest/gtest.h>
 #include <torch/cuda.h>
 
 #include <limits>
+#include <vector>
 
 #include "ba_scene.h"
 #include "edge_terms.h"
@@ -11,6 +13,7 @@
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/util/check.h"
 #include "fused_pixel.h"
+#include "parallel_for_each.h"
 #include "residuals.h"
 #include "row_dots.h"
 #include "step_solve.h"
@@ -128,6 +131,28 @@ TEST(BaFused, RowDotsMatchAten) {
   at::Tensor out = at::empty({6, 5}, at::kDouble);
   row_dots(a.data_ptr<double>(), b.data_ptr<double>(), 6, 5, 37, out.data_ptr<double>());
   EXPECT_LT(relative_error(out, a.mm(b.t())), 1e-14);
+}
+
+// The CPU loops' dynamic schedule: every item exactly once, with any thread count and inside a parallel region
+// (where ATen runs the loop on the calling thread).
+TEST(BaFused, ParallelForEachVisitsEveryItemOnce) {
+  const int threads = at::get_num_threads();
+  for (const int t : {1, 2, 3}) {
+    at::set_num_threads(t);
+    for (const int64_t n : {0, 1, 5, 97}) {
+      std::vector<int> visits(static_cast<size_t>(n), 0);
+      parallel_for_each(n, [&](int64_t k) { ++visits[static_cast<size_t>(k)]; });
+      for (int64_t k = 0; k < n; ++k) EXPECT_EQ(visits[static_cast<size_t>(k)], 1) << t << " threads, item " << k;
+    }
+    std::vector<int> nested(40, 0);
+    at::parallel_for(0, 4, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t part = begin; part < end; ++part) {
+        parallel_for_each(10, [&](int64_t k) { ++nested[static_cast<size_t>(part * 10 + k)]; });
+      }
+    });
+    for (size_t k = 0; k < nested.size(); ++k) EXPECT_EQ(nested[k], 1) << t << " threads, nested item " << k;
+  }
+  at::set_num_threads(threads);
 }
 
 TEST(BaFusedCuda, RunsOnTheCudaDevice) {
