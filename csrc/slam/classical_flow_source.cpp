@@ -35,6 +35,20 @@ ClassicalFlowOptions checked_options(ClassicalFlowOptions options) {
   return options;
 }
 
+// The flow the update's current poses and depths induce on edge k and on its reverse ([h, w, 2] float32 each); zero
+// where a point is behind the other camera. Only this edge's two directions are projected (the update's other edges
+// are not: projecting all of them for each new edge was 0.42 s of a 21 s run of fslam synth seed 43).
+PairFlowGuess induced_flow(const GraphUpdate& update, int64_t k) {
+  const int64_t h = update.disps.size(2), w = update.disps.size(3);
+  const at::Tensor i = update.ii.narrow(0, k, 1), j = update.jj.narrow(0, k, 1);
+  const geom::EdgeProjection projection =
+      geom::project_edges(update.poses, update.disps, update.intrinsics, at::cat({i, j}), at::cat({j, i}), false);
+  const at::Tensor flow = projection.coords[0] - geom::pixel_grid(h, w, projection.coords.options());
+  const at::Tensor usable = projection.in_front[0] & at::isfinite(flow).all(-1);
+  const at::Tensor induced = at::where(usable.unsqueeze(-1), flow, at::zeros_like(flow)).to(at::kFloat);
+  return {induced[0], induced[1]};
+}
+
 }  // namespace
 
 const util::OptionTable<ClassicalFlowOptions>& classical_flow_options_table() {
@@ -148,7 +162,7 @@ double ClassicalFlowSource::motion(const FrameEncoding& keyframe, const FrameEnc
   return ((flow.target - coords0).norm(2, -1) * weight).sum().item<double>() / total;
 }
 
-PairFlowGuess ClassicalFlowSource::guess(const GraphUpdate& update, int64_t k, const at::Tensor& induced) {
+PairFlowGuess ClassicalFlowSource::guess(const GraphUpdate& update, int64_t k) {
   const int64_t a = update.ii[k].item<int64_t>(), b = update.jj[k].item<int64_t>();
   const int64_t step = b > a ? 1 : -1;
   std::vector<at::Tensor> forward, backward;
@@ -163,8 +177,7 @@ PairFlowGuess ClassicalFlowSource::guess(const GraphUpdate& update, int64_t k, c
   }
   if (!forward.empty() && static_cast<int64_t>(forward.size()) == std::abs(b - a))
     return {composed_grid_flow(forward), composed_grid_flow(backward)};
-  const int64_t e = update.ii.size(0);
-  return {induced[k], induced[e + k]};
+  return induced_flow(update, k);
 }
 
 void ClassicalFlowSource::update(GraphUpdate& update) {
@@ -175,19 +188,6 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
   const int64_t* from = ii.data_ptr<int64_t>();
   const int64_t* to = jj.data_ptr<int64_t>();
   const int64_t h = update.disps.size(2), w = update.disps.size(3);
-  // The flow the current map induces on every edge and its reverse, made when an edge needs a guess.
-  at::Tensor induced;
-  const auto induced_flow = [&] {
-    if (induced.defined()) return induced;
-    const geom::EdgeProjection projection =
-        geom::project_edges(update.poses, update.disps, update.intrinsics, at::cat({update.ii, update.jj}),
-                            at::cat({update.jj, update.ii}), false);
-    const at::Tensor flow = projection.coords[0] - geom::pixel_grid(h, w, projection.coords.options());
-    // A point behind the other camera has no flow to start from.
-    const at::Tensor usable = projection.in_front[0] & at::isfinite(flow).all(-1);
-    induced = at::where(usable.unsqueeze(-1), flow, at::zeros_like(flow)).to(at::kFloat);
-    return induced;
-  };
   std::vector<at::Tensor> targets, weights;
   for (int64_t k = 0; k < e; ++k) {
     EdgeFlowState* state = update.edge_states[k];
@@ -201,7 +201,7 @@ void ClassicalFlowSource::update(GraphUpdate& update) {
     const FrameEncoding& source = checked(update.encodings.at(from[k]));
     const FrameEncoding& target = checked(update.encodings.at(to[k]));
     const bool cached = cache_.find(index_of(source), index_of(target)) != nullptr;
-    const GridFlow flow = pair(source, target, cached ? PairFlowGuess{} : guess(update, k, induced_flow()));
+    const GridFlow flow = pair(source, target, cached ? PairFlowGuess{} : guess(update, k));
     FSLAM_CHECK(flow.target.size(0) == h && flow.target.size(1) == w, "classical flow source: the frames' grid is ",
                 flow.target.size(0), "x", flow.target.size(1), " but the graph's depths are ", h, "x", w);
     if (state != nullptr) {

@@ -67,8 +67,8 @@ class ClassicalFlowSource final : public FlowSource {
   GridFlow pair(const FrameEncoding& from, const FrameEncoding& to, const PairFlowGuess& guess = {});
   // DIS's starting point for edge k of an update whose pair is not cached (classical_pair_flow.h, PairFlowGuess):
   // the composed flows of the cached pairs of consecutive frames between its ends where all are cached (the motion
-  // filter's pairs of consecutive keyframes), else the flow the update's current poses and depths induce.
-  PairFlowGuess guess(const GraphUpdate& update, int64_t k, const at::Tensor& induced);
+  // filter's pairs of consecutive keyframes), else the flow the update's current poses and depths induce on it.
+  PairFlowGuess guess(const GraphUpdate& update, int64_t k);
 
   ClassicalFlowOptions options_;
   // One DIS per direction of a pair: with more than one intra-op thread (runtime.threads) both run at once.
