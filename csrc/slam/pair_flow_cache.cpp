@@ -8,20 +8,23 @@ PairFlowCache::PairFlowCache(int64_t capacity) : capacity_(capacity) {
   FSLAM_CHECK(capacity >= 1, "the pair flow cache needs a capacity >= 1, got ", capacity);
 }
 
-const GridFlow* PairFlowCache::find(int64_t i, int64_t j) {
+PairFlowCache::Entry* PairFlowCache::touch(int64_t i, int64_t j) {
   const auto found = entries_.find({i, j});
   if (found == entries_.end()) return nullptr;
   recency_.splice(recency_.begin(), recency_, found->second.position);
-  return &found->second.flow;
+  return &found->second;
+}
+
+const GridFlow* PairFlowCache::find(int64_t i, int64_t j) {
+  Entry* entry = touch(i, j);
+  return entry != nullptr ? &entry->flow : nullptr;
 }
 
 const at::Tensor* PairFlowCache::find_filled(int64_t i, int64_t j) {
-  const auto found = entries_.find({i, j});
-  if (found == entries_.end()) return nullptr;
-  recency_.splice(recency_.begin(), recency_, found->second.position);
-  Entry& entry = found->second;
-  if (!entry.filled.defined()) entry.filled = filled_grid_flow(entry.flow);
-  return &entry.filled;
+  Entry* entry = touch(i, j);
+  if (entry == nullptr) return nullptr;
+  if (!entry->filled.defined()) entry->filled = filled_grid_flow(entry->flow);
+  return &entry->filled;
 }
 
 void PairFlowCache::insert(int64_t i, int64_t j, GridFlow flow) {

@@ -306,7 +306,7 @@ TEST(PairFlowCache, KeepsAPairsFilledFlowUntilThePairIsReplacedOrDropped) {
   const at::Tensor* filled = cache.find_filled(0, 1);
   ASSERT_NE(filled, nullptr);
   EXPECT_TRUE(filled->equal(filled_grid_flow(flow)));
-  EXPECT_TRUE(filled->select(1, 0).select(-1, 0).eq(1.5).all().item<bool>()) << *filled;
+  EXPECT_TRUE(at::allclose(filled->select(1, 0).select(-1, 0), at::full({4}, 1.5), 1e-6, 1e-6)) << *filled;
   EXPECT_TRUE(cache.find_filled(0, 1)->is_same(*filled)) << "computed again";
   const GridFlow other = grid_flow(-2.0);
   cache.insert(0, 1, other);

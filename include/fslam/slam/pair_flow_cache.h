@@ -39,6 +39,8 @@ class PairFlowCache {
     at::Tensor filled;  // undefined until find_filled
   };
   std::map<Key, Entry> entries_;
+  // The pair's entry, marked as just used; nullptr when it is not kept.
+  Entry* touch(int64_t i, int64_t j);
 };
 
 }  // namespace fslam::slam
