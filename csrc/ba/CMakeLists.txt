@@ -1,7 +1,7 @@
 # BA layer (core: LibTorch + Eigen). CUDA kernels: fslam_add_cuda_kernels (cmake/FslamTargets.cmake).
 fslam_add_library(NAME fslam_ba
   SOURCES options.cpp residuals.cpp system_layout.cpp system_assembly.cpp step_solve.cpp fused_cpu.cpp edge_terms_cpu.cpp row_dots.cpp
-          fused_linearize.cpp ba_dispatch.cpp ba_cuda_dispatch.cpp bundle_adjustment.cpp reliability.cpp
+          fused_linearize.cpp fused_direct_cpu.cpp ba_dispatch.cpp ba_cuda_dispatch.cpp bundle_adjustment.cpp reliability.cpp
   DEPS fslam_geom fslam_torch Eigen3::Eigen)
 
 fslam_add_cuda_kernels(LIBRARY fslam_ba DEFINE FSLAM_BA_WITH_CUDA SOURCES ba_cuda_kernels.cu)

@@ -20,9 +20,9 @@ __global__ void linearize_kernel(const fused::EdgeGeometry* __restrict__ geometr
   const fused::EdgeGeometry& g = geometry[idx / (constants.h * constants.w)];
   fused::FlowPixel f = fused::project_pixel_at(g, idx, constants, data);
   if (kGeometryRows) {
-    fused::linearize_geometry_pixel(g, f, idx, constants, data);
+    fused::linearize_geometry_pixel(g, f, idx, constants, data, fused::rows_at(data, idx, constants.rows));
   } else {
-    fused::linearize_flow_pixel(g, f, idx, constants, data);
+    fused::linearize_flow_pixel(g, f, idx, constants, data, fused::rows_at(data, idx, constants.rows));
   }
 }
 

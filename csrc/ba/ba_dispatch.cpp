@@ -26,9 +26,9 @@ void linearize_cpu(const at::Tensor& geometry, const fused::PixelConstants& c,
     for (int64_t idx = e * hw; idx < (e + 1) * hw; ++idx) {
       fused::FlowPixel f = fused::project_pixel_at(g, idx, c, data);
       if constexpr (kGeometryRows) {
-        fused::linearize_geometry_pixel(g, f, idx, c, data);
+        fused::linearize_geometry_pixel(g, f, idx, c, data, fused::rows_at(data, idx, c.rows));
       } else {
-        fused::linearize_flow_pixel(g, f, idx, c, data);
+        fused::linearize_flow_pixel(g, f, idx, c, data, fused::rows_at(data, idx, c.rows));
       }
     }
   });
@@ -81,7 +81,7 @@ ReducedSystem assemble_fused(const Linearization& lin, const at::Tensor& eta, co
     // ATen's index_add sums the kernel's blocks on the GPU (atomics: not bit-reproducible run to run).
     return reduce_edge_terms(terms.unpack(), lin.corner_index, lin.corner_weight, eta, layout, options);
   }
-  return reduce_edge_terms_cpu(terms, lin, eta, layout, options);
+  return reduce_edge_terms_cpu(terms, lin.corner_index, lin.corner_weight, eta, layout, options);
 }
 
 template void linearize_flow<float>(const at::Tensor&, const fused::PixelConstants&,

@@ -35,9 +35,12 @@ void edge_terms(const at::Tensor& like, const fused::PixelTermData<T>& data, int
                 double* h_out, double* v_out);
 
 // assemble_fused (system_assembly.h) is defined in ba_dispatch.cpp: the kernels' per-edge terms (edge_terms_fused)
-// summed on a GPU by ATen (reduce_edge_terms), on the CPU by this fixed-order float64 reduction (fused_cpu.cpp).
-ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Linearization& lin, const at::Tensor& eta,
-                                    const SystemLayout& layout, const BaOptions& options);
+// summed on a GPU by ATen (reduce_edge_terms), on the CPU by this fixed-order float64 reduction (fused_cpu.cpp; also
+// the end of the direct assembly, fused_direct.h). corner_index / corner_weight: the geometry rows' corners
+// [B, E, hw, 4] (Linearization), ignored without geometry.
+ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const at::Tensor& corner_index,
+                                    const at::Tensor& corner_weight, const at::Tensor& eta, const SystemLayout& layout,
+                                    const BaOptions& options);
 
 // The CUDA halves (ba_cuda_dispatch.cpp): they run the kernels of ba_cuda_kernels.cu on the current stream of the
 // tensors' device, uploading nothing but the per-edge geometry. In a build without CUDA kernels every function but

@@ -14,6 +14,7 @@
 #include "fslam/device/value_check.h"
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
+#include "fused_direct.h"
 #include "residuals.h"
 #include "step_solve.h"
 #include "system_assembly.h"
@@ -155,16 +156,24 @@ BaResult bundle_adjust(const BaProblem& problem, const BaOptions& options) {
   // steps are done: one host read per call instead of four per step (a synchronisation each on a GPU).
   std::vector<at::Tensor> step_summaries;
   for (int64_t step = 0; step < options.steps; ++step) {
-    const Linearization lin = fused ? linearize_fused(poses, disps, problem.intrinsics, problem.ii, problem.jj,
-                                                      problem.target, problem.weight, options)
-                                    : linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj,
-                                                problem.target, problem.weight, options);
-    const at::Tensor summary = step_summary(lin);
+    at::Tensor summary;
     StepSolution solution;
-    if (fused) {
+    if (fused && poses.device().is_cpu()) {
       at::NoGradGuard no_grad;
+      const DirectStep direct = assemble_fused_direct_cpu(poses, disps, problem.intrinsics, problem.ii, problem.jj,
+                                                          problem.target, problem.weight, problem.eta, layout, options);
+      summary = direct.summary;
+      solution = solve_sparse(direct.system, layout, options);
+    } else if (fused) {
+      at::NoGradGuard no_grad;
+      const Linearization lin = linearize_fused(poses, disps, problem.intrinsics, problem.ii, problem.jj,
+                                                problem.target, problem.weight, options);
+      summary = step_summary(lin);
       solution = solve_sparse(assemble_fused(lin, problem.eta, layout, options), layout, options);
     } else {
+      const Linearization lin =
+          linearize(poses, disps, problem.intrinsics, problem.ii, problem.jj, problem.target, problem.weight, options);
+      summary = step_summary(lin);
       solution = solve_dense(assemble_torch(lin, problem.eta, layout, options), layout, options);
     }
     step_summaries.push_back(at::cat({summary, solution.failed.any().to(at::kDouble).view({1})}));

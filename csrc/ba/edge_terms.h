@@ -7,6 +7,7 @@
 #include <ATen/core/Tensor.h>
 
 #include "fslam/ba/options.h"
+#include "fused_pixel.h"
 #include "residuals.h"
 #include "system_assembly.h"
 #include "system_layout.h"
@@ -34,6 +35,10 @@ struct PackedEdgeTerms {
   at::Tensor h, v, e, c, w;
   at::Tensor e_sample, c_sample, w_sample;
   EdgeTerms unpack() const;  // views
+  // Uninitialised terms of `edges` edges per batch element; e_sample, c_sample, w_sample only with geometry.
+  static PackedEdgeTerms empty(int64_t batch, int64_t edges, int64_t hw, bool geometry, const at::Device& device);
+  // The per-pixel outputs' pointers (PixelTermData's input pointers null).
+  fused::PixelTermData<double> outputs() const;
 };
 
 // Our kernel (fused_pixel.h) on the linearisation's device: CPU (at::parallel_for over edges) or CUDA.

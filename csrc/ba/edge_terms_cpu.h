@@ -17,9 +17,39 @@
 
 namespace fslam::ba {
 
-// Edge `be` of `data` (hw pixels of `rows` rows each): h [3, 6, 6] (ii, ij, jj, row-major; ii and jj symmetric) and
-// v [2, 6] are overwritten, as are the edge's per-pixel outputs in `data`. Rows of weight 0 are left out (their
-// Jacobians need not be finite).
+// An edge's pose blocks from its rows of weight > 0, fed in row order (add), then written out (finish).
+class PoseBlockSums {
+ public:
+  static constexpr int64_t kChunk = 128;  // rows per chunk: its 14 columns (14 kB) and their weighted copies stay in L1
+  // A chunk's columns: J_i (6), J_j (6), r, W.
+  static constexpr int kResidual = 12, kWeight = 13, kColumns = 14;
+  static constexpr int kSums = 90;  // the entries (k, l ≥ k) of [W·J]ᵀ·[J, r]: Σ_{k<12} (13 − k)
+
+  template <typename T>
+  void add(const T* jac_pose_i, const T* jac_pose_j, double residual, double weight) {
+    for (int k = 0; k < fused::kDim; ++k) {
+      columns_[k * kChunk + count_] = static_cast<double>(jac_pose_i[k]);
+      columns_[(fused::kDim + k) * kChunk + count_] = static_cast<double>(jac_pose_j[k]);
+    }
+    columns_[kResidual * kChunk + count_] = residual;
+    columns_[kWeight * kChunk + count_] = weight;
+    if (++count_ == kChunk) flush();
+  }
+
+  // h [3, 6, 6] (ii, ij, jj, row-major; ii and jj symmetric) and v [2, 6], overwritten.
+  void finish(double h[108], double v[12]);
+
+ private:
+  void flush();
+
+  alignas(64) double columns_[kColumns * kChunk];
+  double acc_[kSums] = {};
+  int64_t count_ = 0;
+};
+
+// Edge `be` of `data` (hw pixels of `rows` rows each): h [3, 6, 6] and v [2, 6] (PoseBlockSums::finish) are
+// overwritten, as are the edge's per-pixel outputs in `data`. Rows of weight 0 are left out (their Jacobians need
+// not be finite).
 template <typename T>
 void edge_terms_cpu(const fused::PixelTermData<T>& data, int64_t be, int64_t hw, int64_t rows, double h[108],
                     double v[12]);

@@ -43,22 +43,41 @@ EdgeTerms PackedEdgeTerms::unpack() const {
   return t;
 }
 
+PackedEdgeTerms PackedEdgeTerms::empty(int64_t batch, int64_t edges, int64_t hw, bool geometry,
+                                       const at::Device& device) {
+  const at::TensorOptions dopts = at::TensorOptions().dtype(at::kDouble).device(device);
+  PackedEdgeTerms out;
+  out.h = at::empty({batch, edges, 3, kDim, kDim}, dopts);
+  out.v = at::empty({batch, edges, 2, kDim}, dopts);
+  out.e = at::empty({batch, edges, 2, kDim, hw}, dopts);
+  out.c = at::empty({batch, edges, hw}, dopts);
+  out.w = at::empty({batch, edges, hw}, dopts);
+  if (geometry) {
+    out.e_sample = at::empty({batch, edges, 2, hw, kDim}, dopts);
+    out.c_sample = at::empty({batch, edges, hw}, dopts);
+    out.w_sample = at::empty({batch, edges, hw}, dopts);
+  }
+  return out;
+}
+
+fused::PixelTermData<double> PackedEdgeTerms::outputs() const {
+  fused::PixelTermData<double> data{};
+  data.e_blocks = e.data_ptr<double>();
+  data.c = c.data_ptr<double>();
+  data.w = w.data_ptr<double>();
+  if (e_sample.defined()) {
+    data.e_sample = e_sample.data_ptr<double>();
+    data.c_sample = c_sample.data_ptr<double>();
+    data.w_sample = w_sample.data_ptr<double>();
+  }
+  return data;
+}
+
 PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
   const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
   const int64_t rows = lin.residual.size(3);
-  const at::TensorOptions dopts = lin.residual.options().dtype(at::kDouble);
   const bool geometry = lin.jac_sample.defined();
-  PackedEdgeTerms out;
-  out.h = at::empty({b, num_edges, 3, kDim, kDim}, dopts);
-  out.v = at::empty({b, num_edges, 2, kDim}, dopts);
-  out.e = at::empty({b, num_edges, 2, kDim, hw}, dopts);
-  out.c = at::empty({b, num_edges, hw}, dopts);
-  out.w = at::empty({b, num_edges, hw}, dopts);
-  if (geometry) {
-    out.e_sample = at::empty({b, num_edges, 2, hw, kDim}, dopts);
-    out.c_sample = at::empty({b, num_edges, hw}, dopts);
-    out.w_sample = at::empty({b, num_edges, hw}, dopts);
-  }
+  PackedEdgeTerms out = PackedEdgeTerms::empty(b, num_edges, hw, geometry, lin.residual.device());
   FSLAM_CHECK(lin.residual.is_cuda() || lin.residual.device().is_cpu(),
               "the fused BA assembly runs on CPU or CUDA tensors (got ", lin.residual.device(),
               "); use implementation=torch on other devices");
@@ -67,42 +86,42 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
   const at::Tensor jd = lin.jac_disp.contiguous();
   const at::Tensor js = geometry ? lin.jac_sample.contiguous() : at::Tensor();
   AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "ba_accumulate_edges", [&] {
+    const fused::PixelTermData<double> outputs = out.outputs();
     fused::PixelTermData<scalar_t> data{};
     data.residual = r.data_ptr<scalar_t>();
     data.weight = w.data_ptr<scalar_t>();
     data.jac_pose_i = ji.data_ptr<scalar_t>();
     data.jac_pose_j = jj.data_ptr<scalar_t>();
     data.jac_disp = jd.data_ptr<scalar_t>();
-    data.e_blocks = out.e.data_ptr<double>();
-    data.c = out.c.data_ptr<double>();
-    data.w = out.w.data_ptr<double>();
-    if (geometry) {
-      data.jac_sample = js.data_ptr<scalar_t>();
-      data.e_sample = out.e_sample.data_ptr<double>();
-      data.c_sample = out.c_sample.data_ptr<double>();
-      data.w_sample = out.w_sample.data_ptr<double>();
-    }
+    data.jac_sample = geometry ? js.data_ptr<scalar_t>() : nullptr;
+    data.e_blocks = outputs.e_blocks;
+    data.c = outputs.c;
+    data.w = outputs.w;
+    data.e_sample = outputs.e_sample;
+    data.c_sample = outputs.c_sample;
+    data.w_sample = outputs.w_sample;
     edge_terms(r, data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
   });
   return out;
 }
 
-ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const Linearization& lin, const at::Tensor& eta,
+ReducedSystem reduce_edge_terms_cpu(const PackedEdgeTerms& terms, const at::Tensor& corner_index_in,
+                                    const at::Tensor& corner_weight_in, const at::Tensor& eta,
                                     const SystemLayout& layout, const BaOptions& options) {
-  const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
+  const int64_t b = terms.c.size(0), num_edges = terms.c.size(1), hw = terms.c.size(2);
   const int64_t n = layout.num_frames, p = layout.num_poses;
   const int64_t num_s = static_cast<int64_t>(layout.s_blocks.size());
   const int64_t num_k = static_cast<int64_t>(layout.e_blocks.size());
   const int64_t num_pairs = static_cast<int64_t>(layout.pair_a.size());
-  const at::TensorOptions dopts = lin.residual.options().dtype(at::kDouble);
+  const at::TensorOptions dopts = terms.c.options();
   const at::Tensor &h_e = terms.h, &v_e = terms.v, &e_e = terms.e, &c_e = terms.c, &wz_e = terms.w;
   const at::Tensor &es_e = terms.e_sample, &cs_e = terms.c_sample, &ws_e = terms.w_sample;
   // The geometry rows' terms at the corners of their samples in frame jj[e] (system_assembly.h).
-  const bool geometry = lin.jac_sample.defined();
+  const bool geometry = terms.e_sample.defined();
   at::Tensor corner_index, corner_weight;
   if (geometry) {
-    corner_index = lin.corner_index.contiguous();
-    corner_weight = lin.corner_weight.to(at::kDouble).contiguous();
+    corner_index = corner_index_in.contiguous();
+    corner_weight = corner_weight_in.to(at::kDouble).contiguous();
   }
   const int64_t* corners = geometry ? corner_index.data_ptr<int64_t>() : nullptr;
   const double* corner_w = geometry ? corner_weight.data_ptr<double>() : nullptr;

@@ -17,6 +17,7 @@
 #include "fslam/geom/se3.h"
 #include "fslam/util/check.h"
 #include "fused_pixel.h"
+#include "fused_problem.h"
 #include "residuals.h"
 
 namespace fslam::ba {
@@ -89,9 +90,9 @@ std::vector<EdgeGeometry> edge_geometry(const at::Tensor& poses, const at::Tenso
 
 }  // namespace
 
-Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
-                              const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
-                              const at::Tensor& weight, const BaOptions& options) {
+FusedProblem prepare_fused_problem(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                                   const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
+                                   const at::Tensor& weight, const BaOptions& options) {
   options.check();
   FSLAM_CHECK(fused_supports(disps.device()), "the fused BA linearisation runs on CPU tensors",
               fused_cuda_compiled() ? " or CUDA tensors" : "", " (got ", disps.device(), ")");
@@ -104,19 +105,35 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
   FSLAM_CHECK(poses.device() == disps.device() && target.device() == disps.device() &&
                   weight.device() == disps.device() && intrinsics.device() == disps.device(),
               "linearize_fused: poses, disps, intrinsics, target and weight must share one device");
-  const int64_t b = disps.size(0), n = disps.size(1), h = disps.size(2), w = disps.size(3);
-  const int64_t e = ii.size(0), hw = h * w;
-  const int64_t rows = options.use_geometry ? 4 : 2;
+  FusedProblem problem;
+  problem.batch = disps.size(0);
+  const int64_t n = disps.size(1), h = disps.size(2), w = disps.size(3), e = ii.size(0);
   // Both edge lists in one read (a synchronisation on a GPU).
   const at::Tensor edges_cpu = device::read_to_host(at::stack({ii.to(at::kLong), jj.to(at::kLong)}), at::kLong);
   const int64_t* edges = edges_cpu.data_ptr<int64_t>();
-  const std::vector<int64_t> ii_v(edges, edges + e);
-  const std::vector<int64_t> jj_v(edges + e, edges + 2 * e);
+  problem.ii.assign(edges, edges + e);
+  problem.jj.assign(edges + e, edges + 2 * e);
   for (int64_t k = 0; k < e; ++k) {
-    FSLAM_CHECK(ii_v[k] >= 0 && ii_v[k] < n && jj_v[k] >= 0 && jj_v[k] < n && ii_v[k] != jj_v[k], "edge ", k, " (",
-                ii_v[k], ", ", jj_v[k], ") is invalid");
+    FSLAM_CHECK(problem.ii[k] >= 0 && problem.ii[k] < n && problem.jj[k] >= 0 && problem.jj[k] < n &&
+                    problem.ii[k] != problem.jj[k],
+                "edge ", k, " (", problem.ii[k], ", ", problem.jj[k], ") is invalid");
   }
-  const std::vector<EdgeGeometry> geo = edge_geometry(poses, intrinsics, ii_v, jj_v);
+  problem.geometry = edge_geometry(poses, intrinsics, problem.ii, problem.jj);
+  const int64_t rows = options.use_geometry ? 4 : 2;
+  problem.constants = fused::PixelConstants{
+      e, n, h, w, rows, options.weight_scale, options.geometry_tau * options.geometry_tau, geom::kMinDepth};
+  problem.disps = disps.contiguous();
+  problem.target = target.contiguous();
+  problem.weight = weight.contiguous();
+  return problem;
+}
+
+Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
+                              const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
+                              const at::Tensor& weight, const BaOptions& options) {
+  const FusedProblem problem = prepare_fused_problem(poses, disps, intrinsics, ii, jj, target, weight, options);
+  const fused::PixelConstants& c = problem.constants;
+  const int64_t b = problem.batch, n = c.frames, h = c.h, w = c.w, e = c.edges, hw = h * w, rows = c.rows;
   const at::TensorOptions opts = disps.options();
   Linearization out;
   out.residual = at::empty({b, e, hw, rows}, opts);
@@ -132,9 +149,9 @@ Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, 
     out.corner_index = at::empty({b, e, hw, 4}, opts.dtype(at::kLong));
     out.corner_weight = at::empty({b, e, hw, 4}, opts);
   }
-  fused::PixelConstants c{
-      e, n, h, w, rows, options.weight_scale, options.geometry_tau * options.geometry_tau, geom::kMinDepth};
-  const at::Tensor d = disps.contiguous(), t = target.contiguous(), wt = weight.contiguous();
+  const at::Tensor &d = problem.disps, &t = problem.target, &wt = problem.weight;
+  const std::vector<EdgeGeometry>& geo = problem.geometry;
+  const std::vector<int64_t>& ii_v = problem.ii;
   // The edges' geometry on the device of the kernels (on the CPU a view of `geo`: no copy).
   const at::Tensor geo_device = device::upload(
       at::from_blob(const_cast<EdgeGeometry*>(geo.data()), {static_cast<int64_t>(geo.size() * sizeof(EdgeGeometry))},

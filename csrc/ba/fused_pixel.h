@@ -69,6 +69,39 @@ struct LinearizationData {
   T* corner_weight;       // [B, E, hw, 4]
 };
 
+// Where one pixel's rows go: the linearisation's arrays at that pixel (rows_at: linearize_fused) or one pixel's
+// scratch (the CPU's direct assembly, fused_direct_cpu.cpp). The geometry pointers are null without the geometry term.
+template <typename T>
+struct PixelRows {
+  T* residual;    // [R]
+  T* row_weight;  // [R]
+  T* jac_pose_i;  // [R, 6]
+  T* jac_pose_j;
+  T* jac_disp;  // [R]
+  bool* flow_valid;
+  unsigned char* row_support;
+  bool* geometry_active;
+  T* jac_sample;          // [2]
+  int64_t* corner_index;  // [4]
+  T* corner_weight;       // [4]
+};
+
+template <typename T>
+FSLAM_BA_HD PixelRows<T> rows_at(const LinearizationData<T>& data, int64_t idx, int64_t rows) {
+  const bool geometry = data.jac_sample != nullptr;
+  return {data.residual + idx * rows,
+          data.row_weight + idx * rows,
+          data.jac_pose_i + idx * rows * 6,
+          data.jac_pose_j + idx * rows * 6,
+          data.jac_disp + idx * rows,
+          data.flow_valid + idx,
+          data.row_support + idx,
+          geometry ? data.geometry_active + idx : nullptr,
+          geometry ? data.jac_sample + idx * 2 : nullptr,
+          geometry ? data.corner_index + idx * 4 : nullptr,
+          geometry ? data.corner_weight + idx * 4 : nullptr};
+}
+
 FSLAM_BA_HD bool finite(double x) {
 #if defined(__CUDA_ARCH__)
   return isfinite(x);
@@ -130,9 +163,10 @@ struct FlowPixel {
   bool inside;      // and inside frame j: the geometry rows can sample D_j
   double point[3];  // in camera j, homogeneous with the inverse depth d: R_ji·ray + t_ji·d
   double d;
-  double ji[12];  // ∂u_j/∂ξ_i (add_jacobians)
-  double jj[12];  // ∂u_j/∂ξ_j
-  double jd[2];   // ∂u_j/∂d_i
+  double ji[12];   // ∂u_j/∂ξ_i (add_jacobians)
+  double jj[12];   // ∂u_j/∂ξ_j
+  double jd[2];    // ∂u_j/∂d_i
+  bool jacobians;  // ji, jj and jd computed
 };
 
 FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y, double d, const PixelConstants& c) {
@@ -142,6 +176,7 @@ FSLAM_BA_HD FlowPixel project_pixel(const EdgeGeometry& g, int64_t x, int64_t y,
     f.point[r] = g.r_ji[r * 3] * ray[0] + g.r_ji[r * 3 + 1] * ray[1] + g.r_ji[r * 3 + 2] + g.t_ji[r] * d;
   }
   f.d = d;
+  f.jacobians = false;
   project(g.k_j, f.point, f.u, f.v);
   f.in_front = f.point[2] > c.min_depth && finite(f.u) && finite(f.v);
   f.inside = f.in_front && f.u >= 0 && f.u <= c.w - 1 && f.v >= 0 && f.v <= c.h - 1;
@@ -156,6 +191,7 @@ FSLAM_BA_HD void add_jacobians(const EdgeGeometry& g, FlowPixel& f) {
   for (double& value : f.ji) value = -value;
   f.jd[0] = a[0] * g.t_ji[0] + a[1] * g.t_ji[1] + a[2] * g.t_ji[2];
   f.jd[1] = a[3] * g.t_ji[0] + a[4] * g.t_ji[1] + a[5] * g.t_ji[2];
+  f.jacobians = true;
 }
 
 // The projection of pixel `idx` = (b·E + e)·hw + p of the edge's frame i.
@@ -168,32 +204,47 @@ FSLAM_BA_HD FlowPixel project_pixel_at(const EdgeGeometry& g, int64_t idx, const
   return project_pixel(g, p % c.w, p / c.w, d, c);
 }
 
-// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support. Rows that are
-// not valid, or whose ω are both 0, get zero Jacobians (not computed).
+// The flow rows' validity at pixel `idx` with its projection f: in front of camera j with a finite target, and
+// the confidences ω (non-finite counted as 0). `support`: valid with some ω > 0 (row_support).
+struct FlowRowFlags {
+  bool valid, support;
+  double target[2], om[2];
+};
+
 template <typename T>
-FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, FlowPixel& f, int64_t idx, const PixelConstants& c,
-                                      const LinearizationData<T>& data) {
-  const double tx = static_cast<double>(data.target[idx * 2]), ty = static_cast<double>(data.target[idx * 2 + 1]);
-  const bool valid = f.in_front && finite(tx) && finite(ty);
-  data.flow_valid[idx] = valid;
-  double om[2];
+FSLAM_BA_HD FlowRowFlags flow_row_flags(const FlowPixel& f, int64_t idx, const LinearizationData<T>& data) {
+  FlowRowFlags flags;
+  flags.target[0] = static_cast<double>(data.target[idx * 2]);
+  flags.target[1] = static_cast<double>(data.target[idx * 2 + 1]);
+  flags.valid = f.in_front && finite(flags.target[0]) && finite(flags.target[1]);
   for (int k = 0; k < 2; ++k) {
     const double o = static_cast<double>(data.weight[idx * 2 + k]);
-    om[k] = finite(o) ? o : 0.0;
+    flags.om[k] = finite(o) ? o : 0.0;
   }
-  data.row_support[idx] = valid && (om[0] + om[1] > 0);
-  const bool weighted = valid && (om[0] != 0.0 || om[1] != 0.0);
+  flags.support = flags.valid && (flags.om[0] + flags.om[1] > 0);
+  return flags;
+}
+
+// The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support, into `out`.
+// Rows that are not valid, or whose ω are both 0, get zero Jacobians (not computed).
+template <typename T>
+FSLAM_BA_HD void linearize_flow_pixel(const EdgeGeometry& g, FlowPixel& f, int64_t idx, const PixelConstants& c,
+                                      const LinearizationData<T>& data, const PixelRows<T>& out) {
+  const FlowRowFlags flags = flow_row_flags(f, idx, data);
+  const bool valid = flags.valid;
+  *out.flow_valid = valid;
+  *out.row_support = flags.support;
+  const bool weighted = valid && (flags.om[0] != 0.0 || flags.om[1] != 0.0);
   if (weighted) add_jacobians(g, f);
-  const double res[2] = {tx - f.u, ty - f.v};
+  const double res[2] = {flags.target[0] - f.u, flags.target[1] - f.v};
   for (int k = 0; k < 2; ++k) {
-    const int64_t row = idx * c.rows + k;
-    data.residual[row] = static_cast<T>(valid ? res[k] : 0.0);
-    data.row_weight[row] = static_cast<T>(valid ? c.weight_scale * om[k] : 0.0);
+    out.residual[k] = static_cast<T>(valid ? res[k] : 0.0);
+    out.row_weight[k] = static_cast<T>(valid ? c.weight_scale * flags.om[k] : 0.0);
     for (int l = 0; l < kDim; ++l) {
-      data.jac_pose_i[row * kDim + l] = static_cast<T>(weighted ? f.ji[k * kDim + l] : 0.0);
-      data.jac_pose_j[row * kDim + l] = static_cast<T>(weighted ? f.jj[k * kDim + l] : 0.0);
+      out.jac_pose_i[k * kDim + l] = static_cast<T>(weighted ? f.ji[k * kDim + l] : 0.0);
+      out.jac_pose_j[k * kDim + l] = static_cast<T>(weighted ? f.jj[k * kDim + l] : 0.0);
     }
-    data.jac_disp[row] = static_cast<T>(weighted ? f.jd[k] : 0.0);
+    out.jac_disp[k] = static_cast<T>(weighted ? f.jd[k] : 0.0);
   }
 }
 
@@ -202,10 +253,10 @@ FSLAM_BA_HD int64_t clamp_index(int64_t v, int64_t hi) {
 }
 
 // The geometry rows (2, 3) of pixel `idx` with its projection f, after every flow row (it reads frame_support of
-// frame j).
+// frame j), into `out` (whose rows are the pixel's four).
 template <typename T>
 FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, FlowPixel& f, int64_t idx, const PixelConstants& c,
-                                          const LinearizationData<T>& data) {
+                                          const LinearizationData<T>& data, const PixelRows<T>& out) {
   const int64_t hw = c.h * c.w, h = c.h, w = c.w;
   const int64_t p = idx % hw, x = p % w, y = p / w;
   const T* d_j = data.disps + (g.batch * c.frames + g.j) * hw;
@@ -251,7 +302,7 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, FlowPixel& f, i
     res[1] = y - vb;
     active = yp[2] > c.min_depth && finite(ub) && finite(vb) && res[0] * res[0] + res[1] * res[1] < c.tau2;
     if (active) {
-      add_jacobians(g, f);
+      if (!f.jacobians) add_jacobians(g, f);
       double a[6], ab[12], abj[12];
       projection_jacobian(g.k_i, yp, a);
       point_jacobian(a, s, yp, ab);
@@ -279,7 +330,7 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, FlowPixel& f, i
       }
     }
   }
-  data.geometry_active[idx] = active;
+  *out.geometry_active = active;
   double om = 0.0;
   for (int k = 0; k < 2; ++k) {
     const double o = static_cast<double>(data.weight[idx * 2 + k]);
@@ -288,19 +339,19 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, FlowPixel& f, i
   double wg = c.weight_scale * (1.0 - 0.5 * om);
   wg = wg > 0.0 ? wg : 0.0;
   for (int k = 0; k < 2; ++k) {
-    const int64_t row = idx * c.rows + 2 + k;
-    data.residual[row] = static_cast<T>(active ? res[k] : 0.0);
-    data.row_weight[row] = static_cast<T>(active ? wg : 0.0);
+    const int64_t row = 2 + k;
+    out.residual[row] = static_cast<T>(active ? res[k] : 0.0);
+    out.row_weight[row] = static_cast<T>(active ? wg : 0.0);
     for (int l = 0; l < kDim; ++l) {
-      data.jac_pose_i[row * kDim + l] = static_cast<T>(jig[k * kDim + l]);
-      data.jac_pose_j[row * kDim + l] = static_cast<T>(jjg[k * kDim + l]);
+      out.jac_pose_i[row * kDim + l] = static_cast<T>(jig[k * kDim + l]);
+      out.jac_pose_j[row * kDim + l] = static_cast<T>(jjg[k * kDim + l]);
     }
-    data.jac_disp[row] = static_cast<T>(jdg[k]);
-    data.jac_sample[idx * 2 + k] = static_cast<T>(jsg[k]);
+    out.jac_disp[row] = static_cast<T>(jdg[k]);
+    out.jac_sample[k] = static_cast<T>(jsg[k]);
   }
   for (int k = 0; k < 4; ++k) {
-    data.corner_index[idx * 4 + k] = active ? corner[k] : 0;
-    data.corner_weight[idx * 4 + k] = static_cast<T>(active ? cw[k] : 0.0);
+    out.corner_index[k] = active ? corner[k] : 0;
+    out.corner_weight[k] = static_cast<T>(active ? cw[k] : 0.0);
   }
 }
 
@@ -322,59 +373,81 @@ struct PixelTermData {
   double* w_sample;     // [B·E, hw]: J_s·W·r
 };
 
-// The per-pixel terms of pixel p of edge be (rows with weight 0 skipped, in row order).
+// One pixel's terms of the normal equations, from its rows (residual, weight, jac_disp [R], jac_pose_i and jac_pose_j
+// [R, 6], jac_sample [2] or null without the geometry term), rows with weight 0 skipped, in row order.
+struct PixelTerms {
+  double ei[kDim], ej[kDim];    // Σ_rows J_ξiᵀ·W·J_d, Σ_rows J_ξjᵀ·W·J_d
+  double c, wz;                 // Σ W·J_d² (with the sample's diagonal share), Σ J_d·W·r
+  double esi[kDim], esj[kDim];  // the geometry rows: J_ξiᵀ·W·J_s, J_ξjᵀ·W·J_s
+  double cs, wsr;               // W·J_s² (with the own depth's share), J_s·W·r
+};
+
 template <typename T>
-FSLAM_BA_HD void pixel_terms(int64_t be, int64_t p, int64_t hw, int64_t rows, const PixelTermData<T>& data) {
-  const bool geometry = data.jac_sample != nullptr;
-  const int64_t first_geometry_row = geometry ? rows - 2 : rows;
-  double c = 0.0, wz = 0.0, cs = 0.0, wsr = 0.0;
-  double ei[kDim] = {0}, ej[kDim] = {0}, esi[kDim] = {0}, esj[kDim] = {0};
-  const int64_t base = (be * hw + p) * rows;
+FSLAM_BA_HD PixelTerms pixel_terms_of(const T* residual, const T* weight, const T* jac_pose_i, const T* jac_pose_j,
+                                      const T* jac_disp, const T* jac_sample, int64_t rows) {
+  const int64_t first_geometry_row = jac_sample != nullptr ? rows - 2 : rows;
+  PixelTerms t{};
   for (int64_t row = 0; row < rows; ++row) {
-    const double weight = static_cast<double>(data.weight[base + row]);
-    if (weight == 0.0) continue;
-    const double res = static_cast<double>(data.residual[base + row]);
-    const double d = static_cast<double>(data.jac_disp[base + row]);
-    const T* a = data.jac_pose_i + (base + row) * kDim;
-    const T* b = data.jac_pose_j + (base + row) * kDim;
-    const double sample = row >= first_geometry_row
-                              ? static_cast<double>(data.jac_sample[(be * hw + p) * 2 + row - first_geometry_row])
-                              : 0.0;
+    const double w = static_cast<double>(weight[row]);
+    if (w == 0.0) continue;
+    const double res = static_cast<double>(residual[row]);
+    const double d = static_cast<double>(jac_disp[row]);
+    const T* a = jac_pose_i + row * kDim;
+    const T* b = jac_pose_j + row * kDim;
+    const double sample = row >= first_geometry_row ? static_cast<double>(jac_sample[row - first_geometry_row]) : 0.0;
     for (int k = 0; k < kDim; ++k) {
-      const double wa = weight * static_cast<double>(a[k]);
-      const double wb = weight * static_cast<double>(b[k]);
-      ei[k] += wa * d;
-      ej[k] += wb * d;
+      const double wa = w * static_cast<double>(a[k]);
+      const double wb = w * static_cast<double>(b[k]);
+      t.ei[k] += wa * d;
+      t.ej[k] += wb * d;
       if (row >= first_geometry_row) {
-        esi[k] += wa * sample;
-        esj[k] += wb * sample;
+        t.esi[k] += wa * sample;
+        t.esj[k] += wb * sample;
       }
     }
     // With a sample (geometry rows) the row's depth Jacobian is a = (d, c_k·s): the diagonal w·|a_k|·‖a‖₁ ⪰ w·a·aᵀ
     // keeps the approximate Hessian positive semi-definite without the own–sample cross terms.
-    c += weight * ::fabs(d) * (::fabs(d) + ::fabs(sample));
-    wz += weight * d * res;
+    t.c += w * ::fabs(d) * (::fabs(d) + ::fabs(sample));
+    t.wz += w * d * res;
     if (row >= first_geometry_row) {
-      cs += weight * ::fabs(sample) * (::fabs(d) + ::fabs(sample));
-      wsr += weight * sample * res;
+      t.cs += w * ::fabs(sample) * (::fabs(d) + ::fabs(sample));
+      t.wsr += w * sample * res;
     }
   }
+  return t;
+}
+
+// Writes pixel p of edge be's terms into `data`'s per-pixel outputs.
+template <typename T>
+FSLAM_BA_HD void store_pixel_terms(int64_t be, int64_t p, int64_t hw, const PixelTerms& t,
+                                   const PixelTermData<T>& data) {
   double* e_i = data.e_blocks + be * 2 * kDim * hw;
   double* e_j = e_i + kDim * hw;
   for (int k = 0; k < kDim; ++k) {
-    e_i[k * hw + p] = ei[k];
-    e_j[k * hw + p] = ej[k];
+    e_i[k * hw + p] = t.ei[k];
+    e_j[k * hw + p] = t.ej[k];
   }
-  data.c[be * hw + p] = c;
-  data.w[be * hw + p] = wz;
-  if (geometry) {
+  data.c[be * hw + p] = t.c;
+  data.w[be * hw + p] = t.wz;
+  if (data.e_sample != nullptr) {
     for (int k = 0; k < kDim; ++k) {
-      data.e_sample[(be * 2 * hw + p) * kDim + k] = esi[k];
-      data.e_sample[((be * 2 + 1) * hw + p) * kDim + k] = esj[k];
+      data.e_sample[(be * 2 * hw + p) * kDim + k] = t.esi[k];
+      data.e_sample[((be * 2 + 1) * hw + p) * kDim + k] = t.esj[k];
     }
-    data.c_sample[be * hw + p] = cs;
-    data.w_sample[be * hw + p] = wsr;
+    data.c_sample[be * hw + p] = t.cs;
+    data.w_sample[be * hw + p] = t.wsr;
   }
+}
+
+// The per-pixel terms of pixel p of edge be, from the linearisation's rows.
+template <typename T>
+FSLAM_BA_HD void pixel_terms(int64_t be, int64_t p, int64_t hw, int64_t rows, const PixelTermData<T>& data) {
+  const int64_t pixel = be * hw + p, base = pixel * rows;
+  const PixelTerms t =
+      pixel_terms_of(data.residual + base, data.weight + base, data.jac_pose_i + base * kDim,
+                     data.jac_pose_j + base * kDim, data.jac_disp + base,
+                     data.jac_sample != nullptr ? data.jac_sample + pixel * 2 : static_cast<const T*>(nullptr), rows);
+  store_pixel_terms(be, p, hw, t, data);
 }
 
 // One of the four groups of an edge's sums over the rows of pixel p, into acc[36] (the CUDA kernel: one thread block

@@ -98,8 +98,9 @@ Linearization linearize(const at::Tensor& poses, const at::Tensor& disps, const 
                         const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target, const at::Tensor& weight,
                         const BaOptions& options);
 
-// The same linearisation computed by our CPU kernel (plain loops, float64 arithmetic, parallel over edges): the
-// inference path of Implementation::kFused. CPU tensors, no autograd.
+// The same linearisation computed by our kernels (fused_pixel.h: float64 arithmetic; CPU loops parallel over edges, or
+// CUDA): the inference path of Implementation::kFused on a GPU. On the CPU bundle_adjust assembles the same rows
+// without storing them (fused_direct.h), and this is its reference. No autograd.
 Linearization linearize_fused(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                               const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
                               const at::Tensor& weight, const BaOptions& options);

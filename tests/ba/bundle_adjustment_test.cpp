@@ -153,7 +153,9 @@ TEST(BundleAdjustment, TheStepSummaryMatchesTheLinearisationsReductions) {
     const int64_t active = geometry ? lin.geometry_active.sum().item<int64_t>() : 0;
     ASSERT_GT(cost, 0.0);
     ASSERT_GT(valid, 0);
-    if (geometry) ASSERT_GT(active, 0);
+    if (geometry) {
+      ASSERT_GT(active, 0);
+    }
     const int threads = at::get_num_threads();
     for (const int n : {1, 2}) {
       at::set_num_threads(n);

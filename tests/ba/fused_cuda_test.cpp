@@ -5,6 +5,7 @@
 #include <torch/cuda.h>
 
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "ba_scene.h"
@@ -12,6 +13,7 @@
 #include "edge_terms_cpu.h"
 #include "fslam/ba/bundle_adjustment.h"
 #include "fslam/util/check.h"
+#include "fused_direct.h"
 #include "fused_pixel.h"
 #include "parallel_for_each.h"
 #include "residuals.h"
@@ -153,6 +155,53 @@ TEST(BaFused, ParallelForEachVisitsEveryItemOnce) {
     for (size_t k = 0; k < nested.size(); ++k) EXPECT_EQ(nested[k], 1) << t << " threads, nested item " << k;
   }
   at::set_num_threads(threads);
+}
+
+// The CPU's direct assembly (fused_direct.h) against the stored path it replaces in bundle_adjust: linearize_fused,
+// then assemble_fused, with the step's summary taken from the stored rows. Bit for bit, as both round every row to
+// the problem's dtype and sum in the same order: float and double, with and without the geometry rows, a batch of
+// two, pixels without flow weight, NaN targets and weights, with and without η.
+TEST(BaFused, TheDirectCpuStepEqualsTheStoredLinearisationsAssembly) {
+  for (const at::ScalarType dtype : {at::kFloat, at::kDouble}) {
+    for (const bool geometry : {false, true}) {
+      const Scene s = scene(dtype, 111);
+      const auto [poses_a, disps_a] = testing::perturb(s, 2, 112, 0.02, 0.02, 0.1, 0.2);
+      const auto [poses_b, disps_b] = testing::perturb(s, 2, 113, 0.03, 0.02, 0.1, 0.2);
+      const at::Tensor poses = at::cat({poses_a, poses_b}), disps = at::cat({disps_a, disps_b});
+      const at::Tensor intrinsics = at::cat({s.intrinsics, s.intrinsics});
+      at::Tensor target = at::cat({s.target, s.target}), weight = at::cat({s.weight, s.weight});
+      const int64_t h = s.disps.size(2), w = s.disps.size(3);
+      weight.masked_fill_((at::arange(h * w).reshape({h, w}) % 3 == 0).view({1, 1, h, w, 1}), 0.0);
+      target[1][2][3][4][0] = std::numeric_limits<double>::quiet_NaN();
+      weight[0][1][5][6][1] = std::numeric_limits<double>::quiet_NaN();
+      BaOptions options;
+      options.use_geometry = geometry;
+      const SystemLayout layout = make_layout(s.ii, s.jj, 7, 2, geometry);
+      at::NoGradGuard no_grad;
+      const Linearization lin = linearize_fused(poses, disps, intrinsics, s.ii, s.jj, target, weight, options);
+      ASSERT_GT(lin.flow_valid.sum().item<int64_t>(), 0);
+      if (geometry) {
+        ASSERT_GT(lin.geometry_active.sum().item<int64_t>(), 100);
+      }
+      for (const bool with_eta : {false, true}) {
+        const at::Tensor eta = with_eta ? at::full(disps.sizes(), 0.01, disps.options()) : at::Tensor();
+        const ReducedSystem stored = assemble_fused(lin, eta, layout, options);
+        const DirectStep direct =
+            assemble_fused_direct_cpu(poses, disps, intrinsics, s.ii, s.jj, target, weight, eta, layout, options);
+        const std::string what = std::string(geometry ? "geometry" : "flow only") + (with_eta ? ", η" : "");
+        EXPECT_TRUE(at::equal(direct.system.s_blocks, stored.s_blocks)) << what << " " << dtype;
+        EXPECT_TRUE(at::equal(direct.system.rhs, stored.rhs)) << what;
+        EXPECT_TRUE(at::equal(direct.system.e_blocks, stored.e_blocks)) << what;
+        EXPECT_TRUE(at::equal(direct.system.inv_c, stored.inv_c)) << what;
+        EXPECT_TRUE(at::equal(direct.system.w_disp, stored.w_disp)) << what;
+        const at::Tensor r = lin.residual.to(at::kDouble), wt = lin.weight.to(at::kDouble);
+        EXPECT_NEAR(direct.summary[0].item<double>(), (wt * r * r).sum().item<double>(),
+                    1e-12 * direct.summary[0].item<double>());
+        EXPECT_EQ(direct.summary[1].item<double>(), lin.flow_valid.sum().item<double>());
+        EXPECT_EQ(direct.summary[2].item<double>(), geometry ? lin.geometry_active.sum().item<double>() : 0.0);
+      }
+    }
+  }
 }
 
 TEST(BaFusedCuda, RunsOnTheCudaDevice) {
