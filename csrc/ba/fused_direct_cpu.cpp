@@ -50,10 +50,7 @@ std::vector<unsigned char> frame_support(const FusedProblem& problem, const fuse
   std::vector<unsigned char> row_support(static_cast<size_t>(edges * hw));
   parallel_for_each(edges, [&](int64_t be) {
     const fused::EdgeGeometry& g = problem.geometry[be];
-    for (int64_t idx = be * hw; idx < (be + 1) * hw; ++idx) {
-      const fused::FlowPixel f = fused::project_pixel_at(g, idx, c, in);
-      row_support[idx] = fused::flow_row_flags(f, idx, in).support;
-    }
+    for (int64_t idx = be * hw; idx < (be + 1) * hw; ++idx) row_support[idx] = fused::flow_row_supported(g, idx, c, in);
   });
   std::vector<unsigned char> support(static_cast<size_t>(problem.batch * c.frames * hw), 0);
   parallel_for_each(problem.batch * c.frames, [&](int64_t bm) {

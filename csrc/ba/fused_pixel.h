@@ -225,6 +225,19 @@ FSLAM_BA_HD FlowRowFlags flow_row_flags(const FlowPixel& f, int64_t idx, const L
   return flags;
 }
 
+// row_support of pixel `idx` (flow_row_flags' `support`), projecting the pixel only where it has some ω > 0: most
+// pixel-edges of a classical flow have none.
+template <typename T>
+FSLAM_BA_HD bool flow_row_supported(const EdgeGeometry& g, int64_t idx, const PixelConstants& c,
+                                    const LinearizationData<T>& data) {
+  double om = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const double o = static_cast<double>(data.weight[idx * 2 + k]);
+    om += finite(o) ? o : 0.0;
+  }
+  return om > 0 && flow_row_flags(project_pixel_at(g, idx, c, data), idx, data).support;
+}
+
 // The flow rows (0, 1) of pixel `idx` with its projection f (project_pixel_at), and its row_support, into `out`.
 // Rows that are not valid, or whose ω are both 0, get zero Jacobians (not computed).
 template <typename T>
