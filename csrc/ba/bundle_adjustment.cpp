@@ -105,15 +105,7 @@ at::Tensor step_summary(const Linearization& lin) {
       }
     });
   });
-  double total_cost = 0.0;
-  int64_t total_valid = 0, total_active = 0;
-  for (int64_t e = 0; e < edges; ++e) {
-    total_cost += cost[e];
-    total_valid += valid[e];
-    total_active += active[e];
-  }
-  return at::tensor({total_cost, static_cast<double>(total_valid), static_cast<double>(total_active)},
-                    at::TensorOptions().dtype(at::kDouble));
+  return step_summary_of_edges(cost, valid, active);
 }
 
 bool any_requires_grad(const BaProblem& p) {

@@ -11,6 +11,9 @@
 
 #include <ATen/core/Tensor.h>
 
+#include <cstdint>
+#include <vector>
+
 #include "fslam/ba/options.h"
 #include "system_assembly.h"
 #include "system_layout.h"
@@ -22,6 +25,10 @@ struct DirectStep {
   // [cost Σ ω·r², valid flow pixels, active geometry pixels] (float64), as the step's summary of a Linearization.
   at::Tensor summary;
 };
+
+// A step's summary from its per-edge sums, totalled in edge order (so the same for every thread count).
+at::Tensor step_summary_of_edges(const std::vector<double>& cost, const std::vector<int64_t>& valid,
+                                 const std::vector<int64_t>& active);
 
 // The arguments of linearize_fused (residuals.h) on CPU tensors, and assemble_fused's (system_assembly.h).
 DirectStep assemble_fused_direct_cpu(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,

@@ -131,21 +131,26 @@ DirectStep direct_step(const FusedProblem& problem, const at::Tensor& eta, const
     active[be] = edge_active;
   });
 
-  double total_cost = 0.0;
-  int64_t total_valid = 0, total_active = 0;
-  for (int64_t k = 0; k < edges; ++k) {
-    total_cost += cost[k];
-    total_valid += valid[k];
-    total_active += active[k];
-  }
   DirectStep out;
   out.system = reduce_edge_terms_cpu(terms, corner_index, corner_weight, eta, layout, options);
-  out.summary = at::tensor({total_cost, static_cast<double>(total_valid), static_cast<double>(total_active)},
-                           at::TensorOptions().dtype(at::kDouble));
+  out.summary = step_summary_of_edges(cost, valid, active);
   return out;
 }
 
 }  // namespace
+
+at::Tensor step_summary_of_edges(const std::vector<double>& cost, const std::vector<int64_t>& valid,
+                                 const std::vector<int64_t>& active) {
+  double total_cost = 0.0;
+  int64_t total_valid = 0, total_active = 0;
+  for (size_t k = 0; k < cost.size(); ++k) {
+    total_cost += cost[k];
+    total_valid += valid[k];
+    total_active += active[k];
+  }
+  return at::tensor({total_cost, static_cast<double>(total_valid), static_cast<double>(total_active)},
+                    at::TensorOptions().dtype(at::kDouble));
+}
 
 DirectStep assemble_fused_direct_cpu(const at::Tensor& poses, const at::Tensor& disps, const at::Tensor& intrinsics,
                                      const at::Tensor& ii, const at::Tensor& jj, const at::Tensor& target,
