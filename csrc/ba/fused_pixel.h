@@ -211,16 +211,20 @@ struct FlowRowFlags {
   double target[2], om[2];
 };
 
+// The confidence ω of component k of pixel `idx`'s flow (a non-finite one counts as 0).
+template <typename T>
+FSLAM_BA_HD double flow_confidence(const LinearizationData<T>& data, int64_t idx, int k) {
+  const double o = static_cast<double>(data.weight[idx * 2 + k]);
+  return finite(o) ? o : 0.0;
+}
+
 template <typename T>
 FSLAM_BA_HD FlowRowFlags flow_row_flags(const FlowPixel& f, int64_t idx, const LinearizationData<T>& data) {
   FlowRowFlags flags;
   flags.target[0] = static_cast<double>(data.target[idx * 2]);
   flags.target[1] = static_cast<double>(data.target[idx * 2 + 1]);
   flags.valid = f.in_front && finite(flags.target[0]) && finite(flags.target[1]);
-  for (int k = 0; k < 2; ++k) {
-    const double o = static_cast<double>(data.weight[idx * 2 + k]);
-    flags.om[k] = finite(o) ? o : 0.0;
-  }
+  for (int k = 0; k < 2; ++k) flags.om[k] = flow_confidence(data, idx, k);
   flags.support = flags.valid && (flags.om[0] + flags.om[1] > 0);
   return flags;
 }
@@ -231,10 +235,7 @@ template <typename T>
 FSLAM_BA_HD bool flow_row_supported(const EdgeGeometry& g, int64_t idx, const PixelConstants& c,
                                     const LinearizationData<T>& data) {
   double om = 0.0;
-  for (int k = 0; k < 2; ++k) {
-    const double o = static_cast<double>(data.weight[idx * 2 + k]);
-    om += finite(o) ? o : 0.0;
-  }
+  for (int k = 0; k < 2; ++k) om += flow_confidence(data, idx, k);
   return om > 0 && flow_row_flags(project_pixel_at(g, idx, c, data), idx, data).support;
 }
 
@@ -345,10 +346,7 @@ FSLAM_BA_HD void linearize_geometry_pixel(const EdgeGeometry& g, FlowPixel& f, i
   }
   *out.geometry_active = active;
   double om = 0.0;
-  for (int k = 0; k < 2; ++k) {
-    const double o = static_cast<double>(data.weight[idx * 2 + k]);
-    om += finite(o) ? o : 0.0;
-  }
+  for (int k = 0; k < 2; ++k) om += flow_confidence(data, idx, k);
   double wg = c.weight_scale * (1.0 - 0.5 * om);
   wg = wg > 0.0 ? wg : 0.0;
   for (int k = 0; k < 2; ++k) {
