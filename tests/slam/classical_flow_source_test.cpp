@@ -9,10 +9,13 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
+#include "fslam/data/readers.h"
 #include "fslam/slam/pair_flow_cache.h"
 #include "fslam/util/option_table.h"
 #include "oracle_run.h"
@@ -382,6 +385,40 @@ TEST(ClassicalFlow, ShortSlamRunIsAccurateWithEveryFramePosed) {
       static_cast<long>(source->stats().edge_reuses));
   EXPECT_GE(result.stats.keyframes, 6);
   EXPECT_LT(ate.rmse, 0.02 * ate.path_length);
+}
+
+// Real images: EuRoC V1_01's first 95 frames, the drone still on the ground (../shared/data). DIS on the real
+// camera's noise and texture must not make a still camera drift, nor keyframes of it.
+TEST(ClassicalFlow, AStillCameraOnRealImagesDoesNotDrift) {
+  const std::filesystem::path root = fslam::testing::shared_data_dir() / "sequences" / "euroc_V1_01_micro";
+  if (!std::filesystem::exists(root)) GTEST_SKIP() << "no shared EuRoC micro sequence at " << root;
+  at::set_num_threads(1);
+  data::ReaderOptions reader;
+  reader.height = 240;
+  reader.width = 320;
+  auto sequence = data::open_euroc(root, reader);
+  SlamOptions options = testing::small_grid_options();
+  options.motion_thresh = 1.5;  // configs/slam/classical.yaml's, at this 30×40 grid
+  SlamSystem system(options, std::make_shared<ClassicalFlowSource>(), 240, 320);
+  for (int64_t f = 0; f < sequence->size(); ++f) ASSERT_TRUE(system.track(sequence->read(f)));
+  const SlamResult r = system.finish([&](int64_t index) { return sequence->read(index); });
+  ASSERT_EQ(static_cast<int64_t>(r.frames.size()), sequence->size());
+  EXPECT_LE(r.stats.keyframes, 2);
+  const Eigen::Vector3d first = testing::centre_of(r.frames.front().cam_from_world);
+  double drift = 0, turn = 0;
+  for (const FramePose& p : r.frames) {
+    ASSERT_TRUE(at::isfinite(p.cam_from_world).all().item<bool>());
+    drift = std::max(drift, (testing::centre_of(p.cam_from_world) - first).norm());
+    // cam_from_world [tx, ty, tz, qx, qy, qz, qw]: the angle from the first frame's rotation, 2·acos|⟨q₀, q⟩|.
+    const double dot =
+        (p.cam_from_world.narrow(0, 3, 4) * r.frames.front().cam_from_world.narrow(0, 3, 4)).sum().item<double>();
+    turn = std::max(turn, 2 * std::acos(std::min(1.0, std::abs(dot))));
+  }
+  std::printf("classical SLAM on a still real camera: %ld keyframes, drift %.5f (scene depth 1), turn %.3f deg\n",
+              static_cast<long>(r.stats.keyframes), drift, turn * 180 / M_PI);
+  // Unit scale: the first keyframe's inverse depth is 1, so 0.01 is 1 % of the scene depth.
+  EXPECT_LT(drift, 0.01);
+  EXPECT_LT(turn * 180 / M_PI, 0.5);
 }
 
 TEST(ClassicalFlow, BadInputIsNamedAndATexturelessImageHasNoConfidence) {
