@@ -37,8 +37,20 @@ struct PackedEdgeTerms {
   EdgeTerms unpack() const;  // views
   // Uninitialised terms of `edges` edges per batch element; e_sample, c_sample, w_sample only with geometry.
   static PackedEdgeTerms empty(int64_t batch, int64_t edges, int64_t hw, bool geometry, const at::Device& device);
-  // The per-pixel outputs' pointers (PixelTermData's input pointers null).
-  fused::PixelTermData<double> outputs() const;
+  // The per-pixel outputs' pointers (PixelTermData's input pointers null, for the caller to set).
+  template <typename T>
+  fused::PixelTermData<T> outputs() const {
+    fused::PixelTermData<T> data{};
+    data.e_blocks = e.data_ptr<double>();
+    data.c = c.data_ptr<double>();
+    data.w = w.data_ptr<double>();
+    if (e_sample.defined()) {
+      data.e_sample = e_sample.data_ptr<double>();
+      data.c_sample = c_sample.data_ptr<double>();
+      data.w_sample = w_sample.data_ptr<double>();
+    }
+    return data;
+  }
 };
 
 // Our kernel (fused_pixel.h) on the linearisation's device: CPU (at::parallel_for over edges) or CUDA.

@@ -60,19 +60,6 @@ PackedEdgeTerms PackedEdgeTerms::empty(int64_t batch, int64_t edges, int64_t hw,
   return out;
 }
 
-fused::PixelTermData<double> PackedEdgeTerms::outputs() const {
-  fused::PixelTermData<double> data{};
-  data.e_blocks = e.data_ptr<double>();
-  data.c = c.data_ptr<double>();
-  data.w = w.data_ptr<double>();
-  if (e_sample.defined()) {
-    data.e_sample = e_sample.data_ptr<double>();
-    data.c_sample = c_sample.data_ptr<double>();
-    data.w_sample = w_sample.data_ptr<double>();
-  }
-  return data;
-}
-
 PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
   const int64_t b = lin.residual.size(0), num_edges = lin.residual.size(1), hw = lin.residual.size(2);
   const int64_t rows = lin.residual.size(3);
@@ -86,20 +73,13 @@ PackedEdgeTerms edge_terms_fused(const Linearization& lin) {
   const at::Tensor jd = lin.jac_disp.contiguous();
   const at::Tensor js = geometry ? lin.jac_sample.contiguous() : at::Tensor();
   AT_DISPATCH_FLOATING_TYPES(r.scalar_type(), "ba_accumulate_edges", [&] {
-    const fused::PixelTermData<double> outputs = out.outputs();
-    fused::PixelTermData<scalar_t> data{};
+    fused::PixelTermData<scalar_t> data = out.outputs<scalar_t>();
     data.residual = r.data_ptr<scalar_t>();
     data.weight = w.data_ptr<scalar_t>();
     data.jac_pose_i = ji.data_ptr<scalar_t>();
     data.jac_pose_j = jj.data_ptr<scalar_t>();
     data.jac_disp = jd.data_ptr<scalar_t>();
     data.jac_sample = geometry ? js.data_ptr<scalar_t>() : nullptr;
-    data.e_blocks = outputs.e_blocks;
-    data.c = outputs.c;
-    data.w = outputs.w;
-    data.e_sample = outputs.e_sample;
-    data.c_sample = outputs.c_sample;
-    data.w_sample = outputs.w_sample;
     edge_terms(r, data, b * num_edges, hw, rows, out.h.data_ptr<double>(), out.v.data_ptr<double>());
   });
   return out;

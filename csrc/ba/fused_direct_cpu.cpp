@@ -82,7 +82,7 @@ DirectStep direct_step(const FusedProblem& problem, const at::Tensor& eta, const
   }
 
   PackedEdgeTerms terms = PackedEdgeTerms::empty(b, e, hw, geometry, at::kCPU);
-  const fused::PixelTermData<double> outputs = terms.outputs();
+  const fused::PixelTermData<double> outputs = terms.outputs<double>();
   double* h_out = terms.h.data_ptr<double>();
   double* v_out = terms.v.data_ptr<double>();
   at::Tensor corner_index, corner_weight;
