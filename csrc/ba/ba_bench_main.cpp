@@ -1,6 +1,6 @@
 // fslam_ba_bench: the BA benchmark without the CLI (core-only builds, e.g. on a GPU machine).
 //   fslam_ba_bench [--device cpu|cuda] [--keyframes 8,16,32,64,128] [--implementations torch,fused]
-//                  [--height H] [--width W] [--repeats N] [--no-geometry] [--threads N]
+//                  [--height H] [--width W] [--repeats N] [--no-geometry] [--weighted-fraction F] [--threads N]
 // Prints the Markdown table of ba_benchmark.h on stdout.
 #include <ATen/Parallel.h>
 
@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
         options.repeats = std::stoll(value());
       } else if (arg == "--no-geometry") {
         options.geometry = false;
+      } else if (arg == "--weighted-fraction") {
+        options.weighted_fraction = std::stod(value());
       } else if (arg == "--threads") {
         at::set_num_threads(std::stoi(value()));
       } else {

@@ -24,8 +24,9 @@ struct BenchProblem {
 };
 
 // Keyframes along x looking at the plane Z_w = 3 + 0.1·X_w; inverse depths ray-cast in closed form, targets
-// induced by the true state plus 0.1 px noise, the state perturbed by 1 cm / 0.5° / 5 %.
-BenchProblem make_problem(int64_t n, int64_t h, int64_t w, uint64_t seed) {
+// induced by the true state plus 0.1 px noise, the state perturbed by 1 cm / 0.5° / 5 %; a `weighted_fraction` of the
+// (edge, pixel)s keeps its flow weight.
+BenchProblem make_problem(int64_t n, int64_t h, int64_t w, uint64_t seed, double weighted_fraction) {
   at::manual_seed(static_cast<uint64_t>(seed * 1000 + n));
   const auto opts = at::TensorOptions().dtype(at::kFloat);
   const double f = 0.9 * w, cx = (w - 1) / 2.0, cy = (h - 1) / 2.0;
@@ -65,6 +66,10 @@ BenchProblem make_problem(int64_t n, int64_t h, int64_t w, uint64_t seed) {
   const geom::EdgeProjection truth = geom::project_edges(poses, disps, intrinsics, p.ii, p.jj, false);
   p.target = truth.coords + 0.1 * at::randn(truth.coords.sizes(), opts);
   p.weight = 0.5 + 0.5 * at::rand(truth.coords.sizes(), opts);
+  if (weighted_fraction < 1.0) {
+    const at::Tensor weighted = at::rand({1, out.edges, h, w, 1}, opts).lt(weighted_fraction);
+    p.weight = p.weight * weighted.to(at::kFloat);
+  }
   p.eta = at::full(disps.sizes(), 0.01, opts);
   at::Tensor noise = at::zeros({1, n, 6}, opts);
   noise.narrow(-1, 0, 3).normal_(0.0, 0.01);
@@ -96,6 +101,8 @@ void BaBenchOptions::check() const {
   for (int64_t k : keyframes) FSLAM_CHECK(k >= 2, "bench ba: every keyframe count must be ≥ 2, got ", k);
   FSLAM_CHECK(height >= 4 && width >= 4, "bench ba: the grid must be at least 4×4, got ", height, "×", width);
   FSLAM_CHECK(repeats >= 1, "bench ba: --repeats must be ≥ 1, got ", repeats);
+  FSLAM_CHECK(weighted_fraction > 0.0 && weighted_fraction <= 1.0,
+              "bench ba: --weighted-fraction must be in (0, 1], got ", weighted_fraction);
   FSLAM_CHECK(!implementations.empty(), "bench ba: no implementation selected");
   for (const std::string& name : implementations) parse_implementation(name);
   FSLAM_CHECK(device == "cpu" || device == "cuda", "bench ba: --device must be cpu or cuda, got '", device, "'");
@@ -113,7 +120,7 @@ std::vector<BaBenchRow> run_ba_benchmark(const BaBenchOptions& options) {
   at::NoGradGuard no_grad;
   std::vector<BaBenchRow> rows;
   for (int64_t n : options.keyframes) {
-    BenchProblem bench = make_problem(n, options.height, options.width, options.seed);
+    BenchProblem bench = make_problem(n, options.height, options.width, options.seed, options.weighted_fraction);
     bench.problem = on_device(bench.problem, at::Device(options.device));
     for (const std::string& name : options.implementations) {
       BaOptions ba;
@@ -140,7 +147,9 @@ std::string ba_benchmark_markdown(const std::vector<BaBenchRow>& rows, const BaB
   out << "BA step (1 Gauss–Newton step: linearise, assemble, Schur, solve, update), grid " << options.height << "×"
       << options.width << ", geometry " << (options.geometry ? "on" : "off") << ", "
       << (options.device == "cuda" ? std::string("CUDA") : std::to_string(at::get_num_threads()) + " CPU threads")
-      << ", median of " << options.repeats << "\n\n";
+      << ", median of " << options.repeats;
+  if (options.weighted_fraction < 1.0) out << ", " << 100 * options.weighted_fraction << " % of the pixels weighted";
+  out << "\n\n";
   out << "| keyframes | edges | pixel-edges |";
   for (const std::string& name : options.implementations) out << " " << name << " ms/step |";
   const bool ratio = options.implementations.size() == 2;

@@ -32,6 +32,10 @@ void add_bench_ba_command(CLI::App& bench) {
       ->delimiter(',');
   command->add_option("--device", options->device, "cpu or cuda")->capture_default_str();
   command->add_flag("!--no-geometry", options->geometry, "flow residual only (DROID-SLAM's BA)");
+  command
+      ->add_option("--weighted-fraction", options->weighted_fraction,
+                   "fraction of the pixels whose flow carries weight (a classical flow: ~0.2)")
+      ->capture_default_str();
   command->add_option("--seed", options->seed, "seed of the synthetic problem")->capture_default_str();
   command->add_option("--threads", *threads, "intra-op threads (0: all cores)")->capture_default_str();
   command

@@ -16,6 +16,9 @@ struct BaBenchOptions {
   int64_t width = 32;
   int64_t repeats = 3;   // timed steps per configuration (median reported), after one warm-up step
   bool geometry = true;  // with the geometry residual (Bi-Consistent BA)
+  // Fraction of the pixels whose flow carries weight, drawn per (edge, pixel); the rest get ω = 0, as a classical
+  // flow's texture gate and checks leave them (17 % weighted on fslam synth seed 43's pixel-edges). In (0, 1].
+  double weighted_fraction = 1.0;
   std::vector<std::string> implementations{"torch", "fused"};
   std::string device = "cpu";  // "cpu" | "cuda" (the fused implementation's CUDA kernels, or ATen ops on the GPU)
   uint64_t seed = 0;
